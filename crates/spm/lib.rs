@@ -1,0 +1,1 @@
+pub use spm_core as core;
