@@ -1,0 +1,105 @@
+//! # spm-assembly
+//!
+//! Compiles the paper's very weak kernel estimate (Ding et al. 2005, eqs. 14–29, 35, 38) into
+//! global sparse operators, once per geometry:
+//!
+//! | operator | eq. | type | shape |
+//! |---|---|---|---|
+//! | stiffness term K·V | 21 | [`BlockCsr`] | 3N × 3N |
+//! | boundary term Γ·A | 22 | [`BlockCsr`] | 3N × 3N (columns of boundary points) |
+//! | system L = α(K·V + Γ·A) | 23, 28–29 | [`BlockCsr`] | 3N × 3N |
+//! | traction trace B | 19 | [`ScalarCsr`] | N × N_boundary, per component |
+//! | filter Φ | 35 | [`ScalarCsr`] | N × N |
+//! | de-convolution D | 38 | [`ScalarCsr`] | N × N |
+//!
+//! The semi-discrete system is ρ ü = L u + (B ⊗ I₃) T + f. Inputs: a [`SceneSpec`] (or the
+//! [`Particles`], [`Neighbors`], kernel, h, material and [`Formulation`] directly). Every
+//! operator is assembled row by row (one writer per row), in parallel with rayon when asked,
+//! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`.
+
+pub mod deconvolution;
+pub mod export;
+pub mod filter;
+pub mod geometry_factor;
+pub mod kernel;
+mod operator_set;
+pub mod operators;
+pub mod patch;
+pub mod quadrature;
+pub mod weights;
+
+pub use kernel::{CubicSpline, Kernel};
+pub use operator_set::{assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, Discretization, OperatorSet};
+pub use weights::Weights;
+
+pub use spm_core::{BlockCsr, ScalarCsr};
+pub use spm_scene::spec::Formulation;
+pub use spm_scene::{Neighbors, Particles, SceneSpec};
+
+use rayon::prelude::*;
+use spm_core::{Mat3, Par};
+
+/// Assembles a block matrix row by row: `row(a)` returns the strictly increasing
+/// `(column, block)` list of row `a`. One writer per row, so `Par::Rayon` equals `Par::Seq`
+/// bit for bit.
+pub(crate) fn block_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> BlockCsr
+where
+    F: Fn(usize) -> Vec<(u32, Mat3)> + Sync + Send,
+{
+    let rows: Vec<_> = match par {
+        Par::Seq => (0..n).map(row).collect(),
+        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
+    };
+    BlockCsr::from_rows(ncols, rows)
+}
+
+/// The scalar counterpart of [`block_rows`].
+pub(crate) fn scalar_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> ScalarCsr
+where
+    F: Fn(usize) -> Vec<(u32, f64)> + Sync + Send,
+{
+    let rows: Vec<_> = match par {
+        Par::Seq => (0..n).map(row).collect(),
+        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
+    };
+    ScalarCsr::from_rows(ncols, rows)
+}
+
+/// Maps `f` over `0..n`, serially or with rayon, preserving order.
+pub(crate) fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, par: Par, f: F) -> Vec<T> {
+    match par {
+        Par::Seq => (0..n).map(f).collect(),
+        Par::Rayon => (0..n).into_par_iter().map(f).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The interior lattice sum Σ_b K(x_ab) V_b = K0 I / dx² of the paper's operator (the
+    /// constant patch test fails in the interior): K0 is a property of the kernel and h/dx
+    /// alone. An independent prototype measured K0 ≈ −0.056, −0.524, −0.224, −0.010
+    /// (FORMULATION.md); these are our values to 10 digits.
+    #[test]
+    fn interior_lattice_sum_k0() {
+        let k0 = [(1.0, -0.05592264160), (1.2, -0.5239291480), (1.5, -0.2239405204), (2.0, -0.01002898251)];
+        for (hdx, expected) in k0 {
+            let spec = SceneSpec::parse_with_overrides(
+                spm_scene::spec::DEFAULT_SCENE_TOML,
+                &[format!("kernel.h_over_dx={hdx}"), "lattice.n=17".into(), "domain.max=[8,8,8]".into()],
+            )
+            .unwrap();
+            let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
+            let centre = p.len() / 2;
+            let dx = p.dx();
+            let s: spm_core::Mat3 = ops.stiffness.row(centre).map(|(_, m)| m).sum::<spm_core::Mat3>() * (dx * dx);
+            let off = s - spm_core::Mat3::identity() * s[(0, 0)];
+            for i in 0..3 {
+                assert!((s[(i, i)] - expected).abs() < 1e-10, "h/dx {hdx}: K0 = {}", s[(i, i)]);
+            }
+            // Off-diagonal: cancellation of O(1) terms, rounding of ~300 terms of size ≤ 10.
+            assert!(off.norm() < 1e4 * f64::EPSILON, "h/dx {hdx}: off-diagonal {off}");
+        }
+    }
+}

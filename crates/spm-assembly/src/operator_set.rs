@@ -1,0 +1,167 @@
+use crate::kernel::{kernel_of, Kernel};
+use crate::{deconvolution, filter, operators, Weights};
+use spm_core::{BlockCsr, Material, Par, ScalarCsr};
+use spm_scene::spec::{DeconvolutionMethod, Formulation};
+use spm_scene::{Neighbors, Particles, SceneError, SceneSpec};
+use std::time::Instant;
+
+/// Everything an operator is evaluated from.
+#[derive(Clone, Copy)]
+pub struct Discretization<'a> {
+    pub particles: &'a Particles,
+    pub neighbors: &'a Neighbors,
+    pub kernel: &'a dyn Kernel,
+    /// Smoothing length h.
+    pub h: f64,
+    pub material: Material,
+    pub formulation: Formulation,
+}
+
+impl Discretization<'_> {
+    /// Support radius R = support·h (2h for the cubic spline).
+    pub fn support_radius(&self) -> f64 {
+        self.kernel.support() * self.h
+    }
+}
+
+/// How to assemble.
+#[derive(Clone, Copy, Debug)]
+pub struct AssemblyParams {
+    pub par: Par,
+    /// Refuse to assemble when the estimated bytes exceed this; `None`: the machine's
+    /// available memory (`MemAvailable` of /proc/meminfo), no limit where that is unknown.
+    pub memory_limit: Option<u64>,
+}
+
+impl Default for AssemblyParams {
+    fn default() -> Self {
+        Self { par: Par::Rayon, memory_limit: None }
+    }
+}
+
+/// A failed assembly.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AssemblyError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The operators would not fit: the estimate and the limit, in bytes.
+    #[error(
+        "the operators of this scene need about {:.2} GB (estimate: {particles} particles, \
+         about {pairs_per_particle:.0} neighbours each), above the limit of {:.2} GB; \
+         reduce lattice.n or kernel.h_over_dx",
+        *estimate as f64 / 1e9, *limit as f64 / 1e9
+    )]
+    TooLarge { estimate: u64, limit: u64, particles: u64, pairs_per_particle: f64 },
+}
+
+/// The assembled operators of one geometry (see the crate docs for shapes and equations).
+#[derive(Clone, Debug)]
+pub struct OperatorSet {
+    /// Smoothing length h.
+    pub h: f64,
+    pub weights: Weights,
+    /// K·V (eq. 21), 3N × 3N.
+    pub stiffness: BlockCsr,
+    /// Γ·A (eq. 22), 3N × 3N.
+    pub boundary: BlockCsr,
+    /// L = α(K·V + Γ·A), 3N × 3N.
+    pub system: BlockCsr,
+    /// Traction trace B (eq. 19), N × N_boundary.
+    pub traction: ScalarCsr,
+    /// Filter Φ (eq. 35), when the scene filters (α_f > 0).
+    pub filter: Option<ScalarCsr>,
+    /// De-convolution D (eq. 38), when the scene de-convolves.
+    pub deconvolution: Option<ScalarCsr>,
+    /// Seconds spent: neighbours, weights, operators.
+    pub seconds: [f64; 3],
+}
+
+/// An estimate of the bytes that assembling a lattice of `dims` points with spacing
+/// `spacing` and support radius `radius` needs, made before anything is allocated.
+///
+/// Pairs per particle are taken as the lattice points in the support ball, `4/3 π R³ / ΔV + 1`
+/// (capped by N); each pair costs 4 B of neighbour index, 76 B in each of K·V and L (a block
+/// and its column) and 12 B in each scalar N × N operator; the pairs of the boundary term and
+/// the traction trace scale with the boundary points. Intermediate per-row lists can double
+/// the peak of the largest operator, which the factor 2 on one block operator accounts for.
+pub fn estimate_bytes(dims: [usize; 3], spacing: [f64; 3], radius: f64) -> (u64, f64) {
+    let n = dims.iter().map(|&d| d as f64).product::<f64>();
+    let interior = dims.iter().map(|&d| d.saturating_sub(2) as f64).product::<f64>();
+    let nb = n - interior;
+    let cell: f64 = spacing.iter().product();
+    let ball = (4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / cell + 1.0).min(n);
+    let pairs = n * ball;
+    let boundary_pairs = nb * ball;
+    let bytes = pairs * (4.0 + 3.0 * 76.0 + 2.0 * 12.0) + boundary_pairs * (76.0 + 12.0) + n * 200.0;
+    (bytes as u64, ball)
+}
+
+/// Bytes the machine can give, from /proc/meminfo's `MemAvailable`.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Builds the scene's particles and assembles every operator the scene needs (the filter
+/// only when `filter.alpha > 0`, D only when de-convolution is on), after checking the
+/// memory estimate.
+pub fn assemble_scene(spec: &SceneSpec, params: AssemblyParams) -> Result<(Particles, OperatorSet), AssemblyError> {
+    spec.validate()?;
+    let domain = spec.domain()?;
+    let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
+    let size = domain.size();
+    let spacing: [f64; 3] = std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64);
+    let dx = spacing.iter().cloned().fold(0.0, f64::max);
+    let kernel = kernel_of(spec.kernel.kind);
+    let h = spec.kernel.h_over_dx * dx;
+    let (estimate, ball) = estimate_bytes(dims, spacing, kernel.support() * h);
+    let limit = params.memory_limit.or_else(available_memory);
+    if let Some(limit) = limit {
+        if estimate > limit {
+            return Err(AssemblyError::TooLarge {
+                estimate,
+                limit,
+                particles: dims.iter().map(|&d| d as u64).product(),
+                pairs_per_particle: ball,
+            });
+        }
+    }
+    let particles = spec.particles()?;
+    let ops = assemble(&particles, kernel.as_ref(), h, spec.material()?, spec, params.par);
+    Ok((particles, ops))
+}
+
+/// Assembles the operators of `particles` with the scene's formulation, filter and
+/// de-convolution settings.
+pub fn assemble(particles: &Particles, kernel: &dyn Kernel, h: f64, material: Material, spec: &SceneSpec, par: Par) -> OperatorSet {
+    let t0 = Instant::now();
+    let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
+    let t1 = Instant::now();
+    let d = Discretization { particles, neighbors: &neighbors, kernel, h, material, formulation: spec.formulation };
+    let weights = Weights::compute(&d, par);
+    let t2 = Instant::now();
+    let stiffness = operators::stiffness(&d, &weights, par);
+    let boundary = operators::boundary(&d, &weights, par);
+    let system = operators::system(&d, &weights, par);
+    let traction = operators::traction(&d, &weights, par);
+    let filter = (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
+    let deconvolution = match spec.deconvolution.method {
+        DeconvolutionMethod::None => None,
+        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
+    };
+    let t3 = Instant::now();
+    OperatorSet {
+        h,
+        weights,
+        stiffness,
+        boundary,
+        system,
+        traction,
+        filter,
+        deconvolution,
+        seconds: [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()],
+    }
+}

@@ -1,0 +1,79 @@
+//! Statistical volumes V (eqs. 4, 24, 25), statistical areas A (eqs. 20, 26, 27) and the
+//! kernel modification α (eqs. 28, 29).
+
+use crate::geometry_factor::{area_fraction, volume_fraction};
+use crate::{map_rows, Discretization};
+use serde::Serialize;
+use spm_core::Par;
+use spm_scene::spec::{Shepard, VolumeFactor};
+
+/// Per-particle weights of a discretisation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Weights {
+    /// Σ_b W_ab over all neighbours, self included.
+    pub kernel_sum: Vec<f64>,
+    /// F^V_a (eq. 24) as used by the `volume_factor` option (1 where it does not apply).
+    pub fv: Vec<f64>,
+    /// V_a = F^V_a / Σ_b W_ab (eq. 25).
+    pub volume: Vec<f64>,
+    /// F^A_a (eq. 26) of boundary points (0 for interior points).
+    pub fa: Vec<f64>,
+    /// A_a = F^A_a / (S Σ_{b∈∂Ω} W_ab) (eq. 27) of boundary points (0 for interior points).
+    pub area: Vec<f64>,
+    /// α_a = 1 / Σ_b W_ab V_b (eq. 29) on the rows the `shepard` option selects, else 1.
+    pub alpha: Vec<f64>,
+    /// S = h / (h ∫_plane W) = 10h/7 for the cubic spline (eq. 41).
+    pub s: f64,
+}
+
+impl Weights {
+    /// Computes V, A and α (each row independently; `par` does not change the result).
+    #[allow(non_snake_case)]
+    pub fn compute(d: &Discretization, par: Par) -> Self {
+        let p = d.particles;
+        let h = d.h;
+        let R = d.support_radius();
+        let W = |a: usize, b: usize| d.kernel.value(&(p.positions[a] - p.positions[b]), h);
+        let n = p.len();
+        let s = h / d.kernel.plane_integral_times_h();
+
+        let kernel_sum = map_rows(n, par, |a| d.neighbors.of(a).iter().map(|&b| W(a, b as usize)).sum::<f64>());
+        let fv = map_rows(n, par, |a| {
+            let x = &p.positions[a];
+            let applies = match d.formulation.volume_factor {
+                VolumeFactor::Boundary => p.boundary_index[a].is_some(),
+                VolumeFactor::All => p.domain.distance_to_boundary(x) < R,
+                VolumeFactor::None => false,
+            };
+            if applies {
+                volume_fraction(x, R, &p.domain)
+            } else {
+                1.0
+            }
+        });
+        let volume: Vec<f64> = (0..n).map(|a| fv[a] / kernel_sum[a]).collect();
+        let fa_area = map_rows(n, par, |a| {
+            if p.boundary_index[a].is_none() {
+                return (0.0, 0.0);
+            }
+            let fa = area_fraction(&p.positions[a], R, &p.domain);
+            let bsum: f64 =
+                d.neighbors.of(a).iter().filter(|&&b| p.boundary_index[b as usize].is_some()).map(|&b| W(a, b as usize)).sum();
+            (fa, fa / (s * bsum))
+        });
+        let alpha = map_rows(n, par, |a| {
+            let applies = match d.formulation.shepard {
+                Shepard::Boundary => p.boundary_index[a].is_some(),
+                Shepard::All => true,
+                Shepard::None => false,
+            };
+            if applies {
+                1.0 / d.neighbors.of(a).iter().map(|&b| W(a, b as usize) * volume[b as usize]).sum::<f64>()
+            } else {
+                1.0
+            }
+        });
+        let (fa, area) = fa_area.into_iter().unzip();
+        Self { kernel_sum, fv, volume, fa, area, alpha, s }
+    }
+}
