@@ -1,1 +1,16 @@
+//! # spm — the smoothed point method for linear elastic waves
+//!
+//! A reference implementation of Ding, Wu, Long & Liang (2005), "A new version of smoothed
+//! point method to simulate linear elastic wave propagation": the very weak kernel estimate
+//! of linear elastodynamics compiled once into global sparse operators.
+//!
+//! This facade re-exports the crates:
+//! - [`core`] (spm-core): scalars, material, the 3×3-block sparse matrix and its mat-vec;
+//! - [`scene`] (spm-scene): box, particle lattice with facets, neighbour search, scene files;
+//! - [`assembly`] (spm-assembly): kernel, weights and the operators K·V, Γ·A, L, B, Φ, D;
+//! - [`cli`] (spm-cli): the `spm` command.
+
+pub use spm_assembly as assembly;
+pub use spm_cli as cli;
 pub use spm_core as core;
+pub use spm_scene as scene;

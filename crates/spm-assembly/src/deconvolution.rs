@@ -10,7 +10,12 @@ use spm_scene::spec::DeconvolutionKernel;
 /// α̃_a = α_a (eq. 29) with `deconvolution_kernel = "shepard"` (constants reproduced
 /// exactly on every row), 1 with `"literal"`. Only `rows` are assembled when given (receivers
 /// need only their rows); other rows are empty.
-pub fn deconvolution(d: &Discretization, w: &Weights, rows: Option<&[usize]>, par: Par) -> ScalarCsr {
+pub fn deconvolution(
+    d: &Discretization,
+    w: &Weights,
+    rows: Option<&[usize]>,
+    par: Par,
+) -> ScalarCsr {
     let p = d.particles;
     let w0 = d.kernel.value(&spm_core::Vec3::zeros(), d.h);
     let mut wanted = vec![rows.is_none(); p.len()];

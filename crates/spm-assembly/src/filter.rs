@@ -11,14 +11,25 @@ pub fn filter(d: &Discretization, w: &Weights, alpha_f: f64, par: Par) -> Scalar
     scalar_rows(p.len(), p.len(), par, |a| {
         let wv = |b: usize| d.kernel.value(&(p.positions[a] - p.positions[b]), d.h) * w.volume[b];
         let nb = d.neighbors.of(a);
-        let denom: f64 = nb.iter().filter(|&&b| b as usize != a).map(|&b| wv(b as usize)).sum();
+        let denom: f64 = nb
+            .iter()
+            .filter(|&&b| b as usize != a)
+            .map(|&b| wv(b as usize))
+            .sum();
         if denom <= 0.0 {
             return vec![(a as u32, 1.0)];
         }
         nb.iter()
             .map(|&b| {
                 let bu = b as usize;
-                (b, if bu == a { 1.0 - alpha_f } else { alpha_f * wv(bu) / denom })
+                (
+                    b,
+                    if bu == a {
+                        1.0 - alpha_f
+                    } else {
+                        alpha_f * wv(bu) / denom
+                    },
+                )
             })
             .collect()
     })

@@ -9,15 +9,20 @@ use spm_scene::{AxisBox, Face};
 /// Gauss–Legendre points per smooth piece of the slice integral in [`volume_fraction`].
 ///
 /// The slice area is piecewise analytic in the slice coordinate, with (t − t₀)^{3/2}
-/// behaviour at the breakpoints; with the end-clustering substitution, 24 points per piece
-/// give the fraction to < 1e-12 (measured against closed forms and against 64 points, see
-/// the tests).
-pub const VOLUME_FRACTION_POINTS: usize = 24;
+/// behaviour at the breakpoints; with the end-clustering substitution the error falls from
+/// 4e-7 (8 points) to 1e-12 (24) and 4e-17 (48) on a ball cut by three faces (measured
+/// against 200 points). 48 points give the fraction to rounding, < 1e-14 (see the tests).
+pub const VOLUME_FRACTION_POINTS: usize = 48;
 
 /// F^V: |B(c, R) ∩ Ω| / |B(c, R)|, by an exact slice area integrated with Gauss–Legendre
-/// over the pieces between breakpoints (error < 1e-12, see [`VOLUME_FRACTION_POINTS`]).
+/// over the pieces between breakpoints (error < 1e-14, see [`VOLUME_FRACTION_POINTS`]).
 pub fn volume_fraction(c: &Vec3, radius: f64, domain: &AxisBox) -> f64 {
-    volume_fraction_with(c, radius, domain, &GaussLegendre::new(VOLUME_FRACTION_POINTS))
+    volume_fraction_with(
+        c,
+        radius,
+        domain,
+        &GaussLegendre::new(VOLUME_FRACTION_POINTS),
+    )
 }
 
 /// [`volume_fraction`] with a given rule (for convergence checks).
@@ -28,7 +33,9 @@ pub fn volume_fraction_with(c: &Vec3, r: f64, domain: &AxisBox, gl: &GaussLegend
     if hi <= lo {
         return 0.0;
     }
-    if domain.distance_to_boundary(c) >= r && (0..3).all(|i| c[i] >= domain.min[i] && c[i] <= domain.max[i]) {
+    if domain.distance_to_boundary(c) >= r
+        && (0..3).all(|i| c[i] >= domain.min[i] && c[i] <= domain.max[i])
+    {
         return 1.0;
     }
     // Breakpoints: where the slice disc's radius equals the distance from the centre to a
@@ -65,7 +72,10 @@ pub fn volume_fraction_with(c: &Vec3, r: f64, domain: &AxisBox, gl: &GaussLegend
             disc_rectangle_area(rho2.sqrt(), dy[0], dy[1], dz[0], dz[1])
         }
     };
-    let v: f64 = cuts.windows(2).map(|w| gl.integrate_clustered(w[0], w[1], area)).sum();
+    let v: f64 = cuts
+        .windows(2)
+        .map(|w| gl.integrate_clustered(w[0], w[1], area))
+        .sum();
     (v / ball).clamp(0.0, 1.0)
 }
 
@@ -112,7 +122,8 @@ fn disc_quadrant_area(rho: f64, a: f64, b: f64) -> f64 {
     // ∫ s dy between l and u (both in [−ρ, ρ]).
     let p = |y: f64| {
         let y = y.clamp(-rho, rho);
-        0.5 * (y * (rho * rho - y * y).max(0.0).sqrt() + rho * rho * (y / rho).clamp(-1.0, 1.0).asin())
+        0.5 * (y * (rho * rho - y * y).max(0.0).sqrt()
+            + rho * rho * (y / rho).clamp(-1.0, 1.0).asin())
     };
     let int_s = |l: f64, u: f64| if u > l { p(u) - p(l) } else { 0.0 };
     if b >= rho {
@@ -121,8 +132,16 @@ fn disc_quadrant_area(rho: f64, a: f64, b: f64) -> f64 {
     let c = (rho * rho - b * b).sqrt();
     // The piece (b + s) on [−c, min(a, c)].
     let u = a.min(c);
-    let mid = if u > -c { b * (u + c) + int_s(-c, u) } else { 0.0 };
-    let outer = if b >= 0.0 { 2.0 * int_s(-rho, a.min(-c)) + 2.0 * int_s(c, a) } else { 0.0 };
+    let mid = if u > -c {
+        b * (u + c) + int_s(-c, u)
+    } else {
+        0.0
+    };
+    let outer = if b >= 0.0 {
+        2.0 * int_s(-rho, a.min(-c)) + 2.0 * int_s(c, a)
+    } else {
+        0.0
+    };
     mid + outer
 }
 
@@ -139,13 +158,23 @@ mod tests {
     fn disc_rectangle_closed_forms() {
         let rho = 1.3;
         assert!((disc_rectangle_area(rho, -5.0, 5.0, -5.0, 5.0) - PI * rho * rho).abs() < 1e-14);
-        assert!((disc_rectangle_area(rho, 0.0, 5.0, -5.0, 5.0) - 0.5 * PI * rho * rho).abs() < 1e-14);
-        assert!((disc_rectangle_area(rho, 0.0, 5.0, 0.0, 5.0) - 0.25 * PI * rho * rho).abs() < 1e-14);
+        assert!(
+            (disc_rectangle_area(rho, 0.0, 5.0, -5.0, 5.0) - 0.5 * PI * rho * rho).abs() < 1e-14
+        );
+        assert!(
+            (disc_rectangle_area(rho, 0.0, 5.0, 0.0, 5.0) - 0.25 * PI * rho * rho).abs() < 1e-14
+        );
         // A segment: area of {y > d} = ρ² acos(d/ρ) − d sqrt(ρ² − d²).
         for d in [-1.0, -0.2, 0.0, 0.4, 1.2] {
             let seg = rho * rho * (d / rho).acos() - d * (rho * rho - d * d).sqrt();
-            assert!((disc_rectangle_area(rho, d, 9.0, -9.0, 9.0) - seg).abs() < 1e-14, "d={d}");
-            assert!((disc_rectangle_area(rho, -9.0, 9.0, d, 9.0) - seg).abs() < 1e-14, "d={d} (z)");
+            assert!(
+                (disc_rectangle_area(rho, d, 9.0, -9.0, 9.0) - seg).abs() < 1e-14,
+                "d={d}"
+            );
+            assert!(
+                (disc_rectangle_area(rho, -9.0, 9.0, d, 9.0) - seg).abs() < 1e-14,
+                "d={d} (z)"
+            );
         }
         // A small rectangle fully inside the disc.
         assert!((disc_rectangle_area(rho, -0.3, 0.2, 0.1, 0.5) - 0.5 * 0.4).abs() < 1e-14);
@@ -171,7 +200,7 @@ mod tests {
     fn volume_fraction_closed_forms() {
         let b = cube();
         let r = 1.0;
-        let tol = 1e-12;
+        let tol = 1e-14;
         assert_eq!(volume_fraction(&Vec3::new(3.5, 3.5, 3.5), r, &b), 1.0);
         assert!((volume_fraction(&Vec3::new(0.0, 3.5, 3.5), r, &b) - 0.5).abs() < tol);
         assert!((volume_fraction(&Vec3::new(0.0, 0.0, 3.5), r, &b) - 0.25).abs() < tol);
@@ -186,22 +215,27 @@ mod tests {
     }
 
     #[test]
-    fn volume_fraction_quadrature_error_is_below_1e_12() {
+    fn volume_fraction_quadrature_error_is_below_1e_14() {
         // Two and three cutting planes at arbitrary distances have no short closed form:
-        // compare 24 points per piece against 64.
+        // compare 48 points per piece against 128.
         let b = cube();
-        let fine = GaussLegendre::new(64);
-        for c in [Vec3::new(0.3, 0.6, 3.5), Vec3::new(0.2, 6.55, 0.45), Vec3::new(0.0, 0.5, 0.9), Vec3::new(6.8, 6.9, 6.95)] {
+        let fine = GaussLegendre::new(128);
+        for c in [
+            Vec3::new(0.3, 0.6, 3.5),
+            Vec3::new(0.2, 6.55, 0.45),
+            Vec3::new(0.0, 0.5, 0.9),
+            Vec3::new(6.8, 6.9, 6.95),
+        ] {
             let f = volume_fraction(&c, 1.0, &b);
             let g = volume_fraction_with(&c, 1.0, &b, &fine);
-            assert!((f - g).abs() < 1e-12, "{c}: {f} vs {g}");
+            assert!((f - g).abs() < 1e-14, "{c}: {f} vs {g}");
         }
         // A thin plate, thinner than the ball: both faces of one axis cut it.
         let plate = AxisBox::new(Vec3::zeros(), Vec3::new(4.0, 4.0, 0.5)).unwrap();
         let c = Vec3::new(2.0, 2.0, 0.25);
         // The slab |z| < 0.25 of the unit ball: π (2·0.25 − 2·0.25³/3) / (4π/3).
         let exact = PI * (0.5 - 2.0 * 0.25f64.powi(3) / 3.0) / (4.0 / 3.0 * PI);
-        assert!((volume_fraction(&c, 1.0, &plate) - exact).abs() < 1e-12);
+        assert!((volume_fraction(&c, 1.0, &plate) - exact).abs() < 1e-14);
     }
 
     #[test]

@@ -88,9 +88,19 @@ impl Kernel for CubicSpline {
             }
         } else if v < 2.0 {
             let q = 2.0 - v;
-            Profile { w: 0.25 * q * q * q, dw: -0.75 * q * q, dw_over_v: -0.75 * q * q / v, d2w: 1.5 * q }
+            Profile {
+                w: 0.25 * q * q * q,
+                dw: -0.75 * q * q,
+                dw_over_v: -0.75 * q * q / v,
+                d2w: 1.5 * q,
+            }
         } else {
-            Profile { w: 0.0, dw: 0.0, dw_over_v: 0.0, d2w: 0.0 }
+            Profile {
+                w: 0.0,
+                dw: 0.0,
+                dw_over_v: 0.0,
+                d2w: 0.0,
+            }
         }
     }
     fn plane_integral_times_h(&self) -> f64 {
@@ -118,7 +128,8 @@ mod tests {
         for i in 0..m {
             for j in 0..m {
                 for q in 0..m {
-                    let x = Vec3::new(i as f64 + 0.5, j as f64 + 0.5, q as f64 + 0.5) * d - Vec3::repeat(l / 2.0);
+                    let x = Vec3::new(i as f64 + 0.5, j as f64 + 0.5, q as f64 + 0.5) * d
+                        - Vec3::repeat(l / 2.0);
                     let w = k.value(&x, h) * d * d * d;
                     s0 += w;
                     s1 += x * w;
@@ -136,7 +147,10 @@ mod tests {
         let (s0, s1) = moments(&CubicSpline, 0.7, 80);
         assert!((s0 - 1.0).abs() < 3e-4, "∫W = {s0}");
         let (s0_fine, _) = moments(&CubicSpline, 0.7, 160);
-        assert!((s0_fine - 1.0).abs() < 0.3 * (s0 - 1.0).abs(), "second order: {s0} -> {s0_fine}");
+        assert!(
+            (s0_fine - 1.0).abs() < 0.3 * (s0 - 1.0).abs(),
+            "second order: {s0} -> {s0_fine}"
+        );
         assert!(s1.norm() < 1e3 * f64::EPSILON, "first moments {s1}");
     }
 
@@ -148,7 +162,11 @@ mod tests {
         let gl = crate::quadrature::GaussLegendre::new(8);
         let f = |r: f64| k.value(&Vec3::new(r, 0.0, 0.0), h) * 2.0 * std::f64::consts::PI * r;
         let s = gl.integrate(0.0, h, f) + gl.integrate(h, 2.0 * h, f);
-        assert!((s * h - 0.7).abs() < 8.0 * f64::EPSILON, "plane integral · h = {}", s * h);
+        assert!(
+            (s * h - 0.7).abs() < 8.0 * f64::EPSILON,
+            "plane integral · h = {}",
+            s * h
+        );
         assert_eq!(k.plane_integral_times_h(), 0.7);
     }
 
@@ -159,7 +177,12 @@ mod tests {
         let k = CubicSpline;
         let h = 0.8;
         let d = 1e-5 * h;
-        let pts = [Vec3::new(0.3, -0.2, 0.5), Vec3::new(1.1, 0.4, -0.3), Vec3::new(0.05, 0.02, -0.01), Vec3::new(-0.9, 0.9, 0.6)];
+        let pts = [
+            Vec3::new(0.3, -0.2, 0.5),
+            Vec3::new(1.1, 0.4, -0.3),
+            Vec3::new(0.05, 0.02, -0.01),
+            Vec3::new(-0.9, 0.9, 0.6),
+        ];
         let gscale = k.gradient(&Vec3::new(0.5 * h, 0.0, 0.0), h).norm();
         let hscale = 3.0 / (std::f64::consts::PI * h.powi(5));
         for x in pts {
@@ -169,17 +192,27 @@ mod tests {
                 let mut e = Vec3::zeros();
                 e[j] = d;
                 let fd = (k.value(&(x + e), h) - k.value(&(x - e), h)) / (2.0 * d);
-                assert!((fd - g[j]).abs() < 1e-7 * gscale, "∂W/∂x{j} at {x}: fd {fd} vs {}", g[j]);
+                assert!(
+                    (fd - g[j]).abs() < 1e-7 * gscale,
+                    "∂W/∂x{j} at {x}: fd {fd} vs {}",
+                    g[j]
+                );
                 let fdg = (k.gradient(&(x + e), h) - k.gradient(&(x - e), h)) / (2.0 * d);
                 for i in 0..3 {
-                    assert!((fdg[i] - hs[(i, j)]).abs() < 1e-7 * hscale, "W_,{i}{j} at {x}");
+                    assert!(
+                        (fdg[i] - hs[(i, j)]).abs() < 1e-7 * hscale,
+                        "W_,{i}{j} at {x}"
+                    );
                 }
             }
             assert!((hs.trace() - k.laplacian(&x, h)).abs() < 1e-13 * hscale);
         }
         // r = 0 limit: W_,ij(0) = −3 δ_ij / (π h⁵), ∇W(0) = 0.
         let h0 = k.hessian(&Vec3::zeros(), h);
-        assert!((h0 - Mat3::identity() * (-3.0 / (std::f64::consts::PI * h.powi(5)))).norm() < 1e-15 * hscale);
+        assert!(
+            (h0 - Mat3::identity() * (-3.0 / (std::f64::consts::PI * h.powi(5)))).norm()
+                < 1e-15 * hscale
+        );
         assert_eq!(k.gradient(&Vec3::zeros(), h), Vec3::zeros());
     }
 
@@ -194,7 +227,11 @@ mod tests {
         }
         // C² at v = 1 and continuity at v = 2.
         let (a, b) = (k.profile(1.0 - 1e-14), k.profile(1.0));
-        assert!((a.w - b.w).abs() < 1e-13 && (a.dw - b.dw).abs() < 1e-13 && (a.d2w - b.d2w).abs() < 1e-12);
+        assert!(
+            (a.w - b.w).abs() < 1e-13
+                && (a.dw - b.dw).abs() < 1e-13
+                && (a.d2w - b.d2w).abs() < 1e-12
+        );
         assert!(k.profile(2.0 - 1e-12).w < 1e-30);
     }
 }

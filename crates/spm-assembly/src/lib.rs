@@ -29,7 +29,9 @@ pub mod quadrature;
 pub mod weights;
 
 pub use kernel::{CubicSpline, Kernel};
-pub use operator_set::{assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, Discretization, OperatorSet};
+pub use operator_set::{
+    assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, Discretization, OperatorSet,
+};
 pub use weights::Weights;
 
 pub use spm_core::{BlockCsr, ScalarCsr};
@@ -66,7 +68,11 @@ where
 }
 
 /// Maps `f` over `0..n`, serially or with rayon, preserving order.
-pub(crate) fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(n: usize, par: Par, f: F) -> Vec<T> {
+pub(crate) fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(
+    n: usize,
+    par: Par,
+    f: F,
+) -> Vec<T> {
     match par {
         Par::Seq => (0..n).map(f).collect(),
         Par::Rayon => (0..n).into_par_iter().map(f).collect(),
@@ -83,23 +89,44 @@ mod tests {
     /// (FORMULATION.md); these are our values to 10 digits.
     #[test]
     fn interior_lattice_sum_k0() {
-        let k0 = [(1.0, -0.05592264160), (1.2, -0.5239291480), (1.5, -0.2239405204), (2.0, -0.01002898251)];
+        let k0 = [
+            (1.0, -0.05592264160),
+            (1.2, -0.5239291480),
+            (1.5, -0.2239405204),
+            (2.0, -0.01002898251),
+        ];
         for (hdx, expected) in k0 {
             let spec = SceneSpec::parse_with_overrides(
                 spm_scene::spec::DEFAULT_SCENE_TOML,
-                &[format!("kernel.h_over_dx={hdx}"), "lattice.n=17".into(), "domain.max=[8,8,8]".into()],
+                &[
+                    format!("kernel.h_over_dx={hdx}"),
+                    "lattice.n=17".into(),
+                    "domain.max=[8,8,8]".into(),
+                ],
             )
             .unwrap();
             let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
             let centre = p.len() / 2;
             let dx = p.dx();
-            let s: spm_core::Mat3 = ops.stiffness.row(centre).map(|(_, m)| m).sum::<spm_core::Mat3>() * (dx * dx);
+            let s: spm_core::Mat3 = ops
+                .stiffness
+                .row(centre)
+                .map(|(_, m)| m)
+                .sum::<spm_core::Mat3>()
+                * (dx * dx);
             let off = s - spm_core::Mat3::identity() * s[(0, 0)];
             for i in 0..3 {
-                assert!((s[(i, i)] - expected).abs() < 1e-10, "h/dx {hdx}: K0 = {}", s[(i, i)]);
+                assert!(
+                    (s[(i, i)] - expected).abs() < 1e-10,
+                    "h/dx {hdx}: K0 = {}",
+                    s[(i, i)]
+                );
             }
             // Off-diagonal: cancellation of O(1) terms, rounding of ~300 terms of size ≤ 10.
-            assert!(off.norm() < 1e4 * f64::EPSILON, "h/dx {hdx}: off-diagonal {off}");
+            assert!(
+                off.norm() < 1e4 * f64::EPSILON,
+                "h/dx {hdx}: off-diagonal {off}"
+            );
         }
     }
 }

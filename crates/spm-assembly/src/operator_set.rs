@@ -35,7 +35,10 @@ pub struct AssemblyParams {
 
 impl Default for AssemblyParams {
     fn default() -> Self {
-        Self { par: Par::Rayon, memory_limit: None }
+        Self {
+            par: Par::Rayon,
+            memory_limit: None,
+        }
     }
 }
 
@@ -52,7 +55,12 @@ pub enum AssemblyError {
          reduce lattice.n or kernel.h_over_dx",
         *estimate as f64 / 1e9, *limit as f64 / 1e9
     )]
-    TooLarge { estimate: u64, limit: u64, particles: u64, pairs_per_particle: f64 },
+    TooLarge {
+        estimate: u64,
+        limit: u64,
+        particles: u64,
+        pairs_per_particle: f64,
+    },
 }
 
 /// The assembled operators of one geometry (see the crate docs for shapes and equations).
@@ -87,13 +95,17 @@ pub struct OperatorSet {
 /// the peak of the largest operator, which the factor 2 on one block operator accounts for.
 pub fn estimate_bytes(dims: [usize; 3], spacing: [f64; 3], radius: f64) -> (u64, f64) {
     let n = dims.iter().map(|&d| d as f64).product::<f64>();
-    let interior = dims.iter().map(|&d| d.saturating_sub(2) as f64).product::<f64>();
+    let interior = dims
+        .iter()
+        .map(|&d| d.saturating_sub(2) as f64)
+        .product::<f64>();
     let nb = n - interior;
     let cell: f64 = spacing.iter().product();
     let ball = (4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / cell + 1.0).min(n);
     let pairs = n * ball;
     let boundary_pairs = nb * ball;
-    let bytes = pairs * (4.0 + 3.0 * 76.0 + 2.0 * 12.0) + boundary_pairs * (76.0 + 12.0) + n * 200.0;
+    let bytes =
+        pairs * (4.0 + 3.0 * 76.0 + 2.0 * 12.0) + boundary_pairs * (76.0 + 12.0) + n * 200.0;
     (bytes as u64, ball)
 }
 
@@ -108,7 +120,10 @@ pub fn available_memory() -> Option<u64> {
 /// Builds the scene's particles and assembles every operator the scene needs (the filter
 /// only when `filter.alpha > 0`, D only when de-convolution is on), after checking the
 /// memory estimate.
-pub fn assemble_scene(spec: &SceneSpec, params: AssemblyParams) -> Result<(Particles, OperatorSet), AssemblyError> {
+pub fn assemble_scene(
+    spec: &SceneSpec,
+    params: AssemblyParams,
+) -> Result<(Particles, OperatorSet), AssemblyError> {
     spec.validate()?;
     let domain = spec.domain()?;
     let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
@@ -130,24 +145,46 @@ pub fn assemble_scene(spec: &SceneSpec, params: AssemblyParams) -> Result<(Parti
         }
     }
     let particles = spec.particles()?;
-    let ops = assemble(&particles, kernel.as_ref(), h, spec.material()?, spec, params.par);
+    let ops = assemble(
+        &particles,
+        kernel.as_ref(),
+        h,
+        spec.material()?,
+        spec,
+        params.par,
+    );
     Ok((particles, ops))
 }
 
 /// Assembles the operators of `particles` with the scene's formulation, filter and
 /// de-convolution settings.
-pub fn assemble(particles: &Particles, kernel: &dyn Kernel, h: f64, material: Material, spec: &SceneSpec, par: Par) -> OperatorSet {
+pub fn assemble(
+    particles: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    material: Material,
+    spec: &SceneSpec,
+    par: Par,
+) -> OperatorSet {
     let t0 = Instant::now();
     let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
     let t1 = Instant::now();
-    let d = Discretization { particles, neighbors: &neighbors, kernel, h, material, formulation: spec.formulation };
+    let d = Discretization {
+        particles,
+        neighbors: &neighbors,
+        kernel,
+        h,
+        material,
+        formulation: spec.formulation,
+    };
     let weights = Weights::compute(&d, par);
     let t2 = Instant::now();
     let stiffness = operators::stiffness(&d, &weights, par);
     let boundary = operators::boundary(&d, &weights, par);
     let system = operators::system(&d, &weights, par);
     let traction = operators::traction(&d, &weights, par);
-    let filter = (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
+    let filter =
+        (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
     let deconvolution = match spec.deconvolution.method {
         DeconvolutionMethod::None => None,
         DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
@@ -162,6 +199,10 @@ pub fn assemble(particles: &Particles, kernel: &dyn Kernel, h: f64, material: Ma
         traction,
         filter,
         deconvolution,
-        seconds: [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()],
+        seconds: [
+            (t1 - t0).as_secs_f64(),
+            (t2 - t1).as_secs_f64(),
+            (t3 - t2).as_secs_f64(),
+        ],
     }
 }

@@ -44,7 +44,13 @@ pub fn stiffness(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCs
         d.neighbors
             .of(a)
             .iter()
-            .map(|&b| (b, stiffness_block(d, &(p.positions[a] - p.positions[b as usize])) * w.volume[b as usize]))
+            .map(|&b| {
+                (
+                    b,
+                    stiffness_block(d, &(p.positions[a] - p.positions[b as usize]))
+                        * w.volume[b as usize],
+                )
+            })
             .collect()
     })
 }
@@ -89,13 +95,16 @@ pub fn system(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
 pub fn traction(d: &Discretization, w: &Weights, par: Par) -> spm_core::ScalarCsr {
     let p = d.particles;
     let nb = p.boundary.len();
-    let weight = |a: usize, b: usize| d.kernel.value(&(p.positions[a] - p.positions[b]), d.h) * w.area[b];
+    let weight =
+        |a: usize, b: usize| d.kernel.value(&(p.positions[a] - p.positions[b]), d.h) * w.area[b];
     match d.formulation.traction {
         Traction::Consistent => scalar_rows(p.len(), nb, par, |a| {
             d.neighbors
                 .of(a)
                 .iter()
-                .filter_map(|&b| p.boundary_index[b as usize].map(|j| (j, w.alpha[a] * weight(a, b as usize))))
+                .filter_map(|&b| {
+                    p.boundary_index[b as usize].map(|j| (j, w.alpha[a] * weight(a, b as usize)))
+                })
                 .collect()
         }),
         Traction::Lumped => scalar_rows(p.len(), nb, par, |a| match p.boundary_index[a] {

@@ -34,7 +34,13 @@ pub enum RowClass {
 }
 
 impl RowClass {
-    pub const ALL: [RowClass; 5] = [RowClass::InteriorFar, RowClass::InteriorNear, RowClass::Face, RowClass::Edge, RowClass::Corner];
+    pub const ALL: [RowClass; 5] = [
+        RowClass::InteriorFar,
+        RowClass::InteriorNear,
+        RowClass::Face,
+        RowClass::Edge,
+        RowClass::Corner,
+    ];
 
     /// The class of particle `a` for support radius `radius`.
     pub fn of(p: &Particles, a: usize, radius: f64) -> RowClass {
@@ -81,11 +87,21 @@ pub fn patch_strain() -> Mat3 {
 }
 
 /// Runs the three patch tests on `ops` (see the module docs for the normalisation).
-pub fn patch_tests(p: &Particles, ops: &OperatorSet, material: &Material, radius: f64) -> PatchReport {
+pub fn patch_tests(
+    p: &Particles,
+    ops: &OperatorSet,
+    material: &Material,
+    radius: f64,
+) -> PatchReport {
     let n = p.len();
     let h = ops.h;
     let centre = (p.domain.min + p.domain.max) * 0.5;
-    let field = |f: &dyn Fn(&Vec3) -> Vec3| -> Vec<f64> { p.positions.iter().flat_map(|x| f(x).iter().copied().collect::<Vec<_>>()).collect() };
+    let field = |f: &dyn Fn(&Vec3) -> Vec3| -> Vec<f64> {
+        p.positions
+            .iter()
+            .flat_map(|x| f(x).iter().copied().collect::<Vec<_>>())
+            .collect()
+    };
     let apply = |u: &[f64], traction: Option<&[f64]>| -> Vec<f64> {
         let mut r = vec![0.0; 3 * n];
         ops.system.mul_vec(u, &mut r, Par::Seq);
@@ -100,7 +116,9 @@ pub fn patch_tests(p: &Particles, ops: &OperatorSet, material: &Material, radius
     };
     let norm_at = |r: &[f64], a: usize| Vec3::new(r[3 * a], r[3 * a + 1], r[3 * a + 2]).norm();
 
-    let translations: Vec<Vec<f64>> = (0..3).map(|k| apply(&field(&|_| Vec3::ith(k, 1.0)), None)).collect();
+    let translations: Vec<Vec<f64>> = (0..3)
+        .map(|k| apply(&field(&|_| Vec3::ith(k, 1.0)), None))
+        .collect();
     let omega = Vec3::new(1.0, 2.0, 3.0).normalize();
     let rotation = apply(&field(&|x| omega.cross(&(x - centre))), None);
     let eps = patch_strain();
@@ -117,7 +135,9 @@ pub fn patch_tests(p: &Particles, ops: &OperatorSet, material: &Material, radius
 
     let mut classes = Vec::new();
     for class in RowClass::ALL {
-        let rows: Vec<usize> = (0..n).filter(|&a| RowClass::of(p, a, radius) == class).collect();
+        let rows: Vec<usize> = (0..n)
+            .filter(|&a| RowClass::of(p, a, radius) == class)
+            .collect();
         if rows.is_empty() {
             continue;
         }

@@ -51,7 +51,9 @@ impl GaussLegendre {
     /// much faster.
     pub fn integrate_clustered(&self, a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
         let l = b - a;
-        self.integrate(0.0, 1.0, |u| f(a + l * u * u * (3.0 - 2.0 * u)) * 6.0 * l * u * (1.0 - u))
+        self.integrate(0.0, 1.0, |u| {
+            f(a + l * u * u * (3.0 - 2.0 * u)) * 6.0 * l * u * (1.0 - u)
+        })
     }
 }
 
@@ -79,7 +81,10 @@ mod tests {
             let g = GaussLegendre::new(m);
             for p in 0..2 * m {
                 let s = g.integrate(0.0, 1.0, |x| x.powi(p as i32));
-                assert!((s - 1.0 / (p as f64 + 1.0)).abs() < 32.0 * f64::EPSILON, "m={m} p={p}: {s}");
+                assert!(
+                    (s - 1.0 / (p as f64 + 1.0)).abs() < 32.0 * f64::EPSILON,
+                    "m={m} p={p}: {s}"
+                );
             }
         }
     }

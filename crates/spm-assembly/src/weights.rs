@@ -37,7 +37,13 @@ impl Weights {
         let n = p.len();
         let s = h / d.kernel.plane_integral_times_h();
 
-        let kernel_sum = map_rows(n, par, |a| d.neighbors.of(a).iter().map(|&b| W(a, b as usize)).sum::<f64>());
+        let kernel_sum = map_rows(n, par, |a| {
+            d.neighbors
+                .of(a)
+                .iter()
+                .map(|&b| W(a, b as usize))
+                .sum::<f64>()
+        });
         let fv = map_rows(n, par, |a| {
             let x = &p.positions[a];
             let applies = match d.formulation.volume_factor {
@@ -57,8 +63,13 @@ impl Weights {
                 return (0.0, 0.0);
             }
             let fa = area_fraction(&p.positions[a], R, &p.domain);
-            let bsum: f64 =
-                d.neighbors.of(a).iter().filter(|&&b| p.boundary_index[b as usize].is_some()).map(|&b| W(a, b as usize)).sum();
+            let bsum: f64 = d
+                .neighbors
+                .of(a)
+                .iter()
+                .filter(|&&b| p.boundary_index[b as usize].is_some())
+                .map(|&b| W(a, b as usize))
+                .sum();
             (fa, fa / (s * bsum))
         });
         let alpha = map_rows(n, par, |a| {
@@ -68,12 +79,25 @@ impl Weights {
                 Shepard::None => false,
             };
             if applies {
-                1.0 / d.neighbors.of(a).iter().map(|&b| W(a, b as usize) * volume[b as usize]).sum::<f64>()
+                1.0 / d
+                    .neighbors
+                    .of(a)
+                    .iter()
+                    .map(|&b| W(a, b as usize) * volume[b as usize])
+                    .sum::<f64>()
             } else {
                 1.0
             }
         });
         let (fa, area) = fa_area.into_iter().unzip();
-        Self { kernel_sum, fv, volume, fa, area, alpha, s }
+        Self {
+            kernel_sum,
+            fv,
+            volume,
+            fa,
+            area,
+            alpha,
+            s,
+        }
     }
 }

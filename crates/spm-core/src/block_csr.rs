@@ -46,7 +46,9 @@ pub enum BlockCsrError {
     RowPtr { row: usize, nnz: usize },
     #[error("{cols} column indices but {blocks} blocks")]
     Lengths { cols: usize, blocks: usize },
-    #[error("block row {row}: column {col} out of range (ncols = {ncols}) or not strictly increasing")]
+    #[error(
+        "block row {row}: column {col} out of range (ncols = {ncols}) or not strictly increasing"
+    )]
     Column { row: usize, col: u32, ncols: usize },
     #[error("dimension {dim} does not fit the u32 column indices")]
     TooLarge { dim: usize },
@@ -61,7 +63,13 @@ impl TryFrom<BlockCsrParts> for BlockCsr {
 
 impl From<BlockCsr> for BlockCsrParts {
     fn from(m: BlockCsr) -> Self {
-        BlockCsrParts { nrows: m.nrows, ncols: m.ncols, row_ptr: m.row_ptr, cols: m.cols, blocks: m.blocks }
+        BlockCsrParts {
+            nrows: m.nrows,
+            ncols: m.ncols,
+            row_ptr: m.row_ptr,
+            cols: m.cols,
+            blocks: m.blocks,
+        }
     }
 }
 
@@ -78,10 +86,16 @@ impl BlockCsr {
             return Err(BlockCsrError::TooLarge { dim: ncols });
         }
         if row_ptr.len() != nrows + 1 {
-            return Err(BlockCsrError::RowPtrLength { len: row_ptr.len(), expected: nrows + 1 });
+            return Err(BlockCsrError::RowPtrLength {
+                len: row_ptr.len(),
+                expected: nrows + 1,
+            });
         }
         if cols.len() != blocks.len() {
-            return Err(BlockCsrError::Lengths { cols: cols.len(), blocks: blocks.len() });
+            return Err(BlockCsrError::Lengths {
+                cols: cols.len(),
+                blocks: blocks.len(),
+            });
         }
         let nnz = cols.len();
         if row_ptr[0] != 0 || row_ptr[nrows] != nnz {
@@ -100,7 +114,13 @@ impl BlockCsr {
                 prev = Some(c);
             }
         }
-        Ok(Self { nrows, ncols, row_ptr, cols, blocks })
+        Ok(Self {
+            nrows,
+            ncols,
+            row_ptr,
+            cols,
+            blocks,
+        })
     }
 
     /// Builds a matrix from per-row lists of `(column, block)` with strictly increasing
@@ -122,7 +142,8 @@ impl BlockCsr {
             }
             row_ptr.push(cols.len());
         }
-        Self::try_from_parts(nrows, ncols, row_ptr, cols, blocks).expect("assembled rows must form a valid BlockCsr")
+        Self::try_from_parts(nrows, ncols, row_ptr, cols, blocks)
+            .expect("assembled rows must form a valid BlockCsr")
     }
 
     /// Number of block rows (particles of the rows).
@@ -163,14 +184,19 @@ impl BlockCsr {
     /// The blocks of row `a` as `(column, block)` pairs.
     pub fn row(&self, a: usize) -> impl Iterator<Item = (usize, Mat3)> + '_ {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-        self.cols[s..e].iter().zip(&self.blocks[s..e]).map(|(&c, b)| (c as usize, from_row_major(b)))
+        self.cols[s..e]
+            .iter()
+            .zip(&self.blocks[s..e])
+            .map(|(&c, b)| (c as usize, from_row_major(b)))
     }
 
     /// Block `(a, b)`, or `None` when it is not stored.
     pub fn block(&self, a: usize, b: usize) -> Option<Mat3> {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
         let cols = &self.cols[s..e];
-        cols.binary_search(&(b as u32)).ok().map(|k| from_row_major(&self.blocks[s + k]))
+        cols.binary_search(&(b as u32))
+            .ok()
+            .map(|k| from_row_major(&self.blocks[s + k]))
     }
 
     /// `y = A x` for interleaved 3-vectors (`x.len() == 3 ncols`, `y.len() == 3 nrows`).
@@ -178,8 +204,16 @@ impl BlockCsr {
     /// Each row is summed over its blocks in storage order by one writer, so the result is
     /// bit-identical for [`Par::Seq`] and [`Par::Rayon`] at any thread count.
     pub fn mul_vec(&self, x: &[Real], y: &mut [Real], par: Par) {
-        assert_eq!(x.len(), 3 * self.ncols, "BlockCsr::mul_vec: x has the wrong length");
-        assert_eq!(y.len(), 3 * self.nrows, "BlockCsr::mul_vec: y has the wrong length");
+        assert_eq!(
+            x.len(),
+            3 * self.ncols,
+            "BlockCsr::mul_vec: x has the wrong length"
+        );
+        assert_eq!(
+            y.len(),
+            3 * self.nrows,
+            "BlockCsr::mul_vec: y has the wrong length"
+        );
         match par {
             Par::Seq => self.rows_into(0, y, x),
             Par::Rayon => y
@@ -244,7 +278,10 @@ impl BlockCsr {
 
     /// The same matrix as a `faer` compressed-column matrix.
     pub fn to_faer(&self) -> faer::sparse::SparseColMat<usize, Real> {
-        let triplets: Vec<_> = self.triplets().map(|(r, c, v)| faer::sparse::Triplet::new(r, c, v)).collect();
+        let triplets: Vec<_> = self
+            .triplets()
+            .map(|(r, c, v)| faer::sparse::Triplet::new(r, c, v))
+            .collect();
         faer::sparse::SparseColMat::try_new_from_triplets(3 * self.nrows, 3 * self.ncols, &triplets)
             .expect("BlockCsr entries are unique and in range")
     }
@@ -261,7 +298,17 @@ impl BlockCsr {
 
 #[inline]
 fn to_row_major(m: &Mat3) -> [Real; 9] {
-    [m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)], m[(2, 0)], m[(2, 1)], m[(2, 2)]]
+    [
+        m[(0, 0)],
+        m[(0, 1)],
+        m[(0, 2)],
+        m[(1, 0)],
+        m[(1, 1)],
+        m[(1, 2)],
+        m[(2, 0)],
+        m[(2, 1)],
+        m[(2, 2)],
+    ]
 }
 
 #[inline]
@@ -275,7 +322,10 @@ mod tests {
 
     fn sample() -> BlockCsr {
         let m = |s: f64| Mat3::from_fn(|i, k| s + (3 * i + k) as f64);
-        BlockCsr::from_rows(3, vec![vec![(0, m(1.0)), (2, m(10.0))], vec![], vec![(1, m(-5.0))]])
+        BlockCsr::from_rows(
+            3,
+            vec![vec![(0, m(1.0)), (2, m(10.0))], vec![], vec![(1, m(-5.0))]],
+        )
     }
 
     #[test]

@@ -50,7 +50,10 @@ impl Material {
         }
         let bound = -2.0 * self.mu / 3.0;
         if self.lambda <= bound {
-            return Err(MaterialError::BulkModulus { lambda: self.lambda, bound });
+            return Err(MaterialError::BulkModulus {
+                lambda: self.lambda,
+                bound,
+            });
         }
         if self.rho <= 0.0 {
             return Err(MaterialError::Density { rho: self.rho });
@@ -85,9 +88,18 @@ mod tests {
 
     #[test]
     fn rejects_each_bad_parameter_by_name() {
-        assert!(matches!(Material::new(1.0, 0.0, 1.0), Err(MaterialError::ShearModulus { .. })));
-        assert!(matches!(Material::new(-1.0, 1.0, 1.0), Err(MaterialError::BulkModulus { .. })));
-        assert!(matches!(Material::new(1.0, 1.0, 0.0), Err(MaterialError::Density { .. })));
+        assert!(matches!(
+            Material::new(1.0, 0.0, 1.0),
+            Err(MaterialError::ShearModulus { .. })
+        ));
+        assert!(matches!(
+            Material::new(-1.0, 1.0, 1.0),
+            Err(MaterialError::BulkModulus { .. })
+        ));
+        assert!(matches!(
+            Material::new(1.0, 1.0, 0.0),
+            Err(MaterialError::Density { .. })
+        ));
         let e = Material::new(f64::NAN, 1.0, 1.0).unwrap_err();
         assert!(e.to_string().contains("material.lambda"), "{e}");
         // λ slightly above −2μ/3 is legal (auxetic but stable).

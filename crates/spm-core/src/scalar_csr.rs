@@ -30,14 +30,23 @@ impl ScalarCsr {
         for row in rows {
             let mut prev: Option<u32> = None;
             for (c, v) in row {
-                assert!((c as usize) < ncols && prev.is_none_or(|p| p < c), "ScalarCsr::from_rows: bad column {c}");
+                assert!(
+                    (c as usize) < ncols && prev.is_none_or(|p| p < c),
+                    "ScalarCsr::from_rows: bad column {c}"
+                );
                 prev = Some(c);
                 cols.push(c);
                 values.push(v);
             }
             row_ptr.push(cols.len());
         }
-        Self { nrows, ncols, row_ptr, cols, values }
+        Self {
+            nrows,
+            ncols,
+            row_ptr,
+            cols,
+            values,
+        }
     }
 
     pub fn nrows(&self) -> usize {
@@ -57,7 +66,10 @@ impl ScalarCsr {
     /// The entries of row `a` as `(column, value)`.
     pub fn row(&self, a: usize) -> impl Iterator<Item = (usize, Real)> + '_ {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-        self.cols[s..e].iter().zip(&self.values[s..e]).map(|(&c, &v)| (c as usize, v))
+        self.cols[s..e]
+            .iter()
+            .zip(&self.values[s..e])
+            .map(|(&c, &v)| (c as usize, v))
     }
 
     /// `(row, col, value)` in row-major order.
@@ -93,15 +105,21 @@ impl ScalarCsr {
         };
         match par {
             Par::Seq => rows(0, y),
-            Par::Rayon => {
-                y.par_chunks_mut(C * ROWS_PER_TASK).enumerate().for_each(|(t, ch)| rows(t * ROWS_PER_TASK, ch))
-            }
+            Par::Rayon => y
+                .par_chunks_mut(C * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, ch)| rows(t * ROWS_PER_TASK, ch)),
         }
     }
 
     /// The same matrix as an `sprs` CSR matrix.
     pub fn to_sprs(&self) -> sprs::CsMat<Real> {
         let indices = self.cols.iter().map(|&c| c as usize).collect();
-        sprs::CsMat::new((self.nrows, self.ncols), self.row_ptr.clone(), indices, self.values.clone())
+        sprs::CsMat::new(
+            (self.nrows, self.ncols),
+            self.row_ptr.clone(),
+            indices,
+            self.values.clone(),
+        )
     }
 }

@@ -21,7 +21,14 @@ pub enum Face {
 
 impl Face {
     /// All faces in index order.
-    pub const ALL: [Face; 6] = [Face::XMin, Face::XMax, Face::YMin, Face::YMax, Face::ZMin, Face::ZMax];
+    pub const ALL: [Face; 6] = [
+        Face::XMin,
+        Face::XMax,
+        Face::YMin,
+        Face::YMax,
+        Face::ZMin,
+        Face::ZMax,
+    ];
 
     /// 0..6 in the order of [`Face::ALL`].
     pub fn index(self) -> usize {
@@ -66,7 +73,10 @@ impl AxisBox {
                 return Err(SceneError::invalid(
                     format!("domain.max[{axis}]"),
                     max[axis],
-                    format!("greater than domain.min[{axis}] = {} (the box is empty or inverted)", min[axis]),
+                    format!(
+                        "greater than domain.min[{axis}] = {} (the box is empty or inverted)",
+                        min[axis]
+                    ),
                 ));
             }
         }
@@ -97,6 +107,8 @@ impl AxisBox {
     }
     /// Distance from `x` (inside the box) to the nearest face.
     pub fn distance_to_boundary(&self, x: &Vec3) -> f64 {
-        (0..3).map(|i| (x[i] - self.min[i]).min(self.max[i] - x[i])).fold(f64::INFINITY, f64::min)
+        (0..3)
+            .map(|i| (x[i] - self.min[i]).min(self.max[i] - x[i]))
+            .fold(f64::INFINITY, f64::min)
     }
 }

@@ -45,7 +45,11 @@ pub const MAX_JITTER: f64 = 0.5;
 
 impl Particles {
     /// Validates a lattice description and returns its points per axis, without building it.
-    pub fn lattice_dims(domain: &AxisBox, spec: LatticeSpec, jitter: f64) -> Result<[usize; 3], SceneError> {
+    pub fn lattice_dims(
+        domain: &AxisBox,
+        spec: LatticeSpec,
+        jitter: f64,
+    ) -> Result<[usize; 3], SceneError> {
         let size = domain.size();
         let dims = match spec {
             LatticeSpec::PointsPerSide(n) => {
@@ -62,7 +66,11 @@ impl Particles {
             }
             LatticeSpec::Spacing(dx) => {
                 if !(dx.is_finite() && dx > 0.0) {
-                    return Err(SceneError::invalid("lattice.spacing", dx, "a finite spacing > 0"));
+                    return Err(SceneError::invalid(
+                        "lattice.spacing",
+                        dx,
+                        "a finite spacing > 0",
+                    ));
                 }
                 let mut n = [0; 3];
                 for axis in 0..3 {
@@ -75,7 +83,11 @@ impl Particles {
                         ));
                     }
                     if cells > 1e8 {
-                        return Err(SceneError::invalid("lattice.spacing", dx, "at most 1e8 cells per side"));
+                        return Err(SceneError::invalid(
+                            "lattice.spacing",
+                            dx,
+                            "at most 1e8 cells per side",
+                        ));
                     }
                     n[axis] = cells as usize + 1;
                 }
@@ -83,11 +95,19 @@ impl Particles {
             }
         };
         if !(jitter.is_finite() && (0.0..MAX_JITTER).contains(&jitter)) {
-            return Err(SceneError::invalid("lattice.jitter", jitter, format!("a fraction of the spacing in [0, {MAX_JITTER})")));
+            return Err(SceneError::invalid(
+                "lattice.jitter",
+                jitter,
+                format!("a fraction of the spacing in [0, {MAX_JITTER})"),
+            ));
         }
         match dims.iter().try_fold(1usize, |acc, &k| acc.checked_mul(k)) {
             Some(c) if c <= u32::MAX as usize => Ok(dims),
-            _ => Err(SceneError::invalid("lattice.n", format!("{dims:?}"), "fewer than 2^32 particles")),
+            _ => Err(SceneError::invalid(
+                "lattice.n",
+                format!("{dims:?}"),
+                "fewer than 2^32 particles",
+            )),
         }
     }
 
@@ -97,7 +117,12 @@ impl Particles {
     /// Interior points move in all three coordinates; boundary points move only within their
     /// faces (a face point in its two tangential coordinates, an edge point along the edge,
     /// corners not at all), so the boundary stays the box.
-    pub fn lattice(domain: AxisBox, spec: LatticeSpec, jitter: f64, seed: u64) -> Result<Self, SceneError> {
+    pub fn lattice(
+        domain: AxisBox,
+        spec: LatticeSpec,
+        jitter: f64,
+        seed: u64,
+    ) -> Result<Self, SceneError> {
         let dims = Self::lattice_dims(&domain, spec, jitter)?;
         let count = dims.iter().product::<usize>();
         let size = domain.size();
@@ -138,12 +163,28 @@ impl Particles {
                         boundary_index.push(Some(boundary.len() as u32));
                         boundary.push(a);
                         let share = 1.0 / on.len() as f64;
-                        facets.push(on.into_iter().map(|face| Facet { face, normal: face.normal(), share }).collect());
+                        facets.push(
+                            on.into_iter()
+                                .map(|face| Facet {
+                                    face,
+                                    normal: face.normal(),
+                                    share,
+                                })
+                                .collect(),
+                        );
                     }
                 }
             }
         }
-        Ok(Self { domain, dims, spacing, positions, boundary_index, boundary, facets })
+        Ok(Self {
+            domain,
+            dims,
+            spacing,
+            positions,
+            boundary_index,
+            boundary,
+            facets,
+        })
     }
 
     /// Number of particles N.
@@ -183,7 +224,8 @@ mod tests {
 
     #[test]
     fn counts_facets_and_order() {
-        let p = Particles::lattice(unit_box(), LatticeSpec::PointsPerSide([5, 3, 4]), 0.0, 0).unwrap();
+        let p =
+            Particles::lattice(unit_box(), LatticeSpec::PointsPerSide([5, 3, 4]), 0.0, 0).unwrap();
         assert_eq!(p.len(), 60);
         let interior = 3 * 1 * 2;
         assert_eq!(p.boundary.len(), 60 - interior);
@@ -208,7 +250,8 @@ mod tests {
         assert_eq!(p.dims, [5, 3, 7]);
         let e = Particles::lattice(unit_box(), LatticeSpec::Spacing(0.4), 0.0, 0).unwrap_err();
         assert!(e.to_string().contains("lattice.spacing"), "{e}");
-        let e = Particles::lattice(unit_box(), LatticeSpec::PointsPerSide([1, 3, 3]), 0.0, 0).unwrap_err();
+        let e = Particles::lattice(unit_box(), LatticeSpec::PointsPerSide([1, 3, 3]), 0.0, 0)
+            .unwrap_err();
         assert!(e.to_string().contains("lattice.n[0]"), "{e}");
     }
 

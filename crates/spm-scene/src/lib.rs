@@ -30,7 +30,11 @@ pub use spec::SceneSpec;
 pub enum SceneError {
     /// A parameter out of its admissible range (`key` is its dotted path in a scene file).
     #[error("{key} = {value}: {expected}")]
-    Invalid { key: String, value: String, expected: String },
+    Invalid {
+        key: String,
+        value: String,
+        expected: String,
+    },
     /// The scene file does not parse (unknown key, wrong type, …).
     #[error("scene file: {0}")]
     Parse(String),
@@ -40,7 +44,15 @@ pub enum SceneError {
 }
 
 impl SceneError {
-    pub(crate) fn invalid(key: impl Into<String>, value: impl std::fmt::Display, expected: impl Into<String>) -> Self {
-        SceneError::Invalid { key: key.into(), value: value.to_string(), expected: expected.into() }
+    pub(crate) fn invalid(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        SceneError::Invalid {
+            key: key.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
     }
 }

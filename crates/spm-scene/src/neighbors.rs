@@ -27,22 +27,33 @@ impl Neighbors {
     /// If `radius` is not finite and positive or a position is not finite (caller bugs; scenes
     /// are validated before).
     pub fn build(positions: &[Vec3], radius: f64, par: Par) -> Self {
-        assert!(radius.is_finite() && radius > 0.0, "Neighbors::build: radius must be > 0");
+        assert!(
+            radius.is_finite() && radius > 0.0,
+            "Neighbors::build: radius must be > 0"
+        );
         let n = positions.len();
         if n == 0 {
-            return Self { radius, offsets: vec![0], indices: vec![] };
+            return Self {
+                radius,
+                offsets: vec![0],
+                indices: vec![],
+            };
         }
         let mut lo = positions[0];
         let mut hi = positions[0];
         for x in positions {
-            assert!(x.iter().all(|c| c.is_finite()), "Neighbors::build: non-finite position");
+            assert!(
+                x.iter().all(|c| c.is_finite()),
+                "Neighbors::build: non-finite position"
+            );
             lo = lo.inf(x);
             hi = hi.sup(x);
         }
         // A margin of 1e-9 relative makes the adjacency guarantee immune to rounding in the
         // cell coordinate (errors ~1e-16 relative).
         let cell = radius * (1.0 + 1e-9);
-        let dims: [usize; 3] = std::array::from_fn(|i| ((hi[i] - lo[i]) / cell).floor() as usize + 1);
+        let dims: [usize; 3] =
+            std::array::from_fn(|i| ((hi[i] - lo[i]) / cell).floor() as usize + 1);
         let cell_of = |x: &Vec3| -> [usize; 3] {
             std::array::from_fn(|i| (((x[i] - lo[i]) / cell).floor() as usize).min(dims[i] - 1))
         };
@@ -99,7 +110,11 @@ impl Neighbors {
         let r2 = radius * radius;
         let rows = positions
             .iter()
-            .map(|xa| (0..positions.len() as u32).filter(|&b| within(xa, &positions[b as usize], r2)).collect())
+            .map(|xa| {
+                (0..positions.len() as u32)
+                    .filter(|&b| within(xa, &positions[b as usize], r2))
+                    .collect()
+            })
             .collect();
         Self::from_rows(radius, rows)
     }
@@ -112,7 +127,11 @@ impl Neighbors {
             indices.extend_from_slice(&r);
             offsets.push(indices.len());
         }
-        Self { radius, offsets, indices }
+        Self {
+            radius,
+            offsets,
+            indices,
+        }
     }
 
     /// The support radius the search used.
@@ -145,11 +164,24 @@ mod tests {
     #[test]
     fn cell_list_equals_brute_force_on_random_points() {
         let mut rng = SplitMix64::new(3);
-        let pts: Vec<Vec3> =
-            (0..700).map(|_| Vec3::new(rng.next_symmetric() * 3.0, rng.next_symmetric(), rng.next_symmetric() * 2.0)).collect();
+        let pts: Vec<Vec3> = (0..700)
+            .map(|_| {
+                Vec3::new(
+                    rng.next_symmetric() * 3.0,
+                    rng.next_symmetric(),
+                    rng.next_symmetric() * 2.0,
+                )
+            })
+            .collect();
         for r in [0.05, 0.37, 1.0, 10.0] {
-            assert_eq!(Neighbors::build(&pts, r, Par::Rayon), Neighbors::brute_force(&pts, r));
-            assert_eq!(Neighbors::build(&pts, r, Par::Seq), Neighbors::brute_force(&pts, r));
+            assert_eq!(
+                Neighbors::build(&pts, r, Par::Rayon),
+                Neighbors::brute_force(&pts, r)
+            );
+            assert_eq!(
+                Neighbors::build(&pts, r, Par::Seq),
+                Neighbors::brute_force(&pts, r)
+            );
         }
     }
 
@@ -159,14 +191,22 @@ mod tests {
         // direction and across cell boundaries.
         let r = 0.7;
         let mut pts = vec![Vec3::new(0.1, 0.2, 0.3)];
-        let dirs = [Vec3::x(), Vec3::y(), Vec3::z(), Vec3::new(1.0, 1.0, 1.0).normalize(), Vec3::new(-1.0, 2.0, 0.5).normalize()];
+        let dirs = [
+            Vec3::x(),
+            Vec3::y(),
+            Vec3::z(),
+            Vec3::new(1.0, 1.0, 1.0).normalize(),
+            Vec3::new(-1.0, 2.0, 0.5).normalize(),
+        ];
         for d in dirs {
             pts.push(pts[0] + d * (r * (1.0 - 1e-9)));
             pts.push(pts[0] - d * (r * (1.0 + 1e-9)));
         }
         let nb = Neighbors::build(&pts, r, Par::Seq);
         assert_eq!(nb, Neighbors::brute_force(&pts, r));
-        let expected: Vec<u32> = std::iter::once(0).chain((0..dirs.len() as u32).map(|k| 1 + 2 * k)).collect();
+        let expected: Vec<u32> = std::iter::once(0)
+            .chain((0..dirs.len() as u32).map(|k| 1 + 2 * k))
+            .collect();
         assert_eq!(nb.of(0), &expected[..]);
     }
 }

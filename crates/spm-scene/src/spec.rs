@@ -209,13 +209,23 @@ impl SceneSpec {
     /// Parses a scene file, applies `KEY=VALUE` overrides by dotted path (values in TOML
     /// syntax; a bare word is taken as a string), then validates.
     pub fn parse_with_overrides(text: &str, overrides: &[String]) -> Result<Self, SceneError> {
-        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| SceneError::Parse(e.to_string()))?;
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| SceneError::Parse(e.to_string()))?;
         for o in overrides {
             apply_override(&mut table, o)?;
         }
         let spec: SceneSpec = serde_path_to_error::deserialize(table).map_err(|e| {
             let path = e.path().to_string();
-            SceneError::Parse(format!("{}: {}", if path == "." { "(top level)".into() } else { path }, e.into_inner()))
+            SceneError::Parse(format!(
+                "{}: {}",
+                if path == "." {
+                    "(top level)".into()
+                } else {
+                    path
+                },
+                e.into_inner()
+            ))
         })?;
         spec.validate()?;
         Ok(spec)
@@ -232,7 +242,11 @@ impl SceneSpec {
         Particles::lattice_dims(&self.domain()?, self.lattice_spec()?, self.lattice.jitter)?;
         let h = self.kernel.h_over_dx;
         if !(h.is_finite() && h > 0.0) {
-            return Err(SceneError::invalid("kernel.h_over_dx", h, "a finite number > 0"));
+            return Err(SceneError::invalid(
+                "kernel.h_over_dx",
+                h,
+                "a finite number > 0",
+            ));
         }
         self.material()?;
         let a = self.filter.alpha;
@@ -253,19 +267,36 @@ impl SceneSpec {
             (Some(PointsPerSide::Same(n)), None) => Ok(LatticeSpec::PointsPerSide([*n; 3])),
             (Some(PointsPerSide::PerAxis(n)), None) => Ok(LatticeSpec::PointsPerSide(*n)),
             (None, Some(dx)) => Ok(LatticeSpec::Spacing(dx)),
-            (Some(_), Some(_)) => Err(SceneError::invalid("lattice", "n and spacing", "exactly one of lattice.n or lattice.spacing")),
-            (None, None) => Err(SceneError::invalid("lattice", "neither n nor spacing", "exactly one of lattice.n or lattice.spacing")),
+            (Some(_), Some(_)) => Err(SceneError::invalid(
+                "lattice",
+                "n and spacing",
+                "exactly one of lattice.n or lattice.spacing",
+            )),
+            (None, None) => Err(SceneError::invalid(
+                "lattice",
+                "neither n nor spacing",
+                "exactly one of lattice.n or lattice.spacing",
+            )),
         }
     }
 
     /// The material.
     pub fn material(&self) -> Result<Material, SceneError> {
-        Ok(Material::new(self.material.lambda, self.material.mu, self.material.rho)?)
+        Ok(Material::new(
+            self.material.lambda,
+            self.material.mu,
+            self.material.rho,
+        )?)
     }
 
     /// The particles of the scene.
     pub fn particles(&self) -> Result<Particles, SceneError> {
-        Particles::lattice(self.domain()?, self.lattice_spec()?, self.lattice.jitter, self.lattice.seed)
+        Particles::lattice(
+            self.domain()?,
+            self.lattice_spec()?,
+            self.lattice.jitter,
+            self.lattice.seed,
+        )
     }
 
     /// Smoothing length h = h_over_dx · dx of the scene's lattice.
@@ -278,7 +309,11 @@ impl SceneSpec {
 /// string for bare words (`--set formulation.variant=paper`).
 fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
     let Some((key, raw)) = assignment.split_once('=') else {
-        return Err(SceneError::invalid("--set", assignment, "KEY=VALUE with a dotted KEY"));
+        return Err(SceneError::invalid(
+            "--set",
+            assignment,
+            "KEY=VALUE with a dotted KEY",
+        ));
     };
     let key = key.trim();
     let raw = raw.trim();
@@ -288,7 +323,11 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Scene
     };
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
-        return Err(SceneError::invalid("--set", assignment, "a dotted key such as lattice.n"));
+        return Err(SceneError::invalid(
+            "--set",
+            assignment,
+            "a dotted key such as lattice.n",
+        ));
     }
     let mut cur = table;
     for (i, p) in parts.iter().enumerate() {
@@ -296,7 +335,9 @@ fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), Scene
             cur.insert((*p).to_string(), value);
             return Ok(());
         }
-        let entry = cur.entry((*p).to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = cur
+            .entry((*p).to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
         cur = match entry {
             toml::Value::Table(t) => t,
             _ => {
@@ -329,7 +370,11 @@ mod tests {
     fn overrides_and_errors_name_the_key() {
         let s = SceneSpec::parse_with_overrides(
             DEFAULT_SCENE_TOML,
-            &["lattice.n=9".into(), "kernel.h_over_dx=1.5".into(), "formulation.shepard=all".into()],
+            &[
+                "lattice.n=9".into(),
+                "kernel.h_over_dx=1.5".into(),
+                "formulation.shepard=all".into(),
+            ],
         )
         .unwrap();
         assert_eq!(s.lattice.n, Some(PointsPerSide::Same(9)));
@@ -350,8 +395,13 @@ mod tests {
             ("lattice.n=\"x\"", "lattice.n"),
         ];
         for (o, key) in cases {
-            let e = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &[o.to_string()]).unwrap_err().to_string();
-            assert!(e.contains(key), "override {o}: error `{e}` does not name {key}");
+            let e = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &[o.to_string()])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(key),
+                "override {o}: error `{e}` does not name {key}"
+            );
         }
     }
 }

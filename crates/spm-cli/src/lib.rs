@@ -1,0 +1,229 @@
+//! # spm-cli
+//!
+//! The `spm` command: `export` (every operator of a scene, Matrix Market + CSV),
+//! `patch-test` (the patch-test table of a scene at several h/dx) and `scene` (print the
+//! embedded default scene). [`run`] takes the arguments, so tests call it in-process.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use spm_assembly::{assemble_scene, export, patch, AssemblyParams};
+use spm_core::Par;
+use spm_scene::spec::DEFAULT_SCENE_TOML;
+use spm_scene::SceneSpec;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "spm",
+    version,
+    about = "Smoothed point method (Ding et al. 2005) for linear elastic waves"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+}
+
+#[derive(clap::Args, Debug)]
+struct SceneArgs {
+    /// Scene file (TOML); the embedded default scene (the paper's test) when omitted.
+    scene: Option<PathBuf>,
+    /// Override a scene key by its dotted path, e.g. `--set lattice.n=29`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Refuse scenes whose operators are estimated above this many GB (default: the
+    /// machine's available memory).
+    #[arg(long, value_name = "GB")]
+    memory_limit_gb: Option<f64>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Assemble a scene's operators and write them in Matrix Market with points.csv.
+    Export {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output directory.
+        #[arg(long, default_value = "out/export")]
+        out: PathBuf,
+    },
+    /// Patch tests (translation, rotation, constant strain) per row class and h/dx.
+    PatchTest {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Values of h/dx to test.
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.2,1.5,2.0")]
+        h_over_dx: Vec<f64>,
+        /// Write the table as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write the table as a Markdown page here.
+        #[arg(long)]
+        markdown: Option<PathBuf>,
+    },
+    /// Print the embedded default scene.
+    Scene {
+        /// Print the default scene as a TOML file to start from.
+        #[arg(long)]
+        print_default: bool,
+    },
+}
+
+/// Runs the CLI on `args` (the first is the program name).
+pub fn run<I, T>(args: I) -> Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = Cli::parse_from(args);
+    if let Some(t) = cli.threads {
+        // Ignore a second initialisation (in-process tests call run() repeatedly).
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global();
+    }
+    match cli.command {
+        Command::Export { scene, out } => cmd_export(&scene, &out),
+        Command::PatchTest {
+            scene,
+            h_over_dx,
+            json,
+            markdown,
+        } => cmd_patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
+        Command::Scene { print_default } => {
+            if !print_default {
+                anyhow::bail!("spm scene: nothing to do; use --print-default");
+            }
+            print!("{DEFAULT_SCENE_TOML}");
+            Ok(())
+        }
+    }
+}
+
+fn load_scene(args: &SceneArgs, extra: &[String]) -> Result<(SceneSpec, String)> {
+    let (text, origin) = match &args.scene {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .with_context(|| format!("reading scene file {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SCENE_TOML.to_string(),
+            "the embedded default scene".to_string(),
+        ),
+    };
+    let mut overrides = args.set.clone();
+    overrides.extend_from_slice(extra);
+    let spec = SceneSpec::parse_with_overrides(&text, &overrides)
+        .with_context(|| format!("in {origin}"))?;
+    Ok((spec, origin))
+}
+
+fn params(args: &SceneArgs) -> AssemblyParams {
+    AssemblyParams {
+        par: Par::Rayon,
+        memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
+    }
+}
+
+fn cmd_export(args: &SceneArgs, out: &Path) -> Result<()> {
+    let (spec, origin) = load_scene(args, &[])?;
+    let (p, ops) = assemble_scene(&spec, params(args))?;
+    eprintln!(
+        "assembled {origin}: {} particles ({} boundary), h = {}, {} blocks in L; {:.3} s (neighbours {:.3}, weights {:.3}, operators {:.3})",
+        p.len(),
+        p.boundary.len(),
+        ops.h,
+        ops.system.nnz_blocks(),
+        ops.seconds.iter().sum::<f64>(),
+        ops.seconds[0],
+        ops.seconds[1],
+        ops.seconds[2]
+    );
+    let files = export::export_operators(out, &p, &ops, &spec.to_toml())
+        .with_context(|| format!("writing to {}", out.display()))?;
+    for f in files {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+fn cmd_patch(
+    args: &SceneArgs,
+    h_over_dx: &[f64],
+    json: Option<&Path>,
+    markdown: Option<&Path>,
+) -> Result<()> {
+    let mut table = Vec::new();
+    for &hdx in h_over_dx {
+        let (spec, _) = load_scene(args, &[format!("kernel.h_over_dx={hdx}")])?;
+        let (p, ops) = assemble_scene(&spec, params(args))?;
+        let report = patch::patch_tests(&p, &ops, &spec.material()?, 2.0 * ops.h);
+        table.push(PatchRow {
+            h_over_dx: hdx,
+            lattice: p.dims,
+            report,
+        });
+    }
+    let md = patch_markdown(&table, args);
+    println!("{md}");
+    if let Some(path) = json {
+        std::fs::write(path, serde_json::to_string_pretty(&table)? + "\n")
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let Some(path) = markdown {
+        std::fs::write(path, md).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// One h/dx of the patch-test table.
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
+pub struct PatchRow {
+    pub h_over_dx: f64,
+    pub lattice: [usize; 3],
+    pub report: patch::PatchReport,
+}
+
+fn patch_markdown(table: &[PatchRow], args: &SceneArgs) -> String {
+    let mut s = String::new();
+    let scene = args
+        .scene
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|| "the default scene".into());
+    let sets: String = args.set.iter().map(|x| format!(" --set {x}")).collect();
+    s += "# Patch tests of the paper's formulation\n\n";
+    s += &format!(
+        "Regenerate: `cargo run --release -- patch-test{} --json tests/reference/patch_tests_paper.json --markdown docs/patch-tests.md`\n\
+         ({scene}{sets}). The test `unit::patch_tests` pins these numbers.\n\n",
+        args.scene.as_ref().map(|p| format!(" {}", p.display())).unwrap_or_default()
+    );
+    s += "Residual r = L u + B T of an exact static field, max over the rows of each class, dimensionless:\n\
+          translation |r|/(μ/h²) (max over the three directions), infinitesimal rotation about the box centre\n\
+          |r|/(μ|ω|/h), constant strain (with its traction T = σ·n on every facet) |r|/(|σ|_F/h).\n\
+          A consistent method gives rounding-level numbers (≈1e-13); the paper's formulation does not\n\
+          (FORMULATION.md): in the interior Σ_b K V_b = K0/dx² ≠ 0, and at the boundary the Shepard\n\
+          volumes and areas add more.\n\n";
+    for row in table {
+        s += &format!(
+            "## h/dx = {} (lattice {}×{}×{})\n\n",
+            row.h_over_dx, row.lattice[0], row.lattice[1], row.lattice[2]
+        );
+        s += "| row class | rows | translation | rotation | constant strain |\n|---|---:|---:|---:|---:|\n";
+        for c in &row.report.classes {
+            s += &format!(
+                "| {} | {} | {:.4e} | {:.4e} | {:.4e} |\n",
+                c.class.name(),
+                c.rows,
+                c.translation,
+                c.rotation,
+                c.constant_strain
+            );
+        }
+        s += "\n";
+    }
+    s
+}

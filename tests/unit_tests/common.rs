@@ -1,0 +1,32 @@
+use spm::assembly::{assemble_scene, AssemblyParams, OperatorSet};
+use spm::core::Par;
+use spm::scene::spec::DEFAULT_SCENE_TOML;
+use spm::scene::{Particles, SceneSpec};
+
+/// The default scene with overrides.
+pub fn scene(overrides: &[&str]) -> SceneSpec {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).expect("test scene is valid")
+}
+
+/// Particles and operators of the default scene with overrides.
+pub fn assembled(overrides: &[&str], par: Par) -> (SceneSpec, Particles, OperatorSet) {
+    let spec = scene(overrides);
+    let (p, ops) = assemble_scene(
+        &spec,
+        AssemblyParams {
+            par,
+            memory_limit: None,
+        },
+    )
+    .expect("assembles");
+    (spec, p, ops)
+}
+
+/// A scratch directory under the target dir (never the source tree).
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -1,0 +1,74 @@
+//! Bad input gets a clear error naming the parameter.
+
+use super::common::scene;
+use spm::assembly::{assemble_scene, AssemblyError, AssemblyParams};
+use spm::scene::spec::DEFAULT_SCENE_TOML;
+use spm::scene::SceneSpec;
+
+fn err(o: &str) -> String {
+    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &[o.to_string()])
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn each_bad_parameter_is_named() {
+    for (o, key) in [
+        ("kernel.h_over_dx=0", "kernel.h_over_dx"),
+        ("kernel.h_over_dx=-0.5", "kernel.h_over_dx"),
+        ("kernel.h_over_dx=inf", "kernel.h_over_dx"),
+        ("lattice.n=1", "lattice.n"),
+        ("lattice.n=[15,0,15]", "lattice.n[1]"),
+        ("domain.max=[0,7,7]", "domain.max[0]"),
+        ("domain.min=[0,8,0]", "domain.max[1]"),
+        ("domain.min=[0,nan,0]", "domain.min/max[1]"),
+        ("material.lambda=-0.6667", "material.lambda"),
+        ("material.mu=0", "material.mu"),
+        ("material.mu=-1", "material.mu"),
+        ("material.rho=0", "material.rho"),
+        ("material.rho=nan", "material.rho"),
+        ("lattice.jitter=0.5", "lattice.jitter"),
+        ("lattice.spacing=0.5", "lattice"),
+    ] {
+        let e = err(o);
+        assert!(e.contains(key), "{o}: `{e}` does not name {key}");
+    }
+}
+
+#[test]
+fn too_large_lattices_are_refused_with_the_estimate_before_allocating() {
+    // 10^9 particles: refused from the estimate alone (nothing of that size is allocated).
+    let spec = scene(&["lattice.n=1000"]);
+    let e = assemble_scene(
+        &spec,
+        AssemblyParams {
+            memory_limit: Some(16 << 30),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    match &e {
+        AssemblyError::TooLarge {
+            estimate,
+            limit,
+            particles,
+            ..
+        } => {
+            assert_eq!(*particles, 1_000_000_000);
+            assert!(*estimate > *limit);
+        }
+        other => panic!("expected TooLarge, got {other}"),
+    }
+    let msg = e.to_string();
+    assert!(msg.contains("GB") && msg.contains("lattice.n"), "{msg}");
+    // And a small scene against a tiny limit.
+    let e = assemble_scene(
+        &scene(&[]),
+        AssemblyParams {
+            memory_limit: Some(1 << 20),
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(e, AssemblyError::TooLarge { .. }), "{e}");
+}

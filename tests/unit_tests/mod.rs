@@ -1,0 +1,6 @@
+mod common;
+mod errors;
+mod export;
+mod operators;
+mod patch_tests;
+mod weights;

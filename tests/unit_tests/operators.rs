@@ -1,0 +1,164 @@
+//! Structure of the assembled operators: block symmetry, parallel = serial, mat-vec = sprs.
+
+use super::common::assembled;
+use spm::core::Par;
+use spm::scene::Neighbors;
+
+#[test]
+fn stiffness_blocks_are_symmetric_and_uniform_interior_is_pair_symmetric() {
+    for hdx in ["1.0", "1.5"] {
+        let (_, p, ops) = assembled(
+            &["lattice.n=11", &format!("kernel.h_over_dx={hdx}")],
+            Par::Rayon,
+        );
+        let r = 2.0 * ops.h;
+        let scale = ops
+            .stiffness
+            .blocks()
+            .iter()
+            .flat_map(|b| b.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        for a in 0..p.len() {
+            for (b, m) in ops.stiffness.row(a) {
+                // K_ik^ab = K_ki^ab exactly: the Hessian W_,ik is built from products x_i x_k.
+                assert_eq!(m, m.transpose(), "block ({a}, {b})");
+                let far = |c: usize| p.domain.distance_to_boundary(&p.positions[c]) >= r;
+                if far(a) && far(b) {
+                    // K^ab = K(x_ab) V_b and K^ba = K(x_ba) V_a with V_a = V_b to rounding.
+                    let mt = ops.stiffness.block(b, a).expect("symmetric pattern");
+                    assert!(
+                        (m - mt).norm() <= 64.0 * f64::EPSILON * scale,
+                        "pair ({a}, {b})"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn parallel_assembly_equals_serial_bit_for_bit() {
+    let over = [
+        "lattice.n=9",
+        "kernel.h_over_dx=1.5",
+        "lattice.jitter=0.2",
+        "lattice.seed=5",
+        "formulation.traction=\"consistent\"",
+    ];
+    let (_, _, s) = assembled(&over, Par::Seq);
+    let (_, _, r) = assembled(&over, Par::Rayon);
+    assert_eq!(s.weights, r.weights);
+    assert_eq!(s.stiffness, r.stiffness);
+    assert_eq!(s.boundary, r.boundary);
+    assert_eq!(s.system, r.system);
+    assert_eq!(s.traction, r.traction);
+    assert_eq!(s.filter, r.filter);
+    assert_eq!(s.deconvolution, r.deconvolution);
+}
+
+#[test]
+fn block_matvec_equals_sprs_and_is_thread_independent() {
+    let (_, p, ops) = assembled(&["lattice.n=10", "kernel.h_over_dx=1.2"], Par::Rayon);
+    let n = 3 * p.len();
+    let x: Vec<f64> = (0..n)
+        .map(|i| ((i * 7919) % 1000) as f64 / 500.0 - 1.0)
+        .collect();
+    for m in [&ops.stiffness, &ops.boundary, &ops.system] {
+        let (mut ys, mut yr, mut z) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        m.mul_vec(&x, &mut ys, Par::Seq);
+        m.mul_vec(&x, &mut yr, Par::Rayon);
+        assert_eq!(ys, yr, "one writer per row: bit-identical");
+        let s = m.to_sprs();
+        sprs::prod::mul_acc_mat_vec_csr(s.view(), &x[..], &mut z[..]);
+        // Different summation order: |Δ| ≤ 2 k ε Σ_j |a_ij x_j| with k ≤ row length.
+        for (row, (a, b)) in ys.iter().zip(&z).enumerate() {
+            let vec = s.outer_view(row).unwrap();
+            let abs: f64 = vec.iter().map(|(c, v)| (v * x[c]).abs()).sum();
+            let k = vec.nnz() as f64;
+            assert!(
+                (a - b).abs() <= 2.0 * k * f64::EPSILON * abs,
+                "row {row}: {a} vs {b}"
+            );
+        }
+    }
+    // The scalar operators against sprs, per component.
+    let f = ops.filter.as_ref().unwrap();
+    let (mut y3, mut z) = (vec![0.0; n], vec![0.0; p.len()]);
+    f.mul_vec3(&x, &mut y3, Par::Rayon);
+    let xs: Vec<f64> = x.iter().skip(1).step_by(3).copied().collect();
+    sprs::prod::mul_acc_mat_vec_csr(f.to_sprs().view(), &xs[..], &mut z[..]);
+    for a in 0..p.len() {
+        assert!((y3[3 * a + 1] - z[a]).abs() <= 1e3 * f64::EPSILON);
+    }
+}
+
+#[test]
+fn neighbours_of_jittered_lattices_equal_brute_force() {
+    for (hdx, jitter) in [(1.0, 0.0), (1.2, 0.1), (2.0, 0.3)] {
+        let spec = super::common::scene(&[
+            "lattice.n=[9,7,5]",
+            &format!("lattice.jitter={jitter}"),
+            "lattice.seed=11",
+        ]);
+        let p = spec.particles().unwrap();
+        let r = 2.0 * hdx * p.dx();
+        assert_eq!(
+            Neighbors::build(&p.positions, r, Par::Rayon),
+            Neighbors::brute_force(&p.positions, r)
+        );
+    }
+}
+
+/// Φ 1 = 1 (a convex combination), and what D (eq. 38) does to a constant smoothed field.
+///
+/// D 1 = 1 needs Σ_b Ŵ_ab V_b = 1 on row a. With `deconvolution_kernel = "shepard"` that holds
+/// on every row that α multiplies (the boundary rows, with the paper's `shepard = "boundary"`)
+/// and on interior rows far from ∂Ω (uniform V). On interior rows whose support reaches ∂Ω it
+/// does not: measured max |D 1 − 1| = 0.7179 there at h = dx (independent of n), a defect of
+/// the paper's formulation that `shepard = "all"` removes (every row exact).
+#[test]
+fn filter_rows_sum_to_one_and_deconvolution_on_constants() {
+    use spm::assembly::patch::RowClass;
+    let (_, p, ops) = assembled(&["lattice.n=9"], Par::Rayon);
+    let one = vec![1.0; p.len()];
+    let mut y = vec![0.0; p.len()];
+    ops.filter.as_ref().unwrap().mul_vec(&one, &mut y, Par::Seq);
+    assert!(y.iter().all(|v| (v - 1.0).abs() < 16.0 * f64::EPSILON));
+    ops.deconvolution
+        .as_ref()
+        .unwrap()
+        .mul_vec(&one, &mut y, Par::Seq);
+    // Entries of size up to 1/(W0 V) ≈ π (h/dx)³ · 6 at corners, ~30 terms: rounding ≤ 1e3 ε.
+    let tol = 1e3 * f64::EPSILON;
+    let mut near = 0.0f64;
+    for a in 0..p.len() {
+        match RowClass::of(&p, a, 2.0 * ops.h) {
+            RowClass::InteriorNear => near = near.max((y[a] - 1.0).abs()),
+            c => assert!((y[a] - 1.0).abs() < tol, "{c:?} row {a}: D·1 = {}", y[a]),
+        }
+    }
+    assert!(
+        (near - 0.7178625843).abs() < 1e-9,
+        "near-boundary interior rows: max |D·1 - 1| = {near}"
+    );
+    // shepard = "all": constants reproduced on every row.
+    let (_, _, all) = assembled(&["lattice.n=9", "formulation.shepard=\"all\""], Par::Rayon);
+    all.deconvolution
+        .as_ref()
+        .unwrap()
+        .mul_vec(&one, &mut y, Par::Seq);
+    assert!(y.iter().all(|v| (v - 1.0).abs() < tol));
+    // The literal reading of eq. (38) does not reproduce constants at the surface.
+    let (_, _, lit) = assembled(
+        &[
+            "lattice.n=9",
+            "formulation.deconvolution_kernel=\"literal\"",
+        ],
+        Par::Rayon,
+    );
+    lit.deconvolution
+        .as_ref()
+        .unwrap()
+        .mul_vec(&one, &mut y, Par::Seq);
+    assert!(y[0] > 3.0, "literal eq. 38 at a corner: {}", y[0]);
+}
