@@ -1,0 +1,27 @@
+//! Scenes shared by the benchmarks: the paper's material on a cube with n points per side.
+
+use spm::assembly::kernel::CubicSpline;
+use spm::scene::spec::DEFAULT_SCENE_TOML;
+use spm::scene::{Particles, SceneSpec};
+
+/// Lattice sizes (points per side) and h/dx of every benchmark.
+pub const SIZES: [usize; 3] = [15, 31, 63];
+pub const H_OVER_DX: [f64; 2] = [1.0, 1.5];
+
+/// The default scene at `n` points per side and `h_over_dx`, its particles and h.
+pub fn scene(n: usize, h_over_dx: f64) -> (SceneSpec, Particles, f64) {
+    let spec = SceneSpec::parse_with_overrides(
+        DEFAULT_SCENE_TOML,
+        &[
+            format!("lattice.n={n}"),
+            format!("kernel.h_over_dx={h_over_dx}"),
+            "domain.max=[7,7,7]".into(),
+        ],
+    )
+    .expect("bench scene");
+    let p = spec.particles().expect("bench particles");
+    let h = spec.smoothing_length(&p);
+    (spec, p, h)
+}
+
+pub const KERNEL: CubicSpline = CubicSpline;
