@@ -162,3 +162,65 @@ fn filter_rows_sum_to_one_and_deconvolution_on_constants() {
         .mul_vec(&one, &mut y, Par::Seq);
     assert!(y[0] > 3.0, "literal eq. 38 at a corner: {}", y[0]);
 }
+
+/// The continuum identity behind eqs. (13)–(16): for a static linear field u = ε y with
+/// traction T = σ(ε) n, ∫ K(x − y) u dy + ∮ Γ(x − y) u dS + ∮ W(x − y) T dS = 0 at any x.
+/// Evaluated at a point x on the face z = 0 of the half-space z ≥ 0 (n = −e_z) with the
+/// trapezoid rule on a lattice of h/dx = 8 (weights dx³, dx³/2 on the face, dx² on it), using
+/// spm's own `stiffness_block` and `boundary_block`: the residual is a quadrature error
+/// (measured: 4.6e-4 σ/h at h/dx = 8, 1.7e-3 at 4 — second order) instead of the O(1)
+/// residual of a sign or index error. This pins the signs and index placement of K and Γ.
+#[test]
+fn very_weak_form_identity_holds_in_the_continuum_limit() {
+    use spm::assembly::{operators, CubicSpline, Discretization, Kernel};
+    use spm::core::Vec3;
+    let spec = super::common::scene(&["lattice.n=2"]);
+    let p = spec.particles().unwrap();
+    let nb = Neighbors::build(&p.positions, 1.0, Par::Seq);
+    let material = spm::core::Material::new(1.3, 0.7, 1.0).unwrap();
+    let eps = spm::assembly::patch::patch_strain();
+    let sigma = material.stress(&eps);
+    let n = Vec3::new(0.0, 0.0, -1.0);
+    let t = sigma * n;
+    let mut residuals = vec![];
+    for ratio in [4i64, 8] {
+        let h = 1.0;
+        let dx = h / ratio as f64;
+        let d = Discretization {
+            particles: &p,
+            neighbors: &nb,
+            kernel: &CubicSpline,
+            h,
+            material,
+            formulation: spec.formulation,
+        };
+        let m = 2 * ratio;
+        let mut r = Vec3::zeros();
+        for i in -m..=m {
+            for j in -m..=m {
+                for k in 0..=m {
+                    let y = Vec3::new(i as f64, j as f64, k as f64) * dx;
+                    let x_ab = -y; // x = 0
+                    if x_ab.norm() >= 2.0 * h {
+                        continue;
+                    }
+                    let u = eps * y;
+                    let v = if k == 0 { 0.5 } else { 1.0 } * dx * dx * dx;
+                    r += operators::stiffness_block(&d, &x_ab) * u * v;
+                    if k == 0 {
+                        let a = dx * dx;
+                        r += operators::boundary_block(&d, &x_ab, &n) * u * a;
+                        r += t * (CubicSpline.value(&x_ab, h) * a);
+                    }
+                }
+            }
+        }
+        residuals.push(r.norm() / (sigma.norm() / h));
+    }
+    eprintln!("continuum identity residuals (σ/h) at h/dx = 4, 8: {residuals:?}");
+    assert!(residuals[1] < 1e-3, "{residuals:?}");
+    assert!(
+        residuals[0] / residuals[1] > 3.0,
+        "second-order quadrature convergence: {residuals:?}"
+    );
+}
