@@ -8,9 +8,11 @@
 //! - [`core`] (spm-core): scalars, material, the 3×3-block sparse matrix and its mat-vec;
 //! - [`scene`] (spm-scene): box, particle lattice with facets, neighbour search, scene files;
 //! - [`assembly`] (spm-assembly): kernel, weights and the operators K·V, Γ·A, L, B, Φ, D;
+//! - [`time`] (spm-time): central differences on a `SecondOrderSystem` (operator interface only);
 //! - [`cli`] (spm-cli): the `spm` command.
 
 pub use spm_assembly as assembly;
 pub use spm_cli as cli;
 pub use spm_core as core;
 pub use spm_scene as scene;
+pub use spm_time as time;
