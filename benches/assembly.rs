@@ -5,9 +5,9 @@
 #[path = "common.rs"]
 mod common;
 
-use common::{scene, H_OVER_DX, KERNEL, SIZES};
+use common::{discretization, scene, H_OVER_DX, KERNEL, SIZES};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use spm::assembly::{operators, Discretization, Kernel, Weights};
+use spm::assembly::{operators, Kernel, Weights};
 use spm::core::Par;
 use spm::scene::Neighbors;
 use std::hint::black_box;
@@ -27,14 +27,7 @@ fn assembly(c: &mut Criterion) {
                 g.bench_function(BenchmarkId::new("pattern", name), |b| {
                     b.iter(|| black_box(Neighbors::build(&p.positions, radius, par)))
                 });
-                let d = Discretization {
-                    particles: &p,
-                    neighbors: &nb,
-                    kernel: &KERNEL,
-                    h,
-                    material: spec.material().unwrap(),
-                    formulation: spec.formulation,
-                };
+                let d = discretization(&spec, &p, &nb, h);
                 g.bench_function(BenchmarkId::new("values", name), |b| {
                     b.iter(|| {
                         let w = Weights::compute(&d, par);

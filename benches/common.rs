@@ -1,7 +1,9 @@
 //! Scenes shared by the benchmarks: the paper's material on a cube with n points per side.
 
 use spm::assembly::kernel::CubicSpline;
+use spm::assembly::Discretization;
 use spm::scene::spec::DEFAULT_SCENE_TOML;
+use spm::scene::Neighbors;
 use spm::scene::{Particles, SceneSpec};
 
 /// Lattice sizes (points per side) and h/dx of every benchmark.
@@ -25,3 +27,20 @@ pub fn scene(n: usize, h_over_dx: f64) -> (SceneSpec, Particles, f64) {
 }
 
 pub const KERNEL: CubicSpline = CubicSpline;
+
+/// The discretisation of a bench scene.
+pub fn discretization<'a>(
+    spec: &SceneSpec,
+    p: &'a Particles,
+    nb: &'a Neighbors,
+    h: f64,
+) -> Discretization<'a> {
+    Discretization {
+        particles: p,
+        neighbors: nb,
+        kernel: &KERNEL,
+        h,
+        material: spec.material().expect("bench material"),
+        formulation: spec.formulation,
+    }
+}

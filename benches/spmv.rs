@@ -5,9 +5,9 @@
 #[path = "common.rs"]
 mod common;
 
-use common::{scene, H_OVER_DX, KERNEL, SIZES};
+use common::{discretization, scene, H_OVER_DX, KERNEL, SIZES};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use spm::assembly::{operators, Discretization, Kernel, Weights};
+use spm::assembly::{operators, Kernel, Weights};
 use spm::core::Par;
 use spm::scene::Neighbors;
 use std::hint::black_box;
@@ -17,14 +17,7 @@ fn spmv(c: &mut Criterion) {
         for &hdx in &H_OVER_DX {
             let (spec, p, h) = scene(n, hdx);
             let nb = Neighbors::build(&p.positions, KERNEL.support() * h, Par::Rayon);
-            let d = Discretization {
-                particles: &p,
-                neighbors: &nb,
-                kernel: &KERNEL,
-                h,
-                material: spec.material().unwrap(),
-                formulation: spec.formulation,
-            };
+            let d = discretization(&spec, &p, &nb, h);
             let w = Weights::compute(&d, Par::Rayon);
             let l = operators::system(&d, &w, Par::Rayon);
             drop(nb);

@@ -37,6 +37,12 @@ fn boundary_term(d: &Discretization, w: &Weights, a: usize, b: usize) -> Mat3 {
     m * w.area[b]
 }
 
+/// K(x_ab) V_b: the K·V block (a, b).
+fn stiffness_term(d: &Discretization, w: &Weights, a: usize, b: usize) -> Mat3 {
+    let p = d.particles;
+    stiffness_block(d, &(p.positions[a] - p.positions[b])) * w.volume[b]
+}
+
 /// K·V, eq. (21): block (a, b) = K(x_ab) V_b over the neighbours b of a, self included.
 pub fn stiffness(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
     let p = d.particles;
@@ -44,13 +50,7 @@ pub fn stiffness(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCs
         d.neighbors
             .of(a)
             .iter()
-            .map(|&b| {
-                (
-                    b,
-                    stiffness_block(d, &(p.positions[a] - p.positions[b as usize]))
-                        * w.volume[b as usize],
-                )
-            })
+            .map(|&b| (b, stiffness_term(d, w, a, b as usize)))
             .collect()
     })
 }
@@ -77,7 +77,7 @@ pub fn system(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
             .iter()
             .map(|&b| {
                 let bu = b as usize;
-                let mut m = stiffness_block(d, &(p.positions[a] - p.positions[bu])) * w.volume[bu];
+                let mut m = stiffness_term(d, w, a, bu);
                 if p.boundary_index[bu].is_some() {
                     m += boundary_term(d, w, a, bu);
                 }
