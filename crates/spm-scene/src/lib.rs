@@ -18,6 +18,7 @@ mod geometry;
 mod lattice;
 mod neighbors;
 pub mod spec;
+pub mod surface;
 
 pub use geometry::{AxisBox, Face};
 pub use lattice::{Facet, LatticeSpec, Particles};
