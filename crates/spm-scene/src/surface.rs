@@ -45,19 +45,9 @@ pub fn face_cell(p: &Particles, a: usize, face: Face) -> Option<FaceRect> {
     let idx = p.lattice_index(a);
     let (u, v) = tangential_axes(face);
     let range = |axis: usize| {
-        let (i, n, dx) = (idx[axis] as f64, p.dims[axis], p.spacing[axis]);
-        let x = p.domain.min[axis] + i * dx;
-        [
-            (x - 0.5 * dx).max(p.domain.min[axis]),
-            (x + 0.5 * dx).min(p.domain.max[axis]),
-        ]
-        .map(|c| {
-            if idx[axis] == n - 1 && c > p.domain.max[axis] {
-                p.domain.max[axis]
-            } else {
-                c
-            }
-        })
+        let (lo, hi, dx) = (p.domain.min[axis], p.domain.max[axis], p.spacing[axis]);
+        let x = lo + idx[axis] as f64 * dx;
+        [(x - 0.5 * dx).max(lo), (x + 0.5 * dx).min(hi)]
     };
     Some(FaceRect {
         u: range(u),
