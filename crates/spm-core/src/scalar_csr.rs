@@ -1,13 +1,16 @@
 use crate::{Par, Real};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 const ROWS_PER_TASK: usize = 512;
 
 /// A scalar sparse matrix in compressed-row form, for the operators that act on each
 /// displacement component alike: traction trace B (N × N_boundary), filter Φ and
 /// de-convolution D (N × N).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// Not `Deserialize`: like [`crate::BlockCsr`], a stored form must go through validation of its
+/// indices (the operator store adds that path).
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScalarCsr {
     nrows: usize,
     ncols: usize,
