@@ -1,0 +1,1 @@
+//! Analytic reference solutions (work in progress).
