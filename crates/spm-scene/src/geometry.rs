@@ -9,7 +9,10 @@ pub struct AxisBox {
 }
 
 /// One of the six faces of an [`AxisBox`]; `index()` orders them x−, x+, y−, y+, z−, z+.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Face {
     XMin,
     XMax,

@@ -14,6 +14,7 @@
 //! Input: numbers from a scene file or the API. Output: positions, facets and neighbour lists.
 //! Nothing here knows about kernels or operators.
 
+mod case;
 mod geometry;
 mod lattice;
 mod neighbors;

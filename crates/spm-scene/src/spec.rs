@@ -4,7 +4,8 @@
 //! [`SceneSpec::parse_with_overrides`] applies `KEY=VALUE` overrides (the CLI's `--set`) to
 //! any key by its dotted path before validation.
 
-use crate::{AxisBox, LatticeSpec, Particles, SceneError};
+pub use crate::case::*;
+use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
 use serde::{Deserialize, Serialize};
 use spm_core::{Material, Vec3};
 
@@ -20,11 +21,30 @@ pub struct SceneSpec {
     pub kernel: KernelSection,
     pub material: MaterialSection,
     #[serde(default)]
+    pub boundary: BoundarySection,
+    #[serde(default)]
     pub formulation: Formulation,
     #[serde(default)]
     pub filter: FilterSection,
     #[serde(default)]
     pub deconvolution: DeconvolutionSection,
+    /// Tractions on face rectangles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+    /// Body forces per unit volume.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub body_forces: Vec<BodyForceSpec>,
+    /// Prescribed displacements of `fixed` faces (zero where none is given).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub displacements: Vec<DisplacementSpec>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub receivers: Vec<ReceiverSpec>,
+    #[serde(default)]
+    pub time: TimeSection,
+    #[serde(default)]
+    pub output: OutputSection,
+    #[serde(default)]
+    pub reference: ReferenceSection,
 }
 
 /// `[domain]`: the box `[min, max]`.
@@ -84,13 +104,165 @@ pub struct KernelSection {
     pub h_over_dx: f64,
 }
 
-/// `[material]`: Lamé constants and density.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `[material]`: density and exactly one pair of elastic constants — Lamé (`lambda`, `mu`),
+/// engineering (`young`, `poisson`) or wave speeds (`c_p`, `c_s`).
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSection {
-    pub lambda: f64,
-    pub mu: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu: Option<f64>,
+    /// Young's modulus E.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub young: Option<f64>,
+    /// Poisson's ratio ν.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson: Option<f64>,
+    /// Dilatational wave speed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_p: Option<f64>,
+    /// Shear wave speed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_s: Option<f64>,
     pub rho: f64,
+}
+
+impl MaterialSection {
+    /// Lamé constants and density given directly.
+    pub fn lame(lambda: f64, mu: f64, rho: f64) -> Self {
+        Self {
+            lambda: Some(lambda),
+            mu: Some(mu),
+            rho,
+            ..Self::default()
+        }
+    }
+
+    /// The material, from whichever pair of constants is given (exactly one pair).
+    pub fn material(&self) -> Result<Material, SceneError> {
+        let rho = self.rho;
+        let pairs = [
+            (self.lambda, self.mu),
+            (self.young, self.poisson),
+            (self.c_p, self.c_s),
+        ];
+        let given: Vec<usize> = (0..3)
+            .filter(|&i| pairs[i].0.is_some() || pairs[i].1.is_some())
+            .collect();
+        const PAIRS: &str = "exactly one pair of (lambda, mu), (young, poisson) or (c_p, c_s), \
+                             both members given";
+        let [which] = given[..] else {
+            return Err(SceneError::invalid(
+                "material",
+                format!("{} pairs of constants given", given.len()),
+                PAIRS,
+            ));
+        };
+        let (Some(x), Some(y)) = pairs[which] else {
+            return Err(SceneError::invalid("material", "half a pair", PAIRS));
+        };
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(SceneError::invalid(
+                    format!("material.{key}"),
+                    v,
+                    "a finite number",
+                ))
+            }
+        };
+        let (lambda, mu) = match which {
+            0 => (x, y),
+            1 => {
+                finite("young", x)?;
+                finite("poisson", y)?;
+                if x <= 0.0 {
+                    return Err(SceneError::invalid("material.young", x, "a number > 0"));
+                }
+                if !(y > -1.0 && y < 0.5) {
+                    return Err(SceneError::invalid(
+                        "material.poisson",
+                        y,
+                        "a number in (-1, 0.5) (positive shear and bulk moduli)",
+                    ));
+                }
+                (x * y / ((1.0 + y) * (1.0 - 2.0 * y)), x / (2.0 * (1.0 + y)))
+            }
+            _ => {
+                finite("c_p", x)?;
+                finite("c_s", y)?;
+                if y <= 0.0 {
+                    return Err(SceneError::invalid("material.c_s", y, "a number > 0"));
+                }
+                let bound = 2.0 / 3.0f64.sqrt() * y;
+                if x <= bound {
+                    return Err(SceneError::invalid(
+                        "material.c_p",
+                        x,
+                        format!("a number > 2 c_s/sqrt(3) = {bound} (positive bulk modulus)"),
+                    ));
+                }
+                (rho * (x * x - 2.0 * y * y), rho * y * y)
+            }
+        };
+        Ok(Material::new(lambda, mu, rho)?)
+    }
+}
+
+/// What a face of the box is (`[boundary]`, one key per face).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaceType {
+    /// Traction-free unless a load acts on it (natural boundary condition, eq. 9).
+    #[default]
+    Free,
+    /// Lysmer–Kuhlemeyer dashpots, eqs. (31)–(34).
+    Transmitting,
+    /// Prescribed displacement (eq. 30): zero, or a `[[displacements]]` entry.
+    Fixed,
+    /// Mirror plane: zero normal displacement and zero shear traction.
+    Symmetry,
+}
+
+/// `[boundary]`: the type of each face (default `free`). A point on an edge or corner
+/// belongs to several faces; the precedence is fixed > symmetry > transmitting > free for
+/// the point's constraints, while dashpots act per transmitting facet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySection {
+    #[serde(default)]
+    pub x_min: FaceType,
+    #[serde(default)]
+    pub x_max: FaceType,
+    #[serde(default)]
+    pub y_min: FaceType,
+    #[serde(default)]
+    pub y_max: FaceType,
+    #[serde(default)]
+    pub z_min: FaceType,
+    #[serde(default)]
+    pub z_max: FaceType,
+}
+
+impl BoundarySection {
+    /// The type of a face.
+    pub fn of(&self, face: Face) -> FaceType {
+        match face {
+            Face::XMin => self.x_min,
+            Face::XMax => self.x_max,
+            Face::YMin => self.y_min,
+            Face::YMax => self.y_max,
+            Face::ZMin => self.z_min,
+            Face::ZMax => self.z_max,
+        }
+    }
+
+    /// Whether any face has type `t`.
+    pub fn any(&self, t: FaceType) -> bool {
+        Face::ALL.iter().any(|&f| self.of(f) == t)
+    }
 }
 
 /// Which formulation (one today: the paper's).
@@ -167,6 +339,17 @@ pub struct Formulation {
     pub deconvolution_kernel: DeconvolutionKernel,
 }
 
+/// Option `filter_levels`: which time levels the filter of eq. (35) smooths after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterLevels {
+    /// uⁿ⁺¹ only (default: the stable choice measured in FORMULATION.md).
+    #[default]
+    New,
+    /// uⁿ⁺¹ and uⁿ, so the central-difference velocity is filtered consistently.
+    Both,
+}
+
 /// `[filter]`: the smoothing filter of eq. (35).
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -174,6 +357,8 @@ pub struct FilterSection {
     /// α_f ∈ [0, 1]; 0 (the default) means no filter and no filter operator.
     #[serde(default)]
     pub alpha: f64,
+    #[serde(default)]
+    pub levels: FilterLevels,
 }
 
 /// De-convolution methods.
@@ -253,7 +438,7 @@ impl SceneSpec {
         if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
             return Err(SceneError::invalid("filter.alpha", a, "a number in [0, 1]"));
         }
-        Ok(())
+        self.validate_case()
     }
 
     /// The box.
@@ -282,11 +467,7 @@ impl SceneSpec {
 
     /// The material.
     pub fn material(&self) -> Result<Material, SceneError> {
-        Ok(Material::new(
-            self.material.lambda,
-            self.material.mu,
-            self.material.rho,
-        )?)
+        self.material.material()
     }
 
     /// The particles of the scene.

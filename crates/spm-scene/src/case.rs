@@ -1,0 +1,550 @@
+//! The load-case part of a scene: loads, body forces, prescribed displacements, receivers,
+//! time stepping, outputs and the analytic reference. None of these changes an operator.
+
+use crate::spec::{FaceType, SceneSpec};
+use crate::{Face, SceneError};
+use serde::{Deserialize, Serialize};
+
+/// A time function f(t), dimensionless; a load is its vector amplitude times f(t).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TimeFunctionSpec {
+    /// The paper's eq. (43) generalised: f rises linearly from 0 at t = 0 to 1 at
+    /// `peak_time`, falls to 0 at 2·`peak_time`, 0 after. The paper: `peak_time = 1`.
+    Triangle {
+        #[serde(default = "one")]
+        peak_time: f64,
+    },
+    /// Ricker wavelet (1 − 2π²f²τ²) e^{−π²f²τ²}, τ = t − `delay`, peak frequency
+    /// `frequency`; `delay` defaults to 1.5/`frequency` (f(0) ≈ −1e-8).
+    Ricker {
+        frequency: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        delay: Option<f64>,
+    },
+    /// Heaviside step: 0 before `start`, 1 from `start` on (default 0).
+    Step {
+        #[serde(default)]
+        start: f64,
+    },
+    /// A table `t,f` from a CSV file (path relative to the scene file; a header line is
+    /// allowed), interpolated linearly; 0 before the first sample, the last value held after.
+    Csv { file: String },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for TimeFunctionSpec {
+    fn default() -> Self {
+        TimeFunctionSpec::Triangle { peak_time: 1.0 }
+    }
+}
+
+/// An axis-aligned rectangle on a face, given by its corners `min`, `max` (3-vectors whose
+/// coordinate along the face normal equals the face's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoadSpec {
+    /// T(x, t) = `traction` · f(t) on the rectangle `[min, max]` of `face` (force per unit
+    /// area, global axes; on `z_min`, T_z > 0 pushes into the medium), sampled by area
+    /// overlap so the applied resultant is exact.
+    Traction {
+        face: Face,
+        min: [f64; 3],
+        max: [f64; 3],
+        traction: [f64; 3],
+        #[serde(default)]
+        time: TimeFunctionSpec,
+    },
+}
+
+/// A body force per unit volume `force` · f(t), on the particles inside `[min, max]`
+/// (default: the whole box).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyForceSpec {
+    pub force: [f64; 3],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 3]>,
+    #[serde(default = "step_at_zero")]
+    pub time: TimeFunctionSpec,
+}
+
+fn step_at_zero() -> TimeFunctionSpec {
+    TimeFunctionSpec::Step { start: 0.0 }
+}
+
+/// A prescribed displacement g(t) = `displacement` · f(t) of a `fixed` face (eq. 30).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisplacementSpec {
+    pub face: Face,
+    pub displacement: [f64; 3],
+    #[serde(default = "step_at_zero")]
+    pub time: TimeFunctionSpec,
+}
+
+/// How a receiver position maps to particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Snap {
+    /// The nearest particle (ties: the lowest index); the distance is reported.
+    #[default]
+    Nearest,
+}
+
+/// A named receiver.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverSpec {
+    /// File-name safe: letters, digits, `_`, `-`, `.`; unique.
+    pub name: String,
+    pub position: [f64; 3],
+    #[serde(default)]
+    pub snap: Snap,
+}
+
+/// The time step: a number, or `"auto"` = `safety` · Δt_c.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DtSpec {
+    Fixed(f64),
+    Auto(AutoWord),
+}
+
+/// The word `auto`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AutoWord {
+    Auto,
+}
+
+impl Default for DtSpec {
+    fn default() -> Self {
+        DtSpec::Auto(AutoWord::Auto)
+    }
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    /// Simulated time; records cover [0, duration]. Default 10: the paper's Figs. 2–5 and
+    /// the Rayleigh pulse's passage at the farthest default receiver (r = 2.5) well after
+    /// the load ends (t = 2).
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+    /// `"auto"` (default) or a step in the scene's time unit.
+    #[serde(default)]
+    pub dt: DtSpec,
+    /// Δt = safety · Δt_c when `dt = "auto"`. Default 0.5: the paper's formulation has
+    /// complex eigenvalues, and with its filter (α = 0.1) a prototype stayed bounded to
+    /// t = 200 at 0.5 Δt_c but not near Δt_c (FORMULATION.md).
+    #[serde(default = "default_safety")]
+    pub safety: f64,
+    /// Run even when Δt > Δt_c (to study instability); default false: refused.
+    #[serde(default)]
+    pub allow_unstable: bool,
+}
+
+fn default_duration() -> f64 {
+    10.0
+}
+fn default_safety() -> f64 {
+    0.5
+}
+
+impl Default for TimeSection {
+    fn default() -> Self {
+        Self {
+            duration: default_duration(),
+            dt: DtSpec::default(),
+            safety: default_safety(),
+            allow_unstable: false,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Record receivers every this many steps (default 1).
+    #[serde(default = "one_u64")]
+    pub record_every: u64,
+    /// Write PNG figures (default true).
+    #[serde(default = "yes")]
+    pub plots: bool,
+    /// Sample the discrete energy every this many steps into `energy.csv` (0: never, the
+    /// default; each sample costs one extra operator application).
+    #[serde(default)]
+    pub energy_every: u64,
+}
+
+fn one_u64() -> u64 {
+    1
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        Self {
+            record_every: 1,
+            plots: true,
+            energy_every: 0,
+        }
+    }
+}
+
+/// The analytic solution receivers are compared with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// No comparison.
+    #[default]
+    None,
+    /// Lamb's problem (Pekeris 1955): the scene's single traction load, normal to a free
+    /// face, triangle time function, Poisson solid (λ = μ); receivers on that face.
+    Lamb,
+}
+
+/// `[reference]`.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSection {
+    #[serde(default)]
+    pub kind: ReferenceKind,
+    /// The error window [0, `window_end`] of `*_rel_l2_0_6` (default 6, the paper's figures).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window_end: Option<f64>,
+}
+
+impl TimeFunctionSpec {
+    fn validate(&self, key: &str) -> Result<(), SceneError> {
+        let positive = |k: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(SceneError::invalid(
+                    format!("{key}.{k}"),
+                    v,
+                    "a finite number > 0",
+                ))
+            }
+        };
+        match self {
+            TimeFunctionSpec::Triangle { peak_time } => positive("peak_time", *peak_time),
+            TimeFunctionSpec::Ricker { frequency, delay } => {
+                positive("frequency", *frequency)?;
+                match delay {
+                    Some(d) if !d.is_finite() => Err(SceneError::invalid(
+                        format!("{key}.delay"),
+                        d,
+                        "a finite number",
+                    )),
+                    _ => Ok(()),
+                }
+            }
+            TimeFunctionSpec::Step { start } => {
+                if start.is_finite() {
+                    Ok(())
+                } else {
+                    Err(SceneError::invalid(
+                        format!("{key}.start"),
+                        start,
+                        "a finite number",
+                    ))
+                }
+            }
+            TimeFunctionSpec::Csv { file } => {
+                if file.trim().is_empty() {
+                    Err(SceneError::invalid(
+                        format!("{key}.file"),
+                        "\"\"",
+                        "a path to a CSV file with columns t,f",
+                    ))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+fn finite3(key: &str, v: &[f64; 3]) -> Result<(), SceneError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(SceneError::invalid(
+            format!("{key}[{i}]"),
+            v[i],
+            "a finite number",
+        )),
+        None => Ok(()),
+    }
+}
+
+impl SceneSpec {
+    /// Validates the load-case sections against the geometry (called by `validate`).
+    pub(crate) fn validate_case(&self) -> Result<(), SceneError> {
+        let domain = self.domain()?;
+        let tol = 1e-9 * domain.size().norm();
+        if self.boundary.any(FaceType::Symmetry) {
+            return Err(SceneError::invalid(
+                "boundary",
+                "symmetry",
+                "free, transmitting or fixed (symmetry faces are not implemented yet)",
+            ));
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            let LoadSpec::Traction {
+                face,
+                min,
+                max,
+                traction,
+                time,
+            } = l;
+            let key = format!("loads[{i}]");
+            finite3(&format!("{key}.min"), min)?;
+            finite3(&format!("{key}.max"), max)?;
+            finite3(&format!("{key}.traction"), traction)?;
+            time.validate(&format!("{key}.time"))?;
+            let k = face.axis();
+            let c = domain.face_coordinate(*face);
+            for (name, p) in [("min", min), ("max", max)] {
+                if (p[k] - c).abs() > tol {
+                    return Err(SceneError::invalid(
+                        format!("{key}.{name}[{k}]"),
+                        p[k],
+                        format!(
+                            "{c}: the face {} is the plane x{} = {c}",
+                            face.name(),
+                            k + 1
+                        ),
+                    ));
+                }
+            }
+            for a in (0..3).filter(|&a| a != k) {
+                if !(max[a] > min[a]) {
+                    return Err(SceneError::invalid(
+                        format!("{key}.max[{a}]"),
+                        max[a],
+                        format!("a number > {key}.min[{a}] = {}", min[a]),
+                    ));
+                }
+                if max[a] <= domain.min[a] || min[a] >= domain.max[a] {
+                    return Err(SceneError::invalid(
+                        format!("{key}"),
+                        format!("[{}, {}] along x{}", min[a], max[a], a + 1),
+                        format!(
+                            "a rectangle overlapping the face, whose x{} range is [{}, {}]",
+                            a + 1,
+                            domain.min[a],
+                            domain.max[a]
+                        ),
+                    ));
+                }
+            }
+            if self.boundary.of(*face) != FaceType::Free {
+                return Err(SceneError::invalid(
+                    format!("{key}.face"),
+                    face.name(),
+                    format!(
+                        "a free face (boundary.{} is {:?}); tractions act on free faces",
+                        face.name(),
+                        self.boundary.of(*face)
+                    ),
+                ));
+            }
+        }
+        for (i, b) in self.body_forces.iter().enumerate() {
+            let key = format!("body_forces[{i}]");
+            finite3(&format!("{key}.force"), &b.force)?;
+            for (name, p) in [("min", &b.min), ("max", &b.max)] {
+                if let Some(p) = p {
+                    finite3(&format!("{key}.{name}"), p)?;
+                }
+            }
+            b.time.validate(&format!("{key}.time"))?;
+        }
+        for (i, d) in self.displacements.iter().enumerate() {
+            let key = format!("displacements[{i}]");
+            finite3(&format!("{key}.displacement"), &d.displacement)?;
+            d.time.validate(&format!("{key}.time"))?;
+            if self.boundary.of(d.face) != FaceType::Fixed {
+                return Err(SceneError::invalid(
+                    format!("{key}.face"),
+                    d.face.name(),
+                    format!("a fixed face (boundary.{} is not fixed)", d.face.name()),
+                ));
+            }
+            if self.displacements[..i].iter().any(|e| e.face == d.face) {
+                return Err(SceneError::invalid(
+                    format!("{key}.face"),
+                    d.face.name(),
+                    "one displacement per face",
+                ));
+            }
+        }
+        for (i, r) in self.receivers.iter().enumerate() {
+            let key = format!("receivers[{i}]");
+            let ok = !r.name.is_empty()
+                && r
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+                && !r.name.starts_with('.');
+            if !ok {
+                return Err(SceneError::invalid(
+                    format!("{key}.name"),
+                    format!("{:?}", r.name),
+                    "a file-name safe name: letters, digits, _, -, . (not leading)",
+                ));
+            }
+            if self.receivers[..i].iter().any(|o| o.name == r.name) {
+                return Err(SceneError::invalid(
+                    format!("{key}.name"),
+                    &r.name,
+                    "a name no other receiver has",
+                ));
+            }
+            finite3(&format!("{key}.position"), &r.position)?;
+            for a in 0..3 {
+                let x = r.position[a];
+                if x < domain.min[a] - tol || x > domain.max[a] + tol {
+                    return Err(SceneError::invalid(
+                        format!("{key}.position[{a}]"),
+                        x,
+                        format!(
+                            "a coordinate inside the box, [{}, {}]",
+                            domain.min[a], domain.max[a]
+                        ),
+                    ));
+                }
+            }
+        }
+        let t = &self.time;
+        if !(t.duration.is_finite() && t.duration > 0.0) {
+            return Err(SceneError::invalid(
+                "time.duration",
+                t.duration,
+                "a finite number > 0",
+            ));
+        }
+        if let DtSpec::Fixed(dt) = t.dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(SceneError::invalid(
+                    "time.dt",
+                    dt,
+                    "\"auto\" or a finite number > 0",
+                ));
+            }
+        }
+        if !(t.safety.is_finite() && t.safety > 0.0) {
+            return Err(SceneError::invalid(
+                "time.safety",
+                t.safety,
+                "a finite number > 0 (fraction of the critical step)",
+            ));
+        }
+        if self.output.record_every == 0 {
+            return Err(SceneError::invalid(
+                "output.record_every",
+                0,
+                "an integer >= 1",
+            ));
+        }
+        if let Some(w) = self.reference.window_end {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(SceneError::invalid(
+                    "reference.window_end",
+                    w,
+                    "a finite number > 0",
+                ));
+            }
+        }
+        if self.reference.kind == ReferenceKind::Lamb {
+            self.lamb_reference()?;
+        }
+        Ok(())
+    }
+
+    /// The single traction load of a `lamb` reference, checked: normal to its free face,
+    /// triangle in time, Poisson solid (λ = μ), every receiver on that face.
+    pub fn lamb_reference(&self) -> Result<LambCase, SceneError> {
+        const WHAT: &str = "reference.kind = \"lamb\" needs";
+        let [LoadSpec::Traction {
+            face,
+            min,
+            max,
+            traction,
+            time,
+        }] = &self.loads[..]
+        else {
+            return Err(SceneError::invalid(
+                "loads",
+                format!("{} loads", self.loads.len()),
+                format!("{WHAT} exactly one traction load"),
+            ));
+        };
+        let k = face.axis();
+        if (0..3).any(|a| a != k && traction[a] != 0.0) {
+            return Err(SceneError::invalid(
+                "loads[0].traction",
+                format!("{traction:?}"),
+                format!("{WHAT} a traction normal to the face"),
+            ));
+        }
+        let TimeFunctionSpec::Triangle { peak_time } = time else {
+            return Err(SceneError::invalid(
+                "loads[0].time.type",
+                format!("{time:?}"),
+                format!("{WHAT} a triangle time function"),
+            ));
+        };
+        let m = self.material()?;
+        if (m.lambda - m.mu).abs() > 1e-12 * m.mu {
+            return Err(SceneError::invalid(
+                "material",
+                format!("lambda = {}, mu = {}", m.lambda, m.mu),
+                format!("{WHAT} a Poisson solid, lambda = mu (nu = 1/4)"),
+            ));
+        }
+        let domain = self.domain()?;
+        let c = domain.face_coordinate(*face);
+        let tol = 1e-9 * domain.size().norm();
+        for (i, r) in self.receivers.iter().enumerate() {
+            if (r.position[k] - c).abs() > tol {
+                return Err(SceneError::invalid(
+                    format!("receivers[{i}].position[{k}]"),
+                    r.position[k],
+                    format!("{WHAT} receivers on the loaded face, x{} = {c}", k + 1),
+                ));
+            }
+        }
+        // Inward normal component: positive pushes into the medium.
+        let inward = if face.is_max() { -1.0 } else { 1.0 };
+        Ok(LambCase {
+            face: *face,
+            min: *min,
+            max: *max,
+            amplitude: inward * traction[k],
+            peak_time: *peak_time,
+        })
+    }
+}
+
+/// The load of a Lamb reference: a rectangle on `face`, inward normal traction `amplitude`
+/// times the triangle of `peak_time`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LambCase {
+    pub face: Face,
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    pub amplitude: f64,
+    pub peak_time: f64,
+}
