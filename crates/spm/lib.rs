@@ -9,6 +9,9 @@
 //! - [`scene`] (spm-scene): box, particle lattice with facets, neighbour search, scene files;
 //! - [`assembly`] (spm-assembly): kernel, weights and the operators K·V, Γ·A, L, B, Φ, D;
 //! - [`time`] (spm-time): central differences on a `SecondOrderSystem` (operator interface only);
+//! - [`run`] (spm-run): a scene's loads, boundaries and receivers stepped in time, outputs;
+//! - [`analytic`] (spm-analytic): reference solutions (Lamb's problem, Pekeris 1955);
+//! - [`plot`] (spm-plot): PNG figures;
 //! - [`cli`] (spm-cli): the `spm` command.
 
 pub use spm_assembly as assembly;
@@ -16,3 +19,6 @@ pub use spm_cli as cli;
 pub use spm_core as core;
 pub use spm_scene as scene;
 pub use spm_time as time;
+pub use spm_run as run;
+pub use spm_analytic as analytic;
+pub use spm_plot as plot;

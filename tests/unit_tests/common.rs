@@ -16,7 +16,7 @@ pub fn assembled(overrides: &[&str], par: Par) -> (SceneSpec, Particles, Operato
         &spec,
         AssemblyParams {
             par,
-            memory_limit: None,
+            ..Default::default()
         },
     )
     .expect("assembles");

@@ -17,6 +17,7 @@
 //! operator is assembled row by row (one writer per row), in parallel with rayon when asked,
 //! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`.
 
+pub mod boundary_conditions;
 pub mod deconvolution;
 pub mod export;
 pub mod filter;
@@ -30,7 +31,8 @@ pub mod weights;
 
 pub use kernel::{CubicSpline, Kernel};
 pub use operator_set::{
-    assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, Discretization, OperatorSet,
+    assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, DeconvolutionRows, Dirichlet,
+    Discretization, OperatorSet,
 };
 pub use weights::Weights;
 

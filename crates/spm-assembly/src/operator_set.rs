@@ -1,7 +1,7 @@
 use crate::kernel::{kernel_of, Kernel};
-use crate::{deconvolution, filter, operators, Weights};
+use crate::{boundary_conditions as bc, deconvolution, filter, operators, Weights};
 use spm_core::{BlockCsr, Material, Par, ScalarCsr};
-use spm_scene::spec::{DeconvolutionMethod, Formulation};
+use spm_scene::spec::{snap_receivers, DeconvolutionMethod, FaceType, Formulation};
 use spm_scene::{Neighbors, Particles, SceneError, SceneSpec};
 use std::time::Instant;
 
@@ -24,6 +24,16 @@ impl Discretization<'_> {
     }
 }
 
+/// Which rows of the de-convolution D to assemble.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DeconvolutionRows {
+    /// Every row (for exporting D or de-convolving whole fields).
+    #[default]
+    All,
+    /// Only the rows of the scene's receivers (all a run records); the other rows are empty.
+    Receivers,
+}
+
 /// How to assemble.
 #[derive(Clone, Copy, Debug)]
 pub struct AssemblyParams {
@@ -31,6 +41,7 @@ pub struct AssemblyParams {
     /// Refuse to assemble when the estimated bytes exceed this; `None`: the machine's
     /// available memory (`MemAvailable` of /proc/meminfo), no limit where that is unknown.
     pub memory_limit: Option<u64>,
+    pub deconvolution_rows: DeconvolutionRows,
 }
 
 impl Default for AssemblyParams {
@@ -38,8 +49,19 @@ impl Default for AssemblyParams {
         Self {
             par: Par::Rayon,
             memory_limit: None,
+            deconvolution_rows: DeconvolutionRows::All,
         }
     }
+}
+
+/// The displacement boundary (eq. 30): the prescribed points and, for each entry of the
+/// scene's `[[displacements]]`, the eq. (30) factor of every prescribed point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dirichlet {
+    /// Particles on a `fixed` face, increasing.
+    pub points: Vec<usize>,
+    /// `factors[k][i]`: u_{points[i]} += factors[k][i] · g_k(t) for displacement entry k.
+    pub factors: Vec<Vec<f64>>,
 }
 
 /// A failed assembly.
@@ -79,8 +101,13 @@ pub struct OperatorSet {
     pub traction: ScalarCsr,
     /// Filter Φ (eq. 35), when the scene filters (α_f > 0).
     pub filter: Option<ScalarCsr>,
-    /// De-convolution D (eq. 38), when the scene de-convolves.
+    /// De-convolution D (eq. 38), when the scene de-convolves (rows per
+    /// [`DeconvolutionRows`]).
     pub deconvolution: Option<ScalarCsr>,
+    /// Dashpot coefficients per unit mass, 3N (eqs. 31–34), when a face is transmitting.
+    pub dashpot: Option<Vec<f64>>,
+    /// Prescribed displacements (eq. 30), when a face is fixed.
+    pub dirichlet: Option<Dirichlet>,
     /// Seconds spent: neighbours, weights, operators.
     pub seconds: [f64; 3],
 }
@@ -145,25 +172,36 @@ pub fn assemble_scene(
         }
     }
     let particles = spec.particles()?;
+    let rows = match params.deconvolution_rows {
+        DeconvolutionRows::All => None,
+        DeconvolutionRows::Receivers => Some(
+            snap_receivers(&particles, &spec.receivers)
+                .iter()
+                .map(|r| r.particle)
+                .collect::<Vec<_>>(),
+        ),
+    };
     let ops = assemble(
         &particles,
         kernel.as_ref(),
         h,
         spec.material()?,
         spec,
+        rows.as_deref(),
         params.par,
     );
     Ok((particles, ops))
 }
 
-/// Assembles the operators of `particles` with the scene's formulation, filter and
-/// de-convolution settings.
+/// Assembles the operators of `particles` with the scene's formulation, boundary types,
+/// filter and de-convolution settings (D's rows limited to `deconvolution_rows` when given).
 pub fn assemble(
     particles: &Particles,
     kernel: &dyn Kernel,
     h: f64,
     material: Material,
     spec: &SceneSpec,
+    deconvolution_rows: Option<&[usize]>,
     par: Par,
 ) -> OperatorSet {
     let t0 = Instant::now();
@@ -187,8 +225,33 @@ pub fn assemble(
         (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
     let deconvolution = match spec.deconvolution.method {
         DeconvolutionMethod::None => None,
-        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
+        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(
+            &d,
+            &weights,
+            deconvolution_rows,
+            par,
+        )),
     };
+    let faces = &spec.boundary;
+    let dashpot = faces.any(FaceType::Transmitting).then(|| {
+        let lumped = bc::lumped_boundary_weight(&d, &weights, par);
+        bc::dashpots(&d, faces, &lumped)
+    });
+    let dirichlet = faces.any(FaceType::Fixed).then(|| {
+        let points = bc::prescribed_points(&d, faces);
+        let factors = spec
+            .displacements
+            .iter()
+            .map(|g| {
+                let mut on_face = vec![false; particles.len()];
+                for &a in &particles.boundary {
+                    on_face[a] = particles.facets_of(a).iter().any(|f| f.face == g.face);
+                }
+                bc::eq30_factors(&d, &weights, &points, &on_face)
+            })
+            .collect();
+        Dirichlet { points, factors }
+    });
     let t3 = Instant::now();
     OperatorSet {
         h,
@@ -199,6 +262,8 @@ pub fn assemble(
         traction,
         filter,
         deconvolution,
+        dashpot,
+        dirichlet,
         seconds: [
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),

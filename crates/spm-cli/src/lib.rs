@@ -1,8 +1,9 @@
 //! # spm-cli
 //!
-//! The `spm` command: `export` (every operator of a scene, Matrix Market + CSV),
-//! `patch-test` (the patch-test table of a scene at several h/dx) and `scene` (print the
-//! embedded default scene). [`run`] takes the arguments, so tests call it in-process.
+//! The `spm` command: `run` (a scene in time, with receivers, reference and figures; the
+//! default when no subcommand is given), `export` (every operator of a scene, Matrix Market
+//! + CSV), `patch-test` (the patch-test table of a scene at several h/dx) and `scene` (print
+//! the embedded default scene). [`run`] takes the arguments, so tests call it in-process.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -19,8 +20,9 @@ use std::path::{Path, PathBuf};
     about = "Smoothed point method (Ding et al. 2005) for linear elastic waves"
 )]
 struct Cli {
+    /// Without a subcommand: `spm run` on the embedded default scene (the paper's test).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, global = true)]
     threads: Option<usize>,
@@ -41,6 +43,18 @@ struct SceneArgs {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Run a scene: assemble, step in time, record receivers, compare with the reference,
+    /// write CSV, JSON and PNG outputs.
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output directory (default: out/lamb for the default scene, out/STEM for a file).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No pre-run report, no progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Assemble a scene's operators and write them in Matrix Market with points.csv.
     Export {
         #[command(flatten)]
@@ -84,7 +98,17 @@ where
             .num_threads(t)
             .build_global();
     }
-    match cli.command {
+    let command = cli.command.unwrap_or(Command::Run {
+        scene: SceneArgs {
+            scene: None,
+            set: vec![],
+            memory_limit_gb: None,
+        },
+        out: None,
+        quiet: false,
+    });
+    match command {
+        Command::Run { scene, out, quiet } => cmd_run(&scene, out, quiet),
         Command::Export { scene, out } => cmd_export(&scene, &out),
         Command::PatchTest {
             scene,
@@ -125,7 +149,56 @@ fn params(args: &SceneArgs) -> AssemblyParams {
     AssemblyParams {
         par: Par::Rayon,
         memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
+        ..AssemblyParams::default()
     }
+}
+
+fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+    let (spec, origin) = load_scene(args, &[])?;
+    let out = out.unwrap_or_else(|| match &args.scene {
+        None => PathBuf::from("out/lamb"),
+        Some(p) => PathBuf::from("out").join(p.file_stem().unwrap_or(p.as_os_str())),
+    });
+    let base_dir = args
+        .scene
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    if !quiet {
+        eprintln!("spm run: {origin} -> {}", out.display());
+    }
+    let opts = spm_run::RunOptions {
+        out: out.clone(),
+        base_dir,
+        par: Par::Rayon,
+        memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
+        quiet,
+    };
+    let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
+    if !quiet {
+        eprintln!(
+            "  {} steps of dt = {:.4e} in {:.2} s (assembly {:.2} s); outputs in {}",
+            summary.steps,
+            summary.dt,
+            summary.wall_seconds.stepping,
+            summary.wall_seconds.assembly,
+            out.display()
+        );
+        for (name, r) in &summary.receivers {
+            match &r.metrics {
+                Some(m) => eprintln!(
+                    "  {name:>8}: particle {} at ({}, {}, {}), distance {:.3e}; v_z rel. L2 [0,6] = {:.4}, whole run = {:.4}, peak ratio = {:.4}, peak time error = {:+.4}",
+                    r.particle, r.position[0], r.position[1], r.position[2], r.distance,
+                    m.vz_rel_l2_0_6, m.vz_rel_l2_all, m.vz_peak_ratio, m.vz_peak_time_error
+                ),
+                None => eprintln!(
+                    "  {name:>8}: particle {} at ({}, {}, {}), distance {:.3e}",
+                    r.particle, r.position[0], r.position[1], r.position[2], r.distance
+                ),
+            }
+        }
+    }
+    Ok(())
 }
 
 fn cmd_export(args: &SceneArgs, out: &Path) -> Result<()> {

@@ -548,3 +548,48 @@ pub struct LambCase {
     pub amplitude: f64,
     pub peak_time: f64,
 }
+
+/// A receiver snapped to a particle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SnappedReceiver {
+    pub name: String,
+    /// The position asked for.
+    pub requested: [f64; 3],
+    /// The particle it records.
+    pub particle: usize,
+    /// That particle's position.
+    pub position: [f64; 3],
+    /// |position − requested|.
+    pub distance: f64,
+}
+
+/// Snaps each receiver to its nearest particle (ties: the lowest index, so the choice is
+/// deterministic).
+pub fn snap_receivers(p: &crate::Particles, receivers: &[ReceiverSpec]) -> Vec<SnappedReceiver> {
+    receivers
+        .iter()
+        .map(|r| {
+            let x = spm_core::Vec3::from(r.position);
+            let (particle, d2) = p
+                .positions
+                .iter()
+                .enumerate()
+                .map(|(a, y)| (a, (y - x).norm_squared()))
+                .fold((usize::MAX, f64::INFINITY), |best, c| {
+                    if c.1 < best.1 {
+                        c
+                    } else {
+                        best
+                    }
+                });
+            let y = p.positions[particle];
+            SnappedReceiver {
+                name: r.name.clone(),
+                requested: r.position,
+                particle,
+                position: [y.x, y.y, y.z],
+                distance: d2.sqrt(),
+            }
+        })
+        .collect()
+}

@@ -15,7 +15,8 @@
 
 use spm_core::Real;
 
-/// A second-order system ü + C u̇ = A u + g(t) with a diagonal C.
+/// A second-order system ü + C u̇ = A u + g(t) with a diagonal C, plus what happens to a
+/// new time level after it is computed (a smoothing filter, prescribed values).
 pub trait SecondOrderSystem: Sync {
     /// Number of unknowns.
     fn dofs(&self) -> usize;
@@ -27,6 +28,13 @@ pub trait SecondOrderSystem: Sync {
     fn damping(&self) -> Option<&[Real]> {
         None
     }
+    /// Smooths the new level `u_next` (= uⁿ⁺¹) and, if the system says so, the current one
+    /// `u` (= uⁿ), after a step; `scratch` is a work vector of `dofs()` values. Default:
+    /// nothing.
+    fn filter(&self, _u_next: &mut [Real], _u: &mut [Real], _scratch: &mut [Real]) {}
+    /// Overwrites the prescribed unknowns of `u` with their values at time `t` (displacement
+    /// boundary conditions). Default: none.
+    fn prescribe(&self, _t: f64, _u: &mut [Real]) {}
 }
 
 /// A non-finite or exploding state.
@@ -64,8 +72,9 @@ pub struct CentralDifference {
     pub dt: f64,
     /// |u| above this stops the run (a state that has blown up); default 1e100.
     pub blow_up: f64,
-    /// Scratch: A uⁿ + g(tⁿ), one vector, so a step does not allocate.
+    /// Scratch: A uⁿ + g(tⁿ), and the filter's work vector, so a step does not allocate.
     work: Vec<Real>,
+    scratch: Vec<Real>,
 }
 
 impl CentralDifference {
@@ -79,25 +88,29 @@ impl CentralDifference {
             dt,
             blow_up: 1e100,
             work: vec![0.0; dofs],
+            scratch: vec![0.0; dofs],
         }
     }
 
     /// The state at t = 0 from u⁰ and v⁰, with u⁻¹ = u⁰ − Δt v⁰ + Δt²/2 a⁰ (a Taylor start,
-    /// second order; a⁰ = A u⁰ + g(0) − C v⁰).
-    pub fn start(&mut self, sys: &dyn SecondOrderSystem, u0: Vec<Real>, v0: &[Real]) -> State {
+    /// second order; a⁰ = A u⁰ + g(0) − C v⁰). Prescribed unknowns of u⁰ take their values at
+    /// t = 0 and those of u⁻¹ their values at −Δt.
+    pub fn start(&mut self, sys: &dyn SecondOrderSystem, mut u0: Vec<Real>, v0: &[Real]) -> State {
         let n = sys.dofs();
         assert_eq!(u0.len(), n);
+        sys.prescribe(0.0, &mut u0);
         assert_eq!(v0.len(), n);
         sys.apply(&u0, &mut self.work);
         sys.add_forcing(0.0, &mut self.work);
         let c = sys.damping();
         let dt = self.dt;
-        let u_prev = (0..n)
+        let mut u_prev: Vec<Real> = (0..n)
             .map(|i| {
                 let a = self.work[i] - c.map_or(0.0, |c| c[i] * v0[i]);
                 u0[i] - dt * v0[i] + 0.5 * dt * dt * a
             })
             .collect();
+        sys.prescribe(-dt, &mut u_prev);
         State {
             u_prev,
             u: u0,
@@ -106,36 +119,47 @@ impl CentralDifference {
         }
     }
 
-    /// One step: (uⁿ⁻¹, uⁿ) → (uⁿ, uⁿ⁺¹). Allocation-free.
+    /// One step: (uⁿ⁻¹, uⁿ) → (uⁿ, uⁿ⁺¹), then the system's filter and prescribed values.
+    /// Allocation-free. A non-finite value or one above `blow_up` stops with the first such
+    /// unknown (the state then holds the offending level).
     pub fn step(&mut self, sys: &dyn SecondOrderSystem, s: &mut State) -> Result<(), StepError> {
         let dt = self.dt;
         sys.apply(&s.u, &mut self.work);
         sys.add_forcing(s.t, &mut self.work);
         let c = sys.damping();
         // u_prev is overwritten by u_next in place, then the two levels swap.
-        for i in 0..s.u.len() {
-            let rhs = 2.0 * s.u[i] - s.u_prev[i] + dt * dt * self.work[i];
-            s.u_prev[i] = match c {
-                Some(c) => {
+        match c {
+            Some(c) => {
+                for i in 0..s.u.len() {
+                    let rhs = 2.0 * s.u[i] - s.u_prev[i] + dt * dt * self.work[i];
                     let k = 0.5 * dt * c[i];
-                    (rhs + k * s.u_prev[i]) / (1.0 + k)
+                    s.u_prev[i] = (rhs + k * s.u_prev[i]) / (1.0 + k);
                 }
-                None => rhs,
-            };
+            }
+            None => {
+                for i in 0..s.u.len() {
+                    s.u_prev[i] = 2.0 * s.u[i] - s.u_prev[i] + dt * dt * self.work[i];
+                }
+            }
         }
         std::mem::swap(&mut s.u, &mut s.u_prev);
         s.step += 1;
         s.t = s.step as f64 * dt;
-        if let Some((dof, &value)) =
-            s.u.iter()
+        sys.filter(&mut s.u, &mut s.u_prev, &mut self.scratch);
+        sys.prescribe(s.t, &mut s.u);
+        let bound = self.blow_up;
+        if s.u.iter().any(|v| !(v.abs() <= bound)) {
+            let (dof, &value) = s
+                .u
+                .iter()
                 .enumerate()
-                .find(|(_, v)| !(v.abs() <= self.blow_up))
-        {
+                .find(|(_, v)| !(v.abs() <= bound))
+                .expect("just found");
             return Err(StepError::Diverged {
                 step: s.step,
                 dof,
                 value,
-                bound: self.blow_up,
+                bound,
             });
         }
         Ok(())

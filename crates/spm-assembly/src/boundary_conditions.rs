@@ -1,0 +1,86 @@
+//! Per-point data of the transmitting (eqs. 31–34) and displacement (eq. 30) boundaries.
+//!
+//! On a box every facet normal is a coordinate axis, so the local frame R_a of eq. (33) is a
+//! permutation of the global one and the paper's local 3×3 solve is diagonal in global
+//! components; the dashpot acts per facet with the facet's share.
+
+use crate::{map_rows, Discretization, Weights};
+use spm_core::Par;
+use spm_scene::spec::{BoundarySection, FaceType};
+
+/// The lumped boundary weight w_a = α_a Σ_{b∈∂Ω} W_ab A_b of each particle (0 off ∂Ω's
+/// support): the weight the paper's traction term (eq. 19, lumped) and the dashpot of
+/// eq. (33) carry at the point itself.
+pub fn lumped_boundary_weight(d: &Discretization, w: &Weights, par: Par) -> Vec<f64> {
+    let p = d.particles;
+    map_rows(p.len(), par, |a| {
+        let s: f64 = d
+            .neighbors
+            .of(a)
+            .iter()
+            .filter(|&&b| p.boundary_index[b as usize].is_some())
+            .map(|&b| {
+                let bu = b as usize;
+                d.kernel.value(&(p.positions[a] - p.positions[bu]), d.h) * w.area[bu]
+            })
+            .sum();
+        w.alpha[a] * s
+    })
+}
+
+/// The diagonal dashpot coefficients per unit mass, 3N values (eqs. 31–34): for a point on
+/// transmitting facets f (normal n_f, share s_f),
+/// c_{3a+i} = w_a Σ_f s_f [c_p n_{f,i}² + c_s (1 − n_{f,i}²)], so that the dashpot force per
+/// unit mass is −c ⊙ v. Zero on points without a transmitting facet.
+pub fn dashpots(d: &Discretization, faces: &BoundarySection, lumped: &[f64]) -> Vec<f64> {
+    let p = d.particles;
+    let (cp, cs) = (d.material.c_p(), d.material.c_s());
+    let mut c = vec![0.0; 3 * p.len()];
+    for &a in &p.boundary {
+        for f in p.facets_of(a) {
+            if faces.of(f.face) != FaceType::Transmitting {
+                continue;
+            }
+            for i in 0..3 {
+                let n2 = f.normal[i] * f.normal[i];
+                c[3 * a + i] += lumped[a] * f.share * (cp * n2 + cs * (1.0 - n2));
+            }
+        }
+    }
+    c
+}
+
+/// The points whose displacement is prescribed (any facet on a `fixed` face), increasing.
+pub fn prescribed_points(d: &Discretization, faces: &BoundarySection) -> Vec<usize> {
+    let p = d.particles;
+    p.boundary
+        .iter()
+        .copied()
+        .filter(|&a| {
+            p.facets_of(a)
+                .iter()
+                .any(|f| faces.of(f.face) == FaceType::Fixed)
+        })
+        .collect()
+}
+
+/// Eq. (30) for a displacement g uniform over the prescribed points of one face: u_a =
+/// g Σ_{b} W_ab S A_a over the prescribed boundary neighbours b on that face; returns the
+/// factor S A_a Σ_b W_ab for each point in `points` (eq. 30 as printed: A_a, not A_b — so
+/// the factor is F^A_a times the share of a's boundary kernel sum that lies on the face).
+pub fn eq30_factors(d: &Discretization, w: &Weights, points: &[usize], on_face: &[bool]) -> Vec<f64> {
+    let p = d.particles;
+    points
+        .iter()
+        .map(|&a| {
+            let s: f64 = d
+                .neighbors
+                .of(a)
+                .iter()
+                .filter(|&&b| on_face[b as usize])
+                .map(|&b| d.kernel.value(&(p.positions[a] - p.positions[b as usize]), d.h))
+                .sum();
+            w.s * w.area[a] * s
+        })
+        .collect()
+}

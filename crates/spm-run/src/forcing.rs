@@ -1,0 +1,130 @@
+//! Loads and body forces as sparse forcing vectors g(t) = Σ_l f_l(t) g_l (per unit mass).
+//!
+//! A traction patch is sampled by area overlap (FORMULATION.md, "Loads"): boundary point j
+//! on the face gets the cell-average traction T_j = T · |cell_j ∩ patch| / |cell_j|, so that
+//! Σ_j T_j |cell_j| = T · |patch ∩ face| exactly; the operator then applies (B ⊗ I₃) T
+//! (eq. 19).
+
+use crate::time_function::TimeFunction;
+use crate::RunError;
+use spm_assembly::OperatorSet;
+use spm_core::{Par, Vec3};
+use spm_scene::spec::{LoadSpec, SceneSpec};
+use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
+use spm_scene::Particles;
+use std::path::Path;
+
+/// One forcing term f(t) · g: a time function and a sparse vector over the unknowns.
+#[derive(Clone, Debug)]
+pub struct ForcingTerm {
+    pub time: TimeFunction,
+    /// (unknown, value per unit mass), increasing unknowns.
+    pub entries: Vec<(u32, f64)>,
+}
+
+/// What the sampling of a traction load applied.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LoadReport {
+    /// ∫ T dS over the patch ∩ face (the exact resultant of the load).
+    pub resultant_exact: [f64; 3],
+    /// Σ_j T_j |cell_j|: the resultant of the sampled tractions (equal to rounding).
+    pub resultant_sampled: [f64; 3],
+    /// Σ_a V_a (B T)_a: the force the discrete traction term applies, whose ratio to the
+    /// exact resultant measures how well eq. (19) integrates a patch load.
+    pub resultant_applied: [f64; 3],
+    /// Boundary points loaded.
+    pub points: usize,
+}
+
+/// The sampled tractions T_j (3 per boundary point, boundary order) of a traction load, and
+/// its report pieces.
+pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [f64; 3], usize) {
+    let LoadSpec::Traction {
+        face,
+        min,
+        max,
+        traction,
+        ..
+    } = load;
+    let (u, v) = tangential_axes(*face);
+    let rect = FaceRect {
+        u: [min[u], max[u]],
+        v: [min[v], max[v]],
+    };
+    let whole = FaceRect {
+        u: [p.domain.min[u], p.domain.max[u]],
+        v: [p.domain.min[v], p.domain.max[v]],
+    };
+    let area = rect.intersect(&whole).area();
+    let mut t = vec![0.0; 3 * p.boundary.len()];
+    let mut sampled = [0.0; 3];
+    let overlaps = patch_overlaps(p, *face, &rect);
+    for &(j, overlap) in &overlaps {
+        let a = p.boundary[j as usize];
+        let cell = face_cell(p, a, *face).expect("overlapping cells are on the face").area();
+        let frac = overlap / cell;
+        for i in 0..3 {
+            t[3 * j as usize + i] = traction[i] * frac;
+            sampled[i] += t[3 * j as usize + i] * cell;
+        }
+    }
+    let exact = [traction[0] * area, traction[1] * area, traction[2] * area];
+    (t, exact, sampled, overlaps.len())
+}
+
+/// The forcing terms of a scene (loads, then body forces) and a report per traction load.
+pub fn forcing(
+    spec: &SceneSpec,
+    p: &Particles,
+    ops: &OperatorSet,
+    base_dir: &Path,
+) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
+    let rho = spec.material()?.rho;
+    let n = p.len();
+    let mut terms = Vec::new();
+    let mut reports = Vec::new();
+    for (l, load) in spec.loads.iter().enumerate() {
+        let LoadSpec::Traction { time, .. } = load;
+        let time = TimeFunction::from_spec(time, base_dir, &format!("loads[{l}].time"))?;
+        let (t, exact, sampled, points) = sample_traction(p, load);
+        let mut y = vec![0.0; 3 * n];
+        ops.traction.mul_vec3(&t, &mut y, Par::Seq);
+        let mut applied = [0.0; 3];
+        for a in 0..n {
+            for i in 0..3 {
+                applied[i] += ops.weights.volume[a] * y[3 * a + i];
+            }
+        }
+        let entries = y
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(k, v)| (k as u32, v / rho))
+            .collect();
+        terms.push(ForcingTerm { time, entries });
+        reports.push(LoadReport {
+            resultant_exact: exact,
+            resultant_sampled: sampled,
+            resultant_applied: applied,
+            points,
+        });
+    }
+    for (k, b) in spec.body_forces.iter().enumerate() {
+        let time = TimeFunction::from_spec(&b.time, base_dir, &format!("body_forces[{k}].time"))?;
+        let lo = b.min.map(Vec3::from).unwrap_or(p.domain.min);
+        let hi = b.max.map(Vec3::from).unwrap_or(p.domain.max);
+        let tol = 1e-9 * p.domain.size().norm();
+        let mut entries = Vec::new();
+        for (a, x) in p.positions.iter().enumerate() {
+            if (0..3).all(|i| x[i] >= lo[i] - tol && x[i] <= hi[i] + tol) {
+                for i in 0..3 {
+                    if b.force[i] != 0.0 {
+                        entries.push(((3 * a + i) as u32, b.force[i] / rho));
+                    }
+                }
+            }
+        }
+        terms.push(ForcingTerm { time, entries });
+    }
+    Ok((terms, reports))
+}

@@ -1,0 +1,190 @@
+//! Receivers: u and v of the snapped particles at every recorded level, written
+//! progressively (a row reaches the file as soon as its velocity is known), so a crash
+//! loses nothing already computed.
+//!
+//! Level n is final once the step to n + 1 is done (the filter with `levels = "both"`
+//! smooths uⁿ during that step); its velocity is the central difference
+//! vⁿ = (uⁿ⁺¹ − uⁿ⁻¹)/(2Δt) of recorded levels, the velocity of eq. (33a).
+
+use crate::RunError;
+use spm_core::ScalarCsr;
+use spm_scene::spec::SnappedReceiver;
+use std::collections::VecDeque;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// One recorded row: t, u (3), v (3).
+pub type Row = [f64; 7];
+
+/// The CSV header of receiver files.
+pub const HEADER: &str = "t,ux,uy,uz,vx,vy,vz";
+
+struct Level {
+    n: i64,
+    raw: Vec<[f64; 3]>,
+    dec: Option<Vec<[f64; 3]>>,
+}
+
+/// Recorded series of one receiver.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// De-convolved rows when de-convolution is on, else the raw rows.
+    pub main: Vec<Row>,
+    /// Raw (smoothed) rows when de-convolution is on.
+    pub smoothed: Option<Vec<Row>>,
+}
+
+struct Sink {
+    path: PathBuf,
+    file: BufWriter<File>,
+}
+
+impl Sink {
+    fn create(path: PathBuf) -> Result<Self, RunError> {
+        let f = File::create(&path).map_err(|e| RunError::io(&path, e))?;
+        let mut s = Sink {
+            path,
+            file: BufWriter::new(f),
+        };
+        s.line(HEADER)?;
+        Ok(s)
+    }
+    fn line(&mut self, text: &str) -> Result<(), RunError> {
+        writeln!(self.file, "{text}")
+            .and_then(|_| self.file.flush())
+            .map_err(|e| RunError::io(&self.path, e))
+    }
+}
+
+fn format_row(r: &Row) -> String {
+    let v: Vec<String> = r.iter().map(|x| format!("{x:e}")).collect();
+    v.join(",")
+}
+
+/// The receivers of a run.
+pub struct Recorder {
+    pub receivers: Vec<SnappedReceiver>,
+    d_rows: Option<Vec<Vec<(usize, f64)>>>,
+    sinks: Vec<(Sink, Option<Sink>)>,
+    window: VecDeque<Level>,
+    every: u64,
+    last: i64,
+    dt: f64,
+    pub series: Vec<Series>,
+}
+
+impl Recorder {
+    /// Files `dir/NAME.csv` (and `NAME.smoothed.csv` with de-convolution) for rows at levels
+    /// 0, every, 2·every, … ≤ `last`.
+    pub fn new(
+        dir: &Path,
+        receivers: Vec<SnappedReceiver>,
+        deconvolution: Option<&ScalarCsr>,
+        every: u64,
+        last: i64,
+        dt: f64,
+    ) -> Result<Self, RunError> {
+        std::fs::create_dir_all(dir).map_err(|e| RunError::io(dir, e))?;
+        let d_rows = deconvolution.map(|d| {
+            receivers
+                .iter()
+                .map(|r| d.row(r.particle).collect())
+                .collect()
+        });
+        let mut sinks = Vec::new();
+        for r in &receivers {
+            let main = Sink::create(dir.join(format!("{}.csv", r.name)))?;
+            let smoothed = match d_rows {
+                Some(_) => Some(Sink::create(dir.join(format!("{}.smoothed.csv", r.name)))?),
+                None => None,
+            };
+            sinks.push((main, smoothed));
+        }
+        let series = vec![
+            Series {
+                main: vec![],
+                smoothed: d_rows.as_ref().map(|_| vec![]),
+            };
+            receivers.len()
+        ];
+        Ok(Self {
+            receivers,
+            d_rows,
+            sinks,
+            window: VecDeque::new(),
+            every,
+            last,
+            dt,
+            series,
+        })
+    }
+
+    /// Records the final level `n` of the full displacement `u`; writes the row of level
+    /// n − 1 when it is due.
+    pub fn push(&mut self, n: i64, u: &[f64]) -> Result<(), RunError> {
+        let raw = self
+            .receivers
+            .iter()
+            .map(|r| [u[3 * r.particle], u[3 * r.particle + 1], u[3 * r.particle + 2]])
+            .collect();
+        let dec = self.d_rows.as_ref().map(|rows| {
+            rows.iter()
+                .map(|row| {
+                    let mut s = [0.0; 3];
+                    for &(b, w) in row {
+                        for i in 0..3 {
+                            s[i] += w * u[3 * b + i];
+                        }
+                    }
+                    s
+                })
+                .collect()
+        });
+        self.window.push_back(Level { n, raw, dec });
+        if self.window.len() > 3 {
+            self.window.pop_front();
+        }
+        if self.window.len() == 3 {
+            let j = self.window[1].n;
+            if j >= 0 && j <= self.last && j as u64 % self.every == 0 {
+                self.write_row(j)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn write_row(&mut self, j: i64) -> Result<(), RunError> {
+        let t = j as f64 * self.dt;
+        let (a, b, c) = (&self.window[0], &self.window[1], &self.window[2]);
+        let row = |m: &[[f64; 3]], p: &[[f64; 3]], q: &[[f64; 3]], r: usize| -> Row {
+            let mut out = [t, 0., 0., 0., 0., 0., 0.];
+            for i in 0..3 {
+                out[1 + i] = p[r][i];
+                out[4 + i] = (q[r][i] - m[r][i]) / (2.0 * self.dt);
+            }
+            out
+        };
+        for r in 0..self.receivers.len() {
+            let raw = row(&a.raw, &b.raw, &c.raw, r);
+            match (&a.dec, &b.dec, &c.dec) {
+                (Some(da), Some(db), Some(dc)) => {
+                    let dec = row(da, db, dc, r);
+                    self.sinks[r].0.line(&format_row(&dec))?;
+                    self.series[r].main.push(dec);
+                    if let Some(s) = self.sinks[r].1.as_mut() {
+                        s.line(&format_row(&raw))?;
+                    }
+                    if let Some(s) = self.series[r].smoothed.as_mut() {
+                        s.push(raw);
+                    }
+                }
+                _ => {
+                    self.sinks[r].0.line(&format_row(&raw))?;
+                    self.series[r].main.push(raw);
+                }
+            }
+        }
+        Ok(())
+    }
+}

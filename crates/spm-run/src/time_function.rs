@@ -1,0 +1,167 @@
+//! Time functions f(t) of loads, body forces and prescribed displacements.
+
+use crate::RunError;
+use spm_scene::spec::TimeFunctionSpec;
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// An evaluable time function (CSV tables loaded).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TimeFunction {
+    /// Linear rise to 1 at `t1`, fall to 0 at 2 `t1` (eq. 43 with t1 = 1).
+    Triangle { t1: f64 },
+    /// (1 − 2π²f²τ²) e^{−π²f²τ²}, τ = t − t0.
+    Ricker { f: f64, t0: f64 },
+    /// 1 from `t0` on.
+    Step { t0: f64 },
+    /// Linear interpolation of (t, f) samples; 0 before the first, the last value held after.
+    Table { t: Vec<f64>, f: Vec<f64> },
+}
+
+impl TimeFunction {
+    /// From a scene entry at `key`; CSV paths are relative to `base_dir`.
+    pub fn from_spec(spec: &TimeFunctionSpec, base_dir: &Path, key: &str) -> Result<Self, RunError> {
+        Ok(match *spec {
+            TimeFunctionSpec::Triangle { peak_time } => TimeFunction::Triangle { t1: peak_time },
+            TimeFunctionSpec::Ricker { frequency, delay } => TimeFunction::Ricker {
+                f: frequency,
+                t0: delay.unwrap_or(1.5 / frequency),
+            },
+            TimeFunctionSpec::Step { start } => TimeFunction::Step { t0: start },
+            TimeFunctionSpec::Csv { ref file } => {
+                let path = base_dir.join(file);
+                let text = std::fs::read_to_string(&path).map_err(|e| RunError::Input {
+                    key: format!("{key}.file"),
+                    message: format!("cannot read {}: {e}", path.display()),
+                })?;
+                let (t, f) = parse_table(&text).map_err(|m| RunError::Input {
+                    key: format!("{key}.file"),
+                    message: format!("{}: {m}", path.display()),
+                })?;
+                TimeFunction::Table { t, f }
+            }
+        })
+    }
+
+    /// f(t).
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            TimeFunction::Triangle { t1 } => {
+                if t <= 0.0 || t >= 2.0 * t1 {
+                    0.0
+                } else if t < t1 {
+                    t / t1
+                } else {
+                    (2.0 * t1 - t) / t1
+                }
+            }
+            TimeFunction::Ricker { f, t0 } => {
+                let a = (PI * f * (t - t0)).powi(2);
+                (1.0 - 2.0 * a) * (-a).exp()
+            }
+            TimeFunction::Step { t0 } => {
+                if t >= t0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            TimeFunction::Table { t: ref ts, ref f } => {
+                if t < ts[0] {
+                    return 0.0;
+                }
+                let last = ts.len() - 1;
+                if t >= ts[last] {
+                    return f[last];
+                }
+                // First sample strictly after t: ts[k-1] <= t < ts[k].
+                let k = ts.partition_point(|&x| x <= t);
+                let w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+                f[k - 1] + w * (f[k] - f[k - 1])
+            }
+        }
+    }
+}
+
+/// Parses `t,f` rows (comma or whitespace separated; `#` comments; one optional header).
+fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let (mut t, mut f) = (Vec::new(), Vec::new());
+    let mut header_seen = false;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let cols: Vec<&str> = line
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .collect();
+        let nums: Option<Vec<f64>> = cols.iter().map(|c| c.parse::<f64>().ok()).collect();
+        let Some(nums) = nums else {
+            if t.is_empty() && !header_seen {
+                header_seen = true;
+                continue;
+            }
+            return Err(format!("line {}: `{line}` is not two numbers t,f", i + 1));
+        };
+        if nums.len() != 2 {
+            return Err(format!(
+                "line {}: {} columns, expected two (t,f)",
+                i + 1,
+                nums.len()
+            ));
+        }
+        if !nums.iter().all(|x| x.is_finite()) {
+            return Err(format!("line {}: non-finite value", i + 1));
+        }
+        if let Some(&prev) = t.last() {
+            if nums[0] <= prev {
+                return Err(format!(
+                    "line {}: t = {} does not increase (previous {prev})",
+                    i + 1,
+                    nums[0]
+                ));
+            }
+        }
+        t.push(nums[0]);
+        f.push(nums[1]);
+    }
+    if t.is_empty() {
+        return Err("no samples".into());
+    }
+    Ok((t, f))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_is_eq_43() {
+        let f = TimeFunction::Triangle { t1: 1.0 };
+        for (t, v) in [(-1.0, 0.0), (0.0, 0.0), (0.25, 0.25), (1.0, 1.0), (1.5, 0.5), (2.0, 0.0), (3.0, 0.0)] {
+            assert_eq!(f.value(t), v, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn ricker_peaks_at_its_delay() {
+        let f = TimeFunction::Ricker { f: 2.0, t0: 0.75 };
+        assert_eq!(f.value(0.75), 1.0);
+        assert!(f.value(0.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn table_interpolates_and_reports_bad_rows() {
+        let (t, f) = parse_table("t,f\n0,0\n1, 2 # ramp\n\n3 2\n").unwrap();
+        let tf = TimeFunction::Table { t, f };
+        assert_eq!(tf.value(-0.1), 0.0);
+        assert_eq!(tf.value(0.5), 1.0);
+        assert_eq!(tf.value(2.0), 2.0);
+        assert_eq!(tf.value(9.0), 2.0);
+        assert!(parse_table("0,0\n0,1\n").unwrap_err().contains("line 2"));
+        assert!(parse_table("0,0\nx,1\n").unwrap_err().contains("line 2"));
+        assert!(parse_table("0,0,1\n").unwrap_err().contains("columns"));
+        assert!(parse_table("# nothing\n").unwrap_err().contains("no samples"));
+    }
+}
