@@ -4,3 +4,4 @@ mod export;
 mod operators;
 mod patch_tests;
 mod weights;
+mod run;

@@ -119,15 +119,30 @@ fn for_each_pixel(s: &str, scale: u32, mut f: impl FnMut(i64, i64)) {
             let (first, adv) = metrics(ch);
             if ch != ' ' {
                 let g = glyph(ch);
-                for (row, bits) in g.iter().enumerate() {
-                    for col in 0..8u32 {
-                        if bits & (1 << col) != 0 && col >= first {
-                            let gx = pen + ((col - first) * sc) as i64;
-                            let gy = y_off + (row as u32 * sc) as i64;
-                            for dy in 0..sc as i64 {
-                                for dx in 0..sc as i64 {
-                                    f(gx + dx, gy + dy);
-                                }
+                // The font's vertical strokes are two columns wide and its
+                // horizontal strokes one row high; at scale >= 2 each
+                // horizontal run of two or more columns is trimmed by
+                // scale/2 pixels on its right so strokes look balanced.
+                let trim = if sc >= 2 { (sc / 2) as i64 } else { 0 };
+                for (row, &bits) in g.iter().enumerate() {
+                    let bits = bits >> first;
+                    let mut col = 0u32;
+                    while col < 8 {
+                        if bits & (1 << col) == 0 {
+                            col += 1;
+                            continue;
+                        }
+                        let c0 = col;
+                        while col < 8 && bits & (1 << col) != 0 {
+                            col += 1;
+                        }
+                        let run = col - c0;
+                        let x0 = pen + (c0 * sc) as i64;
+                        let x1 = pen + (col * sc) as i64 - if run >= 2 { trim } else { 0 };
+                        let gy = y_off + (row as u32 * sc) as i64;
+                        for dy in 0..sc as i64 {
+                            for x in x0..x1 {
+                                f(x, gy + dy);
                             }
                         }
                     }

@@ -1,0 +1,239 @@
+//! Scenes with loads, boundaries and receivers, run end to end on small lattices.
+
+use spm::core::{Material, Par};
+use spm::run::forcing::sample_traction;
+use spm::run::{run, RunError, RunOptions};
+use spm::scene::spec::{snap_receivers, SceneSpec, DEFAULT_SCENE_TOML};
+
+fn parse(overrides: &[&str]) -> Result<SceneSpec, String> {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).map_err(|e| e.to_string())
+}
+
+fn out_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("spm-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn scene_errors_name_the_key_and_the_expectation() {
+    for (o, key, expected) in [
+        ("boundary.x_min=\"sticky\"", "boundary.x_min", "unknown variant"),
+        ("boundary.z_min=\"fixed\"", "loads[0].face", "a free face"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[3,3,0.5],max=[4,4,0],traction=[0,0,1]}]", "loads[0].min[2]", "the face z_min"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[4,3,0],max=[3,4,0],traction=[0,0,1]}]", "loads[0].max[0]", "> loads[0].min[0]"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[8,3,0],max=[9,4,0],traction=[0,0,1]}]", "loads[0]", "overlapping the face"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[3,3,0],max=[4,4,0],traction=[0,0,1],time={type=\"triangle\",peak_time=0}}]", "loads[0].time.peak_time", "> 0"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[3,3,0],max=[4,4,0],traction=[0,0,1],time={type=\"ricker\"}}]", "loads[0]", "frequency"),
+        ("loads=[{type=\"traction\",face=\"z_min\",min=[3,3,0],max=[4,4,0],traction=[0,0,1],time={type=\"wave\"}}]", "loads[0]", "unknown variant `wave`"),
+        ("loads=[{type=\"pressure\",face=\"z_min\"}]", "loads[0]", "unknown variant"),
+        ("receivers=[{name=\"a\",position=[3,3,9]}]", "receivers[0].position[2]", "inside the box"),
+        ("receivers=[{name=\"a/b\",position=[3,3,0]}]", "receivers[0].name", "file-name safe"),
+        ("receivers=[{name=\"a\",position=[3,3,0]},{name=\"a\",position=[1,1,0]}]", "receivers[1].name", "no other receiver"),
+        ("receivers=[{name=\"a\",position=[3,3,0],where=1}]", "receivers[0]", "unknown field"),
+        ("time.duration=0", "time.duration", "> 0"),
+        ("time.dt=-1", "time.dt", "\"auto\""),
+        ("time.dt=\"often\"", "time.dt", ""),
+        ("time.safety=0", "time.safety", "> 0"),
+        ("output.record_every=0", "output.record_every", ">= 1"),
+        ("material.young=2.5", "material", "exactly one pair"),
+        ("material={young=2.5,rho=1}", "material", "half a pair"),
+        ("material={young=2.5,poisson=0.5,rho=1}", "material.poisson", "(-1, 0.5)"),
+        ("material={c_p=1,c_s=1,rho=1}", "material.c_p", "bulk modulus"),
+        ("material={lambda=2,mu=1,rho=1}", "material", "Poisson solid"),
+        ("displacements=[{face=\"x_min\",displacement=[0,0,1]}]", "displacements[0].face", "a fixed face"),
+        ("boundary.x_min=\"symmetry\"", "boundary", "not implemented yet"),
+        ("reference.kind=\"lamb\"", "", ""),
+    ] {
+        match parse(&[o]) {
+            Ok(_) if key.is_empty() => {}
+            Ok(_) => panic!("{o}: accepted"),
+            Err(e) => {
+                assert!(
+                    e.contains(key) && e.contains(expected),
+                    "{o}: `{e}` does not name `{key}` / `{expected}`"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn material_from_any_pair_of_constants() {
+    let lame = Material::new(1.0, 1.0, 1.0).unwrap();
+    for m in [
+        "material={young=2.5,poisson=0.25,rho=1}",
+        "material={c_p=1.7320508075688772,c_s=1,rho=1}",
+    ] {
+        let got = parse(&[m]).unwrap().material().unwrap();
+        for (a, b) in [(got.lambda, lame.lambda), (got.mu, lame.mu), (got.rho, lame.rho)] {
+            // A few roundings of the conversion formulas.
+            assert!((a - b).abs() <= 8.0 * f64::EPSILON, "{m}: {got:?}");
+        }
+    }
+}
+
+#[test]
+fn receivers_snap_to_the_nearest_particle_and_say_how_far() {
+    let s = parse(&["receivers=[{name=\"on\",position=[3.5,3.5,0]},{name=\"off\",position=[3.6,3.4,0.1]},{name=\"tie\",position=[3.75,3.5,0]}]", "reference.kind=\"none\""]).unwrap();
+    let p = s.particles().unwrap();
+    let r = snap_receivers(&p, &s.receivers);
+    assert_eq!(r[0].position, [3.5, 3.5, 0.0]);
+    assert_eq!(r[0].distance, 0.0);
+    assert_eq!(r[1].particle, r[0].particle);
+    let d: f64 = (0.01f64 + 0.01 + 0.01).sqrt();
+    assert!((r[1].distance - d).abs() < 1e-15, "{}", r[1].distance);
+    // Halfway between x = 3.5 and 4.0: the lower index (x = 3.5) wins.
+    assert_eq!(r[2].particle, r[0].particle);
+    assert_eq!(r[2].distance, 0.25);
+}
+
+#[test]
+fn sampled_load_resultant_equals_the_integral_of_the_traction() {
+    // Aligned (the paper's patch), misaligned, clipped at the box edge, on several faces, on
+    // regular and jittered lattices: Σ_j T_j |cell_j| = T |patch ∩ face| to rounding.
+    for jitter in ["lattice.jitter=0", "lattice.jitter=0.3"] {
+        for (load, area) in [
+            ("{type=\"traction\",face=\"z_min\",min=[3,3,0],max=[4,4,0],traction=[0,0,1]}", 1.0),
+            ("{type=\"traction\",face=\"z_min\",min=[3.13,2.71,0],max=[4.02,3.9,0],traction=[0.5,-1,2]}", 0.89 * 1.19),
+            ("{type=\"traction\",face=\"x_max\",min=[7,-1,6.5],max=[7,0.3,8],traction=[-1,0,0]}", 0.3 * 0.5),
+            ("{type=\"traction\",face=\"y_min\",min=[0,0,0],max=[7,0,7],traction=[0,2,0]}", 49.0),
+        ] {
+            let s = parse(&[
+                jitter,
+                &format!("loads=[{load}]"),
+                "boundary={}",
+                "reference.kind=\"none\"",
+            ])
+            .unwrap();
+            let p = s.particles().unwrap();
+            let (_, exact, sampled, _) = sample_traction(&p, &s.loads[0]);
+            for i in 0..3 {
+                // ≤ 225 cells, areas ≤ 0.25: rounding ≤ 256 ε |resultant|.
+                let tol = 256.0 * f64::EPSILON * exact[i].abs().max(1.0);
+                assert!((sampled[i] - exact[i]).abs() <= tol, "{load}: {sampled:?} vs {exact:?}");
+            }
+            let t = match &s.loads[0] {
+                spm::scene::spec::LoadSpec::Traction { traction, .. } => *traction,
+            };
+            for i in 0..3 {
+                assert!((exact[i] - t[i] * area).abs() <= 1e-12 * area, "{load}");
+            }
+        }
+    }
+}
+
+fn small(name: &str, extra: &[&str]) -> (SceneSpec, RunOptions) {
+    let mut o = vec![
+        "lattice.n=9",
+        "domain.max=[4,4,4]",
+        "loads=[{type=\"traction\",face=\"z_min\",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1]}]",
+        "receivers=[{name=\"centre\",position=[2,2,0]},{name=\"side\",position=[3,2,0]}]",
+        "time.duration=3",
+    ];
+    o.extend_from_slice(extra);
+    let spec = parse(&o).unwrap();
+    let mut opts = RunOptions::new(out_dir(name));
+    opts.quiet = true;
+    (spec, opts)
+}
+
+fn read_csv(path: &std::path::Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn end_to_end_small_scene_writes_finite_outputs_of_the_right_shape() {
+    let (spec, opts) = small("e2e", &[]);
+    let s = run(&spec, &opts).unwrap();
+    assert_eq!(s.status, "completed");
+    assert_eq!(s.particles, 729);
+    let rows_expected = (3.0 / s.dt).ceil() as usize + 1;
+    for name in ["centre", "side"] {
+        for file in [format!("{name}.csv"), format!("{name}.smoothed.csv")] {
+            let (h, rows) = read_csv(&opts.out.join("receivers").join(&file));
+            assert_eq!(h, "t,ux,uy,uz,vx,vy,vz");
+            assert_eq!(rows.len(), rows_expected, "{file}");
+            assert!(rows.iter().all(|r| r.len() == 7 && r.iter().all(|x| x.is_finite())));
+            assert_eq!(rows[0][0], 0.0);
+            assert!((rows.last().unwrap()[0] - (rows_expected - 1) as f64 * s.dt).abs() < 1e-12);
+        }
+        let (h, rows) = read_csv(&opts.out.join("analytic").join(format!("{name}.csv")));
+        assert_eq!(h, "t,uz,vz");
+        assert_eq!(rows.len(), rows_expected);
+        let m = s.receivers[name].metrics.as_ref().unwrap();
+        assert!(m.vz_rel_l2_0_6.is_finite() && m.vz_peak_ratio > 0.0);
+    }
+    // The load pushes into the medium: the centre first moves in +x3.
+    let (_, rows) = read_csv(&opts.out.join("receivers/centre.smoothed.csv"));
+    assert!(rows[1][6] > 0.0 && rows[1][4] == 0.0 && rows[1][5] == 0.0);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
+            .unwrap();
+    for key in ["dt", "steps", "particles", "nnz", "wall_seconds", "peak_memory_bytes"] {
+        assert!(json.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(json["receivers"]["centre"]["vz_rel_l2_0_6"].is_f64());
+    assert!(opts.out.join("vz.png").exists());
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let (spec, mut a) = small("threads-seq", &["output.plots=false"]);
+    a.par = Par::Seq;
+    run(&spec, &a).unwrap();
+    let (_, b) = small("threads-par", &["output.plots=false"]);
+    run(&spec, &b).unwrap();
+    for f in ["receivers/centre.csv", "receivers/side.smoothed.csv", "analytic/side.csv"] {
+        assert_eq!(
+            std::fs::read(a.out.join(f)).unwrap(),
+            std::fs::read(b.out.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn an_unstable_step_is_refused_with_the_critical_value() {
+    let (spec, opts) = small("unstable", &["time.dt=10"]);
+    let e = run(&spec, &opts).unwrap_err();
+    assert!(matches!(e, RunError::Unstable { .. }), "{e}");
+    assert!(e.to_string().contains("critical step"), "{e}");
+}
+
+#[test]
+fn a_diverging_run_stops_naming_where_and_keeps_its_records() {
+    // 1.5 Δt_c, forced, no filter and no dashpots: the state explodes.
+    let (spec, opts) = small(
+        "diverge",
+        &[
+            "time.dt=\"auto\"",
+            "time.safety=1.5",
+            "time.allow_unstable=true",
+            "time.duration=1000",
+            "filter.alpha=0",
+            "boundary={}",
+            "output.plots=false",
+        ],
+    );
+    let e = run(&spec, &opts).unwrap_err();
+    let RunError::Diverged { step, particle, .. } = e else {
+        panic!("{e}");
+    };
+    assert!(step > 1 && particle < 729);
+    let msg = e.to_string();
+    assert!(msg.contains("particle") && msg.contains("step"), "{msg}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["status"], "diverged");
+    let (_, rows) = read_csv(&opts.out.join("receivers/centre.csv"));
+    assert!(!rows.is_empty() && rows.len() < step as usize);
+}
