@@ -14,11 +14,11 @@
 //! - [`plot`] (spm-plot): PNG figures;
 //! - [`cli`] (spm-cli): the `spm` command.
 
+pub use spm_analytic as analytic;
 pub use spm_assembly as assembly;
 pub use spm_cli as cli;
 pub use spm_core as core;
+pub use spm_plot as plot;
+pub use spm_run as run;
 pub use spm_scene as scene;
 pub use spm_time as time;
-pub use spm_run as run;
-pub use spm_analytic as analytic;
-pub use spm_plot as plot;

@@ -68,9 +68,17 @@ fn export_writes_every_operator_readably() {
         }
     }
     for (name, m, cols) in [
-        ("B.mtx", &ops.traction, nb),
-        ("filter.mtx", ops.filter.as_ref().unwrap(), n),
-        ("deconvolution.mtx", ops.deconvolution.as_ref().unwrap(), n),
+        ("B.mtx", ops.traction.as_scalar().unwrap(), nb),
+        (
+            "filter.mtx",
+            ops.filter.as_ref().unwrap().as_scalar().unwrap(),
+            n,
+        ),
+        (
+            "deconvolution.mtx",
+            ops.deconvolution.as_ref().unwrap().as_scalar().unwrap(),
+            n,
+        ),
     ] {
         let (dims, entries) = read_mtx(&dir.join(name));
         assert_eq!(dims, (n, cols), "{name}");

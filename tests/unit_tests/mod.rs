@@ -3,5 +3,5 @@ mod errors;
 mod export;
 mod operators;
 mod patch_tests;
-mod weights;
 mod run;
+mod weights;

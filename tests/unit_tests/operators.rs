@@ -82,7 +82,7 @@ fn block_matvec_equals_sprs_and_is_thread_independent() {
         }
     }
     // The scalar operators against sprs, per component.
-    let f = ops.filter.as_ref().unwrap();
+    let f = ops.filter.as_ref().unwrap().as_scalar().unwrap();
     let (mut y3, mut z) = (vec![0.0; n], vec![0.0; p.len()]);
     f.mul_vec3(&x, &mut y3, Par::Rayon);
     let xs: Vec<f64> = x.iter().skip(1).step_by(3).copied().collect();
@@ -122,10 +122,17 @@ fn filter_rows_sum_to_one_and_deconvolution_on_constants() {
     let (_, p, ops) = assembled(&["lattice.n=9"], Par::Rayon);
     let one = vec![1.0; p.len()];
     let mut y = vec![0.0; p.len()];
-    ops.filter.as_ref().unwrap().mul_vec(&one, &mut y, Par::Seq);
+    ops.filter
+        .as_ref()
+        .unwrap()
+        .as_scalar()
+        .unwrap()
+        .mul_vec(&one, &mut y, Par::Seq);
     assert!(y.iter().all(|v| (v - 1.0).abs() < 16.0 * f64::EPSILON));
     ops.deconvolution
         .as_ref()
+        .unwrap()
+        .as_scalar()
         .unwrap()
         .mul_vec(&one, &mut y, Par::Seq);
     // Entries of size up to 1/(W0 V) ≈ π (h/dx)³ · 6 at corners, ~30 terms: rounding ≤ 1e3 ε.
@@ -146,6 +153,8 @@ fn filter_rows_sum_to_one_and_deconvolution_on_constants() {
     all.deconvolution
         .as_ref()
         .unwrap()
+        .as_scalar()
+        .unwrap()
         .mul_vec(&one, &mut y, Par::Seq);
     assert!(y.iter().all(|v| (v - 1.0).abs() < tol));
     // The literal reading of eq. (38) does not reproduce constants at the surface.
@@ -158,6 +167,8 @@ fn filter_rows_sum_to_one_and_deconvolution_on_constants() {
     );
     lit.deconvolution
         .as_ref()
+        .unwrap()
+        .as_scalar()
         .unwrap()
         .mul_vec(&one, &mut y, Par::Seq);
     assert!(y[0] > 3.0, "literal eq. 38 at a corner: {}", y[0]);

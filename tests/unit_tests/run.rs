@@ -67,7 +67,11 @@ fn material_from_any_pair_of_constants() {
         "material={c_p=1.7320508075688772,c_s=1,rho=1}",
     ] {
         let got = parse(&[m]).unwrap().material().unwrap();
-        for (a, b) in [(got.lambda, lame.lambda), (got.mu, lame.mu), (got.rho, lame.rho)] {
+        for (a, b) in [
+            (got.lambda, lame.lambda),
+            (got.mu, lame.mu),
+            (got.rho, lame.rho),
+        ] {
             // A few roundings of the conversion formulas.
             assert!((a - b).abs() <= 8.0 * f64::EPSILON, "{m}: {got:?}");
         }
@@ -161,7 +165,9 @@ fn end_to_end_small_scene_writes_finite_outputs_of_the_right_shape() {
             let (h, rows) = read_csv(&opts.out.join("receivers").join(&file));
             assert_eq!(h, "t,ux,uy,uz,vx,vy,vz");
             assert_eq!(rows.len(), rows_expected, "{file}");
-            assert!(rows.iter().all(|r| r.len() == 7 && r.iter().all(|x| x.is_finite())));
+            assert!(rows
+                .iter()
+                .all(|r| r.len() == 7 && r.iter().all(|x| x.is_finite())));
             assert_eq!(rows[0][0], 0.0);
             assert!((rows.last().unwrap()[0] - (rows_expected - 1) as f64 * s.dt).abs() < 1e-12);
         }
@@ -177,7 +183,14 @@ fn end_to_end_small_scene_writes_finite_outputs_of_the_right_shape() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(opts.out.join("summary.json")).unwrap())
             .unwrap();
-    for key in ["dt", "steps", "particles", "nnz", "wall_seconds", "peak_memory_bytes"] {
+    for key in [
+        "dt",
+        "steps",
+        "particles",
+        "nnz",
+        "wall_seconds",
+        "peak_memory_bytes",
+    ] {
         assert!(json.get(key).is_some(), "summary.json lacks {key}");
     }
     assert!(json["receivers"]["centre"]["vz_rel_l2_0_6"].is_f64());
@@ -191,7 +204,11 @@ fn results_do_not_depend_on_the_thread_count() {
     run(&spec, &a).unwrap();
     let (_, b) = small("threads-par", &["output.plots=false"]);
     run(&spec, &b).unwrap();
-    for f in ["receivers/centre.csv", "receivers/side.smoothed.csv", "analytic/side.csv"] {
+    for f in [
+        "receivers/centre.csv",
+        "receivers/side.smoothed.csv",
+        "analytic/side.csv",
+    ] {
         assert_eq!(
             std::fs::read(a.out.join(f)).unwrap(),
             std::fs::read(b.out.join(f)).unwrap(),

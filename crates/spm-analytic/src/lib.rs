@@ -102,7 +102,10 @@ pub struct Triangle {
 impl Triangle {
     /// f(t) = t on [0,1), 2 − t on [1,2), 0 after: Ding et al. (2005) eq. (43).
     pub fn paper() -> Self {
-        Self { peak_time: 1.0, amplitude: 1.0 }
+        Self {
+            peak_time: 1.0,
+            amplitude: 1.0,
+        }
     }
 
     /// Value f(t) of the time function.
@@ -120,7 +123,11 @@ impl Triangle {
     /// The three ramp weights and shifts: f = Σ c_k ramp(t − s_k).
     fn ramps(&self) -> [(f64, f64); 3] {
         let a = self.amplitude / self.peak_time;
-        [(a, 0.0), (-2.0 * a, self.peak_time), (a, 2.0 * self.peak_time)]
+        [
+            (a, 0.0),
+            (-2.0 * a, self.peak_time),
+            (a, 2.0 * self.peak_time),
+        ]
     }
 }
 
@@ -275,27 +282,40 @@ impl LambHalfSpace {
     /// u_z at `receiver` for a unit traction on `patch` with Heaviside time dependence:
     /// ∫_patch point_step_uz(|x − y|, t) dA_y. Exactly 0 for t ≤ dist(receiver, patch)/c_p.
     pub fn patch_step_uz(&self, patch: &RectPatch, receiver: [f64; 2], t: f64) -> f64 {
-        let w = Want { step: true, ..Default::default() };
+        let w = Want {
+            step: true,
+            ..Default::default()
+        };
         self.patch_eval(patch, receiver, t, w).step
     }
 
     /// ∂/∂t of [`Self::patch_step_uz`] (closed-form radial kernel K, see [`pekeris::k_vel`]).
     /// Log-singular at the instants when the Rayleigh circle c_R t is tangent to an edge.
     pub fn patch_step_vz(&self, patch: &RectPatch, receiver: [f64; 2], t: f64) -> f64 {
-        let w = Want { vel: true, ..Default::default() };
+        let w = Want {
+            vel: true,
+            ..Default::default()
+        };
         self.patch_eval(patch, receiver, t, w).vel
     }
 
     /// (u_z, v_z) = (S, ∂S/∂t) for a Heaviside unit traction on `patch`.
     pub fn patch_step(&self, patch: &RectPatch, receiver: [f64; 2], t: f64) -> (f64, f64) {
-        let w = Want { step: true, vel: true, ..Default::default() };
+        let w = Want {
+            step: true,
+            vel: true,
+            ..Default::default()
+        };
         let s = self.patch_eval(patch, receiver, t, w);
         (s.step, s.vel)
     }
 
     /// ∫₀ᵗ [`Self::patch_step_uz`] ds: response to a unit-slope ramp traction on `patch`.
     pub fn patch_ramp_uz(&self, patch: &RectPatch, receiver: [f64; 2], t: f64) -> f64 {
-        let w = Want { ramp: true, ..Default::default() };
+        let w = Want {
+            ramp: true,
+            ..Default::default()
+        };
         self.patch_eval(patch, receiver, t, w).ramp
     }
 
@@ -313,7 +333,11 @@ impl LambHalfSpace {
         tri: &Triangle,
         t: f64,
     ) -> (f64, f64) {
-        let want = Want { step: true, ramp: true, vel: false };
+        let want = Want {
+            step: true,
+            ramp: true,
+            vel: false,
+        };
         let mut u = 0.0;
         let mut v = 0.0;
         for (c, s) in tri.ramps() {
@@ -335,12 +359,23 @@ impl LambHalfSpace {
         tri: &Triangle,
         times: &[f64],
     ) -> Vec<(f64, f64)> {
-        times.iter().map(|&t| self.patch_triangle(patch, receiver, tri, t)).collect()
+        times
+            .iter()
+            .map(|&t| self.patch_triangle(patch, receiver, tri, t))
+            .collect()
     }
 
     /// [`Self::patch_step`] (Heaviside unit traction: u = S, v = ∂S/∂t) at every time of `times`.
-    pub fn step_series(&self, patch: &RectPatch, receiver: [f64; 2], times: &[f64]) -> Vec<(f64, f64)> {
-        times.iter().map(|&t| self.patch_step(patch, receiver, t)).collect()
+    pub fn step_series(
+        &self,
+        patch: &RectPatch,
+        receiver: [f64; 2],
+        times: &[f64],
+    ) -> Vec<(f64, f64)> {
+        times
+            .iter()
+            .map(|&t| self.patch_step(patch, receiver, t))
+            .collect()
     }
 }
 
@@ -375,7 +410,10 @@ mod tests {
 
     #[test]
     fn triangle_value() {
-        let t = Triangle { peak_time: 2.0, amplitude: 3.0 };
+        let t = Triangle {
+            peak_time: 2.0,
+            amplitude: 3.0,
+        };
         assert_eq!(t.value(-1.0), 0.0);
         assert!((t.value(1.0) - 1.5).abs() < 1e-15);
         assert!((t.value(3.0) - 1.5).abs() < 1e-15);

@@ -28,7 +28,7 @@
 //!   the √ behaviour of H, J (and the 1/√ of K) at the Rayleigh crossing into an analytic
 //!   integrand.
 
-use crate::pekeris::{self, K as PK};
+use crate::pekeris::K as PK;
 
 /// A rectangle on the free surface, loaded by a uniform normal traction of 1 per unit area
 /// (pushing into the medium). `half_width` components must be > 0 (a zero half width gives
@@ -49,7 +49,10 @@ impl RectPatch {
 
     /// The load area of Ding et al. (2005), eq. (43): |x₁ − 3.5| ≤ 0.5, |x₂ − 3.5| ≤ 0.5.
     pub fn paper() -> Self {
-        Self { centre: [3.5, 3.5], half_width: [0.5, 0.5] }
+        Self {
+            centre: [3.5, 3.5],
+            half_width: [0.5, 0.5],
+        }
     }
 
     /// Area 4 h₁ h₂.
@@ -73,11 +76,20 @@ impl RectPatch {
 }
 
 /// Exact ∫_rect dA / |x − y| (the Boussinesq kernel integral), by the corner sum of
-/// F(x, y) = x asinh(y/x) + y asinh(x/y) (∂²F/∂x∂y = 1/√(x²+y²)), coordinates relative to `p`.
+/// F(x, y) = x asinh(y/|x|) + y asinh(x/|y|) (= x ln(y + r) + y ln(x + r) up to terms that
+/// cancel in the sum; ∂²F/∂x∂y = 1/√(x²+y²)), coordinates relative to `p`.
 pub fn inv_r_integral(patch: &RectPatch, p: [f64; 2]) -> f64 {
     fn f(x: f64, y: f64) -> f64 {
-        let a = if x == 0.0 { 0.0 } else { x * (y / x).asinh() };
-        let b = if y == 0.0 { 0.0 } else { y * (x / y).asinh() };
+        let a = if x == 0.0 {
+            0.0
+        } else {
+            x * (y / x.abs()).asinh()
+        };
+        let b = if y == 0.0 {
+            0.0
+        } else {
+            y * (x / y.abs()).asinh()
+        };
         a + b
     }
     let x0 = patch.centre[0] - patch.half_width[0] - p[0];
@@ -141,8 +153,11 @@ impl Geom {
             if dir != 0.0 {
                 let a = lo_v / dir;
                 let b = hi_v / dir;
-                let (lo, llo, hi, lhi) =
-                    if a <= b { (a, axis, b, axis + 1) } else { (b, axis + 1, a, axis) };
+                let (lo, llo, hi, lhi) = if a <= b {
+                    (a, axis, b, axis + 1)
+                } else {
+                    (b, axis + 1, a, axis)
+                };
                 if lo > r_in {
                     r_in = lo;
                     l_in = Some(llo);
@@ -157,7 +172,12 @@ impl Geom {
         }
         let l_out = l_out?;
         if r_out > r_in {
-            Some(Chord { r_in, l_in, r_out, l_out })
+            Some(Chord {
+                r_in,
+                l_in,
+                r_out,
+                l_out,
+            })
         } else {
             None
         }
@@ -271,7 +291,9 @@ pub(crate) fn patch_sums(
         }
         let tm = 0.5 * (ta + tb);
         let (sm, cm) = tm.sin_cos();
-        let Some(ch) = geom.chord(cm, sm) else { continue };
+        let Some(ch) = geom.chord(cm, sm) else {
+            continue;
+        };
         let terms = [(Some(ch.l_out), ch.r_out, 1.0), (ch.l_in, ch.r_in, -1.0)];
         for (line, rm, sign) in terms {
             let Some(l) = line else { continue };
@@ -299,27 +321,154 @@ pub(crate) fn patch_sums(
                     out.vel += sign * cs * h_tp * dth;
                 }
             } else {
-                let (mut qs, mut qr, mut qv) = (0.0, 0.0, 0.0);
-                for &(m, wt) in rule {
-                    let th = ta + dth * m;
-                    let (s, c) = th.sin_cos();
-                    let r = line_r(&v, l, c, s);
-                    let tau = cs_t / r;
-                    if want.step {
-                        qs += wt * pekeris::h(tau);
-                    }
-                    if want.ramp {
-                        qr += wt * pekeris::j(tau);
-                    }
-                    if want.vel {
-                        qv += wt * pekeris::k_vel(tau);
-                    }
-                }
-                out.step += sign * cs_t * qs * dth;
-                out.ramp += sign * cs_t * t * qr * dth;
-                out.vel += sign * cs * qv * dth;
+                let q = transition(&v, l, ta, tb, cs_t, cr_t, want, rule);
+                out.step += sign * cs_t * q.step;
+                out.ramp += sign * cs_t * t * q.ramp;
+                out.vel += sign * cs * q.vel;
             }
         }
     }
     out
+}
+
+/// Foot direction φ of edge line `l` (r = d/cos(θ − φ), d = |v[l]|).
+fn foot(v: &[f64; 4], l: usize) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    match (l < 2, v[l] > 0.0) {
+        (true, true) => 0.0,
+        (true, false) => PI,
+        (false, true) => FRAC_PI_2,
+        (false, false) => -FRAC_PI_2,
+    }
+}
+
+/// Wrap an angle to (−π, π].
+fn wrap(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let y = x - TAU * (x / TAU).round();
+    if y <= -PI {
+        y + TAU
+    } else {
+        y
+    }
+}
+
+/// ∫ over [ta, tb] of (H, J, K)(c_s t/r(θ)) dθ along edge line `l`, for a panel on which
+/// c_R t < r(θ) < c_p t.
+///
+/// With ψ = θ − φ and κ = c_s t/d, τ = κ cos ψ and γ − τ is the only source of
+/// non-analytic behaviour (H, J ~ √(γ − τ), K ~ 1/√(γ − τ)). Two panel types need care when
+/// the Rayleigh circle is nearly tangent to the edge line (d ≈ c_R t):
+///
+/// * one end is a Rayleigh crossing |ψ| = δ, cos δ = d/(c_R t): γ − τ = κ(cos δ − cos ψ) has
+///   √(|ψ| − δ) *and* √(|ψ| + δ) factors; sin(|ψ|/2) = sin(δ/2) cosh v gives
+///   γ − τ = 2κ sin²(δ/2) sinh² v;
+/// * one end is the foot ψ = 0 with d > c_R t: γ − τ = (γ − κ) + 2κ sin²(ψ/2) is nearly
+///   singular at ψ = 0; sin(ψ/2) = a sinh v, a = √((γ − κ)/(2κ)), gives (γ − κ) cosh² v.
+///
+/// In both cases H, J and K·dψ/dv are analytic in v (Gauss–Legendre on pieces of length
+/// ≤ 1.5 in v). Otherwise the cubic end-point map is used directly in θ.
+#[allow(clippy::too_many_arguments)]
+fn transition(
+    v: &[f64; 4],
+    l: usize,
+    ta: f64,
+    tb: f64,
+    cs_t: f64,
+    cr_t: f64,
+    want: Want,
+    rule: &[(f64, f64)],
+) -> Sums {
+    let mut q = Sums::default();
+    let mut add = |th: f64, wt: f64| {
+        let (s, c) = th.sin_cos();
+        let tau = cs_t / line_r(v, l, c, s);
+        if want.step {
+            q.step += wt * crate::pekeris::h(tau);
+        }
+        if want.ramp {
+            q.ramp += wt * crate::pekeris::j(tau);
+        }
+        if want.vel {
+            q.vel += wt * crate::pekeris::k_vel(tau);
+        }
+    };
+    let d = v[l].abs();
+    let phi = foot(v, l);
+    let (pa, pb) = (wrap(ta - phi), wrap(tb - phi));
+    // (side sign, |ψ| at the far end, sin(|ψ|/2) = f(v), f'(v)) of a substitution
+    #[derive(Clone, Copy)]
+    enum Sub {
+        Crossing { sd: f64 },
+        Foot { a: f64 },
+    }
+    let mut sub = None;
+    if d < cr_t {
+        let delta = (d / cr_t).acos();
+        let tol = 1e-9 * (1.0 + delta);
+        if delta > 1e-10 {
+            if (pa.abs() - delta).abs() <= tol && pb.abs() > delta {
+                sub = Some((
+                    Sub::Crossing {
+                        sd: (0.5 * delta).sin(),
+                    },
+                    pb.signum(),
+                    pb.abs(),
+                ));
+            } else if (pb.abs() - delta).abs() <= tol && pa.abs() > delta {
+                sub = Some((
+                    Sub::Crossing {
+                        sd: (0.5 * delta).sin(),
+                    },
+                    pa.signum(),
+                    pa.abs(),
+                ));
+            }
+        }
+    } else {
+        let gamma = PK.gamma;
+        let kappa = cs_t / d;
+        let a = ((gamma - kappa) / (2.0 * kappa)).sqrt();
+        if a > 0.0 {
+            if pa.abs() < 1e-12 && pb.abs() > 1e-12 {
+                sub = Some((Sub::Foot { a }, pb.signum(), pb.abs()));
+            } else if pb.abs() < 1e-12 && pa.abs() > 1e-12 {
+                sub = Some((Sub::Foot { a }, pa.signum(), pa.abs()));
+            }
+        }
+    }
+    match sub {
+        Some((kind, sgn, psi_o)) => {
+            let so = (0.5 * psi_o).sin();
+            let vmax = match kind {
+                Sub::Crossing { sd } => (so / sd).max(1.0).acosh(),
+                Sub::Foot { a } => (so / a).asinh(),
+            };
+            let pieces = (vmax / 1.5).ceil().max(1.0) as usize;
+            let hv = vmax / pieces as f64;
+            for k in 0..pieces {
+                let v0 = hv * k as f64;
+                for &(m, w) in rule {
+                    let vv = v0 + hv * m;
+                    let (sh, dsh) = match kind {
+                        Sub::Crossing { sd } => (sd * vv.cosh(), sd * vv.sinh()),
+                        Sub::Foot { a } => (a * vv.sinh(), a * vv.cosh()),
+                    };
+                    if sh >= 1.0 {
+                        continue;
+                    }
+                    let psi = 2.0 * sh.asin();
+                    let dpsi = 2.0 * dsh / (1.0 - sh * sh).sqrt();
+                    add(phi + sgn * psi, w * hv * dpsi);
+                }
+            }
+        }
+        None => {
+            let dth = tb - ta;
+            for &(m, w) in rule {
+                add(ta + dth * m, w * dth);
+            }
+        }
+    }
+    q
 }

@@ -93,7 +93,8 @@ pub(crate) static K: LazyLock<Consts> = LazyLock::new(|| {
         h_join: 0.0,
     };
     k.g1_one = g1_region1(&k, 1.0);
-    k.g1_gamma = k.g1_one + (6.0 * (gamma - 1.0) - a * (std::f64::consts::FRAC_PI_2 - k.asin_1_g)) / 16.0;
+    k.g1_gamma =
+        k.g1_one + (6.0 * (gamma - 1.0) - a * (std::f64::consts::FRAC_PI_2 - k.asin_1_g)) / 16.0;
     k.h_join = h_region2(&k, 1.0) + phi_region1(&k, 1.0);
     k.h_tp = k.h_join - phi_region1(&k, tau_p);
     k
@@ -158,7 +159,8 @@ pub fn g_prime(tau: f64) -> f64 {
 }
 
 fn g1_region1(k: &Consts, tau: f64) -> f64 {
-    (6.0 * (tau - k.tau_p) - SQRT3 * ((2.0 * tau).acosh() - k.acosh_2tp)
+    (6.0 * (tau - k.tau_p)
+        - SQRT3 * ((2.0 * tau).acosh() - k.acosh_2tp)
         - k.a * ((tau / k.gamma).asin() - k.asin_tp_g)
         + k.b * ((tau / k.c).acosh() - k.acosh_tp_c))
         / 32.0
@@ -185,7 +187,8 @@ pub fn g1(tau: f64) -> f64 {
 /// Antiderivative of G/σ² on (τ_P, 1):
 /// Φ(σ) = −(1/(32σ)) [6 + 4√3 √(σ²−¼) − A √(γ²−σ²)/γ² − B √(σ²−c²)/c²].
 fn phi_region1(k: &Consts, s: f64) -> f64 {
-    -(6.0 + 4.0 * SQRT3 * sq_minus(s, 0.5).sqrt() - k.a * sq_minus(k.gamma, s).sqrt() / k.gamma2
+    -(6.0 + 4.0 * SQRT3 * sq_minus(s, 0.5).sqrt()
+        - k.a * sq_minus(k.gamma, s).sqrt() / k.gamma2
         - k.b * sq_minus(s, k.c).sqrt() / k.c2)
         / (32.0 * s)
 }
@@ -287,7 +290,9 @@ mod tests {
             let mut pts = vec![lo];
             pts.extend(brk.iter().copied().filter(|&b| b > lo && b < hi));
             pts.push(hi);
-            pts.windows(2).map(|w| integrate(f, w[0], w[1])).sum::<f64>()
+            pts.windows(2)
+                .map(|w| integrate(f, w[0], w[1]))
+                .sum::<f64>()
         };
         for &tau in &[0.6, 0.7, 0.9, 0.999, 1.0, 1.03, 1.08, 1.0876, 1.2, 3.0] {
             let q = int_g(k.tau_p, tau, &g);
@@ -307,7 +312,10 @@ mod tests {
         for &tau in &[0.6, 0.8, 0.95, 1.02, 1.07] {
             let e = 1e-6;
             let fd = (g(tau + e) - g(tau - e)) / (2.0 * e);
-            assert!((fd - g_prime(tau)).abs() < 1e-6 * (1.0 + g_prime(tau).abs()), "{tau}");
+            assert!(
+                (fd - g_prime(tau)).abs() < 1e-6 * (1.0 + g_prime(tau).abs()),
+                "{tau}"
+            );
         }
     }
 }

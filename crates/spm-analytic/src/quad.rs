@@ -60,8 +60,16 @@ mod tests {
         for n in [1usize, 2, 5, 16, 33] {
             let (x, w) = gauss_legendre(n);
             for deg in 0..(2 * n) {
-                let q: f64 = x.iter().zip(&w).map(|(xi, wi)| wi * xi.powi(deg as i32)).sum();
-                let exact = if deg % 2 == 1 { 0.0 } else { 2.0 / (deg as f64 + 1.0) };
+                let q: f64 = x
+                    .iter()
+                    .zip(&w)
+                    .map(|(xi, wi)| wi * xi.powi(deg as i32))
+                    .sum();
+                let exact = if deg % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (deg as f64 + 1.0)
+                };
                 assert!((q - exact).abs() < 1e-14, "n={n} deg={deg}: {q}");
             }
         }

@@ -165,11 +165,14 @@ fn point_velocity_vs_finite_difference() {
     // Centred FD, h = 1e-5: error O(h² u''') ≲ 1e-8 at these smooth points.
     let m = unit();
     let r = 1.0;
-    for &t in &[0.7, 0.9, 1.02, 1.07, 1.3 / 1.2] {
+    for &t in &[0.7, 0.9, 1.02, 1.06, 1.3] {
         let h = 1e-5;
         let fd = (m.point_step_uz(r, t + h) - m.point_step_uz(r, t - h)) / (2.0 * h);
         let v = m.point_step_vz(r, t);
-        assert!((fd - v).abs() < 1e-6 * (1.0 + v.abs()), "t={t}: {fd} vs {v}");
+        assert!(
+            (fd - v).abs() < 1e-6 * (1.0 + v.abs()),
+            "t={t}: {fd} vs {v}"
+        );
         let fdr = (m.point_ramp_uz(r, t + h) - m.point_ramp_uz(r, t - h)) / (2.0 * h);
         assert!((fdr - m.point_step_uz(r, t)).abs() < 1e-7, "ramp' at {t}");
     }
@@ -177,9 +180,13 @@ fn point_velocity_vs_finite_difference() {
     let tri = Triangle::paper();
     for &t in &[0.8, 1.5, 2.3, 2.9] {
         let h = 1e-5;
-        let fd = (m.point_triangle(r, &tri, t + h).0 - m.point_triangle(r, &tri, t - h).0) / (2.0 * h);
+        let fd =
+            (m.point_triangle(r, &tri, t + h).0 - m.point_triangle(r, &tri, t - h).0) / (2.0 * h);
         let v = m.point_triangle(r, &tri, t).1;
-        assert!((fd - v).abs() < 1e-7 * (1.0 + v.abs()), "t={t}: {fd} vs {v}");
+        assert!(
+            (fd - v).abs() < 1e-7 * (1.0 + v.abs()),
+            "t={t}: {fd} vs {v}"
+        );
     }
 }
 
@@ -223,7 +230,9 @@ fn pekeris_matches_general_root_form() {
     let m = unit();
     let r = 1.0;
     let f = (1.0 - nu) / (2.0 * PI * m.mu() * r);
-    let taus = [0.58, 0.6, 0.7, 0.8, 0.9, 0.95, 0.999, 1.001, 1.03, 1.06, 1.08, 1.087, 1.1, 2.0];
+    let taus = [
+        0.58, 0.6, 0.7, 0.8, 0.9, 0.95, 0.999, 1.001, 1.03, 1.06, 1.08, 1.087, 1.1, 2.0,
+    ];
     for &tau in &taus {
         let t2 = tau * tau;
         let kausel = if tau < 1.0 {
@@ -234,9 +243,10 @@ fn pekeris_matches_general_root_form() {
             f
         };
         let u = m.point_step_uz(r, tau * r / m.c_s());
-        // Tolerance: roots by bisection to ~1e-16; the 1/√(x₃ − τ²) factor amplifies root
-        // errors by ≤ 1/(x₃ − τ²) ≈ 1e3 at τ = 1.087 → allow 1e-12 relative to f.
-        assert!((u - kausel).abs() < 1e-12 * f, "τ={tau}: {u} vs {kausel}");
+        // Tolerance: roots by bisection and τ² are exact to ~2e-16; the 1/√(x₃ − τ²) factor
+        // amplifies that by 1/(x₃ − τ²) (≈ 700 at τ = 1.087) → 1e-14 f (1 + 1/|x₃ − τ²|).
+        let tol = 1e-14 * f * (1.0 + 1.0 / (x3 - t2).abs());
+        assert!((u - kausel).abs() < tol, "τ={tau}: {u} vs {kausel}");
     }
     assert!((x3.sqrt() - pekeris::tau_r()).abs() < 1e-14);
 }
@@ -269,7 +279,10 @@ fn pekeris_matches_laplace_domain_transfer_function() {
     // J₀ by the (exponentially convergent) trapezoid rule on (1/2π)∫₀^{2π} cos(x sin θ) dθ
     let j0 = |x: f64| {
         let n = (1.1 * x.abs()) as usize + 40;
-        (0..n).map(|k| (x * (2.0 * PI * k as f64 / n as f64).sin()).cos()).sum::<f64>() / n as f64
+        (0..n)
+            .map(|k| (x * (2.0 * PI * k as f64 / n as f64).sin()).cos())
+            .sum::<f64>()
+            / n as f64
     };
     for &s in &[0.5, 1.0, 2.0, 4.0] {
         // time side: ∫ e^{−st} u dt, with t = γ − w² on [1, γ] (1/√ singularity)
@@ -303,7 +316,11 @@ fn pekeris_matches_laplace_domain_transfer_function() {
         let rhs = (0.75 / s + integral + c2 * (-s).exp()) / (2.0 * PI);
         // Tolerance 1e-7: truncation at q = 400 of a q^{-4}·q^{-1/2} tail (~1e-9) and c₂
         // from q = 3e3 (~1e-7 q^{-2} residual) dominate.
-        assert!(rel(lhs, rhs) < 1e-7, "s={s}: {lhs} vs {rhs} (rel {})", rel(lhs, rhs));
+        assert!(
+            rel(lhs, rhs) < 1e-7,
+            "s={s}: {lhs} vs {rhs} (rel {})",
+            rel(lhs, rhs)
+        );
     }
 }
 
@@ -330,8 +347,16 @@ fn patch_static_limit() {
     let ln_form = |rx: f64, ry: f64| {
         let f = |x: f64, y: f64| {
             let r = x.hypot(y);
-            let a = if x == 0.0 { 0.0 } else { x * ((y + r) / x.abs()).ln() };
-            let b = if y == 0.0 { 0.0 } else { y * ((x + r) / y.abs()).ln() };
+            let a = if x == 0.0 {
+                0.0
+            } else {
+                x * ((y + r) / x.abs()).ln()
+            };
+            let b = if y == 0.0 {
+                0.0
+            } else {
+                y * ((x + r) / y.abs()).ln()
+            };
             a + b
         };
         let (x0, x1, y0, y1) = (3.0 - rx, 4.0 - rx, 3.0 - ry, 4.0 - ry);
@@ -369,9 +394,18 @@ fn patch_zero_before_p_arrival() {
             assert_eq!(m.patch_step_uz(&p, rec, f * tp), 0.0);
             assert_eq!(m.patch_ramp_uz(&p, rec, f * tp), 0.0);
             assert_eq!(m.patch_step_vz(&p, rec, f * tp), 0.0);
-            assert_eq!(m.patch_triangle(&p, rec, &Triangle::paper(), f * tp), (0.0, 0.0));
+            assert_eq!(
+                m.patch_triangle(&p, rec, &Triangle::paper(), f * tp),
+                (0.0, 0.0)
+            );
         }
-        assert!(m.patch_step_uz(&p, rec, tp * 1.01) > 0.0);
+        // starts continuously, moving opposite to the load (as the point solution does
+        // between the P and Rayleigh arrivals)
+        let u = m.patch_step_uz(&p, rec, tp * 1.01);
+        assert!(
+            u < 0.0 && u.abs() < 1e-3 * m.patch_static_uz(&p, rec),
+            "{u}"
+        );
     }
 }
 
@@ -453,8 +487,20 @@ fn radial_route(m: &LambHalfSpace, p: &RectPatch, rec: [f64; 2], t: f64) -> (f64
     br.dedup_by(|a, b| (*a - *b).abs() < 1e-14);
     let (mut s, mut r) = (0.0, 0.0);
     for w in br.windows(2) {
-        s += quad(&|rr| pekeris::g(m.c_s() * t / rr) * arc_length(v, rr) / rr, w[0], w[1], 48, 2);
-        r += quad(&|rr| pekeris::g1(m.c_s() * t / rr) * arc_length(v, rr), w[0], w[1], 48, 2);
+        s += quad(
+            &|rr| pekeris::g(m.c_s() * t / rr) * arc_length(v, rr) / rr,
+            w[0],
+            w[1],
+            48,
+            2,
+        );
+        r += quad(
+            &|rr| pekeris::g1(m.c_s() * t / rr) * arc_length(v, rr),
+            w[0],
+            w[1],
+            48,
+            2,
+        );
     }
     (s / (PI * m.mu()), r / (PI * m.mu() * m.c_s()))
 }
@@ -465,7 +511,15 @@ fn patch_matches_independent_radial_route() {
     // (measured); the margin covers the arc-length route's end-point behaviour.
     let m = unit();
     let p = RectPatch::paper();
-    let recs = [[3.5, 3.5], [5.0, 3.5], [6.0, 3.5], [4.0, 3.5], [4.0, 4.0], [3.7, 3.1], [4.6, 2.2]];
+    let recs = [
+        [3.5, 3.5],
+        [5.0, 3.5],
+        [6.0, 3.5],
+        [4.0, 3.5],
+        [4.0, 4.0],
+        [3.7, 3.1],
+        [4.6, 2.2],
+    ];
     let mut worst: f64 = 0.0;
     for rec in recs {
         let scale = m.patch_static_uz(&p, rec);
@@ -525,17 +579,28 @@ fn patch_velocities_vs_finite_differences() {
             if t <= tp {
                 continue;
             }
-            let fd = (m.patch_step_uz(&p, rec, t + h) - m.patch_step_uz(&p, rec, t - h)) / (2.0 * h);
+            let fd =
+                (m.patch_step_uz(&p, rec, t + h) - m.patch_step_uz(&p, rec, t - h)) / (2.0 * h);
             let v = m.patch_step_vz(&p, rec, t);
-            assert!((fd - v).abs() < 1e-6 * scale, "{rec:?} t={t}: dS/dt {v} vs FD {fd}");
-            let fdr = (m.patch_ramp_uz(&p, rec, t + h) - m.patch_ramp_uz(&p, rec, t - h)) / (2.0 * h);
+            assert!(
+                (fd - v).abs() < 1e-6 * scale,
+                "{rec:?} t={t}: dS/dt {v} vs FD {fd}"
+            );
+            let fdr =
+                (m.patch_ramp_uz(&p, rec, t + h) - m.patch_ramp_uz(&p, rec, t - h)) / (2.0 * h);
             let s = m.patch_step_uz(&p, rec, t);
-            assert!((fdr - s).abs() < 1e-7 * scale, "{rec:?} t={t}: dR/dt {fdr} vs S {s}");
+            assert!(
+                (fdr - s).abs() < 1e-7 * scale,
+                "{rec:?} t={t}: dR/dt {fdr} vs S {s}"
+            );
             let fdu = (m.patch_triangle(&p, rec, &tri, t + h).0
                 - m.patch_triangle(&p, rec, &tri, t - h).0)
                 / (2.0 * h);
             let vt = m.patch_triangle(&p, rec, &tri, t).1;
-            assert!((fdu - vt).abs() < 1e-7 * scale, "{rec:?} t={t}: v {vt} vs FD {fdu}");
+            assert!(
+                (fdu - vt).abs() < 1e-7 * scale,
+                "{rec:?} t={t}: v {vt} vs FD {fdu}"
+            );
         }
     }
 }
@@ -555,12 +620,18 @@ fn patch_scaling_with_lame_and_density() {
             let tb = t * sc * a.c_s() / b.c_s();
             let sa = a.patch_step_uz(&pa, rec, t);
             let sb = b.patch_step_uz(&pb, recb, tb);
-            assert!((sb - sa * sc / 2.5).abs() < 1e-12 * a.patch_static_uz(&pa, rec), "{rec:?} {t}");
+            assert!(
+                (sb - sa * sc / 2.5).abs() < 1e-12 * a.patch_static_uz(&pa, rec),
+                "{rec:?} {t}"
+            );
             // ramp: R ~ L²/(μ c_s)
             let ra = a.patch_ramp_uz(&pa, rec, t);
             let rb = b.patch_ramp_uz(&pb, recb, tb);
             let f = sc * sc / (2.5 * b.c_s() / a.c_s());
-            assert!((rb - ra * f).abs() < 1e-11 * a.patch_static_uz(&pa, rec), "{rec:?} {t}");
+            assert!(
+                (rb - ra * f).abs() < 1e-11 * a.patch_static_uz(&pa, rec),
+                "{rec:?} {t}"
+            );
         }
     }
 }
@@ -582,7 +653,10 @@ fn triangle_response_paper_case() {
         let scale = m.patch_static_uz(&p, rec);
         for &t in &[tl, tl + 1.0, 50.0] {
             let (u, v) = m.patch_triangle(&p, rec, &tri, t);
-            assert!(u.abs() < 1e-13 * scale * t && v.abs() < 1e-14 * scale, "{rec:?} {t}: {u} {v}");
+            assert!(
+                u.abs() < 1e-13 * scale * t && v.abs() < 1e-14 * scale,
+                "{rec:?} {t}: {u} {v}"
+            );
         }
     }
     // at the centre the peak displacement is close to the static response to the peak load

@@ -68,7 +68,12 @@ pub fn prescribed_points(d: &Discretization, faces: &BoundarySection) -> Vec<usi
 /// g Σ_{b} W_ab S A_a over the prescribed boundary neighbours b on that face; returns the
 /// factor S A_a Σ_b W_ab for each point in `points` (eq. 30 as printed: A_a, not A_b — so
 /// the factor is F^A_a times the share of a's boundary kernel sum that lies on the face).
-pub fn eq30_factors(d: &Discretization, w: &Weights, points: &[usize], on_face: &[bool]) -> Vec<f64> {
+pub fn eq30_factors(
+    d: &Discretization,
+    w: &Weights,
+    points: &[usize],
+    on_face: &[bool],
+) -> Vec<f64> {
     let p = d.particles;
     points
         .iter()
@@ -78,7 +83,10 @@ pub fn eq30_factors(d: &Discretization, w: &Weights, points: &[usize], on_face: 
                 .of(a)
                 .iter()
                 .filter(|&&b| on_face[b as usize])
-                .map(|&b| d.kernel.value(&(p.positions[a] - p.positions[b as usize]), d.h))
+                .map(|&b| {
+                    d.kernel
+                        .value(&(p.positions[a] - p.positions[b as usize]), d.h)
+                })
                 .sum();
             w.s * w.area[a] * s
         })

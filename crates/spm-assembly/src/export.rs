@@ -1,6 +1,7 @@
 //! Operators in Matrix Market (`scipy.io.mmread` reads them) and the particle table as CSV.
 
 use crate::OperatorSet;
+use spm_core::ComponentOperator;
 use spm_scene::Particles;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -97,14 +98,26 @@ pub fn export_operators(
     }
     for (name, m, what) in scalars {
         let path = dir.join(name);
-        write_matrix_market(
-            &path,
-            m.nrows(),
-            m.ncols(),
-            m.nnz(),
-            &scene_comment(what),
-            m.triplets(),
-        )?;
+        match m {
+            ComponentOperator::Scalar(m) => write_matrix_market(
+                &path,
+                m.nrows(),
+                m.ncols(),
+                m.nnz(),
+                &scene_comment(what),
+                m.triplets(),
+            )?,
+            // Per component (symmetry planes folded in): the 3N x 3M matrix of its diagonal
+            // blocks.
+            ComponentOperator::Block(m) => write_matrix_market(
+                &path,
+                3 * m.nrows(),
+                3 * m.ncols(),
+                m.nnz(),
+                &scene_comment(&format!("{what}; per component, 3x3 diagonal blocks")),
+                m.triplets(),
+            )?,
+        }
         files.push(path);
     }
     let path = dir.join("points.csv");

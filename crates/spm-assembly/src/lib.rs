@@ -27,6 +27,7 @@ mod operator_set;
 pub mod operators;
 pub mod patch;
 pub mod quadrature;
+pub mod symmetry;
 pub mod weights;
 
 pub use kernel::{CubicSpline, Kernel};

@@ -1,7 +1,11 @@
 use crate::kernel::{kernel_of, Kernel};
-use crate::{boundary_conditions as bc, deconvolution, filter, operators, Weights};
-use spm_core::{BlockCsr, Material, Par, ScalarCsr};
-use spm_scene::spec::{snap_receivers, DeconvolutionMethod, FaceType, Formulation};
+use crate::{
+    boundary_conditions as bc, deconvolution, filter, operators, symmetry as sym, Weights,
+};
+use spm_core::{BlockCsr, ComponentOperator, Material, Par, ScalarCsr};
+use spm_scene::spec::{
+    snap_receivers, BoundarySection, DeconvolutionMethod, FaceType, Formulation,
+};
 use spm_scene::{Neighbors, Particles, SceneError, SceneSpec};
 use std::time::Instant;
 
@@ -98,12 +102,12 @@ pub struct OperatorSet {
     /// L = α(K·V + Γ·A), 3N × 3N.
     pub system: BlockCsr,
     /// Traction trace B (eq. 19), N × N_boundary.
-    pub traction: ScalarCsr,
+    pub traction: ComponentOperator,
     /// Filter Φ (eq. 35), when the scene filters (α_f > 0).
-    pub filter: Option<ScalarCsr>,
+    pub filter: Option<ComponentOperator>,
     /// De-convolution D (eq. 38), when the scene de-convolves (rows per
     /// [`DeconvolutionRows`]).
-    pub deconvolution: Option<ScalarCsr>,
+    pub deconvolution: Option<ComponentOperator>,
     /// Dashpot coefficients per unit mass, 3N (eqs. 31–34), when a face is transmitting.
     pub dashpot: Option<Vec<f64>>,
     /// Prescribed displacements (eq. 30), when a face is fixed.
@@ -189,12 +193,14 @@ pub fn assemble_scene(
         spec,
         rows.as_deref(),
         params.par,
-    );
+    )?;
     Ok((particles, ops))
 }
 
 /// Assembles the operators of `particles` with the scene's formulation, boundary types,
 /// filter and de-convolution settings (D's rows limited to `deconvolution_rows` when given).
+/// With symmetry planes, the operators are those of the unfolded scene folded onto
+/// `particles` (`spm_scene::symmetry`).
 pub fn assemble(
     particles: &Particles,
     kernel: &dyn Kernel,
@@ -203,7 +209,120 @@ pub fn assemble(
     spec: &SceneSpec,
     deconvolution_rows: Option<&[usize]>,
     par: Par,
-) -> OperatorSet {
+) -> Result<OperatorSet, AssemblyError> {
+    let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
+    if planes.is_empty() {
+        let raw = assemble_raw(
+            particles,
+            None,
+            &spec.boundary,
+            kernel,
+            h,
+            material,
+            spec,
+            deconvolution_rows,
+            par,
+        );
+        return Ok(OperatorSet {
+            h,
+            weights: raw.weights,
+            stiffness: raw.stiffness,
+            boundary: raw.boundary,
+            system: raw.system,
+            traction: ComponentOperator::Scalar(raw.traction),
+            filter: raw.filter.map(ComponentOperator::Scalar),
+            deconvolution: raw.deconvolution.map(ComponentOperator::Scalar),
+            dashpot: raw.dashpot,
+            dirichlet: raw.dirichlet,
+            seconds: raw.seconds,
+        });
+    }
+    let u = spm_scene::symmetry::unfold(particles, &spec.boundary, kernel.support() * h)?;
+    let raw = assemble_raw(
+        &u.particles,
+        Some(&u),
+        &u.faces,
+        kernel,
+        h,
+        material,
+        spec,
+        deconvolution_rows,
+        par,
+    );
+    let t = Instant::now();
+    let n = u.n_real;
+    let mut weights = raw.weights;
+    for v in [
+        &mut weights.kernel_sum,
+        &mut weights.fv,
+        &mut weights.volume,
+        &mut weights.fa,
+        &mut weights.area,
+        &mut weights.alpha,
+    ] {
+        v.truncate(n);
+    }
+    let dirichlet = raw.dirichlet.map(|d| {
+        let keep: Vec<usize> = (0..d.points.len()).filter(|&i| d.points[i] < n).collect();
+        Dirichlet {
+            points: keep.iter().map(|&i| d.points[i]).collect(),
+            factors: d
+                .factors
+                .iter()
+                .map(|f| keep.iter().map(|&i| f[i]).collect())
+                .collect(),
+        }
+    });
+    let mut ops = OperatorSet {
+        h,
+        weights,
+        stiffness: sym::fold_block(&raw.stiffness, &u),
+        boundary: sym::fold_block(&raw.boundary, &u),
+        system: sym::fold_block(&raw.system, &u),
+        traction: ComponentOperator::Block(sym::fold_traction(&raw.traction, &u, particles)),
+        filter: raw
+            .filter
+            .map(|f| ComponentOperator::Block(sym::fold_scalar(&f, &u))),
+        deconvolution: raw
+            .deconvolution
+            .map(|f| ComponentOperator::Block(sym::fold_scalar(&f, &u))),
+        dashpot: raw.dashpot.map(|mut c| {
+            c.truncate(3 * n);
+            c
+        }),
+        dirichlet,
+        seconds: raw.seconds,
+    };
+    ops.seconds[2] += t.elapsed().as_secs_f64();
+    Ok(ops)
+}
+
+/// The operators of one particle set before any folding.
+struct Raw {
+    weights: Weights,
+    stiffness: BlockCsr,
+    boundary: BlockCsr,
+    system: BlockCsr,
+    traction: ScalarCsr,
+    filter: Option<ScalarCsr>,
+    deconvolution: Option<ScalarCsr>,
+    dashpot: Option<Vec<f64>>,
+    dirichlet: Option<Dirichlet>,
+    seconds: [f64; 3],
+}
+
+#[allow(clippy::too_many_arguments)]
+fn assemble_raw(
+    particles: &Particles,
+    unfolded: Option<&spm_scene::symmetry::Unfolded>,
+    faces: &BoundarySection,
+    kernel: &dyn Kernel,
+    h: f64,
+    material: Material,
+    spec: &SceneSpec,
+    deconvolution_rows: Option<&[usize]>,
+    par: Par,
+) -> Raw {
     let t0 = Instant::now();
     let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
     let t1 = Instant::now();
@@ -215,7 +334,24 @@ pub fn assemble(
         material,
         formulation: spec.formulation,
     };
-    let weights = Weights::compute(&d, par);
+    let mut weights = Weights::compute(&d, par);
+    if let Some(u) = unfolded {
+        // A mirror particle's weights are its source's (its own neighbourhood is cut off
+        // at the edge of the mirror layer; by symmetry the source's is the right one).
+        for g in u.n_real..particles.len() {
+            let s = u.source[g] as usize;
+            for v in [
+                &mut weights.kernel_sum,
+                &mut weights.fv,
+                &mut weights.volume,
+                &mut weights.fa,
+                &mut weights.area,
+                &mut weights.alpha,
+            ] {
+                v[g] = v[s];
+            }
+        }
+    }
     let t2 = Instant::now();
     let stiffness = operators::stiffness(&d, &weights, par);
     let boundary = operators::boundary(&d, &weights, par);
@@ -232,7 +368,6 @@ pub fn assemble(
             par,
         )),
     };
-    let faces = &spec.boundary;
     let dashpot = faces.any(FaceType::Transmitting).then(|| {
         let lumped = bc::lumped_boundary_weight(&d, &weights, par);
         bc::dashpots(&d, faces, &lumped)
@@ -253,8 +388,7 @@ pub fn assemble(
         Dirichlet { points, factors }
     });
     let t3 = Instant::now();
-    OperatorSet {
-        h,
+    Raw {
         weights,
         stiffness,
         boundary,

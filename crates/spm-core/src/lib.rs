@@ -9,17 +9,20 @@
 //!   rayon mat-vec whose result is bit-identical at any thread count ([`Par`]), and
 //!   conversions to `sprs` (CSR) and `faer` (CSC) matrices used as oracles and solvers;
 //! - [`ScalarCsr`]: the scalar (one value per particle pair) sparse operators
-//!   (traction trace, filter, de-convolution);
+//!   (traction trace, filter, de-convolution), and [`ComponentOperator`], which holds them
+//!   either as such or per component (after folding symmetry planes);
 //! - [`SplitMix64`]: a tiny seeded generator, so jittered lattices are reproducible
 //!   without pulling a random-number crate into the numerics.
 
 mod block_csr;
+mod component;
 mod material;
 mod par;
 mod rng;
 mod scalar_csr;
 
 pub use block_csr::{BlockCsr, BlockCsrError};
+pub use component::ComponentOperator;
 pub use material::{Material, MaterialError};
 pub use par::Par;
 pub use rng::SplitMix64;

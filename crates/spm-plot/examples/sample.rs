@@ -2,7 +2,9 @@
 use spm_plot::{Color, Figure, Marker, Panel, Series};
 
 fn main() -> Result<(), spm_plot::PlotError> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "/tmp/spm-plot-sample.png".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "/tmp/spm-plot-sample.png".into());
     let t: Vec<f64> = (0..600).map(|i| i as f64 * 2e-4).collect();
     let wave = |t: f64, t0: f64, f: f64| {
         let a = (std::f64::consts::PI * f * (t - t0)).powi(2);
@@ -16,9 +18,14 @@ fn main() -> Result<(), spm_plot::PlotError> {
             .title("receiver 1 (r = 200 m)")
             .x_label("time t [s]")
             .y_label("v_{x} [m/s]")
-            .add(Series::line("numerical", &t, &num))
-            .add(Series::line("analytic", &t, &ana).color(Color::BLACK).dashed().width(1.5))
-            .add(Series::vline(0.04).dotted()),
+            .plot(Series::line("numerical", &t, &num))
+            .plot(
+                Series::line("analytic", &t, &ana)
+                    .color(Color::BLACK)
+                    .dashed()
+                    .width(1.5),
+            )
+            .plot(Series::vline(0.04).dotted()),
     );
     // eigenvalue scatter
     let mut re = Vec::new();
@@ -34,8 +41,12 @@ fn main() -> Result<(), spm_plot::PlotError> {
             .title("spectrum of M^{-1}K")
             .x_label("Re λ")
             .y_label("Im λ")
-            .add(Series::points("eigenvalues", &re, &im).marker_size(4.0).alpha(0.6))
-            .add(Series::hline(0.0)),
+            .plot(
+                Series::points("eigenvalues", &re, &im)
+                    .marker_size(4.0)
+                    .alpha(0.6),
+            )
+            .plot(Series::hline(0.0)),
     );
     // Pareto
     let tm = [0.5, 1.2, 3.0, 7.5, 20.0, 55.0, 140.0];
@@ -49,8 +60,8 @@ fn main() -> Result<(), spm_plot::PlotError> {
             .y_label("L_{2} error")
             .log_x()
             .log_y()
-            .add(Series::line("front", &tm, &er).marker(Marker::Circle))
-            .add(Series::points("dominated", &tm2, &er2).marker(Marker::Square)),
+            .plot(Series::line("front", &tm, &er).marker(Marker::Circle))
+            .plot(Series::points("dominated", &tm2, &er2).marker(Marker::Square)),
     );
     // dispersion
     let ppw: Vec<f64> = (0..40).map(|i| 3.0 * 1.08f64.powi(i)).collect();
@@ -63,27 +74,55 @@ fn main() -> Result<(), spm_plot::PlotError> {
             .y_label("|c_{h}/c - 1|")
             .log_x()
             .log_y()
-            .add(Series::line("order 2", &ppw, &e1))
-            .add(Series::line("order 4", &ppw, &e2).marker(Marker::Diamond).marker_size(6.0)),
+            .plot(Series::line("order 2", &ppw, &e1))
+            .plot(
+                Series::line("order 4", &ppw, &e2)
+                    .marker(Marker::Diamond)
+                    .marker_size(6.0),
+            ),
     );
     // robustness: NaN gap, markers, linear small values
     let x: Vec<f64> = (0..50).map(|i| i as f64).collect();
-    let y: Vec<f64> = x.iter().map(|&x| if (20.0..25.0).contains(&x) { f64::NAN } else { (x * 0.2).cos() * 0.013 + 0.004 }).collect();
+    let y: Vec<f64> = x
+        .iter()
+        .map(|&x| {
+            if (20.0..25.0).contains(&x) {
+                f64::NAN
+            } else {
+                (x * 0.2).cos() * 0.013 + 0.004
+            }
+        })
+        .collect();
     fig.add_panel(
         Panel::new()
             .title("NaN gap + markers")
             .x_label("sample")
-            .add(Series::line("cos", &x, &y).marker(Marker::Cross))
-            .add(Series::points("tri", &x[..10], &y[..10]).marker(Marker::Triangle).color(Color::PURPLE))
-            .add(Series::hline(0.0).label("zero")),
+            .plot(Series::line("cos", &x, &y).marker(Marker::Cross))
+            .plot(
+                Series::points("tri", &x[..10], &y[..10])
+                    .marker(Marker::Triangle)
+                    .color(Color::PURPLE),
+            )
+            .plot(Series::hline(0.0).label("zero")),
     );
     fig.add_panel(
         Panel::new()
             .title("big numbers")
             .x_label("x")
             .y_label("y")
-            .add(Series::line("quadratic", &x, &x.iter().map(|v| 3e5 * v * v).collect::<Vec<_>>()))
-            .add(Series::line("linear", &x, &x.iter().map(|v| 1.5e7 * v).collect::<Vec<_>>()).dotted()),
+            .plot(Series::line(
+                "quadratic",
+                &x,
+                &x.iter().map(|v| 3e5 * v * v).collect::<Vec<_>>(),
+            ))
+            .plot(
+                Series::line(
+                    "linear",
+                    &x,
+                    &x.iter().map(|v| 1.5e7 * v).collect::<Vec<_>>(),
+                )
+                .dotted(),
+            ),
     );
     fig.write_png(&out)?;
     println!("wrote {out}");

@@ -14,6 +14,8 @@ use font8x8::legacy::{BASIC_LEGACY, GREEK_LEGACY, LATIN_LEGACY};
 pub(crate) fn glyph(ch: char) -> [u8; 8] {
     let u = ch as u32;
     match u {
+        // the font's '|' is a broken bar; draw a solid one
+        0x7C => [0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18, 0x18],
         0x20..=0x7E => BASIC_LEGACY[u as usize],
         0xA0..=0xFF => LATIN_LEGACY[(u - 0xA0) as usize],
         0x390..=0x3C9 => GREEK_LEGACY[(u - 0x390) as usize],
@@ -88,7 +90,11 @@ pub(crate) fn text_width(s: &str, scale: u32) -> u32 {
     let mut w = 0u32;
     let mut last_gap = 0u32;
     for (lvl, t) in runs(s) {
-        let sc = if lvl == Level::Normal { scale } else { small_scale(scale) };
+        let sc = if lvl == Level::Normal {
+            scale
+        } else {
+            small_scale(scale)
+        };
         for ch in t.chars() {
             w += metrics(ch).1 * sc;
             last_gap = if ch == ' ' { 0 } else { sc };
@@ -109,7 +115,11 @@ pub(crate) fn text_height(scale: u32) -> u32 {
 fn for_each_pixel(s: &str, scale: u32, mut f: impl FnMut(i64, i64)) {
     let mut pen = 0i64;
     for (lvl, t) in runs(s) {
-        let sc = if lvl == Level::Normal { scale } else { small_scale(scale) };
+        let sc = if lvl == Level::Normal {
+            scale
+        } else {
+            small_scale(scale)
+        };
         let y_off: i64 = match lvl {
             Level::Normal => 0,
             Level::Sup => -(3 * sc as i64),
@@ -162,7 +172,15 @@ pub(crate) enum HAlign {
 }
 
 /// Draw `s` with its box's top edge at `y` and horizontal anchor at `x`.
-pub(crate) fn draw_text(img: &mut Image, x: i64, y: i64, s: &str, scale: u32, color: Color, align: HAlign) {
+pub(crate) fn draw_text(
+    img: &mut Image,
+    x: i64,
+    y: i64,
+    s: &str,
+    scale: u32,
+    color: Color,
+    align: HAlign,
+) {
     let w = text_width(s, scale) as i64;
     let x0 = match align {
         HAlign::Left => x,
@@ -173,7 +191,15 @@ pub(crate) fn draw_text(img: &mut Image, x: i64, y: i64, s: &str, scale: u32, co
 }
 
 /// Bold variant (each glyph drawn twice, one pixel apart).
-pub(crate) fn draw_text_bold(img: &mut Image, x: i64, y: i64, s: &str, scale: u32, color: Color, align: HAlign) {
+pub(crate) fn draw_text_bold(
+    img: &mut Image,
+    x: i64,
+    y: i64,
+    s: &str,
+    scale: u32,
+    color: Color,
+    align: HAlign,
+) {
     let w = text_width(s, scale) as i64 + 1;
     let x0 = match align {
         HAlign::Left => x,
@@ -188,7 +214,14 @@ pub(crate) fn draw_text_bold(img: &mut Image, x: i64, y: i64, s: &str, scale: u3
 
 /// Draw `s` rotated 90° counter-clockwise (reading bottom to top), vertically
 /// centred on `cy`, with the left edge of the rotated box at `x`.
-pub(crate) fn draw_text_vertical(img: &mut Image, x: i64, cy: i64, s: &str, scale: u32, color: Color) {
+pub(crate) fn draw_text_vertical(
+    img: &mut Image,
+    x: i64,
+    cy: i64,
+    s: &str,
+    scale: u32,
+    color: Color,
+) {
     let w = text_width(s, scale) as i64;
     let y_bottom = cy + w / 2;
     // A pixel at (px, py) of the horizontal layout goes to (x + py, y_bottom - px).

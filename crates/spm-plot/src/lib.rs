@@ -14,10 +14,10 @@
 //! let v: Vec<f64> = t.iter().map(|t| (6.0 * t).sin()).collect();
 //! let mut fig = Figure::grid(2, 1, 640, 260).title("Receiver velocities");
 //! fig.add_panel(Panel::new().title("receiver 1").x_label("t [s]").y_label("v_{x} [m/s]")
-//!     .add(Series::line("numerical", &t, &v))
-//!     .add(Series::line("analytic", &t, &v).color(Color::BLACK).dashed())
-//!     .add(Series::hline(0.0)));
-//! fig.add_panel(Panel::new().log_x().log_y().add(Series::points("runs", &[1.0, 10.0], &[1e-2, 1e-4])));
+//!     .plot(Series::line("numerical", &t, &v))
+//!     .plot(Series::line("analytic", &t, &v).color(Color::BLACK).dashed())
+//!     .plot(Series::hline(0.0)));
+//! fig.add_panel(Panel::new().log_x().log_y().plot(Series::points("runs", &[1.0, 10.0], &[1e-2, 1e-4])));
 //! let png: Vec<u8> = fig.to_png_bytes()?; // or fig.write_png("fig.png")?
 //! assert!(png.starts_with(b"\x89PNG"));
 //! # Ok::<(), spm_plot::PlotError>(())
@@ -38,8 +38,8 @@ mod raster;
 pub mod ticks;
 
 use font::{draw_text, draw_text_bold, draw_text_vertical, text_height, text_width, HAlign};
-use raster::{clip_segment, Coverage};
 pub use raster::Image;
+use raster::{clip_segment, Coverage};
 use std::fmt;
 use std::path::Path;
 
@@ -61,7 +61,11 @@ impl Color {
     }
     /// From `0xRRGGBB`.
     pub const fn hex(v: u32) -> Color {
-        Color { r: (v >> 16) as u8, g: (v >> 8) as u8, b: v as u8 }
+        Color {
+            r: (v >> 16) as u8,
+            g: (v >> 8) as u8,
+            b: v as u8,
+        }
     }
     pub const BLACK: Color = Color::rgb(0, 0, 0);
     pub const WHITE: Color = Color::rgb(255, 255, 255);
@@ -112,9 +116,19 @@ const REFLINE: Color = Color::rgb(90, 90, 90);
 #[non_exhaustive]
 pub enum PlotError {
     /// A series has `xs.len() != ys.len()`.
-    LengthMismatch { panel: usize, series: String, x_len: usize, y_len: usize },
+    LengthMismatch {
+        panel: usize,
+        series: String,
+        x_len: usize,
+        y_len: usize,
+    },
     /// An explicit axis range is not finite, has lo > hi, or is not positive on a log axis.
-    InvalidRange { panel: usize, axis: char, lo: f64, hi: f64 },
+    InvalidRange {
+        panel: usize,
+        axis: char,
+        lo: f64,
+        hi: f64,
+    },
     /// Zero or absurdly large image dimensions (limit: 16384 px per side).
     InvalidSize { width: u32, height: u32 },
     /// PNG encoding failed.
@@ -126,14 +140,26 @@ pub enum PlotError {
 impl fmt::Display for PlotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            PlotError::LengthMismatch { panel, series, x_len, y_len } => write!(
+            PlotError::LengthMismatch {
+                panel,
+                series,
+                x_len,
+                y_len,
+            } => write!(
                 f,
                 "panel {panel}, series {series:?}: {x_len} x values but {y_len} y values"
             ),
-            PlotError::InvalidRange { panel, axis, lo, hi } => {
+            PlotError::InvalidRange {
+                panel,
+                axis,
+                lo,
+                hi,
+            } => {
                 write!(f, "panel {panel}: invalid {axis} range [{lo}, {hi}]")
             }
-            PlotError::InvalidSize { width, height } => write!(f, "invalid figure size {width}x{height}"),
+            PlotError::InvalidSize { width, height } => {
+                write!(f, "invalid figure size {width}x{height}")
+            }
             PlotError::Encode(e) => write!(f, "PNG encoding failed: {e}"),
             PlotError::Io(e) => write!(f, "writing PNG failed: {e}"),
         }
@@ -273,7 +299,11 @@ impl Series {
     }
     /// Line width in pixels (clamped to [0.5, 50]).
     pub fn width(mut self, px: f64) -> Self {
-        self.width = if px.is_finite() { px.clamp(0.5, 50.0) } else { 2.0 };
+        self.width = if px.is_finite() {
+            px.clamp(0.5, 50.0)
+        } else {
+            2.0
+        };
         self
     }
     /// Marker shape; on a line series this adds markers at the samples.
@@ -283,12 +313,20 @@ impl Series {
     }
     /// Marker diameter in pixels (clamped to [1, 100]).
     pub fn marker_size(mut self, px: f64) -> Self {
-        self.marker_size = if px.is_finite() { px.clamp(1.0, 100.0) } else { 7.0 };
+        self.marker_size = if px.is_finite() {
+            px.clamp(1.0, 100.0)
+        } else {
+            7.0
+        };
         self
     }
     /// Opacity in [0, 1] (useful for dense scatter plots).
     pub fn alpha(mut self, a: f64) -> Self {
-        self.alpha = if a.is_finite() { a.clamp(0.0, 1.0) } else { 1.0 };
+        self.alpha = if a.is_finite() {
+            a.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         self
     }
     fn is_data(&self) -> bool {
@@ -389,7 +427,7 @@ impl Panel {
         self
     }
     /// Append a series (builder form).
-    pub fn add(mut self, s: Series) -> Self {
+    pub fn plot(mut self, s: Series) -> Self {
         self.series.push(s);
         self
     }
@@ -463,7 +501,13 @@ impl Figure {
     /// A figure of fixed size; panels are stacked in one column unless
     /// [`Figure::grid_shape`] says otherwise.
     pub fn new(width_px: u32, height_px: u32) -> Figure {
-        Figure { sizing: Sizing::Fixed(width_px, height_px), shape: None, title: String::new(), panels: Vec::new(), text_scale: 2 }
+        Figure {
+            sizing: Sizing::Fixed(width_px, height_px),
+            shape: None,
+            title: String::new(),
+            panels: Vec::new(),
+            text_scale: 2,
+        }
     }
     /// A `rows x cols` grid of `panel_w x panel_h` cells (the figure title, if
     /// any, adds a band on top). More panels than cells add rows.
@@ -532,7 +576,8 @@ impl Figure {
             Sizing::Cells(pw, ph) => {
                 let (r, c) = self.grid_dims();
                 let w = (pw as u64 * c as u64).min(u32::MAX as u64) as u32;
-                let h = (ph as u64 * r as u64 + self.title_band() as u64).min(u32::MAX as u64) as u32;
+                let h =
+                    (ph as u64 * r as u64 + self.title_band() as u64).min(u32::MAX as u64) as u32;
                 (w, h)
             }
         }
@@ -541,12 +586,20 @@ impl Figure {
     fn check(&self) -> Result<(u32, u32), PlotError> {
         let (w, h) = self.size();
         if w == 0 || h == 0 || w > 16384 || h > 16384 {
-            return Err(PlotError::InvalidSize { width: w, height: h });
+            return Err(PlotError::InvalidSize {
+                width: w,
+                height: h,
+            });
         }
         for (i, p) in self.panels.iter().enumerate() {
             for s in &p.series {
                 if s.is_data() && s.xs.len() != s.ys.len() {
-                    return Err(PlotError::LengthMismatch { panel: i, series: s.label.clone(), x_len: s.xs.len(), y_len: s.ys.len() });
+                    return Err(PlotError::LengthMismatch {
+                        panel: i,
+                        series: s.label.clone(),
+                        x_len: s.xs.len(),
+                        y_len: s.ys.len(),
+                    });
                 }
             }
         }
@@ -567,7 +620,13 @@ impl Figure {
             let y0 = band as i64 + (r as f64 * cell_h).round() as i64;
             let y1 = band as i64 + ((r + 1) as f64 * cell_h).round() as i64;
             let (xr, yr) = resolve_ranges(p, i)?;
-            out.push(layout_panel(p, (x0, y0, x1 - x0, y1 - y0), xr, yr, self.text_scale));
+            out.push(layout_panel(
+                p,
+                (x0, y0, x1 - x0, y1 - y0),
+                xr,
+                yr,
+                self.text_scale,
+            ));
         }
         Ok(out)
     }
@@ -579,7 +638,12 @@ impl Figure {
             .iter()
             .zip(&self.panels)
             .map(|(g, p)| PanelLayout {
-                plot: PlotRect { x: g.x0 as u32, y: g.y0 as u32, width: (g.x1 - g.x0) as u32, height: (g.y1 - g.y0) as u32 },
+                plot: PlotRect {
+                    x: g.x0 as u32,
+                    y: g.y0 as u32,
+                    width: (g.x1 - g.x0) as u32,
+                    height: (g.y1 - g.y0) as u32,
+                },
                 x_range: (g.ax.lo, g.ax.hi),
                 y_range: (g.ay.lo, g.ay.hi),
                 log_x: p.log_x,
@@ -595,7 +659,15 @@ impl Figure {
         let mut img = Image::new(w, h, Color::WHITE);
         let s = self.text_scale;
         if !self.title.is_empty() {
-            draw_text_bold(&mut img, w as i64 / 2, 3 * s as i64, &self.title, s, TEXT, HAlign::Center);
+            draw_text_bold(
+                &mut img,
+                w as i64 / 2,
+                3 * s as i64,
+                &self.title,
+                s,
+                TEXT,
+                HAlign::Center,
+            );
         }
         for (p, g) in self.panels.iter().zip(&geoms) {
             draw_panel(&mut img, p, g, s);
@@ -625,8 +697,11 @@ pub fn encode_png(img: &Image) -> Result<Vec<u8>, PlotError> {
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Balanced);
-        let mut wr = enc.write_header().map_err(|e| PlotError::Encode(e.to_string()))?;
-        wr.write_image_data(&img.data).map_err(|e| PlotError::Encode(e.to_string()))?;
+        let mut wr = enc
+            .write_header()
+            .map_err(|e| PlotError::Encode(e.to_string()))?;
+        wr.write_image_data(&img.data)
+            .map_err(|e| PlotError::Encode(e.to_string()))?;
         wr.finish().map_err(|e| PlotError::Encode(e.to_string()))?;
     }
     Ok(out)
@@ -636,9 +711,9 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
     use std::io::Write;
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"))?;
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name")
+    })?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -677,8 +752,18 @@ struct Axis {
 
 impl Axis {
     fn new(lo: f64, hi: f64, log: bool) -> Axis {
-        let (llo, lhi) = if log { (lo.log10(), hi.log10()) } else { (0.0, 0.0) };
-        Axis { lo, hi, log, llo, lhi }
+        let (llo, lhi) = if log {
+            (lo.log10(), hi.log10())
+        } else {
+            (0.0, 0.0)
+        };
+        Axis {
+            lo,
+            hi,
+            log,
+            llo,
+            lhi,
+        }
     }
     /// Position of v as a fraction of the axis (0 = lo, 1 = hi).
     fn frac(&self, v: f64) -> Option<f64> {
@@ -713,7 +798,11 @@ fn sat(v: f64) -> f64 {
 fn pad_range(lo: f64, hi: f64, log: bool) -> (f64, f64) {
     if log {
         let (a, b) = (lo.log10(), hi.log10());
-        let (a, b) = if b - a < 1e-9 { (a - 0.5, b + 0.5) } else { (a - 0.05 * (b - a), b + 0.05 * (b - a)) };
+        let (a, b) = if b - a < 1e-9 {
+            (a - 0.5, b + 0.5)
+        } else {
+            (a - 0.05 * (b - a), b + 0.05 * (b - a))
+        };
         let lo = 10f64.powf(a).clamp(f64::MIN_POSITIVE, f64::MAX);
         let hi = 10f64.powf(b).clamp(f64::MIN_POSITIVE, f64::MAX);
         if hi > lo {
@@ -735,9 +824,19 @@ fn pad_range(lo: f64, hi: f64, log: bool) -> (f64, f64) {
     }
 }
 
-fn check_range(r: (f64, f64), log: bool, panel: usize, axis: char) -> Result<(f64, f64), PlotError> {
+fn check_range(
+    r: (f64, f64),
+    log: bool,
+    panel: usize,
+    axis: char,
+) -> Result<(f64, f64), PlotError> {
     let (lo, hi) = r;
-    let bad = PlotError::InvalidRange { panel, axis, lo, hi };
+    let bad = PlotError::InvalidRange {
+        panel,
+        axis,
+        lo,
+        hi,
+    };
     if !(lo.is_finite() && hi.is_finite()) || lo > hi || (log && lo <= 0.0) {
         return Err(bad);
     }
@@ -747,9 +846,17 @@ fn check_range(r: (f64, f64), log: bool, panel: usize, axis: char) -> Result<(f6
     Ok((lo, hi))
 }
 
-fn resolve_ranges(p: &Panel, idx: usize) -> Result<((f64, f64), (f64, f64)), PlotError> {
-    let xr = p.x_range.map(|r| check_range(r, p.log_x, idx, 'x')).transpose()?;
-    let yr = p.y_range.map(|r| check_range(r, p.log_y, idx, 'y')).transpose()?;
+type Range = (f64, f64);
+
+fn resolve_ranges(p: &Panel, idx: usize) -> Result<(Range, Range), PlotError> {
+    let xr = p
+        .x_range
+        .map(|r| check_range(r, p.log_x, idx, 'x'))
+        .transpose()?;
+    let yr = p
+        .y_range
+        .map(|r| check_range(r, p.log_y, idx, 'y'))
+        .transpose()?;
     let inside = |v: f64, r: Option<(f64, f64)>| r.is_none_or(|(a, b)| v >= a && v <= b);
     let mut xmm: Option<(f64, f64)> = None;
     let mut ymm: Option<(f64, f64)> = None;
@@ -786,8 +893,14 @@ fn resolve_ranges(p: &Panel, idx: usize) -> Result<((f64, f64), (f64, f64)), Plo
         }
     }
     let default = |log: bool| if log { (1.0, 10.0) } else { (0.0, 1.0) };
-    let x = xr.unwrap_or_else(|| xmm.map(|(a, b)| pad_range(a, b, p.log_x)).unwrap_or(default(p.log_x)));
-    let y = yr.unwrap_or_else(|| ymm.map(|(a, b)| pad_range(a, b, p.log_y)).unwrap_or(default(p.log_y)));
+    let x = xr.unwrap_or_else(|| {
+        xmm.map(|(a, b)| pad_range(a, b, p.log_x))
+            .unwrap_or(default(p.log_x))
+    });
+    let y = yr.unwrap_or_else(|| {
+        ymm.map(|(a, b)| pad_range(a, b, p.log_y))
+            .unwrap_or(default(p.log_y))
+    });
     Ok((x, y))
 }
 
@@ -812,11 +925,21 @@ fn compute_ticks(ax: &Axis, n: usize) -> AxisTicks {
         } else {
             lt.major.iter().map(|&v| ticks::format_compact(v)).collect()
         };
-        AxisTicks { major: lt.major, minor: lt.minor, labels, mult: None }
+        AxisTicks {
+            major: lt.major,
+            minor: lt.minor,
+            labels,
+            mult: None,
+        }
     } else {
         let major = ticks::linear_ticks(ax.lo, ax.hi, n);
         let (labels, m) = ticks::linear_labels(&major);
-        AxisTicks { major, minor: Vec::new(), labels, mult: m.map(|e| format!("×10^{{{e}}}")) }
+        AxisTicks {
+            major,
+            minor: Vec::new(),
+            labels,
+            mult: m.map(|e| format!("×10^{{{e}}}")),
+        }
     }
 }
 
@@ -824,15 +947,37 @@ fn compute_ticks(ax: &Axis, n: usize) -> AxisTicks {
 fn axis_ticks(ax: &Axis, len: i64, s: u32, horizontal: bool) -> AxisTicks {
     let len = len.max(1) as f64;
     let g = text_height(s) as f64;
-    let n0 = if horizontal { (len / (28.0 * s as f64)) as usize } else { (len / (20.0 * s as f64)) as usize }.clamp(2, 12);
+    // desired density (about one tick per 56 px across, 40 px up at scale 2),
+    // but allow at least 4 so that short axes still get two or three ticks;
+    // the label-overlap test below thins them as needed
+    let n0 = if horizontal {
+        (len / (28.0 * s as f64)) as usize
+    } else {
+        (len / (20.0 * s as f64)) as usize
+    }
+    .clamp(4, 12);
     let mut last = AxisTicks::default();
+    let mut single: Option<AxisTicks> = None;
     for n in (2..=n0).rev() {
         let t = compute_ticks(ax, n);
-        let pos: Vec<f64> = t.major.iter().map(|&v| ax.frac(v).unwrap_or(0.0) * len).collect();
+        if t.major.len() < 2 {
+            // a lone tick says nothing about the scale: only a last resort
+            if single.is_none() {
+                single = Some(t);
+            }
+            continue;
+        }
+        let pos: Vec<f64> = t
+            .major
+            .iter()
+            .map(|&v| ax.frac(v).unwrap_or(0.0) * len)
+            .collect();
         let ok = pos.windows(2).enumerate().all(|(i, w)| {
             let d = (w[1] - w[0]).abs();
             if horizontal {
-                let need = (text_width(&t.labels[i], s) + text_width(&t.labels[i + 1], s)) as f64 / 2.0 + 5.0 * s as f64;
+                let need = (text_width(&t.labels[i], s) + text_width(&t.labels[i + 1], s)) as f64
+                    / 2.0
+                    + 5.0 * s as f64;
                 d >= need
             } else {
                 d >= g * 1.6
@@ -842,6 +987,9 @@ fn axis_ticks(ax: &Axis, len: i64, s: u32, horizontal: bool) -> AxisTicks {
             return t;
         }
         last = t;
+    }
+    if last.major.is_empty() {
+        return single.unwrap_or_default();
     }
     // Nothing fits: keep the sparsest set, but only its end ticks if they still collide.
     if last.major.len() > 2 {
@@ -882,10 +1030,21 @@ struct Metrics {
 
 fn metrics(s: u32) -> Metrics {
     let s = s as i64;
-    Metrics { g: 8 * s, pad: 3 * s, tick: 2 * s + 1, gap: 2 * s }
+    Metrics {
+        g: 8 * s,
+        pad: 3 * s,
+        tick: 2 * s + 1,
+        gap: 2 * s,
+    }
 }
 
-fn layout_panel(p: &Panel, cell: (i64, i64, i64, i64), xr: (f64, f64), yr: (f64, f64), s: u32) -> Geom {
+fn layout_panel(
+    p: &Panel,
+    cell: (i64, i64, i64, i64),
+    xr: (f64, f64),
+    yr: (f64, f64),
+    s: u32,
+) -> Geom {
     let (cx, cy, cw, ch) = cell;
     let m = metrics(s);
     let ax = Axis::new(xr.0, xr.1, p.log_x);
@@ -1018,7 +1177,12 @@ impl Dasher {
         };
         let on = (d - 2.0 * r).max(0.0);
         let off = g + 2.0 * r;
-        Some(Dasher { on, off, in_on: true, left: on })
+        Some(Dasher {
+            on,
+            off,
+            in_on: true,
+            left: on,
+        })
     }
     fn reset(&mut self) {
         self.in_on = true;
@@ -1030,7 +1194,13 @@ impl Dasher {
         if !(len.is_finite()) {
             return;
         }
-        let at = |t: f64| if len > 0.0 { (a.0 + dx * t / len, a.1 + dy * t / len) } else { a };
+        let at = |t: f64| {
+            if len > 0.0 {
+                (a.0 + dx * t / len, a.1 + dy * t / len)
+            } else {
+                a
+            }
+        };
         let mut t = 0.0;
         let mut guard = 0u64;
         loop {
@@ -1205,7 +1375,11 @@ fn draw_panel(img: &mut Image, p: &Panel, g: &Geom, s: u32) {
     let mut occ = vec![false; pw * ph];
     for (sr, &c) in p.series.iter().zip(&colors) {
         rasterise_series(&mut cov, sr, &g.ax, &g.ay);
-        let o = if sr.is_data() { Some(&mut occ[..]) } else { None };
+        let o = if sr.is_data() {
+            Some(&mut occ[..])
+        } else {
+            None
+        };
         cov.flush(img, g.x0, g.y0, c, sr.alpha, o);
     }
 
@@ -1281,9 +1455,22 @@ fn draw_panel(img: &mut Image, p: &Panel, g: &Geom, s: u32) {
     }
 }
 
-fn draw_legend(img: &mut Image, p: &Panel, g: &Geom, colors: &[Color], occ: &[bool], cov: &mut Coverage, s: u32) {
-    let entries: Vec<(&Series, Color)> =
-        p.series.iter().zip(colors).filter(|(sr, _)| !sr.label.is_empty()).map(|(sr, &c)| (sr, c)).collect();
+fn draw_legend(
+    img: &mut Image,
+    p: &Panel,
+    g: &Geom,
+    colors: &[Color],
+    occ: &[bool],
+    cov: &mut Coverage,
+    s: u32,
+) {
+    let entries: Vec<(&Series, Color)> = p
+        .series
+        .iter()
+        .zip(colors)
+        .filter(|(sr, _)| !sr.label.is_empty())
+        .map(|(sr, &c)| (sr, c))
+        .collect();
     if entries.is_empty() {
         return;
     }
@@ -1292,7 +1479,11 @@ fn draw_legend(img: &mut Image, p: &Panel, g: &Geom, colors: &[Color], occ: &[bo
     let row_h = m.g + 3 * si + 2;
     let swatch = 14 * si;
     let inner = 3 * si + 1;
-    let text_w = entries.iter().map(|(sr, _)| text_width(&sr.label, s) as i64).max().unwrap_or(0);
+    let text_w = entries
+        .iter()
+        .map(|(sr, _)| text_width(&sr.label, s) as i64)
+        .max()
+        .unwrap_or(0);
     let bw = inner + swatch + 3 * si + text_w + inner + 2;
     let bh = inner * 2 + entries.len() as i64 * row_h - (row_h - m.g);
     let (pw, ph) = (g.x1 - g.x0, g.y1 - g.y0);
@@ -1312,7 +1503,17 @@ fn draw_legend(img: &mut Image, p: &Panel, g: &Geom, colors: &[Color], occ: &[bo
         (x, y)
     };
     let cands: Vec<(u8, u8)> = match p.legend_pos {
-        LegendPos::Best => vec![(2, 0), (0, 0), (0, 2), (2, 2), (2, 1), (0, 1), (1, 2), (1, 0), (1, 1)],
+        LegendPos::Best => vec![
+            (2, 0),
+            (0, 0),
+            (0, 2),
+            (2, 2),
+            (2, 1),
+            (0, 1),
+            (1, 2),
+            (1, 0),
+            (1, 1),
+        ],
         LegendPos::TopRight => vec![(2, 0)],
         LegendPos::TopLeft => vec![(0, 0)],
         LegendPos::BottomRight => vec![(2, 2)],
@@ -1351,7 +1552,10 @@ fn draw_legend(img: &mut Image, p: &Panel, g: &Geom, colors: &[Color], occ: &[bo
         let sx0 = (lx + inner - g.x0) as f64;
         let sx1 = sx0 + swatch as f64;
         let r = sr.width / 2.0;
-        let line_like = matches!(sr.kind, SeriesKind::Line | SeriesKind::HLine(_) | SeriesKind::VLine(_));
+        let line_like = matches!(
+            sr.kind,
+            SeriesKind::Line | SeriesKind::HLine(_) | SeriesKind::VLine(_)
+        );
         if line_like {
             let (a, b) = ((sx0 + r, cyl), (sx1 - r, cyl));
             match Dasher::new(sr.style, sr.width).as_mut() {
@@ -1360,9 +1564,22 @@ fn draw_legend(img: &mut Image, p: &Panel, g: &Geom, colors: &[Color], occ: &[bo
             }
         }
         if let Some(mk) = sr.marker {
-            draw_marker(cov, mk, ((sx0 + sx1) / 2.0, cyl), sr.marker_size.min(m.g as f64));
+            draw_marker(
+                cov,
+                mk,
+                ((sx0 + sx1) / 2.0, cyl),
+                sr.marker_size.min(m.g as f64),
+            );
         }
         cov.flush(img, g.x0, g.y0, *c, sr.alpha.max(0.3), None);
-        draw_text(img, lx + inner + swatch + 3 * si, top, &sr.label, s, TEXT, HAlign::Left);
+        draw_text(
+            img,
+            lx + inner + swatch + 3 * si,
+            top,
+            &sr.label,
+            s,
+            TEXT,
+            HAlign::Left,
+        );
     }
 }

@@ -20,7 +20,11 @@ impl Image {
         for _ in 0..n {
             data.extend_from_slice(&[bg.r, bg.g, bg.b]);
         }
-        Image { width, height, data }
+        Image {
+            width,
+            height,
+            data,
+        }
     }
 
     /// The RGB value at (x, y); panics if out of bounds.
@@ -104,7 +108,15 @@ pub(crate) struct Coverage {
 
 impl Coverage {
     pub fn new(w: usize, h: usize) -> Coverage {
-        Coverage { w, h, data: vec![0.0; w * h], bx0: w, by0: h, bx1: 0, by1: 0 }
+        Coverage {
+            w,
+            h,
+            data: vec![0.0; w * h],
+            bx0: w,
+            by0: h,
+            bx1: 0,
+            by1: 0,
+        }
     }
 
     #[inline]
@@ -124,7 +136,7 @@ impl Coverage {
     fn span(a: f64, b: f64, n: usize) -> (usize, usize) {
         let lo = a.floor().max(0.0);
         let hi = (b.ceil() + 1.0).min(n as f64);
-        if !(lo < hi) {
+        if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
             return (0, 0);
         }
         (lo as usize, hi as usize)
@@ -155,7 +167,11 @@ impl Coverage {
             let (xs, xe) = Self::span(xa - reach, xb + reach, self.w);
             for i in xs..xe {
                 let px = i as f64 + 0.5;
-                let t = if len2 > 0.0 { (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let t = if len2 > 0.0 {
+                    (((px - ax) * dx + (py - ay) * dy) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 let qx = ax + t * dx - px;
                 let qy = ay + t * dy - py;
                 let d = (qx * qx + qy * qy).sqrt();
@@ -174,7 +190,8 @@ impl Coverage {
         let (xs, xe) = Self::span(c.0 - extent - 1.0, c.0 + extent + 1.0, self.w);
         for j in ys..ye {
             for i in xs..xe {
-                let cov = (inside(i as f64 + 0.5 - c.0, j as f64 + 0.5 - c.1) + 0.5).clamp(0.0, 1.0);
+                let cov =
+                    (inside(i as f64 + 0.5 - c.0, j as f64 + 0.5 - c.1) + 0.5).clamp(0.0, 1.0);
                 if cov > 0.0 {
                     self.set_max(i, j, cov);
                 }
@@ -191,7 +208,9 @@ impl Coverage {
     }
 
     pub fn diamond(&mut self, c: (f64, f64), half: f64) {
-        self.shape(c, half, |dx, dy| (half - dx.abs() - dy.abs()) * std::f64::consts::FRAC_1_SQRT_2);
+        self.shape(c, half, |dx, dy| {
+            (half - dx.abs() - dy.abs()) * std::f64::consts::FRAC_1_SQRT_2
+        });
     }
 
     pub fn triangle(&mut self, c: (f64, f64), half: f64) {
@@ -210,7 +229,15 @@ impl Coverage {
     /// Blend the accumulated coverage into `img` (window origin at (ox, oy))
     /// with colour `c` and overall opacity `alpha`, record occupied pixels in
     /// `occ` (same window) when given, and clear the buffer.
-    pub fn flush(&mut self, img: &mut Image, ox: i64, oy: i64, c: Color, alpha: f64, mut occ: Option<&mut [bool]>) {
+    pub fn flush(
+        &mut self,
+        img: &mut Image,
+        ox: i64,
+        oy: i64,
+        c: Color,
+        alpha: f64,
+        mut occ: Option<&mut [bool]>,
+    ) {
         if self.bx0 < self.bx1 {
             for j in self.by0..self.by1 {
                 for i in self.bx0..self.bx1 {
@@ -259,10 +286,21 @@ pub(crate) fn clip_segment(
         let tb = (hi * 0.5 - a * 0.5) / h;
         t0 = t0.max(ta.min(tb));
         t1 = t1.min(ta.max(tb));
-        if !(t0 <= t1) {
+        if t0.is_nan() || t1.is_nan() || t0 > t1 {
             return None;
         }
     }
-    let lerp = |a: f64, b: f64, t: f64| if t == 0.0 { a } else if t == 1.0 { b } else { a * (1.0 - t) + b * t };
-    Some(((lerp(p0.0, p1.0, t0), lerp(p0.1, p1.1, t0)), (lerp(p0.0, p1.0, t1), lerp(p0.1, p1.1, t1))))
+    let lerp = |a: f64, b: f64, t: f64| {
+        if t == 0.0 {
+            a
+        } else if t == 1.0 {
+            b
+        } else {
+            a * (1.0 - t) + b * t
+        }
+    };
+    Some((
+        (lerp(p0.0, p1.0, t0), lerp(p0.1, p1.1, t0)),
+        (lerp(p0.0, p1.0, t1), lerp(p0.1, p1.1, t1)),
+    ))
 }

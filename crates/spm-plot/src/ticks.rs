@@ -13,7 +13,10 @@ pub(crate) fn pow10(e: i32) -> f64 {
 /// Decimal exponent of |v| (floor(log10|v|)), robust to rounding; v must be finite and non-zero.
 pub(crate) fn exponent10(v: f64) -> i32 {
     let s = format!("{:e}", v.abs());
-    s.rsplit('e').next().and_then(|e| e.parse().ok()).unwrap_or(0)
+    s.rsplit('e')
+        .next()
+        .and_then(|e| e.parse().ok())
+        .unwrap_or(0)
 }
 
 /// A tick step `mantissa * 10^exponent` with mantissa in {1, 2, 5}.
@@ -44,7 +47,10 @@ impl Step {
         match self.m {
             1 => Step { m: 2, e: self.e },
             2 => Step { m: 5, e: self.e },
-            _ => Step { m: 1, e: self.e + 1 },
+            _ => Step {
+                m: 1,
+                e: self.e + 1,
+            },
         }
     }
 
@@ -56,14 +62,18 @@ impl Step {
     /// (e.g. 3 * 0.1 -> 0.3, not 0.30000000000000004).
     fn tick(self, k: f64) -> f64 {
         let km = k * self.m as f64;
-        let v = if self.e >= 0 || self.e < -300 { km * pow10(self.e) } else { km / pow10(-self.e) };
+        let v = if self.e >= 0 || self.e < -300 {
+            km * pow10(self.e)
+        } else {
+            km / pow10(-self.e)
+        };
         v + 0.0 // normalise -0.0
     }
 }
 
 fn ticks_for(lo: f64, hi: f64, step: Step) -> Vec<f64> {
     let sv = step.value();
-    if !(sv > 0.0) || !sv.is_finite() {
+    if sv.is_nan() || sv <= 0.0 || sv.is_infinite() {
         return Vec::new();
     }
     let kmin = (lo / sv - 1e-9).ceil();
@@ -92,7 +102,7 @@ pub fn linear_ticks(lo: f64, hi: f64, max_ticks: usize) -> Vec<f64> {
 }
 
 fn linear_ticks_step(lo: f64, hi: f64, max_ticks: usize) -> (Vec<f64>, Option<Step>) {
-    if !(lo.is_finite() && hi.is_finite()) || !(hi >= lo) {
+    if !(lo.is_finite() && hi.is_finite()) || hi < lo {
         return (Vec::new(), None);
     }
     if hi == lo {
@@ -148,7 +158,11 @@ fn mult_set(lo: f64, hi: f64, mults: &[u32]) -> Vec<f64> {
 }
 
 pub(crate) fn log_ticks_full(lo: f64, hi: f64, max_ticks: usize) -> LogTicks {
-    let none = LogTicks { major: Vec::new(), minor: Vec::new(), decades: false };
+    let none = LogTicks {
+        major: Vec::new(),
+        minor: Vec::new(),
+        decades: false,
+    };
     if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
         return none;
     }
@@ -159,7 +173,10 @@ pub(crate) fn log_ticks_full(lo: f64, hi: f64, max_ticks: usize) -> LogTicks {
     let all19: Vec<u32> = (1..=9).collect();
     if ndec >= 3 {
         for stride in [1i32, 2, 3, 4, 5, 10, 20, 25, 50, 100] {
-            let major: Vec<f64> = (k0..=k1).filter(|k| k.rem_euclid(stride) == 0).map(pow10).collect();
+            let major: Vec<f64> = (k0..=k1)
+                .filter(|k| k.rem_euclid(stride) == 0)
+                .map(pow10)
+                .collect();
             if major.len() <= n && major.len() >= 2 {
                 let minor = if stride == 1 {
                     if ndec <= 12 {
@@ -168,9 +185,16 @@ pub(crate) fn log_ticks_full(lo: f64, hi: f64, max_ticks: usize) -> LogTicks {
                         Vec::new()
                     }
                 } else {
-                    (k0..=k1).filter(|k| k.rem_euclid(stride) != 0).map(pow10).collect()
+                    (k0..=k1)
+                        .filter(|k| k.rem_euclid(stride) != 0)
+                        .map(pow10)
+                        .collect()
                 };
-                return LogTicks { major, minor, decades: true };
+                return LogTicks {
+                    major,
+                    minor,
+                    decades: true,
+                };
             }
         }
         return none;
@@ -178,21 +202,44 @@ pub(crate) fn log_ticks_full(lo: f64, hi: f64, max_ticks: usize) -> LogTicks {
     let s125 = mult_set(lo, hi, &[1, 2, 5]);
     if s125.len() >= 3 && s125.len() <= n {
         let minor = mult_set(lo, hi, &[3, 4, 6, 7, 8, 9]);
-        return LogTicks { major: s125, minor, decades: false };
+        return LogTicks {
+            major: s125,
+            minor,
+            decades: false,
+        };
     }
     if ndec == 2 {
         let major: Vec<f64> = (k0..=k1).map(pow10).collect();
-        return LogTicks { major, minor: mult_set(lo, hi, &[2, 3, 4, 5, 6, 7, 8, 9]), decades: true };
+        return LogTicks {
+            major,
+            minor: mult_set(lo, hi, &[2, 3, 4, 5, 6, 7, 8, 9]),
+            decades: true,
+        };
     }
     let s19 = mult_set(lo, hi, &all19);
     if s19.len() >= 2 && s19.len() <= n {
-        return LogTicks { major: s19, minor: Vec::new(), decades: false };
+        return LogTicks {
+            major: s19,
+            minor: Vec::new(),
+            decades: false,
+        };
     }
     if s125.len() >= 2 && s125.len() <= n {
-        return LogTicks { major: s125, minor: Vec::new(), decades: false };
+        return LogTicks {
+            major: s125,
+            minor: Vec::new(),
+            decades: false,
+        };
     }
-    let lin: Vec<f64> = linear_ticks(lo, hi, n).into_iter().filter(|&v| v > 0.0).collect();
-    LogTicks { major: lin, minor: Vec::new(), decades: false }
+    let lin: Vec<f64> = linear_ticks(lo, hi, n)
+        .into_iter()
+        .filter(|&v| v > 0.0)
+        .collect();
+    LogTicks {
+        major: lin,
+        minor: Vec::new(),
+        decades: false,
+    }
 }
 
 /// Labels for linear ticks with a common number of decimals, plus an
@@ -225,13 +272,21 @@ pub fn linear_labels(ticks: &[f64]) -> (Vec<String>, Option<i32>) {
     if (m - m.round()).abs() > 1e-6 {
         e_step -= 1;
     }
-    let mult = if maxabs > 0.0 && !(1e-2..1e5).contains(&maxabs) { Some(exponent10(maxabs)) } else { None };
+    let mult = if maxabs > 0.0 && !(1e-2..1e5).contains(&maxabs) {
+        Some(exponent10(maxabs))
+    } else {
+        None
+    };
     let shift = mult.unwrap_or(0);
     let decimals = (shift - e_step).max(0) as usize;
     let labels = ticks
         .iter()
         .map(|&t| {
-            let v = if shift >= 0 { t / pow10(shift) } else { t * pow10(-shift) };
+            let v = if shift >= 0 {
+                t / pow10(shift)
+            } else {
+                t * pow10(-shift)
+            };
             clean_zero(format!("{:.*}", decimals, v))
         })
         .collect();

@@ -45,26 +45,31 @@ fn sample_figure() -> Figure {
             .title("receiver")
             .x_label("t [s]")
             .y_label("v [m/s]")
-            .add(Series::line("num", &t, &v))
-            .add(Series::line("ana", &t, &w).dashed().color(Color::BLACK))
-            .add(Series::hline(0.0)),
+            .plot(Series::line("num", &t, &v))
+            .plot(Series::line("ana", &t, &w).dashed().color(Color::BLACK))
+            .plot(Series::hline(0.0)),
     );
     let xs: Vec<f64> = (0..3000).map(|i| -(i % 37) as f64 * 0.01).collect();
     let ys: Vec<f64> = (0..3000).map(|i| (i as f64 * 0.7).sin() * 100.0).collect();
-    fig.add_panel(Panel::new().add(Series::points("eig", &xs, &ys).marker_size(3.0).alpha(0.5)));
+    fig.add_panel(Panel::new().plot(Series::points("eig", &xs, &ys).marker_size(3.0).alpha(0.5)));
+    fig.add_panel(Panel::new().log_x().log_y().plot(
+        Series::line("front", &[1.0, 10.0, 100.0], &[1e-1, 1e-3, 1e-4]).marker(Marker::Square),
+    ));
     fig.add_panel(
-        Panel::new()
-            .log_x()
-            .log_y()
-            .add(Series::line("front", &[1.0, 10.0, 100.0], &[1e-1, 1e-3, 1e-4]).marker(Marker::Square)),
+        Panel::new().log_x().plot(
+            Series::line("disp", &[3.0, 5.0, 10.0, 20.0], &[0.1, 0.03, 0.01, 0.002]).dotted(),
+        ),
     );
-    fig.add_panel(Panel::new().log_x().add(Series::line("disp", &[3.0, 5.0, 10.0, 20.0], &[0.1, 0.03, 0.01, 0.002]).dotted()));
     fig
 }
 
 #[test]
 fn png_decodes_with_requested_size_and_is_deterministic() {
-    let fig = Figure::new(320, 200).with_panel(Panel::new().add(Series::line("a", &[0.0, 1.0], &[0.0, 1.0])));
+    let fig = Figure::new(320, 200).with_panel(Panel::new().plot(Series::line(
+        "a",
+        &[0.0, 1.0],
+        &[0.0, 1.0],
+    )));
     let bytes = fig.to_png_bytes().unwrap();
     let (w, h, data) = decode(&bytes);
     assert_eq!((w, h), (320, 200));
@@ -89,22 +94,38 @@ fn write_png_is_atomic_and_reports_errors() {
     let bytes = std::fs::read(&path).unwrap();
     assert_eq!(bytes, fig.to_png_bytes().unwrap());
     // no temporary file left behind
-    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 1, "{names:?}");
     // a failing render writes nothing
-    let bad = Figure::new(100, 100).with_panel(Panel::new().add(Series::line("bad", &[1.0, 2.0], &[1.0])));
+    let bad = Figure::new(100, 100).with_panel(Panel::new().plot(Series::line(
+        "bad",
+        &[1.0, 2.0],
+        &[1.0],
+    )));
     let bad_path = dir.join("bad.png");
-    assert!(matches!(bad.write_png(&bad_path), Err(PlotError::LengthMismatch { .. })));
+    assert!(matches!(
+        bad.write_png(&bad_path),
+        Err(PlotError::LengthMismatch { .. })
+    ));
     assert!(!bad_path.exists());
     // a missing directory is an I/O error
-    assert!(matches!(fig.write_png(dir.join("no/such/dir/x.png")), Err(PlotError::Io(_))));
+    assert!(matches!(
+        fig.write_png(dir.join("no/such/dir/x.png")),
+        Err(PlotError::Io(_))
+    ));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn red_diagonal_stays_in_plot_area() {
-    let fig = Figure::new(400, 300)
-        .with_panel(Panel::new().legend(false).add(Series::line("", &[0.0, 1.0], &[0.0, 1.0]).color(Color::rgb(230, 0, 0))));
+    let fig = Figure::new(400, 300).with_panel(
+        Panel::new()
+            .legend(false)
+            .plot(Series::line("", &[0.0, 1.0], &[0.0, 1.0]).color(Color::rgb(230, 0, 0))),
+    );
     let img = fig.render().unwrap();
     let lay = &fig.layout().unwrap()[0];
     let rect = lay.plot;
@@ -120,7 +141,10 @@ fn red_diagonal_stays_in_plot_area() {
         let near = (px.saturating_sub(1)..=px + 1)
             .flat_map(|x| (py.saturating_sub(1)..=py + 1).map(move |y| (x, y)))
             .any(|(x, y)| rect.contains(x, y) && is_red(img.pixel(x, y)));
-        assert!(near, "no red pixel near data point ({t}, {t}) at ({px}, {py})");
+        assert!(
+            near,
+            "no red pixel near data point ({t}, {t}) at ({px}, {py})"
+        );
     }
     let (ax, ay) = lay.to_pixel(0.0, 0.0).unwrap();
     let (bx, by) = lay.to_pixel(1.0, 1.0).unwrap();
@@ -141,9 +165,9 @@ fn red_diagonal_stays_in_plot_area() {
 #[test]
 fn auto_range_has_margins_and_constant_data_is_padded() {
     let fig = Figure::new(300, 200)
-        .with_panel(Panel::new().add(Series::line("c", &[0.0, 1.0, 2.0], &[5.0, 5.0, 5.0])))
-        .with_panel(Panel::new().add(Series::points("one", &[3.0], &[-2.0])))
-        .with_panel(Panel::new().add(Series::line("z", &[1.0, 1.0], &[0.0, 0.0])));
+        .with_panel(Panel::new().plot(Series::line("c", &[0.0, 1.0, 2.0], &[5.0, 5.0, 5.0])))
+        .with_panel(Panel::new().plot(Series::points("one", &[3.0], &[-2.0])))
+        .with_panel(Panel::new().plot(Series::line("z", &[1.0, 1.0], &[0.0, 0.0])));
     let lay = fig.layout().unwrap();
     let (x0, x1) = lay[0].x_range;
     assert!(x0 < 0.0 && x1 > 2.0 && x1 < 2.2);
@@ -155,7 +179,10 @@ fn auto_range_has_margins_and_constant_data_is_padded() {
     assert!(a < 0.0 && b > 0.0);
     fig.to_png_bytes().unwrap();
     // the single point is drawn
-    let img = Figure::new(300, 200).with_panel(Panel::new().add(Series::points("one", &[3.0], &[-2.0]).color(Color::RED))).render().unwrap();
+    let img = Figure::new(300, 200)
+        .with_panel(Panel::new().plot(Series::points("one", &[3.0], &[-2.0]).color(Color::RED)))
+        .render()
+        .unwrap();
     assert!(count(&img, |_, _, p| is_red(p)) > 10);
 }
 
@@ -164,7 +191,11 @@ fn nan_samples_break_the_line() {
     let xs = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
     let ys = [0.0, 0.0, f64::NAN, f64::INFINITY, 0.0, 0.0];
     let fig = Figure::new(400, 300).with_panel(
-        Panel::new().legend(false).x_range(0.0, 5.0).y_range(-1.0, 1.0).add(Series::line("", &xs, &ys).color(Color::RED)),
+        Panel::new()
+            .legend(false)
+            .x_range(0.0, 5.0)
+            .y_range(-1.0, 1.0)
+            .plot(Series::line("", &xs, &ys).color(Color::RED)),
     );
     let img = fig.render().unwrap();
     let lay = &fig.layout().unwrap()[0];
@@ -179,31 +210,51 @@ fn nan_samples_break_the_line() {
     assert!(!red_near(3.3));
     // x NaN too, and all-NaN series
     let fig = Figure::new(300, 200)
-        .with_panel(Panel::new().add(Series::line("a", &[f64::NAN, 1.0, 2.0], &[1.0, f64::NAN, 3.0])))
-        .with_panel(Panel::new().add(Series::points("b", &[f64::NAN], &[f64::NAN])));
+        .with_panel(Panel::new().plot(Series::line(
+            "a",
+            &[f64::NAN, 1.0, 2.0],
+            &[1.0, f64::NAN, 3.0],
+        )))
+        .with_panel(Panel::new().plot(Series::points("b", &[f64::NAN], &[f64::NAN])));
     fig.to_png_bytes().unwrap();
     assert_eq!(fig.layout().unwrap()[1].x_range, (0.0, 1.0));
 }
 
 #[test]
 fn empty_series_and_empty_figure() {
-    let fig = Figure::new(300, 200).with_panel(Panel::new().title("empty").add(Series::line("nothing", &[], &[])));
+    let fig = Figure::new(300, 200).with_panel(Panel::new().title("empty").plot(Series::line(
+        "nothing",
+        &[],
+        &[],
+    )));
     let (w, h, _) = decode(&fig.to_png_bytes().unwrap());
     assert_eq!((w, h), (300, 200));
     let (w, h, data) = decode(&Figure::new(50, 40).to_png_bytes().unwrap());
     assert_eq!((w, h), (50, 40));
     assert!(data.iter().all(|&b| b == 255));
-    assert!(matches!(Figure::new(0, 10).to_png_bytes(), Err(PlotError::InvalidSize { .. })));
+    assert!(matches!(
+        Figure::new(0, 10).to_png_bytes(),
+        Err(PlotError::InvalidSize { .. })
+    ));
 }
 
 #[test]
 fn log_axes_skip_non_positive_values() {
     let xs = [-1.0, 0.0, 1.0, 10.0, 100.0];
     let ys = [1.0, 1.0, 1e-3, 0.0, 1e-1];
-    let fig = Figure::new(400, 300).with_panel(Panel::new().log_x().log_y().add(Series::line("l", &xs, &ys).color(Color::RED)));
+    let fig = Figure::new(400, 300).with_panel(
+        Panel::new()
+            .log_x()
+            .log_y()
+            .plot(Series::line("l", &xs, &ys).color(Color::RED)),
+    );
     let lay = &fig.layout().unwrap()[0];
     // only (1, 1e-3) and (100, 1e-1) are valid: the range is built from them
-    assert!(lay.x_range.0 > 0.5 && lay.x_range.0 < 1.0, "{:?}", lay.x_range);
+    assert!(
+        lay.x_range.0 > 0.5 && lay.x_range.0 < 1.0,
+        "{:?}",
+        lay.x_range
+    );
     assert!(lay.x_range.1 > 100.0 && lay.x_range.1 < 200.0);
     assert!(lay.y_range.0 > 5e-4 && lay.y_range.0 < 1e-3);
     let img = fig.render().unwrap();
@@ -212,11 +263,21 @@ fn log_axes_skip_non_positive_values() {
     assert!(is_red(img.pixel(px as u32, py as u32)));
     // explicit non-positive log range is an error
     let bad = Figure::new(100, 100).with_panel(Panel::new().log_y().y_range(0.0, 1.0));
-    assert!(matches!(bad.render(), Err(PlotError::InvalidRange { axis: 'y', .. })));
+    assert!(matches!(
+        bad.render(),
+        Err(PlotError::InvalidRange { axis: 'y', .. })
+    ));
     let bad = Figure::new(100, 100).with_panel(Panel::new().x_range(2.0, 1.0));
-    assert!(matches!(bad.render(), Err(PlotError::InvalidRange { axis: 'x', .. })));
+    assert!(matches!(
+        bad.render(),
+        Err(PlotError::InvalidRange { axis: 'x', .. })
+    ));
     // all non-positive on a log axis: default range, still renders
-    let fig = Figure::new(200, 150).with_panel(Panel::new().log_y().add(Series::line("n", &[1.0, 2.0], &[-1.0, 0.0])));
+    let fig = Figure::new(200, 150).with_panel(Panel::new().log_y().plot(Series::line(
+        "n",
+        &[1.0, 2.0],
+        &[-1.0, 0.0],
+    )));
     fig.to_png_bytes().unwrap();
 }
 
@@ -224,9 +285,14 @@ fn log_axes_skip_non_positive_values() {
 fn mismatched_lengths_are_an_error() {
     let fig = Figure::new(200, 100)
         .with_panel(Panel::new())
-        .with_panel(Panel::new().add(Series::points("p", &[1.0, 2.0, 3.0], &[1.0, 2.0])));
+        .with_panel(Panel::new().plot(Series::points("p", &[1.0, 2.0, 3.0], &[1.0, 2.0])));
     match fig.to_png_bytes() {
-        Err(PlotError::LengthMismatch { panel, series, x_len, y_len }) => {
+        Err(PlotError::LengthMismatch {
+            panel,
+            series,
+            x_len,
+            y_len,
+        }) => {
             assert_eq!((panel, series.as_str(), x_len, y_len), (1, "p", 3, 2));
         }
         other => panic!("expected LengthMismatch, got {other:?}"),
@@ -240,9 +306,17 @@ fn huge_values_do_not_break_rendering() {
     let xs = [0.0, 1.0, 2.0, 3.0];
     let ys = [1e300, -1e300, f64::MAX, -f64::MAX];
     let fig = Figure::new(300, 200)
-        .with_panel(Panel::new().add(Series::line("big", &xs, &ys)))
-        .with_panel(Panel::new().y_range(-1.0, 1.0).add(Series::line("clipped", &xs, &ys).marker(Marker::Circle)))
-        .with_panel(Panel::new().add(Series::line("tiny", &[1e-300, 2e-300], &[1.0, 1.0 + 1e-15])));
+        .with_panel(Panel::new().plot(Series::line("big", &xs, &ys)))
+        .with_panel(
+            Panel::new()
+                .y_range(-1.0, 1.0)
+                .plot(Series::line("clipped", &xs, &ys).marker(Marker::Circle)),
+        )
+        .with_panel(Panel::new().plot(Series::line(
+            "tiny",
+            &[1e-300, 2e-300],
+            &[1.0, 1.0 + 1e-15],
+        )));
     fig.to_png_bytes().unwrap();
     let lay = fig.layout().unwrap();
     assert!(lay[0].y_range.0.is_finite() && lay[0].y_range.1.is_finite());
@@ -253,7 +327,8 @@ fn legend_avoids_data() {
     // data fill the top-right corner: the legend must move elsewhere
     let xs: Vec<f64> = (0..100).map(|i| i as f64 / 99.0).collect();
     let ys: Vec<f64> = xs.iter().map(|x| x * x).collect();
-    let fig = Figure::new(400, 300).with_panel(Panel::new().add(Series::line("x²", &xs, &ys).color(Color::RED).width(3.0)));
+    let fig = Figure::new(400, 300)
+        .with_panel(Panel::new().plot(Series::line("x²", &xs, &ys).color(Color::RED).width(3.0)));
     let img = fig.render().unwrap();
     let r = fig.layout().unwrap()[0].plot;
     // the legend box is light grey outlined white; check that the curve near (1, 1) is intact
@@ -274,8 +349,11 @@ fn legend_avoids_data() {
     });
     assert!(off_curve > 20, "legend swatch not found");
     // explicit positions are honoured
-    let fig2 = Figure::new(400, 300)
-        .with_panel(Panel::new().legend_pos(LegendPos::TopRight).add(Series::line("x²", &xs, &ys).color(Color::RED)));
+    let fig2 = Figure::new(400, 300).with_panel(
+        Panel::new()
+            .legend_pos(LegendPos::TopRight)
+            .plot(Series::line("x²", &xs, &ys).color(Color::RED)),
+    );
     assert_ne!(fig2.render().unwrap(), fig.render().unwrap());
 }
 
@@ -284,16 +362,32 @@ fn palette_and_markers() {
     let fig = Figure::new(300, 200).with_panel(
         Panel::new()
             .legend(false)
-            .add(Series::line("a", &[0.0, 1.0], &[0.0, 0.0]))
-            .add(Series::hline(0.5))
-            .add(Series::line("b", &[0.0, 1.0], &[1.0, 1.0])),
+            .plot(Series::line("a", &[0.0, 1.0], &[0.0, 0.0]))
+            .plot(Series::hline(0.5))
+            .plot(Series::line("b", &[0.0, 1.0], &[1.0, 1.0])),
     );
     let img = fig.render().unwrap();
     let has = |c: Color| count(&img, |_, _, p| p == [c.r, c.g, c.b]) > 20;
     assert!(has(Color::palette(0)));
-    assert!(has(Color::palette(1)), "the reference line must not consume a palette colour");
-    for m in [Marker::Circle, Marker::Square, Marker::Diamond, Marker::Triangle, Marker::Cross, Marker::Plus] {
-        let f = Figure::new(200, 150).with_panel(Panel::new().add(Series::points("m", &[0.0, 1.0], &[0.0, 1.0]).marker(m).color(Color::RED)));
+    assert!(
+        has(Color::palette(1)),
+        "the reference line must not consume a palette colour"
+    );
+    for m in [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Diamond,
+        Marker::Triangle,
+        Marker::Cross,
+        Marker::Plus,
+    ] {
+        let f = Figure::new(200, 150).with_panel(
+            Panel::new().plot(
+                Series::points("m", &[0.0, 1.0], &[0.0, 1.0])
+                    .marker(m)
+                    .color(Color::RED),
+            ),
+        );
         let img = f.render().unwrap();
         assert!(count(&img, |_, _, p| is_red(p)) > 10, "{m:?}");
     }
@@ -304,18 +398,30 @@ fn palette_and_markers() {
 // ---------------------------------------------------------------------------
 
 fn close(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(y.abs()).max(1e-300))
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(y.abs()).max(1e-300))
 }
 
 #[test]
 fn linear_ticks_are_nice() {
-    assert_eq!(linear_ticks(0.0, 7.0, 8), vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    assert_eq!(
+        linear_ticks(0.0, 7.0, 8),
+        vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+    );
     assert_eq!(linear_ticks(0.0, 7.0, 5), vec![0.0, 2.0, 4.0, 6.0]);
     assert_eq!(linear_ticks(0.0, 7.0, 2), vec![0.0, 5.0]);
     // exact decimals, no 0.30000000000000004
-    assert_eq!(linear_ticks(-0.013, 0.021, 8), vec![-0.01, -0.005, 0.0, 0.005, 0.01, 0.015, 0.02]);
+    assert_eq!(
+        linear_ticks(-0.013, 0.021, 8),
+        vec![-0.01, -0.005, 0.0, 0.005, 0.01, 0.015, 0.02]
+    );
     assert_eq!(linear_ticks(-0.013, 0.021, 5), vec![-0.01, 0.0, 0.01, 0.02]);
-    assert_eq!(linear_ticks(0.0, 1.0, 11), vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]);
+    assert_eq!(
+        linear_ticks(0.0, 1.0, 11),
+        vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    );
     assert!(close(&linear_ticks(2.5e4, 1.1e5, 5), &[4e4, 6e4, 8e4, 1e5]));
     assert_eq!(linear_ticks(3.0, 3.0, 5), vec![3.0]);
     assert!(linear_ticks(f64::NAN, 1.0, 5).is_empty());
@@ -326,13 +432,22 @@ fn linear_ticks_are_nice() {
 
 #[test]
 fn log_ticks_are_decades() {
-    assert!(close(&log_ticks(1e-3, 1e2, 8), &[1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0]));
+    assert!(close(
+        &log_ticks(1e-3, 1e2, 8),
+        &[1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0]
+    ));
     // too many decades: every other one, aligned on 10^0
     assert!(close(&log_ticks(1e-3, 1e2, 4), &[1e-2, 1.0, 100.0]));
-    assert!(close(&log_ticks(1e-12, 1e0, 5), &[1e-12, 1e-9, 1e-6, 1e-3, 1.0]));
+    assert!(close(
+        &log_ticks(1e-12, 1e0, 5),
+        &[1e-12, 1e-9, 1e-6, 1e-3, 1.0]
+    ));
     // narrow range: 1-2-5 multiples
     assert!(close(&log_ticks(3.0, 60.0, 8), &[5.0, 10.0, 20.0, 50.0]));
-    assert!(close(&log_ticks(2.0, 8.0, 10), &[2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]));
+    assert!(close(
+        &log_ticks(2.0, 8.0, 10),
+        &[2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
+    ));
     assert!(log_ticks(-1.0, 10.0, 5).is_empty());
 }
 
@@ -345,13 +460,70 @@ fn labels_are_compact() {
     assert_eq!(format_compact(-0.013), "-0.013");
     assert_eq!(format_compact(0.0), "0");
     let (l, m) = linear_labels(&[0.0, 0.5, 1.0]);
-    assert_eq!((l, m), (vec!["0.0".to_string(), "0.5".into(), "1.0".into()], None));
+    assert_eq!(
+        (l, m),
+        (vec!["0.0".to_string(), "0.5".into(), "1.0".into()], None)
+    );
     let (l, m) = linear_labels(&linear_ticks(-0.013, 0.021, 5));
-    assert_eq!((l, m), (vec!["-0.01".to_string(), "0.00".into(), "0.01".into(), "0.02".into()], None));
+    assert_eq!(
+        (l, m),
+        (
+            vec![
+                "-0.01".to_string(),
+                "0.00".into(),
+                "0.01".into(),
+                "0.02".into()
+            ],
+            None
+        )
+    );
     let (l, m) = linear_labels(&[-1e-6, -5e-7, 0.0, 5e-7, 1e-6]);
-    assert_eq!((l, m), (vec!["-1.0".to_string(), "-0.5".into(), "0.0".into(), "0.5".into(), "1.0".into()], Some(-6)));
+    assert_eq!(
+        (l, m),
+        (
+            vec![
+                "-1.0".to_string(),
+                "-0.5".into(),
+                "0.0".into(),
+                "0.5".into(),
+                "1.0".into()
+            ],
+            Some(-6)
+        )
+    );
     let (l, m) = linear_labels(&[0.0, 2.5e5, 5e5]);
-    assert_eq!((l, m), (vec!["0.0".to_string(), "2.5".into(), "5.0".into()], Some(5)));
+    assert_eq!(
+        (l, m),
+        (vec!["0.0".to_string(), "2.5".into(), "5.0".into()], Some(5))
+    );
     let (l, _) = linear_labels(&linear_ticks(-0.3, 0.0, 4));
-    assert_eq!(l, vec!["-0.3".to_string(), "-0.2".into(), "-0.1".into(), "0.0".into()]);
+    assert_eq!(
+        l,
+        vec![
+            "-0.3".to_string(),
+            "-0.2".into(),
+            "-0.1".into(),
+            "0.0".into()
+        ]
+    );
+}
+
+#[test]
+fn many_points_render_quickly() {
+    let n = 200_000;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
+    let v: Vec<f64> = t.iter().map(|t| (300.0 * t).sin()).collect();
+    let re: Vec<f64> = (0..50_000u64)
+        .map(|i| -(((i * 7919) % 1000) as f64))
+        .collect();
+    let im: Vec<f64> = (0..50_000u64)
+        .map(|i| ((i * 104729) % 2001) as f64 - 1000.0)
+        .collect();
+    let fig = Figure::grid(1, 2, 500, 300)
+        .with_panel(Panel::new().plot(Series::line("long", &t, &v)))
+        .with_panel(Panel::new().plot(Series::points("scatter", &re, &im).marker_size(3.0)));
+    let start = std::time::Instant::now();
+    let bytes = fig.to_png_bytes().unwrap();
+    assert!(start.elapsed().as_secs_f64() < 20.0);
+    assert_eq!(decode(&bytes).0, 1000);
 }

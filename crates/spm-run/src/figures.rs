@@ -6,6 +6,10 @@ use crate::RunError;
 use std::path::Path;
 
 /// `vz.png` (and `vz_deconvolution.png` with de-convolution).
-pub fn receiver_figures(_out: &Path, _rec: &Recorder, _reference: Option<&Reference>) -> Result<(), RunError> {
+pub fn receiver_figures(
+    _out: &Path,
+    _rec: &Recorder,
+    _reference: Option<&Reference>,
+) -> Result<(), RunError> {
     Ok(())
 }

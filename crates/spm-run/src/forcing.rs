@@ -61,7 +61,9 @@ pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [
     let overlaps = patch_overlaps(p, *face, &rect);
     for &(j, overlap) in &overlaps {
         let a = p.boundary[j as usize];
-        let cell = face_cell(p, a, *face).expect("overlapping cells are on the face").area();
+        let cell = face_cell(p, a, *face)
+            .expect("overlapping cells are on the face")
+            .area();
         let frac = overlap / cell;
         for i in 0..3 {
             t[3 * j as usize + i] = traction[i] * frac;

@@ -339,7 +339,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     rec.push(-1, &state.u_prev)?;
     let mut failure = None;
     for k in 1..=steps {
-        if let Err(StepError::Diverged { step, dof, value, .. }) = cd.step(&sys, &mut state) {
+        if let Err(StepError::Diverged {
+            step, dof, value, ..
+        }) = cd.step(&sys, &mut state)
+        {
             let a = dof / 3;
             let x = particles.positions[a];
             failure = Some(RunError::Diverged {
@@ -420,7 +423,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         peak_memory_bytes: peak_memory(),
         loads: load_reports,
         receivers,
-        reference: reference.as_ref().map(|_| "lamb (Pekeris 1955, nu = 1/4)".into()),
+        reference: reference
+            .as_ref()
+            .map(|_| "lamb (Pekeris 1955, nu = 1/4)".into()),
         energy: energy.map(|e| e.summary()),
     };
     let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
@@ -465,7 +470,13 @@ pub fn metrics(rows: &[recorder::Row], exact: &[[f64; 3]], window_end: f64) -> M
         (num / den).sqrt()
     };
     let peak = |v: &mut dyn Iterator<Item = (f64, f64)>| {
-        v.fold((0.0f64, 0.0f64), |b, (t, x)| if x.abs() > b.1 { (t, x.abs()) } else { b })
+        v.fold((0.0f64, 0.0f64), |b, (t, x)| {
+            if x.abs() > b.1 {
+                (t, x.abs())
+            } else {
+                b
+            }
+        })
     };
     let (tn, pn) = peak(&mut rows[..m].iter().map(|r| (r[0], r[6])));
     let (te, pe) = peak(&mut exact[..m].iter().map(|r| (r[0], r[2])));

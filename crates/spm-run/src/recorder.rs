@@ -7,7 +7,7 @@
 //! vⁿ = (uⁿ⁺¹ − uⁿ⁻¹)/(2Δt) of recorded levels, the velocity of eq. (33a).
 
 use crate::RunError;
-use spm_core::ScalarCsr;
+use spm_core::ComponentOperator;
 use spm_scene::spec::SnappedReceiver;
 use std::collections::VecDeque;
 use std::fs::File;
@@ -65,7 +65,7 @@ fn format_row(r: &Row) -> String {
 /// The receivers of a run.
 pub struct Recorder {
     pub receivers: Vec<SnappedReceiver>,
-    d_rows: Option<Vec<Vec<(usize, f64)>>>,
+    d_rows: Option<Vec<Vec<(usize, [f64; 3])>>>,
     sinks: Vec<(Sink, Option<Sink>)>,
     window: VecDeque<Level>,
     every: u64,
@@ -80,18 +80,13 @@ impl Recorder {
     pub fn new(
         dir: &Path,
         receivers: Vec<SnappedReceiver>,
-        deconvolution: Option<&ScalarCsr>,
+        deconvolution: Option<&ComponentOperator>,
         every: u64,
         last: i64,
         dt: f64,
     ) -> Result<Self, RunError> {
         std::fs::create_dir_all(dir).map_err(|e| RunError::io(dir, e))?;
-        let d_rows = deconvolution.map(|d| {
-            receivers
-                .iter()
-                .map(|r| d.row(r.particle).collect())
-                .collect()
-        });
+        let d_rows = deconvolution.map(|d| receivers.iter().map(|r| d.row(r.particle)).collect());
         let mut sinks = Vec::new();
         for r in &receivers {
             let main = Sink::create(dir.join(format!("{}.csv", r.name)))?;
@@ -126,7 +121,13 @@ impl Recorder {
         let raw = self
             .receivers
             .iter()
-            .map(|r| [u[3 * r.particle], u[3 * r.particle + 1], u[3 * r.particle + 2]])
+            .map(|r| {
+                [
+                    u[3 * r.particle],
+                    u[3 * r.particle + 1],
+                    u[3 * r.particle + 2],
+                ]
+            })
             .collect();
         let dec = self.d_rows.as_ref().map(|rows| {
             rows.iter()
@@ -134,7 +135,7 @@ impl Recorder {
                     let mut s = [0.0; 3];
                     for &(b, w) in row {
                         for i in 0..3 {
-                            s[i] += w * u[3 * b + i];
+                            s[i] += w[i] * u[3 * b + i];
                         }
                     }
                     s

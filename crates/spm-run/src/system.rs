@@ -5,7 +5,7 @@
 use crate::forcing::ForcingTerm;
 use crate::time_function::TimeFunction;
 use spm_assembly::OperatorSet;
-use spm_core::{BlockCsr, Par, Real, ScalarCsr};
+use spm_core::{BlockCsr, ComponentOperator, Par, Real};
 use spm_scene::spec::FilterLevels;
 use spm_time::SecondOrderSystem;
 
@@ -23,7 +23,7 @@ pub struct OperatorSystem<'a> {
     pub inv_rho: f64,
     pub forcing: &'a [ForcingTerm],
     pub dashpot: Option<&'a [f64]>,
-    pub filter: Option<(&'a ScalarCsr, FilterLevels)>,
+    pub filter: Option<(&'a ComponentOperator, FilterLevels)>,
     pub prescribed: Option<&'a Prescribed>,
     pub par: Par,
 }

@@ -20,7 +20,11 @@ pub enum TimeFunction {
 
 impl TimeFunction {
     /// From a scene entry at `key`; CSV paths are relative to `base_dir`.
-    pub fn from_spec(spec: &TimeFunctionSpec, base_dir: &Path, key: &str) -> Result<Self, RunError> {
+    pub fn from_spec(
+        spec: &TimeFunctionSpec,
+        base_dir: &Path,
+        key: &str,
+    ) -> Result<Self, RunError> {
         Ok(match *spec {
             TimeFunctionSpec::Triangle { peak_time } => TimeFunction::Triangle { t1: peak_time },
             TimeFunctionSpec::Ricker { frequency, delay } => TimeFunction::Ricker {
@@ -139,7 +143,15 @@ mod tests {
     #[test]
     fn triangle_is_eq_43() {
         let f = TimeFunction::Triangle { t1: 1.0 };
-        for (t, v) in [(-1.0, 0.0), (0.0, 0.0), (0.25, 0.25), (1.0, 1.0), (1.5, 0.5), (2.0, 0.0), (3.0, 0.0)] {
+        for (t, v) in [
+            (-1.0, 0.0),
+            (0.0, 0.0),
+            (0.25, 0.25),
+            (1.0, 1.0),
+            (1.5, 0.5),
+            (2.0, 0.0),
+            (3.0, 0.0),
+        ] {
             assert_eq!(f.value(t), v, "t = {t}");
         }
     }
@@ -162,6 +174,8 @@ mod tests {
         assert!(parse_table("0,0\n0,1\n").unwrap_err().contains("line 2"));
         assert!(parse_table("0,0\nx,1\n").unwrap_err().contains("line 2"));
         assert!(parse_table("0,0,1\n").unwrap_err().contains("columns"));
-        assert!(parse_table("# nothing\n").unwrap_err().contains("no samples"));
+        assert!(parse_table("# nothing\n")
+            .unwrap_err()
+            .contains("no samples"));
     }
 }

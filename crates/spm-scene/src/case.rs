@@ -293,11 +293,13 @@ impl SceneSpec {
     pub(crate) fn validate_case(&self) -> Result<(), SceneError> {
         let domain = self.domain()?;
         let tol = 1e-9 * domain.size().norm();
-        if self.boundary.any(FaceType::Symmetry) {
+        let planes = crate::symmetry::planes(&domain, &self.boundary)?;
+        if !planes.is_empty() && !self.displacements.is_empty() {
             return Err(SceneError::invalid(
-                "boundary",
-                "symmetry",
-                "free, transmitting or fixed (symmetry faces are not implemented yet)",
+                "displacements",
+                format!("{} entries", self.displacements.len()),
+                "no prescribed displacement in a scene with symmetry planes (not supported \
+                 yet: fixed faces there are fixed at zero)",
             ));
         }
         for (i, l) in self.loads.iter().enumerate() {
@@ -393,8 +395,7 @@ impl SceneSpec {
         for (i, r) in self.receivers.iter().enumerate() {
             let key = format!("receivers[{i}]");
             let ok = !r.name.is_empty()
-                && r
-                    .name
+                && r.name
                     .chars()
                     .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
                 && !r.name.starts_with('.');

@@ -20,6 +20,7 @@ mod lattice;
 mod neighbors;
 pub mod spec;
 pub mod surface;
+pub mod symmetry;
 
 pub use geometry::{AxisBox, Face};
 pub use lattice::{Facet, LatticeSpec, Particles};

@@ -222,12 +222,15 @@ pub enum FaceType {
     Transmitting,
     /// Prescribed displacement (eq. 30): zero, or a `[[displacements]]` entry.
     Fixed,
-    /// Mirror plane: zero normal displacement and zero shear traction.
+    /// Mirror plane: zero normal displacement and zero shear traction (mirror particles
+    /// folded into the operators; `spm_scene::symmetry`).
     Symmetry,
+    /// Anti-mirror plane: zero tangential displacement and zero normal traction.
+    Antisymmetry,
 }
 
 /// `[boundary]`: the type of each face (default `free`). A point on an edge or corner
-/// belongs to several faces; the precedence is fixed > symmetry > transmitting > free for
+/// belongs to several faces; the precedence is fixed > (anti)symmetry > transmitting > free for
 /// the point's constraints, while dashpots act per transmitting facet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

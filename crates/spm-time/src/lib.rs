@@ -149,12 +149,11 @@ impl CentralDifference {
         sys.prescribe(s.t, &mut s.u);
         let bound = self.blow_up;
         if s.u.iter().any(|v| !(v.abs() <= bound)) {
-            let (dof, &value) = s
-                .u
-                .iter()
-                .enumerate()
-                .find(|(_, v)| !(v.abs() <= bound))
-                .expect("just found");
+            let (dof, &value) =
+                s.u.iter()
+                    .enumerate()
+                    .find(|(_, v)| !(v.abs() <= bound))
+                    .expect("just found");
             return Err(StepError::Diverged {
                 step: s.step,
                 dof,

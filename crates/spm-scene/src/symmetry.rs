@@ -1,0 +1,225 @@
+//! Symmetry planes by mirror particles (a face type `symmetry` or `antisymmetry`).
+//!
+//! A scene that is symmetric about a plane is modelled on one side only. The operators of the
+//! real particles are those of the *unfolded* scene — the box reflected across each symmetry
+//! face, its particles mirrored — with every mirror particle's column folded onto the
+//! particle it images: a mirror particle's displacement is `sign ⊙ u_source`, where `sign`
+//! flips the normal component across a `symmetry` plane (zero normal displacement, zero shear
+//! traction) and the tangential components across an `antisymmetry` plane (zero tangential
+//! displacement, zero normal traction). Particles on a symmetry plane are interior points of
+//! the unfolded scene: no facet, no statistical area on that plane.
+//!
+//! Only mirror particles within the support radius R of the plane are made (the others never
+//! meet a real particle), and a single reflection per plane suffices when R does not exceed
+//! the box width across the plane (checked).
+
+use crate::spec::{BoundarySection, FaceType};
+use crate::{AxisBox, Face, Facet, Particles, SceneError};
+
+/// A mirror plane of the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// The symmetry face of the real box.
+    pub face: Face,
+    /// x_axis = coordinate.
+    pub coordinate: f64,
+    /// Component factors of a mirror particle's displacement across this plane.
+    pub sign: [f64; 3],
+}
+
+/// The unfolded particles: the real ones first (same indices), then their mirror images.
+#[derive(Clone, Debug)]
+pub struct Unfolded {
+    /// Real and mirror particles, in the unfolded box with its own boundary facets (not a
+    /// lattice: `lattice_index` and surface cells are those of the real particles only).
+    pub particles: Particles,
+    /// The real particle each unfolded particle images (itself for real ones).
+    pub source: Vec<u32>,
+    /// u_unfolded = sign ⊙ u_source, per component.
+    pub sign: Vec<[f64; 3]>,
+    /// Face types of the unfolded box.
+    pub faces: BoundarySection,
+    /// Number of real particles.
+    pub n_real: usize,
+    pub planes: Vec<Plane>,
+}
+
+/// The symmetry planes of a scene (at most one per axis).
+pub fn planes(domain: &AxisBox, faces: &BoundarySection) -> Result<Vec<Plane>, SceneError> {
+    let mut out = Vec::new();
+    for axis in 0..3 {
+        let kinds = [Face::of(axis, false), Face::of(axis, true)]
+            .map(|f| (f, faces.of(f)))
+            .into_iter()
+            .filter(|(_, t)| matches!(t, FaceType::Symmetry | FaceType::Antisymmetry))
+            .collect::<Vec<_>>();
+        match kinds[..] {
+            [] => {}
+            [(face, t)] => {
+                let mut sign = if t == FaceType::Symmetry {
+                    [1.0; 3]
+                } else {
+                    [-1.0; 3]
+                };
+                sign[axis] = -sign[axis];
+                out.push(Plane {
+                    face,
+                    coordinate: domain.face_coordinate(face),
+                    sign,
+                });
+            }
+            _ => {
+                return Err(SceneError::invalid(
+                    format!("boundary.{}", Face::of(axis, true).name()),
+                    format!("{:?}", faces.of(Face::of(axis, true))).to_lowercase(),
+                    format!(
+                        "at most one mirror face per axis (boundary.{} is one already)",
+                        Face::of(axis, false).name()
+                    ),
+                ))
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Unfolds `p` across the scene's symmetry planes for a kernel of support radius `radius`.
+pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unfolded, SceneError> {
+    let planes = planes(&p.domain, faces)?;
+    let mut domain = p.domain;
+    let mut unfolded_faces = *faces;
+    for pl in &planes {
+        let k = pl.face.axis();
+        let width = p.domain.max[k] - p.domain.min[k];
+        if radius > width {
+            return Err(SceneError::invalid(
+                format!("boundary.{}", pl.face.name()),
+                "symmetry",
+                format!(
+                    "a box at least as wide as the kernel support 2h = {radius} across the \
+                     plane (width {width}); reduce kernel.h_over_dx or model more of the scene"
+                ),
+            ));
+        }
+        let opposite = Face::of(k, !pl.face.is_max());
+        let t = faces.of(opposite);
+        if pl.face.is_max() {
+            domain.max[k] = pl.coordinate + width;
+        } else {
+            domain.min[k] = pl.coordinate - width;
+        }
+        set_face(&mut unfolded_faces, pl.face, t);
+    }
+    let on_plane = |a: usize, pl: &Plane| {
+        let k = pl.face.axis();
+        let i = p.lattice_index(a)[k];
+        if pl.face.is_max() {
+            i == p.dims[k] - 1
+        } else {
+            i == 0
+        }
+    };
+    let is_mirror = |f: Face| planes.iter().any(|pl| pl.face == f);
+
+    let mut positions = p.positions.clone();
+    let mut source: Vec<u32> = (0..p.len() as u32).collect();
+    let mut sign = vec![[1.0; 3]; p.len()];
+    // Facets of each unfolded particle (empty: interior).
+    let mut facets: Vec<Vec<Facet>> = (0..p.len())
+        .map(|a| {
+            p.facets_of(a)
+                .iter()
+                .filter(|f| !is_mirror(f.face))
+                .copied()
+                .collect()
+        })
+        .collect();
+    for subset in 1u32..(1 << planes.len()) {
+        let chosen: Vec<&Plane> = (0..planes.len())
+            .filter(|i| subset & (1 << i) != 0)
+            .map(|i| &planes[i])
+            .collect();
+        for a in 0..p.len() {
+            let x = p.positions[a];
+            let near = chosen.iter().all(|pl| {
+                let d = (x[pl.face.axis()] - pl.coordinate).abs();
+                !on_plane(a, pl) && d < radius
+            });
+            if !near {
+                continue;
+            }
+            let mut y = x;
+            let mut s = [1.0; 3];
+            for pl in &chosen {
+                let k = pl.face.axis();
+                y[k] = 2.0 * pl.coordinate - x[k];
+                for i in 0..3 {
+                    s[i] *= pl.sign[i];
+                }
+            }
+            let mirrored = facets[a]
+                .iter()
+                .map(|f| {
+                    let k = f.face.axis();
+                    let face = if chosen.iter().any(|pl| pl.face.axis() == k) {
+                        Face::of(k, !f.face.is_max())
+                    } else {
+                        f.face
+                    };
+                    Facet {
+                        face,
+                        normal: face.normal(),
+                        share: f.share,
+                    }
+                })
+                .collect();
+            positions.push(y);
+            source.push(a as u32);
+            sign.push(s);
+            facets.push(mirrored);
+        }
+    }
+    // Equal shares over the remaining facets; boundary lists.
+    let mut boundary_index = Vec::with_capacity(positions.len());
+    let mut boundary = Vec::new();
+    let mut boundary_facets = Vec::new();
+    for (a, mut f) in facets.into_iter().enumerate() {
+        if f.is_empty() {
+            boundary_index.push(None);
+            continue;
+        }
+        let share = 1.0 / f.len() as f64;
+        f.iter_mut().for_each(|x| x.share = share);
+        boundary_index.push(Some(boundary.len() as u32));
+        boundary.push(a);
+        boundary_facets.push(f);
+    }
+    let n_real = p.len();
+    Ok(Unfolded {
+        particles: Particles {
+            domain,
+            dims: p.dims,
+            spacing: p.spacing,
+            positions,
+            boundary_index,
+            boundary,
+            facets: boundary_facets,
+        },
+        source,
+        sign,
+        faces: unfolded_faces,
+        n_real,
+        planes,
+    })
+}
+
+fn set_face(b: &mut BoundarySection, f: Face, t: FaceType) {
+    match f {
+        Face::XMin => b.x_min = t,
+        Face::XMax => b.x_max = t,
+        Face::YMin => b.y_min = t,
+        Face::YMax => b.y_max = t,
+        Face::ZMin => b.z_min = t,
+        Face::ZMax => b.z_max = t,
+    }
+}
