@@ -334,24 +334,9 @@ fn assemble_raw(
         material,
         formulation: spec.formulation,
     };
-    let mut weights = Weights::compute(&d, par);
-    if let Some(u) = unfolded {
-        // A mirror particle's weights are its source's (its own neighbourhood is cut off
-        // at the edge of the mirror layer; by symmetry the source's is the right one).
-        for g in u.n_real..particles.len() {
-            let s = u.source[g] as usize;
-            for v in [
-                &mut weights.kernel_sum,
-                &mut weights.fv,
-                &mut weights.volume,
-                &mut weights.fa,
-                &mut weights.area,
-                &mut weights.alpha,
-            ] {
-                v[g] = v[s];
-            }
-        }
-    }
+    // A mirror particle's weights are its source's (its own neighbourhood is cut off at the
+    // edge of the mirror layer; by symmetry the source's is the right one).
+    let weights = Weights::compute_with_images(&d, unfolded.map(|u| &u.source[..]), par);
     let t2 = Instant::now();
     let stiffness = operators::stiffness(&d, &weights, par);
     let boundary = operators::boundary(&d, &weights, par);

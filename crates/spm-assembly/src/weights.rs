@@ -28,8 +28,15 @@ pub struct Weights {
 
 impl Weights {
     /// Computes V, A and α (each row independently; `par` does not change the result).
-    #[allow(non_snake_case)]
     pub fn compute(d: &Discretization, par: Par) -> Self {
+        Self::compute_with_images(d, None, par)
+    }
+
+    /// As [`Weights::compute`], where particle g is a mirror image of `source[g]` (symmetry
+    /// planes): every weight of an image is its source's, taken before α is formed (α_a sums
+    /// W_ab V_b over images b too).
+    #[allow(non_snake_case)]
+    pub fn compute_with_images(d: &Discretization, source: Option<&[u32]>, par: Par) -> Self {
         let p = d.particles;
         let h = d.h;
         let R = d.support_radius();
@@ -57,6 +64,20 @@ impl Weights {
                 1.0
             }
         });
+        let mut kernel_sum = kernel_sum;
+        let mut fv = fv;
+        let image_of = |v: &mut Vec<f64>| {
+            if let Some(src) = source {
+                for g in 0..n {
+                    let s = src[g] as usize;
+                    if s != g {
+                        v[g] = v[s];
+                    }
+                }
+            }
+        };
+        image_of(&mut kernel_sum);
+        image_of(&mut fv);
         let volume: Vec<f64> = (0..n).map(|a| fv[a] / kernel_sum[a]).collect();
         let fa_area = map_rows(n, par, |a| {
             if p.boundary_index[a].is_none() {
@@ -89,7 +110,11 @@ impl Weights {
                 1.0
             }
         });
-        let (fa, area) = fa_area.into_iter().unzip();
+        let (mut fa, mut area): (Vec<f64>, Vec<f64>) = fa_area.into_iter().unzip();
+        let mut alpha = alpha;
+        image_of(&mut fa);
+        image_of(&mut area);
+        image_of(&mut alpha);
         Self {
             kernel_sum,
             fv,
