@@ -4,4 +4,5 @@ mod export;
 mod operators;
 mod patch_tests;
 mod run;
+mod symmetry;
 mod weights;

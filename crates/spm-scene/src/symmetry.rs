@@ -11,7 +11,9 @@
 //!
 //! Only mirror particles within the support radius R of the plane are made (the others never
 //! meet a real particle), and a single reflection per plane suffices when R does not exceed
-//! the box width across the plane (checked).
+//! the box width W across the plane (checked): with mirror faces on both sides of an axis
+//! (a column of a plane wave), the images of images are translates by 2W, at least W ≥ R
+//! from every real particle.
 
 use crate::spec::{BoundarySection, FaceType};
 use crate::{AxisBox, Face, Facet, Particles, SceneError};
@@ -44,41 +46,26 @@ pub struct Unfolded {
     pub planes: Vec<Plane>,
 }
 
-/// The symmetry planes of a scene (at most one per axis).
+/// The mirror planes of a scene (up to two per axis).
 pub fn planes(domain: &AxisBox, faces: &BoundarySection) -> Result<Vec<Plane>, SceneError> {
     let mut out = Vec::new();
-    for axis in 0..3 {
-        let kinds = [Face::of(axis, false), Face::of(axis, true)]
-            .map(|f| (f, faces.of(f)))
-            .into_iter()
-            .filter(|(_, t)| matches!(t, FaceType::Symmetry | FaceType::Antisymmetry))
-            .collect::<Vec<_>>();
-        match kinds[..] {
-            [] => {}
-            [(face, t)] => {
-                let mut sign = if t == FaceType::Symmetry {
-                    [1.0; 3]
-                } else {
-                    [-1.0; 3]
-                };
-                sign[axis] = -sign[axis];
-                out.push(Plane {
-                    face,
-                    coordinate: domain.face_coordinate(face),
-                    sign,
-                });
-            }
-            _ => {
-                return Err(SceneError::invalid(
-                    format!("boundary.{}", Face::of(axis, true).name()),
-                    format!("{:?}", faces.of(Face::of(axis, true))).to_lowercase(),
-                    format!(
-                        "at most one mirror face per axis (boundary.{} is one already)",
-                        Face::of(axis, false).name()
-                    ),
-                ))
-            }
+    for face in Face::ALL {
+        let t = faces.of(face);
+        if !matches!(t, FaceType::Symmetry | FaceType::Antisymmetry) {
+            continue;
         }
+        let axis = face.axis();
+        let mut sign = if t == FaceType::Symmetry {
+            [1.0; 3]
+        } else {
+            [-1.0; 3]
+        };
+        sign[axis] = -sign[axis];
+        out.push(Plane {
+            face,
+            coordinate: domain.face_coordinate(face),
+            sign,
+        });
     }
     Ok(out)
 }
@@ -94,7 +81,7 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
         if radius > width {
             return Err(SceneError::invalid(
                 format!("boundary.{}", pl.face.name()),
-                "symmetry",
+                format!("{:?}", faces.of(pl.face)).to_lowercase(),
                 format!(
                     "a box at least as wide as the kernel support 2h = {radius} across the \
                      plane (width {width}); reduce kernel.h_over_dx or model more of the scene"
@@ -102,7 +89,12 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
             ));
         }
         let opposite = Face::of(k, !pl.face.is_max());
-        let t = faces.of(opposite);
+        // The unfolded box's face on this side images the opposite face (out of reach of
+        // every real particle when that face is a mirror too).
+        let t = match faces.of(opposite) {
+            FaceType::Symmetry | FaceType::Antisymmetry => FaceType::Free,
+            t => t,
+        };
         if pl.face.is_max() {
             domain.max[k] = pl.coordinate + width;
         } else {
@@ -139,6 +131,10 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
             .filter(|i| subset & (1 << i) != 0)
             .map(|i| &planes[i])
             .collect();
+        // Both planes of one axis: a translate by twice the width, out of reach.
+        if (0..3).any(|k| chosen.iter().filter(|pl| pl.face.axis() == k).count() > 1) {
+            continue;
+        }
         for a in 0..p.len() {
             let x = p.positions[a];
             let near = chosen.iter().all(|pl| {
