@@ -117,17 +117,24 @@ impl RunOptions {
     }
 }
 
-/// Error metrics of one recorded series against the reference's v_z.
+/// Error metrics of one recorded series against the reference's velocity (v_z for Lamb's
+/// problem, the polarisation component for a plane wave).
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Metrics {
-    /// ‖v_z − v_z^exact‖₂ / ‖v_z^exact‖₂ over the samples with t ∈ [0, window_end].
+    /// ‖v − v^exact‖₂ / ‖v^exact‖₂ over the samples with t ∈ [0, window_end] (6 by default,
+    /// the span of the paper's figures).
     pub vz_rel_l2_0_6: f64,
     /// The same over the whole run.
     pub vz_rel_l2_all: f64,
-    /// max|v_z| / max|v_z^exact| over the whole run.
+    /// max|v| / max|v^exact| over the whole run.
     pub vz_peak_ratio: f64,
-    /// t(max|v_z|) − t(max|v_z^exact|).
+    /// t(max|v|) − t(max|v^exact|).
     pub vz_peak_time_error: f64,
+    /// Plane waves: max|v| in the window where a reflection from the far face would arrive,
+    /// over max|v^exact|; the reflection coefficient of the transmitting face at normal
+    /// incidence (with any dispersive tail of the incident pulse in that window).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reflection_coefficient: Option<f64>,
 }
 
 /// Per-receiver entry of the summary.
@@ -137,6 +144,9 @@ pub struct ReceiverSummary {
     pub requested: [f64; 3],
     pub position: [f64; 3],
     pub distance: f64,
+    /// The compared component (`x`, `y`, `z`), with a reference.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub component: Option<&'static str>,
     /// The recorded series (de-convolved when de-convolution is on).
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
@@ -371,6 +381,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let reference = match spec.reference.kind {
         ReferenceKind::None => None,
         ReferenceKind::Lamb => Some(reference::lamb(spec, &rec, &out.join("analytic"))?),
+        ReferenceKind::PlaneWave => Some(reference::plane_wave(spec, &rec, &out.join("analytic"))?),
     };
     wall.reference = t3.elapsed().as_secs_f64();
 
@@ -379,6 +390,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut receivers = BTreeMap::new();
     for (r, s) in snapped.iter().zip(&rec.series) {
         let exact = reference.as_ref().and_then(|x| x.get(&r.name));
+        let c = reference.as_ref().map_or(2, |x| x.component);
+        let reflected = reference
+            .as_ref()
+            .and_then(|x| x.reflected.get(&r.name).copied());
         receivers.insert(
             r.name.clone(),
             ReceiverSummary {
@@ -386,9 +401,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 requested: r.requested,
                 position: r.position,
                 distance: r.distance,
-                metrics: exact.map(|e| metrics(&s.main, e, window)),
+                component: reference.as_ref().map(|x| ["x", "y", "z"][x.component]),
+                metrics: exact.map(|e| metrics(&s.main, e, c, window, reflected)),
                 smoothed: match (exact, &s.smoothed) {
-                    (Some(e), Some(sm)) => Some(metrics(sm, e, window)),
+                    (Some(e), Some(sm)) => Some(metrics(sm, e, c, window, reflected)),
                     _ => None,
                 },
             },
@@ -454,15 +470,22 @@ fn progress_bar(steps: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
-/// Error metrics of `rows` (t, u, v) against the reference samples `exact` = (t, uz, vz) at
-/// the same times.
-pub fn metrics(rows: &[recorder::Row], exact: &[[f64; 3]], window_end: f64) -> Metrics {
+/// Error metrics of `rows` (t, u, v) against the reference samples `exact` = (t, u_c, v_c)
+/// of component `c` at the same times; `reflected` = (arrival, duration) of a reflection
+/// from the far face, for plane waves.
+pub fn metrics(
+    rows: &[recorder::Row],
+    exact: &[[f64; 3]],
+    c: usize,
+    window_end: f64,
+    reflected: Option<(f64, f64)>,
+) -> Metrics {
     let m = rows.len().min(exact.len());
     let l2 = |upto: f64| {
         let (mut num, mut den) = (0.0, 0.0);
         for i in 0..m {
             if rows[i][0] <= upto + 1e-12 {
-                let d = rows[i][6] - exact[i][2];
+                let d = rows[i][4 + c] - exact[i][2];
                 num += d * d;
                 den += exact[i][2] * exact[i][2];
             }
@@ -478,13 +501,24 @@ pub fn metrics(rows: &[recorder::Row], exact: &[[f64; 3]], window_end: f64) -> M
             }
         })
     };
-    let (tn, pn) = peak(&mut rows[..m].iter().map(|r| (r[0], r[6])));
+    let (tn, pn) = peak(&mut rows[..m].iter().map(|r| (r[0], r[4 + c])));
     let (te, pe) = peak(&mut exact[..m].iter().map(|r| (r[0], r[2])));
+    let reflection_coefficient = reflected.map(|(arrival, duration)| {
+        let (lo, hi) = (arrival - 0.5 * duration, arrival + 1.5 * duration);
+        let (_, p) = peak(
+            &mut rows[..m]
+                .iter()
+                .filter(|r| r[0] >= lo && r[0] <= hi)
+                .map(|r| (r[0], r[4 + c])),
+        );
+        p / pe
+    });
     Metrics {
         vz_rel_l2_0_6: l2(window_end),
         vz_rel_l2_all: l2(f64::INFINITY),
         vz_peak_ratio: pn / pe,
         vz_peak_time_error: tn - te,
+        reflection_coefficient,
     }
 }
 

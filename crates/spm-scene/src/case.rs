@@ -212,6 +212,10 @@ pub enum ReferenceKind {
     /// Lamb's problem (Pekeris 1955): the scene's single traction load, normal to a free
     /// face, triangle time function, Poisson solid (λ = μ); receivers on that face.
     Lamb,
+    /// A plane P or S wave along a column (d'Alembert): the single traction load covers a
+    /// whole free face whose four neighbouring faces are symmetry or antisymmetry faces;
+    /// triangle or step time function.
+    PlaneWave,
 }
 
 /// `[reference]`.
@@ -470,6 +474,30 @@ impl SceneSpec {
         }
         if self.reference.kind == ReferenceKind::Lamb {
             self.lamb_reference()?;
+        }
+        if self.reference.kind == ReferenceKind::PlaneWave {
+            let Some(LoadSpec::Traction { face, .. }) = self.loads.first() else {
+                return Err(SceneError::invalid(
+                    "loads",
+                    "none",
+                    "reference.kind = \"plane_wave\" needs one traction load",
+                ));
+            };
+            for f in Face::ALL {
+                if f.axis() != face.axis()
+                    && !matches!(
+                        self.boundary.of(f),
+                        FaceType::Symmetry | FaceType::Antisymmetry
+                    )
+                {
+                    return Err(SceneError::invalid(
+                        format!("boundary.{}", f.name()),
+                        format!("{:?}", self.boundary.of(f)).to_lowercase(),
+                        "symmetry or antisymmetry: a plane-wave reference needs a column \
+                         whose side faces are mirror faces",
+                    ));
+                }
+            }
         }
         Ok(())
     }
