@@ -109,11 +109,11 @@ pub fn export_operators(
             )?,
             // Per component (symmetry planes folded in): the 3N x 3M matrix of its diagonal
             // blocks.
-            ComponentOperator::Block(m) => write_matrix_market(
+            ComponentOperator::Diagonal(m) => write_matrix_market(
                 &path,
                 3 * m.nrows(),
                 3 * m.ncols(),
-                m.nnz(),
+                m.triplets().count(),
                 &scene_comment(&format!("{what}; per component, 3x3 diagonal blocks")),
                 m.triplets(),
             )?,

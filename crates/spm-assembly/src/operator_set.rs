@@ -279,13 +279,13 @@ pub fn assemble(
         stiffness: sym::fold_block(&raw.stiffness, &u),
         boundary: sym::fold_block(&raw.boundary, &u),
         system: sym::fold_block(&raw.system, &u),
-        traction: ComponentOperator::Block(sym::fold_traction(&raw.traction, &u, particles)),
+        traction: ComponentOperator::Diagonal(sym::fold_traction(&raw.traction, &u, particles)),
         filter: raw
             .filter
-            .map(|f| ComponentOperator::Block(sym::fold_scalar(&f, &u))),
+            .map(|f| ComponentOperator::Diagonal(sym::fold_scalar(&f, &u))),
         deconvolution: raw
             .deconvolution
-            .map(|f| ComponentOperator::Block(sym::fold_scalar(&f, &u))),
+            .map(|f| ComponentOperator::Diagonal(sym::fold_scalar(&f, &u))),
         dashpot: raw.dashpot.map(|mut c| {
             c.truncate(3 * n);
             c

@@ -2,7 +2,7 @@
 //! `spm_scene::symmetry`) onto the real particles: the column of a mirror particle g adds
 //! to its source s as `block · diag(sign_g)`, since u_g = sign_g ⊙ u_s.
 
-use spm_core::{BlockCsr, Mat3, ScalarCsr};
+use spm_core::{BlockCsr, DiagCsr, Mat3, ScalarCsr};
 use spm_scene::symmetry::Unfolded;
 use spm_scene::Particles;
 
@@ -38,37 +38,57 @@ pub fn fold_block(m: &BlockCsr, u: &Unfolded) -> BlockCsr {
     BlockCsr::from_rows(u.n_real, rows)
 }
 
-/// Folds a scalar N_u × N_u operator (acting on each component) to per-component
-/// diagonal blocks, N × N.
-pub fn fold_scalar(m: &ScalarCsr, u: &Unfolded) -> BlockCsr {
+fn merge3(mut row: Vec<(u32, [f64; 3])>) -> Vec<(u32, [f64; 3])> {
+    row.sort_by_key(|e| e.0);
+    let mut out: Vec<(u32, [f64; 3])> = Vec::with_capacity(row.len());
+    for (c, v) in row {
+        match out.last_mut() {
+            Some(last) if last.0 == c => {
+                for i in 0..3 {
+                    last.1[i] += v[i];
+                }
+            }
+            _ => out.push((c, v)),
+        }
+    }
+    out
+}
+
+fn signed(s: &[f64; 3], v: f64) -> [f64; 3] {
+    [s[0] * v, s[1] * v, s[2] * v]
+}
+
+/// Folds a scalar N_u × N_u operator (acting on each component) to per-component values,
+/// N × N.
+pub fn fold_scalar(m: &ScalarCsr, u: &Unfolded) -> DiagCsr {
     let rows = (0..u.n_real)
         .map(|a| {
-            merge(
+            merge3(
                 m.row(a)
-                    .map(|(b, v)| (u.source[b], diag(&u.sign[b]) * v))
+                    .map(|(b, v)| (u.source[b], signed(&u.sign[b], v)))
                     .collect(),
             )
         })
         .collect();
-    BlockCsr::from_rows(u.n_real, rows)
+    DiagCsr::from_rows(u.n_real, rows)
 }
 
 /// Folds the traction trace (N_u × N_u,boundary) to N × N_boundary of the real particles.
-pub fn fold_traction(m: &ScalarCsr, u: &Unfolded, real: &Particles) -> BlockCsr {
+pub fn fold_traction(m: &ScalarCsr, u: &Unfolded, real: &Particles) -> DiagCsr {
     let rows = (0..u.n_real)
         .map(|a| {
-            merge(
+            merge3(
                 m.row(a)
                     .map(|(j, v)| {
                         let b = u.particles.boundary[j];
                         let s = u.source[b] as usize;
                         let col = real.boundary_index[s]
                             .expect("a mirror of a boundary point images a boundary point");
-                        (col, diag(&u.sign[b]) * v)
+                        (col, signed(&u.sign[b], v))
                     })
                     .collect(),
             )
         })
         .collect();
-    BlockCsr::from_rows(real.boundary.len(), rows)
+    DiagCsr::from_rows(real.boundary.len(), rows)
 }

@@ -5,6 +5,8 @@
 //! + CSV), `patch-test` (the patch-test table of a scene at several h/dx) and `scene` (print
 //! the embedded default scene). [`run`] takes the arguments, so tests call it in-process.
 
+mod lamb_table;
+
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use spm_assembly::{assemble_scene, export, patch, AssemblyParams};
@@ -77,6 +79,23 @@ enum Command {
         #[arg(long)]
         markdown: Option<PathBuf>,
     },
+    /// Measure the paper's Lamb test against the analytic solution over lattices, h/dx,
+    /// filter and de-convolution; the paper's Figs. 2-5, energy, 1-D plane waves and the
+    /// quarter model, as a doc page with CSV and PNG files.
+    LambTable {
+        /// Directory of the page and its files.
+        #[arg(long, default_value = "docs/lamb")]
+        out: PathBuf,
+        /// Directory of the individual runs.
+        #[arg(long, default_value = "out/lamb-table")]
+        runs: PathBuf,
+        /// Lattices (points per side).
+        #[arg(long, value_delimiter = ',', default_value = "15,22,29,43")]
+        n: Vec<usize>,
+        /// Values of h/dx.
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
+        h_over_dx: Vec<f64>,
+    },
     /// Print the embedded default scene.
     Scene {
         /// Print the default scene as a TOML file to start from.
@@ -109,6 +128,17 @@ where
     });
     match command {
         Command::Run { scene, out, quiet } => cmd_run(&scene, out, quiet),
+        Command::LambTable {
+            out,
+            runs,
+            n,
+            h_over_dx,
+        } => lamb_table::lamb_table(&lamb_table::TableArgs {
+            out,
+            runs,
+            n,
+            h_over_dx,
+        }),
         Command::Export { scene, out } => cmd_export(&scene, &out),
         Command::PatchTest {
             scene,

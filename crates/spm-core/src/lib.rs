@@ -16,6 +16,7 @@
 
 mod block_csr;
 mod component;
+mod diag_csr;
 mod material;
 mod par;
 mod rng;
@@ -23,6 +24,7 @@ mod scalar_csr;
 
 pub use block_csr::{BlockCsr, BlockCsrError};
 pub use component::ComponentOperator;
+pub use diag_csr::DiagCsr;
 pub use material::{Material, MaterialError};
 pub use par::Par;
 pub use rng::SplitMix64;
