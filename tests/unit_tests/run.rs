@@ -43,7 +43,7 @@ fn scene_errors_name_the_key_and_the_expectation() {
         ("material={c_p=1,c_s=1,rho=1}", "material.c_p", "bulk modulus"),
         ("material={lambda=2,mu=1,rho=1}", "material", "Poisson solid"),
         ("displacements=[{face=\"x_min\",displacement=[0,0,1]}]", "displacements[0].face", "a fixed face"),
-        ("boundary.x_min=\"symmetry\"", "boundary", "not implemented yet"),
+        ("reference.kind=\"plane_wave\"", "boundary.x_min", "mirror faces"),
         ("reference.kind=\"lamb\"", "", ""),
     ] {
         match parse(&[o]) {
@@ -253,4 +253,154 @@ fn a_diverging_run_stops_naming_where_and_keeps_its_records() {
     assert_eq!(json["status"], "diverged");
     let (_, rows) = read_csv(&opts.out.join("receivers/centre.csv"));
     assert!(!rows.is_empty() && rows.len() < step as usize);
+}
+
+#[test]
+fn a_fixed_face_holds_its_prescribed_displacement() {
+    // z_max fixed with g = (0, 0, 0.01) from t = 0 (eq. 30): on the face away from its
+    // edges every boundary neighbour is on the face and F^A = 1, so u = g exactly
+    // (S A_a Σ_b W_ab = F^A = 1, to rounding); at an edge eq. 30 gives F^A · (share of the
+    // boundary kernel sum on the face) < 1.
+    let (spec, opts) = small(
+        "fixed",
+        &[
+            "boundary.z_max=\"fixed\"",
+            "displacements=[{face=\"z_max\",displacement=[0,0,0.01]}]",
+            "receivers=[{name=\"face\",position=[2,2,4]},{name=\"edge\",position=[0,2,4]},{name=\"inside\",position=[2,2,2]}]",
+            "reference.kind=\"none\"",
+            "output.plots=false",
+        ],
+    );
+    run(&spec, &opts).unwrap();
+    let (_, face) = read_csv(&opts.out.join("receivers/face.smoothed.csv"));
+    for r in &face {
+        assert!((r[3] - 0.01).abs() < 1e-15, "u_z = {}", r[3]);
+        assert_eq!((r[1], r[2]), (0.0, 0.0));
+    }
+    let (_, edge) = read_csv(&opts.out.join("receivers/edge.smoothed.csv"));
+    assert!(edge.iter().all(|r| r[3] > 0.0 && r[3] < 0.01));
+    let (_, inside) = read_csv(&opts.out.join("receivers/inside.smoothed.csv"));
+    assert!(
+        inside.last().unwrap()[3] != 0.0,
+        "the prescribed motion propagates inside"
+    );
+    // Fixed at zero (no [[displacements]]): exactly still.
+    let (spec, opts) = small(
+        "fixed0",
+        &[
+            "boundary.z_max=\"fixed\"",
+            "receivers=[{name=\"face\",position=[2,2,4]}]",
+            "reference.kind=\"none\"",
+            "output.plots=false",
+        ],
+    );
+    run(&spec, &opts).unwrap();
+    let (_, face) = read_csv(&opts.out.join("receivers/face.smoothed.csv"));
+    assert!(face.iter().all(|r| r[1..].iter().all(|&x| x == 0.0)));
+}
+
+#[test]
+fn body_forces_act_on_their_region_only() {
+    use spm::assembly::{assemble_scene, AssemblyParams};
+    let spec = parse(&[
+        "lattice.n=9",
+        "domain.max=[4,4,4]",
+        "loads=[]",
+        "receivers=[]",
+        "reference.kind=\"none\"",
+        "material.rho=2",
+        "body_forces=[{force=[0,0,-3],min=[0,0,0],max=[4,4,1]}]",
+    ])
+    .unwrap();
+    let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
+    let (terms, _) =
+        spm::run::forcing::forcing(&spec, &p, &ops, std::path::Path::new(".")).unwrap();
+    assert_eq!(terms.len(), 1);
+    // Layers x3 = 0, 0.5, 1: 3 × 81 particles, z component only, f/ρ = −1.5.
+    assert_eq!(terms[0].entries.len(), 3 * 81);
+    for &(k, v) in &terms[0].entries {
+        let a = k as usize / 3;
+        assert_eq!(k % 3, 2);
+        assert!(p.positions[a].z <= 1.0);
+        assert_eq!(v, -1.5);
+    }
+    assert_eq!(
+        terms[0].time.value(0.0),
+        1.0,
+        "default time function: a step at t = 0"
+    );
+}
+
+#[test]
+fn both_filter_levels_run_and_differ() {
+    let (spec, a) = small("levels-new", &["output.plots=false"]);
+    run(&spec, &a).unwrap();
+    let (spec, b) = small(
+        "levels-both",
+        &["output.plots=false", "filter.levels=\"both\""],
+    );
+    run(&spec, &b).unwrap();
+    let x = std::fs::read(a.out.join("receivers/centre.csv")).unwrap();
+    let y = std::fs::read(b.out.join("receivers/centre.csv")).unwrap();
+    assert_ne!(x, y, "filter.levels = \"both\" must change the result");
+}
+
+#[test]
+fn energy_is_sampled_when_asked() {
+    let (spec, opts) = small(
+        "energy",
+        &[
+            "output.energy_every=2",
+            "output.plots=false",
+            "filter.alpha=0",
+            "boundary={}",
+        ],
+    );
+    let s = run(&spec, &opts).unwrap();
+    let (h, rows) = read_csv(&opts.out.join("energy.csv"));
+    assert_eq!(h, "t,kinetic,potential,total");
+    assert_eq!(rows.len() as u64, s.steps.div_ceil(2));
+    assert!(rows
+        .iter()
+        .all(|r| r.iter().all(|x| x.is_finite()) && r[1] >= 0.0));
+    assert_eq!(s.energy.unwrap().samples, rows.len());
+}
+
+#[test]
+fn plane_wave_reference_is_dalembert() {
+    // P column: v_z(x3, t) = f(t − x3/c_p)/(ρ c_p), peak 1/√3 at t = x3/c_p + 1.
+    let text = std::fs::read_to_string("crates/spm-scene/scenes/column_p.toml").unwrap();
+    let spec = SceneSpec::parse_with_overrides(
+        &text,
+        &["time.duration=6".into(), "output.plots=false".into()],
+    )
+    .unwrap();
+    let mut opts = RunOptions::new(out_dir("column"));
+    opts.quiet = true;
+    let s = run(&spec, &opts).unwrap();
+    let (h, rows) = read_csv(&opts.out.join("analytic/z2.5.csv"));
+    assert_eq!(h, "t,uz,vz");
+    let c = 3f64.sqrt();
+    for r in &rows {
+        let tau = r[0] - 2.5 / c;
+        let f = if tau <= 0.0 || tau >= 2.0 {
+            0.0
+        } else if tau < 1.0 {
+            tau
+        } else {
+            2.0 - tau
+        };
+        assert!((r[2] - f / c).abs() < 1e-15, "t = {}", r[0]);
+    }
+    // Causality of the computed wave: nothing before the kernel support (2h = 1) can reach.
+    let (_, num) = read_csv(&opts.out.join("receivers/z2.5.smoothed.csv"));
+    for r in num.iter().filter(|r| r[0] < (2.5 - 1.0) / c - s.dt) {
+        assert!(r[6].abs() < 1e-3, "t = {}: v_z = {}", r[0], r[6]);
+    }
+    assert!(s.receivers["z2.5"]
+        .metrics
+        .as_ref()
+        .unwrap()
+        .reflection_coefficient
+        .is_some());
 }
