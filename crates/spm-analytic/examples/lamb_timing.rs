@@ -41,6 +41,24 @@ fn main() {
         .iter()
         .map(|&r| refm.series(&p, r, &tri, &times))
         .collect();
+    // pointwise relative error of the default order where |u|, |v| ≥ 1e-2 of their maxima
+    {
+        let mut worst: f64 = 0.0;
+        for (ri, &rec) in recs.iter().enumerate() {
+            let s = m.series(&p, rec, &tri, &times);
+            let vmax = refs[ri].iter().map(|x| x.1.abs()).fold(0.0, f64::max);
+            let umax = refs[ri].iter().map(|x| x.0.abs()).fold(0.0, f64::max);
+            for (a, b) in s.iter().zip(&refs[ri]) {
+                if b.0.abs() >= 1e-2 * umax {
+                    worst = worst.max(((a.0 - b.0) / b.0).abs());
+                }
+                if b.1.abs() >= 1e-2 * vmax {
+                    worst = worst.max(((a.1 - b.1) / b.1).abs());
+                }
+            }
+        }
+        println!("default order: pointwise max relative error (|value| ≥ 1e-2 max) = {worst:.2e}");
+    }
     for order in [6usize, 8, 10, 12, 16, 20, 24, 32, 48] {
         let mo = LambHalfSpace::new(1.0, 1.0, 1.0)
             .unwrap()

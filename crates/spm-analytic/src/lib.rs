@@ -45,6 +45,20 @@
 //! ([`LambHalfSpace::patch_step_vz`], also a closed-form radial kernel; note that ∂S/∂t is
 //! logarithmically infinite at the instants c_R t = distance from the receiver to an edge
 //! *line* whose foot point lies on the edge, where the Rayleigh front is tangent to the edge).
+//!
+//! # Example: the test of Ding et al. (2005), Section 7
+//!
+//! ```
+//! use spm_analytic::{LambHalfSpace, RectPatch, Triangle};
+//! let m = LambHalfSpace::new(1.0, 1.0, 1.0).unwrap(); // λ = μ = ρ = 1
+//! let patch = RectPatch::paper(); // |x₁ − 3.5| ≤ 0.5, |x₂ − 3.5| ≤ 0.5
+//! let times: Vec<f64> = (0..2000).map(|i| i as f64 * 0.005).collect();
+//! // (u_z, v_z) at the load centre for the load f(t) of eq. (43)
+//! let uv = m.series(&patch, [3.5, 3.5], &Triangle::paper(), &times);
+//! assert_eq!(uv[0], (0.0, 0.0));
+//! // once the load is off and the Rayleigh wave has left the patch, u_z = v_z = 0
+//! assert!(uv[1999].0.abs() < 1e-12 && uv[1999].1.abs() < 1e-12);
+//! ```
 
 pub mod patch;
 pub mod pekeris;
@@ -132,7 +146,7 @@ impl Triangle {
 }
 
 /// Default number of Gauss–Legendre points per θ panel (see [`LambHalfSpace::with_theta_order`]).
-pub const DEFAULT_THETA_ORDER: usize = 20;
+pub const DEFAULT_THETA_ORDER: usize = 24;
 
 /// Homogeneous Poisson-solid half-space with Pekeris' closed-form surface response.
 #[derive(Clone, Debug)]
@@ -213,8 +227,11 @@ impl LambHalfSpace {
     /// (→ −∞) as t → (r/c_R)⁻; at t = r/c_R exactly and after, the static value 3/(8πμr).
     /// Returns +∞ for r = 0, t > 0, and 0 for t ≤ 0.
     pub fn point_step_uz(&self, r: f64, t: f64) -> f64 {
-        if !(t > 0.0) {
-            return if t.is_nan() { f64::NAN } else { 0.0 };
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        if t <= 0.0 {
+            return 0.0;
         }
         if r == 0.0 {
             return f64::INFINITY;
@@ -226,8 +243,11 @@ impl LambHalfSpace {
     /// ∂/∂t of [`Self::point_step_uz`] (classical derivative, G′(τ) c_s/(π μ r²)); it excludes
     /// the non-integrable Rayleigh jump at t = r/c_R and is 0 for t ≥ r/c_R.
     pub fn point_step_vz(&self, r: f64, t: f64) -> f64 {
-        if !(t > 0.0) {
-            return if t.is_nan() { f64::NAN } else { 0.0 };
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        if t <= 0.0 {
+            return 0.0;
         }
         if r == 0.0 {
             return 0.0;
@@ -239,8 +259,11 @@ impl LambHalfSpace {
     /// ∫₀ᵗ [`Self::point_step_uz`](r, s) ds = G₁(c_s t/r)/(π μ c_s) (closed form), the response
     /// to a unit-slope ramp force. Finite (continuous) through the Rayleigh arrival.
     pub fn point_ramp_uz(&self, r: f64, t: f64) -> f64 {
-        if !(t > 0.0) {
-            return if t.is_nan() { f64::NAN } else { 0.0 };
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        if t <= 0.0 {
+            return 0.0;
         }
         if r == 0.0 {
             return f64::INFINITY;

@@ -24,9 +24,15 @@
 //! * r ≤ c_R t (τ ≥ γ): H = 3/(8τ) etc. are elementary in r, and ∫ r dθ, ∫ r² dθ along an edge
 //!   line are closed form (X atanh(sin θ), X² tan θ, …): no quadrature;
 //! * r ≥ c_p t (τ ≤ τ_P): H, J, K are constants: no quadrature;
-//! * otherwise: Gauss–Legendre composed with the cubic end-point map 3u² − 2u³, which turns
-//!   the √ behaviour of H, J (and the 1/√ of K) at the Rayleigh crossing into an analytic
-//!   integrand.
+//! * otherwise (c_R t < r < c_p t): Gauss–Legendre after the change of variable of
+//!   `transition` (sin(|θ−φ|/2) = sin(δ/2) cosh v or a sinh v), which makes √(γ − τ) — the
+//!   Rayleigh branch point of H, J and K — analytic even when the Rayleigh circle is nearly
+//!   tangent to an edge or passes close to a corner; the rule is additionally clustered at
+//!   the ends (cubic map 3u² − 2u³) for the remaining end-point kinks.
+//!
+//! The radial integral is exact, so the only approximation is this 1-D θ quadrature;
+//! with the default 24 points per panel it is converged to ~1e-13 relative to the static
+//! response (see docs/lamb-analytic.md).
 
 use crate::pekeris::K as PK;
 
@@ -222,7 +228,18 @@ pub(crate) fn patch_sums(
     rule: &[(f64, f64)],
 ) -> Sums {
     let mut out = Sums::default();
-    if !(t > 0.0) || patch.half_width[0] == 0.0 || patch.half_width[1] == 0.0 {
+    let patch = &RectPatch::new(
+        patch.centre,
+        [patch.half_width[0].abs(), patch.half_width[1].abs()],
+    );
+    if t.is_nan() {
+        return Sums {
+            step: f64::NAN,
+            ramp: f64::NAN,
+            vel: f64::NAN,
+        };
+    }
+    if t <= 0.0 || patch.half_width[0] == 0.0 || patch.half_width[1] == 0.0 {
         return out;
     }
     let k = &*PK;
@@ -237,23 +254,24 @@ pub(crate) fn patch_sums(
     let v = geom.v;
     use std::f64::consts::{FRAC_PI_2, PI};
 
-    // Break points in θ ∈ [−π, π].
-    let mut brk: Vec<f64> = Vec::with_capacity(40);
-    brk.extend_from_slice(&[-PI, -FRAC_PI_2, 0.0, FRAC_PI_2, PI]);
+    // Break points in θ ∈ [−π, π], each with a bit mask: bit l set if it is a Rayleigh
+    // crossing (r = c_R t) of edge line l, so that `transition` can start its substitution
+    // exactly there (v = 0) instead of re-deriving it from rounded angles.
+    let mut brk: Vec<(f64, u8)> = Vec::with_capacity(40);
+    brk.extend([-PI, -FRAC_PI_2, 0.0, FRAC_PI_2, PI].map(|a| (a, 0u8)));
     for &x in &v[0..2] {
         for &y in &v[2..4] {
             if x != 0.0 || y != 0.0 {
-                brk.push(y.atan2(x));
+                brk.push((y.atan2(x), 0));
             }
         }
     }
     let radii = [cr_t, cs_t, cp_t];
-    for l in 0..4 {
-        let x = v[l];
+    for (l, &x) in v.iter().enumerate() {
         if x == 0.0 {
             continue;
         }
-        for &rho in &radii {
+        for (ri, &rho) in radii.iter().enumerate() {
             if x.abs() >= rho {
                 continue;
             }
@@ -271,22 +289,30 @@ pub(crate) fn patch_sums(
                     let ok = (ch.r_out - rho).abs() <= 1e-9 * rho
                         || (ch.l_in.is_some() && (ch.r_in - rho).abs() <= 1e-9 * rho);
                     if ok {
-                        brk.push(th);
+                        brk.push((th, if ri == 0 { 1u8 << l } else { 0 }));
                     }
                 }
             }
         }
     }
-    brk.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    brk.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+    // merge coincident break points (keeping their tags)
+    let mut pts: Vec<(f64, u8)> = Vec::with_capacity(brk.len());
+    for (th, tag) in brk {
+        match pts.last_mut() {
+            Some(last) if th - last.0 <= 1e-15 => last.1 |= tag,
+            _ => pts.push((th, tag)),
+        }
+    }
 
     let h_tp = k.h_tp;
     // Inner-regime ramp coefficient (G₁(γ) − 3γ/8)/(2 c_s).
     let c_r2 = (k.g1_gamma - 0.375 * gamma) / (2.0 * cs);
 
-    for w in brk.windows(2) {
-        let (ta, tb) = (w[0], w[1]);
+    for w in pts.windows(2) {
+        let ((ta, mask_a), (tb, mask_b)) = (w[0], w[1]);
         let dth = tb - ta;
-        if !(dth > 1e-15) {
+        if dth <= 1e-15 {
             continue;
         }
         let tm = 0.5 * (ta + tb);
@@ -321,7 +347,8 @@ pub(crate) fn patch_sums(
                     out.vel += sign * cs * h_tp * dth;
                 }
             } else {
-                let q = transition(&v, l, ta, tb, cs_t, cr_t, want, rule);
+                let ray = ((mask_a >> l) & 1 == 1, (mask_b >> l) & 1 == 1);
+                let q = transition(&v, l, (ta, tb), ray, cs_t, cr_t, want, rule);
                 out.step += sign * cs_t * q.step;
                 out.ramp += sign * cs_t * t * q.ramp;
                 out.vel += sign * cs * q.vel;
@@ -354,33 +381,37 @@ fn wrap(x: f64) -> f64 {
 }
 
 /// ∫ over [ta, tb] of (H, J, K)(c_s t/r(θ)) dθ along edge line `l`, for a panel on which
-/// c_R t < r(θ) < c_p t.
+/// c_R t < r(θ) < c_p t (without the factors c_s t, c_s t², c_s). `ray` flags the ends
+/// that are Rayleigh crossings of this line.
 ///
-/// With ψ = θ − φ and κ = c_s t/d, τ = κ cos ψ and γ − τ is the only source of
-/// non-analytic behaviour (H, J ~ √(γ − τ), K ~ 1/√(γ − τ)). Two panel types need care when
-/// the Rayleigh circle is nearly tangent to the edge line (d ≈ c_R t):
+/// With ψ = θ − φ (one sign on the panel) and κ = c_s t/d, τ = κ cos ψ, and γ − τ is the
+/// source of the non-analytic behaviour (H, J ~ √(γ − τ), K ~ 1/√(γ − τ)). Its zeros in ψ
+/// may sit at a panel end (a Rayleigh crossing) or just outside it (Rayleigh circle nearly
+/// tangent to the edge line, or nearly through a corner), which would make plain
+/// Gauss–Legendre in θ converge slowly. A change of variable removes them exactly:
 ///
-/// * one end is a Rayleigh crossing |ψ| = δ, cos δ = d/(c_R t): γ − τ = κ(cos δ − cos ψ) has
-///   √(|ψ| − δ) *and* √(|ψ| + δ) factors; sin(|ψ|/2) = sin(δ/2) cosh v gives
-///   γ − τ = 2κ sin²(δ/2) sinh² v;
-/// * one end is the foot ψ = 0 with d > c_R t: γ − τ = (γ − κ) + 2κ sin²(ψ/2) is nearly
-///   singular at ψ = 0; sin(ψ/2) = a sinh v, a = √((γ − κ)/(2κ)), gives (γ − κ) cosh² v.
+/// * d < c_R t (cos δ = d/(c_R t)): sin(|ψ|/2) = sin(δ/2) cosh v, so
+///   γ − τ = κ(cos δ − cos ψ) = 2κ sin²(δ/2) sinh² v;
+/// * d ≥ c_R t: sin(|ψ|/2) = a sinh v, a = √((γ − κ)/(2κ)), so
+///   γ − τ = (γ − κ) + 2κ sin²(ψ/2) = (γ − κ) cosh² v.
 ///
-/// In both cases H, J and K·dψ/dv are analytic in v (Gauss–Legendre on pieces of length
-/// ≤ 1.5 in v). Otherwise the cubic end-point map is used directly in θ.
+/// Then √(γ − τ) is analytic in v, and so are H, J and K·dψ/dv. The v range is split into
+/// pieces of length ≤ 1.5, each integrated with the end-clustered Gauss–Legendre rule (the
+/// remaining kinks — S and P crossings, corners — are at panel ends).
 #[allow(clippy::too_many_arguments)]
 fn transition(
     v: &[f64; 4],
     l: usize,
-    ta: f64,
-    tb: f64,
+    (ta, tb): (f64, f64),
+    ray: (bool, bool),
     cs_t: f64,
     cr_t: f64,
     want: Want,
     rule: &[(f64, f64)],
 ) -> Sums {
     let mut q = Sums::default();
-    let mut add = |th: f64, wt: f64| {
+    // gap: γ − τ when known analytically (then K is evaluated without cancellation)
+    let mut add = |th: f64, wt: f64, gap: Option<f64>| {
         let (s, c) = th.sin_cos();
         let tau = cs_t / line_r(v, l, c, s);
         if want.step {
@@ -390,84 +421,63 @@ fn transition(
             q.ramp += wt * crate::pekeris::j(tau);
         }
         if want.vel {
-            q.vel += wt * crate::pekeris::k_vel(tau);
+            q.vel += wt
+                * match gap {
+                    Some(g) if g > 0.0 && tau > PK.tau_p => crate::pekeris::k_vel_gap(tau, g),
+                    _ => crate::pekeris::k_vel(tau),
+                };
         }
     };
     let d = v[l].abs();
     let phi = foot(v, l);
     let (pa, pb) = (wrap(ta - phi), wrap(tb - phi));
-    // (side sign, |ψ| at the far end, sin(|ψ|/2) = f(v), f'(v)) of a substitution
-    #[derive(Clone, Copy)]
-    enum Sub {
-        Crossing { sd: f64 },
-        Foot { a: f64 },
-    }
-    let mut sub = None;
-    if d < cr_t {
-        let delta = (d / cr_t).acos();
-        let tol = 1e-9 * (1.0 + delta);
-        if delta > 1e-10 {
-            if (pa.abs() - delta).abs() <= tol && pb.abs() > delta {
-                sub = Some((
-                    Sub::Crossing {
-                        sd: (0.5 * delta).sin(),
-                    },
-                    pb.signum(),
-                    pb.abs(),
-                ));
-            } else if (pb.abs() - delta).abs() <= tol && pa.abs() > delta {
-                sub = Some((
-                    Sub::Crossing {
-                        sd: (0.5 * delta).sin(),
-                    },
-                    pa.signum(),
-                    pa.abs(),
-                ));
-            }
-        }
+    let sgn = wrap(0.5 * (ta + tb) - phi).signum();
+    // sin(|ψ|/2) = f(v): Crossing: f = s cosh v; Foot: f = s sinh v
+    let kappa = cs_t / d;
+    let (crossing, s) = if d < cr_t {
+        (true, (0.5 * (d / cr_t).acos()).sin())
     } else {
-        let gamma = PK.gamma;
-        let kappa = cs_t / d;
-        let a = ((gamma - kappa) / (2.0 * kappa)).sqrt();
-        if a > 0.0 {
-            if pa.abs() < 1e-12 && pb.abs() > 1e-12 {
-                sub = Some((Sub::Foot { a }, pb.signum(), pb.abs()));
-            } else if pb.abs() < 1e-12 && pa.abs() > 1e-12 {
-                sub = Some((Sub::Foot { a }, pa.signum(), pa.abs()));
-            }
+        (false, ((PK.gamma - kappa) / (2.0 * kappa)).max(0.0).sqrt())
+    };
+    if s <= 1e-12 {
+        // exact tangency (or degenerate): γ − τ ∝ sin²(ψ/2) is analytic in θ already
+        let dth = tb - ta;
+        for &(m, w) in rule {
+            add(ta + dth * m, w * dth, None);
         }
+        return q;
     }
-    match sub {
-        Some((kind, sgn, psi_o)) => {
-            let so = (0.5 * psi_o).sin();
-            let vmax = match kind {
-                Sub::Crossing { sd } => (so / sd).max(1.0).acosh(),
-                Sub::Foot { a } => (so / a).asinh(),
-            };
-            let pieces = (vmax / 1.5).ceil().max(1.0) as usize;
-            let hv = vmax / pieces as f64;
-            for k in 0..pieces {
-                let v0 = hv * k as f64;
-                for &(m, w) in rule {
-                    let vv = v0 + hv * m;
-                    let (sh, dsh) = match kind {
-                        Sub::Crossing { sd } => (sd * vv.cosh(), sd * vv.sinh()),
-                        Sub::Foot { a } => (a * vv.sinh(), a * vv.cosh()),
-                    };
-                    if sh >= 1.0 {
-                        continue;
-                    }
-                    let psi = 2.0 * sh.asin();
-                    let dpsi = 2.0 * dsh / (1.0 - sh * sh).sqrt();
-                    add(phi + sgn * psi, w * hv * dpsi);
-                }
-            }
+    let v_of = |psi: f64| {
+        let x = (0.5 * psi.abs()).sin() / s;
+        if crossing {
+            x.max(1.0).acosh()
+        } else {
+            x.asinh()
         }
-        None => {
-            let dth = tb - ta;
-            for &(m, w) in rule {
-                add(ta + dth * m, w * dth);
+    };
+    // a Rayleigh-crossing end is v = 0 exactly (acosh of a rounded 1 + O(ε) would be O(√ε))
+    let va = if crossing && ray.0 { 0.0 } else { v_of(pa) };
+    let vb = if crossing && ray.1 { 0.0 } else { v_of(pb) };
+    let (vlo, vhi) = if va <= vb { (va, vb) } else { (vb, va) };
+    let pieces = ((vhi - vlo) / 1.5).ceil().max(1.0) as usize;
+    let hv = (vhi - vlo) / pieces as f64;
+    for k in 0..pieces {
+        let v0 = vlo + hv * k as f64;
+        for &(m, w) in rule {
+            let vv = v0 + hv * m;
+            let (f, df) = if crossing {
+                (s * vv.cosh(), s * vv.sinh())
+            } else {
+                (s * vv.sinh(), s * vv.cosh())
+            };
+            if f >= 1.0 {
+                continue;
             }
+            let psi = 2.0 * f.asin();
+            let dpsi = 2.0 * df / (1.0 - f * f).sqrt();
+            // γ − τ = 2κ s² sinh² v (crossing) or (γ − κ) cosh² v = 2κ s² cosh² v (foot)
+            let gap = 2.0 * kappa * df * df;
+            add(phi + sgn * psi, w * hv * dpsi, Some(gap));
         }
     }
     q

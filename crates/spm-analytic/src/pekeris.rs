@@ -230,6 +230,28 @@ pub fn j(tau: f64) -> f64 {
     }
 }
 
+/// G(τ) for τ_P < τ < γ with the gap γ − τ > 0 supplied separately. Near the Rayleigh
+/// arrival G ~ 1/√(γ − τ), so forming γ − τ from a rounded τ costs accuracy; callers that know
+/// the gap analytically (the patch quadrature does) pass it here.
+#[inline]
+pub fn g_gap(tau: f64, gap: f64) -> f64 {
+    let k = &*K;
+    let s = (gap * (k.gamma + tau)).sqrt(); // √(γ² − τ²)
+    if tau <= k.tau_p {
+        0.0
+    } else if tau < 1.0 {
+        (6.0 - SQRT3 / sq_minus(tau, 0.5).sqrt() - k.a / s + k.b / sq_minus(tau, k.c).sqrt()) / 32.0
+    } else {
+        (6.0 - k.a / s) / 16.0
+    }
+}
+
+/// [`k_vel`] with the gap γ − τ supplied separately (see [`g_gap`]); for τ_P < τ < γ.
+#[inline]
+pub fn k_vel_gap(tau: f64, gap: f64) -> f64 {
+    h(tau) - g_gap(tau, gap) / tau
+}
+
 /// K(τ) = H(τ) − G(τ)/τ (time derivative kernel of the patch step response).
 #[inline]
 pub fn k_vel(tau: f64) -> f64 {

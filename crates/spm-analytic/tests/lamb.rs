@@ -233,6 +233,7 @@ fn pekeris_matches_general_root_form() {
     let taus = [
         0.58, 0.6, 0.7, 0.8, 0.9, 0.95, 0.999, 1.001, 1.03, 1.06, 1.08, 1.087, 1.1, 2.0,
     ];
+    let mut worst: f64 = 0.0;
     for &tau in &taus {
         let t2 = tau * tau;
         let kausel = if tau < 1.0 {
@@ -247,7 +248,9 @@ fn pekeris_matches_general_root_form() {
         // amplifies that by 1/(x₃ − τ²) (≈ 700 at τ = 1.087) → 1e-14 f (1 + 1/|x₃ − τ²|).
         let tol = 1e-14 * f * (1.0 + 1.0 / (x3 - t2).abs());
         assert!((u - kausel).abs() < tol, "τ={tau}: {u} vs {kausel}");
+        worst = worst.max((u - kausel).abs() / u.abs());
     }
+    eprintln!("Pekeris vs general-root form: worst relative difference {worst:.2e}");
     assert!((x3.sqrt() - pekeris::tau_r()).abs() < 1e-14);
 }
 
@@ -314,11 +317,16 @@ fn pekeris_matches_laplace_domain_transfer_function() {
             }
         }
         let rhs = (0.75 / s + integral + c2 * (-s).exp()) / (2.0 * PI);
-        // Tolerance 1e-7: truncation at q = 400 of a q^{-4}·q^{-1/2} tail (~1e-9) and c₂
-        // from q = 3e3 (~1e-7 q^{-2} residual) dominate.
+        // Tolerance 1e-7: the transform side is limited by truncating the q⁻⁴·q^{-1/2} tail
+        // at q = 400 (absolute ~1e-10 at s = 0.5, less for larger s). Measured relative
+        // differences: 4e-10 (s = 0.5) … 2e-8 (s = 4, where ū itself is ~6e-5).
         assert!(
             rel(lhs, rhs) < 1e-7,
             "s={s}: {lhs} vs {rhs} (rel {})",
+            rel(lhs, rhs)
+        );
+        eprintln!(
+            "Laplace check s={s}: {lhs:.15e} vs {rhs:.15e}, rel {:.1e}",
             rel(lhs, rhs)
         );
     }
@@ -486,20 +494,40 @@ fn radial_route(m: &LambHalfSpace, p: &RectPatch, rec: [f64; 2], t: f64) -> (f64
     br.sort_by(|a, b| a.partial_cmp(b).unwrap());
     br.dedup_by(|a, b| (*a - *b).abs() < 1e-14);
     let (mut s, mut r) = (0.0, 0.0);
+    let r_r = m.c_r() * t;
+    let gam = pekeris::tau_r();
     for w in br.windows(2) {
-        s += quad(
-            &|rr| pekeris::g(m.c_s() * t / rr) * arc_length(v, rr) / rr,
-            w[0],
-            w[1],
-            48,
-            2,
-        );
+        if (w[0] - r_r).abs() <= 1e-14 * r_r {
+            // G ~ 1/√(r − r_R) just beyond the Rayleigh circle: r = r_R + w², and the gap
+            // γ − τ = γ w²/r is passed exactly (forming it from a rounded τ would limit the
+            // accuracy to ~√ε).
+            let f = |x: f64| {
+                let rr = r_r + x * x;
+                let tau = m.c_s() * t / rr;
+                // r > r_R: the region-II branch, whatever the rounding of τ says
+                let g = if x > 0.0 {
+                    pekeris::g_gap(tau.min(gam), gam * x * x / rr)
+                } else {
+                    0.0
+                };
+                g * arc_length(v, rr) / rr * 2.0 * x
+            };
+            s += quad(&f, 0.0, (w[1] - r_r).sqrt(), 64, 4);
+        } else {
+            s += quad(
+                &|rr| pekeris::g(m.c_s() * t / rr) * arc_length(v, rr) / rr,
+                w[0],
+                w[1],
+                64,
+                4,
+            );
+        }
         r += quad(
             &|rr| pekeris::g1(m.c_s() * t / rr) * arc_length(v, rr),
             w[0],
             w[1],
-            48,
-            2,
+            64,
+            4,
         );
     }
     (s / (PI * m.mu()), r / (PI * m.mu() * m.c_s()))
@@ -507,8 +535,7 @@ fn radial_route(m: &LambHalfSpace, p: &RectPatch, rec: [f64; 2], t: f64) -> (f64
 
 #[test]
 fn patch_matches_independent_radial_route() {
-    // Tolerance 1e-10 relative to the static value: both routes converge to ≲1e-12 here
-    // (measured); the margin covers the arc-length route's end-point behaviour.
+    // Tolerance 1e-11 relative to the static value; measured ~1e-13 (printed).
     let m = unit();
     let p = RectPatch::paper();
     let recs = [
@@ -533,8 +560,8 @@ fn patch_matches_independent_radial_route() {
             let es = (s - s_ref).abs() / scale;
             let er = (r - r_ref).abs() / (scale * t.max(1e-3));
             worst = worst.max(es).max(er);
-            assert!(es < 1e-10, "{rec:?} t={t}: S {s} vs {s_ref}");
-            assert!(er < 1e-10, "{rec:?} t={t}: R {r} vs {r_ref}");
+            assert!(es < 1e-11, "{rec:?} t={t}: S {s} vs {s_ref}");
+            assert!(er < 1e-11, "{rec:?} t={t}: R {r} vs {r_ref}");
         }
     }
     eprintln!("patch vs radial route: worst error / static = {worst:.2e}");
@@ -542,25 +569,55 @@ fn patch_matches_independent_radial_route() {
 
 #[test]
 fn patch_theta_quadrature_converged() {
-    // Default order (20 points per panel) against 80 points, on a dense set of times that
-    // includes arrivals at edges and corners. Measured max difference is printed.
+    // The radial integrals are exact; the only approximation is the θ quadrature. Default
+    // order (24 points per panel) against 80 points:
+    // (a) the triangle response on a dense time grid at the paper's receivers;
+    // (b) step and ramp responses at instants just before/after the P, S and Rayleigh
+    //     circles become tangent to an edge line or pass through a corner (the hardest
+    //     cases for the θ integrand), geometric offsets 1e-10 … 1e-1.
+    // Measured: (a) ~1e-13, (b) ~1e-13 of the static response; asserted 1e-11.
     let m = unit();
     let hi = unit().with_theta_order(80);
     let p = RectPatch::paper();
     let tri = Triangle::paper();
-    let mut worst: f64 = 0.0;
+    let mut worst_a: f64 = 0.0;
     for rec in RECEIVERS {
         let scale = m.patch_static_uz(&p, rec);
         for i in 1..=1500 {
             let t = i as f64 * 0.004;
             let (u, v) = m.patch_triangle(&p, rec, &tri, t);
             let (uh, vh) = hi.patch_triangle(&p, rec, &tri, t);
-            let e = ((u - uh).abs()).max((v - vh).abs()) / scale;
-            worst = worst.max(e);
+            worst_a = worst_a.max(((u - uh).abs()).max((v - vh).abs()) / scale);
         }
     }
-    eprintln!("theta order 20 vs 80: worst |Δ|/static = {worst:.2e}");
-    assert!(worst < 1e-9, "{worst}");
+    let mut worst_b: f64 = 0.0;
+    for rec in [[3.5, 3.5], [5.0, 3.5], [6.0, 3.5], [3.7, 3.6], [4.3, 2.1]] {
+        let scale = m.patch_static_uz(&p, rec);
+        let (x0, x1, y0, y1) = (3.0 - rec[0], 4.0 - rec[0], 3.0 - rec[1], 4.0 - rec[1]);
+        let mut dists: Vec<f64> = vec![x0.abs(), x1.abs(), y0.abs(), y1.abs()];
+        for x in [x0, x1] {
+            for y in [y0, y1] {
+                dists.push(x.hypot(y));
+            }
+        }
+        for d in dists.into_iter().filter(|&d| d > 0.0) {
+            for c in [m.c_r(), m.c_s(), m.c_p()] {
+                for k in 0..=18 {
+                    let e = 10f64.powf(-10.0 + 0.5 * k as f64);
+                    for sg in [-1.0, 1.0] {
+                        let t = d / c * (1.0 + sg * e);
+                        let a = (m.patch_step_uz(&p, rec, t), m.patch_ramp_uz(&p, rec, t));
+                        let b = (hi.patch_step_uz(&p, rec, t), hi.patch_ramp_uz(&p, rec, t));
+                        let err = ((a.0 - b.0).abs()).max((a.1 - b.1).abs() / t) / scale;
+                        worst_b = worst_b.max(err);
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("theta order 24 vs 80: dense grid {worst_a:.2e}, tangency/corner scan {worst_b:.2e}");
+    assert!(worst_a < 1e-11, "{worst_a}");
+    assert!(worst_b < 1e-11, "{worst_b}");
 }
 
 #[test]
@@ -663,4 +720,47 @@ fn triangle_response_paper_case() {
     let (u, _) = m.patch_triangle(&p, [3.5, 3.5], &tri, 1.0);
     let st = m.patch_static_uz(&p, [3.5, 3.5]);
     assert!(u > 0.5 * st && u < 1.2 * st, "{u} vs static {st}");
+}
+
+/// ∫_{t_a}^{t_b} ∂S/∂t dt = S(t_b) − S(t_a) on windows between consecutive kink times
+/// (arrival of the P, S, Rayleigh circles at edge lines and corners), where ∂S/∂t is smooth
+/// in t: checks the exact velocity kernel K without finite differences.
+#[test]
+fn patch_step_velocity_integrates_to_step() {
+    let m = unit();
+    let p = RectPatch::paper();
+    let mut worst: f64 = 0.0;
+    for rec in [[3.5, 3.5], [5.0, 3.5], [6.0, 3.5], [3.7, 3.6]] {
+        let scale = m.patch_static_uz(&p, rec);
+        let (x0, x1, y0, y1) = (3.0 - rec[0], 4.0 - rec[0], 3.0 - rec[1], 4.0 - rec[1]);
+        let mut dists: Vec<f64> = vec![x0.abs(), x1.abs(), y0.abs(), y1.abs()];
+        for x in [x0, x1] {
+            for y in [y0, y1] {
+                dists.push(x.hypot(y));
+            }
+        }
+        let mut kinks: Vec<f64> = vec![];
+        for &d in &dists {
+            for c in [m.c_r(), m.c_s(), m.c_p()] {
+                kinks.push(d / c);
+            }
+        }
+        kinks.retain(|&k| k > 0.0);
+        kinks.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        kinks.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        for w in kinks.windows(2) {
+            let (ta, tb) = (w[0], w[1]);
+            if tb - ta < 1e-3 {
+                continue;
+            }
+            // stay a little inside: at Rayleigh tangencies ∂S/∂t is log-singular
+            let (a, b) = (ta + 0.05 * (tb - ta), tb - 0.05 * (tb - ta));
+            let q = quad(&|t| m.patch_step_vz(&p, rec, t), a, b, 40, 16);
+            let ds = m.patch_step_uz(&p, rec, b) - m.patch_step_uz(&p, rec, a);
+            let e = (q - ds).abs() / scale;
+            worst = worst.max(e);
+            assert!(e < 1e-9, "{rec:?} [{a}, {b}]: ∫V = {q} vs ΔS = {ds}");
+        }
+    }
+    eprintln!("∫ ∂S/∂t dt vs ΔS: worst / static = {worst:.2e}");
 }
