@@ -178,7 +178,7 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
         }
     }
     std::fs::write(args.out.join("lamb-errors.csv"), &csv)?;
-    let mut fig = Figure::grid(1, 1, 900, 520).title("v_{z} error at the load centre, t ∈ [0, 6]");
+    let mut fig = Figure::grid(1, 1, 900, 520).title("v_{z} error at the load centre, t in [0, 6]");
     let mut p = Panel::new()
         .x_label("particles per side n")
         .y_label("relative L_{2} error")
@@ -242,22 +242,32 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
     // Energy with free faces and no filter.
     writeln!(
         md,
-        "## Discrete energy, all faces free, no filter\n\n\
+        "## Discrete energy without the filter\n\n\
          E^{{n+1/2}} = ½ Σ m ((uⁿ⁺¹ − uⁿ)/Δt)² − ½ Σ m uⁿ⁺¹ (L uⁿ/ρ), m = ρV (conserved by central \
          differences when M L is symmetric; the paper's L is not). The paper's load, t ∈ [0, 100], \
-         15³, `boundary = {{}}` (all free), `filter.alpha = 0`, `output.energy_every = 1`.\n\n\
-         | h/dx | E after the load (t = 2) | max E | E at t = 100 | growth (max \\|E\\| / max \\|E\\| over the first 10 %) | status |\n|---|---|---|---|---|---|"
+         15³, `filter.alpha = 0`, `output.energy_every = 1`; all faces free (`boundary = {{}}`), \
+         and the default transmitting faces for comparison (their dashpots take energy out).\n\n\
+         | faces | h/dx | E after the load (t = 2) | max E | E at t = 100 | growth (max \\|E\\| / max \\|E\\| over the first 10 %) | status |\n|---|---|---|---|---|---|---|"
     )?;
-    let mut efig =
-        Figure::grid(1, 1, 900, 420).title("discrete energy, free faces, no filter, 15^{3}");
+    let mut efig = Figure::grid(1, 1, 900, 420).title("discrete energy, no filter, 15^{3}");
     let mut ep = Panel::new().x_label("t").y_label("|E|").log_y();
-    for h in [1.0, 1.2, 1.5] {
-        let dir = args.runs.join(format!("energy_h{h}"));
+    for (faces, h) in [
+        ("free", 1.0),
+        ("free", 1.2),
+        ("free", 1.5),
+        ("transmitting", 1.0),
+    ] {
+        let dir = args.runs.join(format!("energy_{faces}_h{h}"));
+        let boundary = if faces == "free" {
+            "boundary={}".to_string()
+        } else {
+            "boundary.z_min=\"free\"".to_string()
+        };
         let res = run_one(
             DEFAULT_SCENE_TOML,
             &[
                 format!("kernel.h_over_dx={h}"),
-                "boundary={}".into(),
+                boundary,
                 "filter.alpha=0".into(),
                 "time.duration=100".into(),
                 "output.energy_every=1".into(),
@@ -285,11 +295,11 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
         };
         writeln!(
             md,
-            "| {h} | {after:.4e} | {mx:.4e} | {last:.4e} | {growth:.3e} | {status} |"
+            "| {faces} | {h} | {after:.4e} | {mx:.4e} | {last:.4e} | {growth:.3e} | {status} |"
         )?;
         let t = column(&rows, 0);
         let e: Vec<f64> = column(&rows, 3).iter().map(|x| x.abs()).collect();
-        ep = ep.plot(Series::line(&format!("h/dx {h}"), &t, &e));
+        ep = ep.plot(Series::line(&format!("{faces} faces, h/dx {h}"), &t, &e));
     }
     efig.add_panel(ep);
     efig.write_png(args.out.join("energy.png"))?;
