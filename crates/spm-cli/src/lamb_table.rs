@@ -197,7 +197,7 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
     )?;
 
     // The paper's figures at 15^3, h = dx.
-    let base = args.runs.join(format!("n15_h1_f0.1"));
+    let base = args.runs.join("n15_h1_f0.1");
     let base = if base.exists() {
         base
     } else {
@@ -220,7 +220,7 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
     for (dir, label) in [(&base, "α = 0.1"), (&a05, "α = 0.5")] {
         let r = read_rows(&dir.join("receivers/centre.csv"))?;
         p = p.plot(Series::line(
-            &format!("spm, {label}, eq. 38"),
+            format!("spm, {label}, eq. 38"),
             &column(&r, 0),
             &column(&r, 6),
         ));
@@ -299,7 +299,7 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
         )?;
         let t = column(&rows, 0);
         let e: Vec<f64> = column(&rows, 3).iter().map(|x| x.abs()).collect();
-        ep = ep.plot(Series::line(&format!("{faces} faces, h/dx {h}"), &t, &e));
+        ep = ep.plot(Series::line(format!("{faces} faces, h/dx {h}"), &t, &e));
     }
     efig.add_panel(ep);
     efig.write_png(args.out.join("energy.png"))?;

@@ -1,9 +1,10 @@
 //! # spm-cli
 //!
 //! The `spm` command: `run` (a scene in time, with receivers, reference and figures; the
-//! default when no subcommand is given), `export` (every operator of a scene, Matrix Market
-//! + CSV), `patch-test` (the patch-test table of a scene at several h/dx) and `scene` (print
-//! the embedded default scene). [`run`] takes the arguments, so tests call it in-process.
+//! default when no subcommand is given), `lamb-table` (the Lamb test's measured errors as a
+//! doc page), `export` (every operator of a scene, in Matrix Market and CSV), `patch-test`
+//! (the patch-test table of a scene at several h/dx) and `scene` (print the embedded default
+//! scene). [`run`] takes the arguments, so tests call it in-process.
 
 mod lamb_table;
 

@@ -339,7 +339,7 @@ mod tests {
             let e: f64 = (0..9).map(|c| d[r][c] * x[c]).sum();
             assert!((e - y[r]).abs() <= 4.0 * f64::EPSILON * e.abs().max(1.0));
         }
-        let mut z = vec![0.0; 9];
+        let mut z = [0.0; 9];
         sprs::prod::mul_acc_mat_vec_csr(a.to_sprs().view(), &x[..], &mut z[..]);
         assert_eq!(a.to_faer().compute_nnz(), a.nnz());
         for r in 0..9 {

@@ -31,12 +31,12 @@ fn receiver_figure(
         let t: Vec<f64> = s.main.iter().map(|row| row[0]).collect();
         let v: Vec<f64> = s.main.iter().map(|row| row[4 + c]).collect();
         let mut panel = Panel::new()
-            .title(&format!(
+            .title(format!(
                 "{} at ({}, {}, {}), particle {}",
                 r.name, r.position[0], r.position[1], r.position[2], r.particle
             ))
             .x_label("t")
-            .y_label(&format!("v_{{{}}}", AXES[c]));
+            .y_label(format!("v_{{{}}}", AXES[c]));
         let main_label = if s.smoothed.is_some() {
             "spm, de-convolved (eq. 38)"
         } else {

@@ -14,6 +14,9 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// Row of D for one receiver: (column, per-component value).
+type DeconvolutionRow = Vec<(usize, [f64; 3])>;
+
 /// One recorded row: t, u (3), v (3).
 pub type Row = [f64; 7];
 
@@ -65,7 +68,7 @@ fn format_row(r: &Row) -> String {
 /// The receivers of a run.
 pub struct Recorder {
     pub receivers: Vec<SnappedReceiver>,
-    d_rows: Option<Vec<Vec<(usize, [f64; 3])>>>,
+    d_rows: Option<Vec<DeconvolutionRow>>,
     sinks: Vec<(Sink, Option<Sink>)>,
     window: VecDeque<Level>,
     every: u64,

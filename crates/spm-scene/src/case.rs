@@ -344,7 +344,7 @@ impl SceneSpec {
                 }
                 if max[a] <= domain.min[a] || min[a] >= domain.max[a] {
                     return Err(SceneError::invalid(
-                        format!("{key}"),
+                        key.to_string(),
                         format!("[{}, {}] along x{}", min[a], max[a], a + 1),
                         format!(
                             "a rectangle overlapping the face, whose x{} range is [{}, {}]",

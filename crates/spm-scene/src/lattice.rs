@@ -227,7 +227,7 @@ mod tests {
         let p =
             Particles::lattice(unit_box(), LatticeSpec::PointsPerSide([5, 3, 4]), 0.0, 0).unwrap();
         assert_eq!(p.len(), 60);
-        let interior = 3 * 1 * 2;
+        let interior = 3 * 2;
         assert_eq!(p.boundary.len(), 60 - interior);
         let corners = p.facets.iter().filter(|f| f.len() == 3).count();
         let edges = p.facets.iter().filter(|f| f.len() == 2).count();
