@@ -404,3 +404,86 @@ fn plane_wave_reference_is_dalembert() {
         .reflection_coefficient
         .is_some());
 }
+
+#[test]
+fn cli_runs_the_default_scene_and_a_scene_file_with_a_csv_load() {
+    // `spm run` without a scene: the paper's test.
+    let out = out_dir("cli-default");
+    spm::cli::run(["spm", "run", "--quiet", "--out", out.to_str().unwrap()]).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["particles"], 3375);
+    for r in ["centre", "x5", "x6"] {
+        assert!(json["receivers"][r]["vz_rel_l2_0_6"].as_f64().unwrap() > 0.0);
+        assert!(out.join(format!("receivers/{r}.csv")).exists());
+    }
+    assert!(out.join("vz.png").exists() && out.join("vz_deconvolution.png").exists());
+
+    // A scene file whose load is a CSV table equal to the triangle, path relative to the
+    // scene file: the same receivers as the triangle to rounding.
+    let dir = out_dir("cli-csv");
+    std::fs::create_dir_all(dir.join("tables")).unwrap();
+    std::fs::write(dir.join("tables/f.csv"), "t,f\n0,0\n1,1\n2,0\n").unwrap();
+    let spec = parse(&[
+        "lattice.n=9",
+        "domain.max=[4,4,4]",
+        "loads=[{type=\"traction\",face=\"z_min\",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1],time={type=\"csv\",file=\"tables/f.csv\"}}]",
+        "receivers=[{name=\"c\",position=[2,2,0]}]",
+        "reference.kind=\"none\"",
+        "time.duration=3",
+        "output.plots=false",
+    ])
+    .unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, spec.to_toml()).unwrap();
+    let (a, b) = (dir.join("out-csv"), dir.join("out-tri"));
+    spm::cli::run([
+        "spm",
+        "run",
+        "--quiet",
+        scene.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ])
+    .unwrap();
+    let tri = spec.to_toml().replace(
+        "type = \"csv\"\nfile = \"tables/f.csv\"",
+        "type = \"triangle\"\npeak_time = 1.0",
+    );
+    assert_ne!(tri, spec.to_toml(), "the scene text names the CSV table");
+    std::fs::write(dir.join("tri.toml"), tri).unwrap();
+    spm::cli::run([
+        "spm",
+        "run",
+        "--quiet",
+        dir.join("tri.toml").to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ])
+    .unwrap();
+    let (_, x) = read_csv(&a.join("receivers/c.csv"));
+    let (_, y) = read_csv(&b.join("receivers/c.csv"));
+    let scale = y.iter().map(|r| r[6].abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    for (r, s) in x.iter().zip(&y) {
+        for c in 1..7 {
+            assert!((r[c] - s[c]).abs() <= 1e-12 * scale, "t = {}", r[0]);
+        }
+    }
+    // A missing table is an error naming the key and the file.
+    std::fs::remove_file(dir.join("tables/f.csv")).unwrap();
+    let e = spm::cli::run([
+        "spm",
+        "run",
+        "--quiet",
+        scene.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ])
+    .unwrap_err();
+    let msg = format!("{e:#}");
+    assert!(
+        msg.contains("loads[0].time.file") && msg.contains("f.csv"),
+        "{msg}"
+    );
+}
