@@ -86,8 +86,9 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
          transmitting faces but x3 = 0, the triangle load of eqs. 42–43 on the unit square at \
          the centre of x3 = 0), with `lattice.n` and `kernel.h_over_dx` as listed; Δt = 0.5 Δt_c \
          (the default policy); t ∈ [0, 10]. Error: relative L2 of v_z over t ∈ [0, 6] against \
-         Pekeris' closed form integrated over the patch (`spm-analytic`); peak: max|v_z| / \
-         max|v_z^exact|. *De-convolved* is eq. (38) applied to the recorded fields \
+         Pekeris' closed form integrated over the patch (`spm-analytic`); peak: the largest \
+         excursion of v_z with the sign of the exact solution's largest excursion, over that \
+         excursion. *De-convolved* is eq. (38) applied to the recorded fields \
          (`NAME.csv`), *smoothed* the raw fields (`NAME.smoothed.csv`) of the same run.\n"
     )?;
     writeln!(

@@ -126,9 +126,10 @@ pub struct Metrics {
     pub vz_rel_l2_0_6: f64,
     /// The same over the whole run.
     pub vz_rel_l2_all: f64,
-    /// max|v| / max|v^exact| over the whole run.
+    /// Peak ratio over the whole run: the largest excursion of v with the sign of the exact
+    /// solution's largest excursion, over the size of that excursion (1 is right).
     pub vz_peak_ratio: f64,
-    /// t(max|v|) − t(max|v^exact|).
+    /// The time of that numerical peak minus the time of the exact one.
     pub vz_peak_time_error: f64,
     /// Plane waves: max|v| in the window where a reflection from the far face would arrive,
     /// over max|v^exact|; the reflection coefficient of the transmitting face at normal
@@ -501,8 +502,17 @@ pub fn metrics(
             }
         })
     };
-    let (tn, pn) = peak(&mut rows[..m].iter().map(|r| (r[0], r[4 + c])));
+    // The exact solution's largest excursion and its sign; the numerical peak is the largest
+    // excursion of the same sign (like lobes compared with like).
     let (te, pe) = peak(&mut exact[..m].iter().map(|r| (r[0], r[2])));
+    let sign = exact[..m]
+        .iter()
+        .find(|r| r[0] == te)
+        .map_or(1.0, |r| r[2].signum());
+    let (tn, pn) = rows[..m].iter().map(|r| (r[0], sign * r[4 + c])).fold(
+        (0.0f64, f64::NEG_INFINITY),
+        |b, x| if x.1 > b.1 { x } else { b },
+    );
     let reflection_coefficient = reflected.map(|(arrival, duration)| {
         let (lo, hi) = (arrival - 0.5 * duration, arrival + 1.5 * duration);
         let (_, p) = peak(
