@@ -301,7 +301,7 @@ fn a_fixed_face_holds_its_prescribed_displacement() {
 
 #[test]
 fn body_forces_act_on_their_region_only() {
-    use spm::assembly::{assemble_scene, AssemblyParams};
+    use spm::assembly::{assemble_run, AssemblyParams, LocalContext};
     let spec = parse(&[
         "lattice.n=9",
         "domain.max=[4,4,4]",
@@ -312,9 +312,10 @@ fn body_forces_act_on_their_region_only() {
         "body_forces=[{force=[0,0,-3],min=[0,0,0],max=[4,4,1]}]",
     ])
     .unwrap();
-    let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
+    let (p, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+    let local = LocalContext::new(&spec, &p, &ops, Par::Seq).unwrap();
     let (terms, _) =
-        spm::run::forcing::forcing(&spec, &p, &ops, std::path::Path::new(".")).unwrap();
+        spm::run::forcing::forcing(&spec, &p, &ops, &local, std::path::Path::new(".")).unwrap();
     assert_eq!(terms.len(), 1);
     // Layers x3 = 0, 0.5, 1: 3 × 81 particles, z component only, f/ρ = −1.5.
     assert_eq!(terms[0].entries.len(), 3 * 81);

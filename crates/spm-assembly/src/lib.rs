@@ -27,6 +27,7 @@ mod operator_set;
 pub mod operators;
 pub mod patch;
 pub mod quadrature;
+pub mod run_operators;
 pub mod symmetry;
 pub mod weights;
 
@@ -35,6 +36,7 @@ pub use operator_set::{
     assemble_scene, estimate_bytes, AssemblyError, AssemblyParams, DeconvolutionRows, Dirichlet,
     Discretization, OperatorSet,
 };
+pub use run_operators::{assemble_run, LocalContext, RunOperators};
 pub use weights::Weights;
 
 pub use spm_core::{BlockCsr, ScalarCsr};

@@ -148,13 +148,12 @@ pub fn available_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// Builds the scene's particles and assembles every operator the scene needs (the filter
-/// only when `filter.alpha > 0`, D only when de-convolution is on), after checking the
-/// memory estimate.
-pub fn assemble_scene(
+/// Validates the scene and refuses it when its estimated operator bytes exceed the limit;
+/// returns the kernel and h.
+pub(crate) fn check_memory(
     spec: &SceneSpec,
-    params: AssemblyParams,
-) -> Result<(Particles, OperatorSet), AssemblyError> {
+    params: &AssemblyParams,
+) -> Result<(Box<dyn Kernel>, f64), AssemblyError> {
     spec.validate()?;
     let domain = spec.domain()?;
     let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
@@ -175,6 +174,17 @@ pub fn assemble_scene(
             });
         }
     }
+    Ok((kernel, h))
+}
+
+/// Builds the scene's particles and assembles every operator the scene needs (the filter
+/// only when `filter.alpha > 0`, D only when de-convolution is on), after checking the
+/// memory estimate.
+pub fn assemble_scene(
+    spec: &SceneSpec,
+    params: AssemblyParams,
+) -> Result<(Particles, OperatorSet), AssemblyError> {
+    let (kernel, h) = check_memory(spec, &params)?;
     let particles = spec.particles()?;
     let rows = match params.deconvolution_rows {
         DeconvolutionRows::All => None,

@@ -3,12 +3,12 @@
 
 use crate::geometry_factor::{area_fraction, volume_fraction};
 use crate::{map_rows, Discretization};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use spm_core::Par;
 use spm_scene::spec::{Shepard, VolumeFactor};
 
 /// Per-particle weights of a discretisation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Weights {
     /// Σ_b W_ab over all neighbours, self included.
     pub kernel_sum: Vec<f64>,
@@ -27,6 +27,46 @@ pub struct Weights {
 }
 
 impl Weights {
+    /// Number of particles the weights are for (all vectors have this length).
+    pub fn len(&self) -> usize {
+        self.volume.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.volume.is_empty()
+    }
+
+    /// Whether every vector has `n` entries and every value is finite (a stored entry must
+    /// pass this before use).
+    pub fn is_consistent(&self, n: usize) -> bool {
+        [
+            &self.kernel_sum,
+            &self.fv,
+            &self.volume,
+            &self.fa,
+            &self.area,
+            &self.alpha,
+        ]
+        .iter()
+        .all(|v| v.len() == n && v.iter().all(|x| x.is_finite()))
+            && self.s.is_finite()
+    }
+
+    /// The weights of an unfolded particle set: entry g is entry `source[g]`.
+    pub fn expanded(&self, source: &[u32]) -> Self {
+        let map = |v: &Vec<f64>| source.iter().map(|&s| v[s as usize]).collect();
+        Self {
+            kernel_sum: map(&self.kernel_sum),
+            fv: map(&self.fv),
+            volume: map(&self.volume),
+            fa: map(&self.fa),
+            area: map(&self.area),
+            alpha: map(&self.alpha),
+            s: self.s,
+        }
+    }
+
     /// Computes V, A and α (each row independently; `par` does not change the result).
     pub fn compute(d: &Discretization, par: Par) -> Self {
         Self::compute_with_images(d, None, par)

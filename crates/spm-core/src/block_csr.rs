@@ -54,6 +54,43 @@ pub enum BlockCsrError {
     TooLarge { dim: usize },
 }
 
+/// Checks a compressed-row pattern: `row_ptr` of length `nrows + 1`, from 0 to `cols.len()`,
+/// never decreasing; columns in range and strictly increasing within each row.
+pub(crate) fn validate_pattern(
+    nrows: usize,
+    ncols: usize,
+    row_ptr: &[usize],
+    cols: &[u32],
+) -> Result<(), BlockCsrError> {
+    if ncols > u32::MAX as usize {
+        return Err(BlockCsrError::TooLarge { dim: ncols });
+    }
+    if row_ptr.len() != nrows + 1 {
+        return Err(BlockCsrError::RowPtrLength {
+            len: row_ptr.len(),
+            expected: nrows + 1,
+        });
+    }
+    let nnz = cols.len();
+    if row_ptr[0] != 0 || row_ptr[nrows] != nnz {
+        return Err(BlockCsrError::RowPtr { row: 0, nnz });
+    }
+    for row in 0..nrows {
+        let (s, e) = (row_ptr[row], row_ptr[row + 1]);
+        if e < s || e > nnz {
+            return Err(BlockCsrError::RowPtr { row, nnz });
+        }
+        let mut prev: Option<u32> = None;
+        for &c in &cols[s..e] {
+            if c as usize >= ncols || prev.is_some_and(|p| p >= c) {
+                return Err(BlockCsrError::Column { row, col: c, ncols });
+            }
+            prev = Some(c);
+        }
+    }
+    Ok(())
+}
+
 impl TryFrom<BlockCsrParts> for BlockCsr {
     type Error = BlockCsrError;
     fn try_from(p: BlockCsrParts) -> Result<Self, Self::Error> {
@@ -82,38 +119,13 @@ impl BlockCsr {
         cols: Vec<u32>,
         blocks: Vec<[Real; 9]>,
     ) -> Result<Self, BlockCsrError> {
-        if ncols > u32::MAX as usize {
-            return Err(BlockCsrError::TooLarge { dim: ncols });
-        }
-        if row_ptr.len() != nrows + 1 {
-            return Err(BlockCsrError::RowPtrLength {
-                len: row_ptr.len(),
-                expected: nrows + 1,
-            });
-        }
         if cols.len() != blocks.len() {
             return Err(BlockCsrError::Lengths {
                 cols: cols.len(),
                 blocks: blocks.len(),
             });
         }
-        let nnz = cols.len();
-        if row_ptr[0] != 0 || row_ptr[nrows] != nnz {
-            return Err(BlockCsrError::RowPtr { row: 0, nnz });
-        }
-        for row in 0..nrows {
-            let (s, e) = (row_ptr[row], row_ptr[row + 1]);
-            if e < s || e > nnz {
-                return Err(BlockCsrError::RowPtr { row, nnz });
-            }
-            let mut prev: Option<u32> = None;
-            for &c in &cols[s..e] {
-                if c as usize >= ncols || prev.is_some_and(|p| p >= c) {
-                    return Err(BlockCsrError::Column { row, col: c, ncols });
-                }
-                prev = Some(c);
-            }
-        }
+        validate_pattern(nrows, ncols, &row_ptr, &cols)?;
         Ok(Self {
             nrows,
             ncols,
@@ -220,6 +232,56 @@ impl BlockCsr {
                 .par_chunks_mut(3 * ROWS_PER_TASK)
                 .enumerate()
                 .for_each(|(t, chunk)| self.rows_into(t * ROWS_PER_TASK, chunk, x)),
+        }
+    }
+
+    /// `Y = A X` for `k` vectors at once, stored dof-major: entry `(3c + j, case)` of X at
+    /// `x[(3c + j) k + case]`, so each block is read once for all k. Every case is summed
+    /// exactly as [`BlockCsr::mul_vec`] sums it (same order, same operations), so case `q` of
+    /// the result equals `mul_vec` of case `q` bit for bit.
+    pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        assert!(k >= 1, "BlockCsr::mul_multi: k must be >= 1");
+        if k == 1 {
+            return self.mul_vec(x, y, par);
+        }
+        assert_eq!(
+            x.len(),
+            3 * k * self.ncols,
+            "BlockCsr::mul_multi: x has the wrong length"
+        );
+        assert_eq!(
+            y.len(),
+            3 * k * self.nrows,
+            "BlockCsr::mul_multi: y has the wrong length"
+        );
+        match par {
+            Par::Seq => self.rows_multi(0, y, x, k),
+            Par::Rayon => y
+                .par_chunks_mut(3 * k * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, chunk)| self.rows_multi(t * ROWS_PER_TASK, chunk, x, k)),
+        }
+    }
+
+    fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
+        let mut acc = vec![0.0; 3 * k];
+        for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
+            let a = first + r;
+            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
+            acc.iter_mut().for_each(|v| *v = 0.0);
+            for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
+                let base = 3 * k * c as usize;
+                let (x0, rest) = x[base..base + 3 * k].split_at(k);
+                let (x1, x2) = rest.split_at(k);
+                let (y0, rest) = acc.split_at_mut(k);
+                let (y1, y2) = rest.split_at_mut(k);
+                for q in 0..k {
+                    y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
+                    y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
+                    y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
+                }
+            }
+            out.copy_from_slice(&acc);
         }
     }
 

@@ -1,11 +1,11 @@
 use crate::{DiagCsr, Par, Real, ScalarCsr};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A sparse operator on interleaved 3-vectors (traction trace, filter, de-convolution):
 /// either one value per particle pair acting on each component alike, or — once mirror
 /// particles of symmetry planes are folded in, where a mirrored column flips the sign of
 /// some components — one value per component (diagonal 3×3 blocks).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ComponentOperator {
     /// `M ⊗ I₃`.
     Scalar(ScalarCsr),
@@ -47,6 +47,13 @@ impl ComponentOperator {
         match self {
             Self::Scalar(m) => m.mul_vec3(x, y, par),
             Self::Diagonal(m) => m.mul_vec3(x, y, par),
+        }
+    }
+    /// `Y = M X` for `k` cases stored dof-major; case q equals `mul_vec3` of case q.
+    pub fn mul_vec3_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        match self {
+            Self::Scalar(m) => m.mul_vec3_multi(x, y, k, par),
+            Self::Diagonal(m) => m.mul_vec3_multi(x, y, k, par),
         }
     }
     /// Row `a` as `(column, per-component values)`.

@@ -1,13 +1,14 @@
 use crate::{Par, Real};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 const ROWS_PER_TASK: usize = 512;
 
 /// A sparse matrix of diagonal 3×3 blocks in compressed-row form: three values per particle
 /// pair, one per displacement component. The scalar operators take this form once mirror
 /// particles are folded in (a mirrored column flips the sign of some components).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "DiagCsrParts", into = "DiagCsrParts")]
 pub struct DiagCsr {
     nrows: usize,
     ncols: usize,
@@ -16,7 +17,89 @@ pub struct DiagCsr {
     values: Vec<[Real; 3]>,
 }
 
+/// The raw arrays of a [`DiagCsr`], as stored on disk.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DiagCsrParts {
+    pub nrows: usize,
+    pub ncols: usize,
+    pub row_ptr: Vec<usize>,
+    pub cols: Vec<u32>,
+    pub values: Vec<[Real; 3]>,
+}
+
+impl TryFrom<DiagCsrParts> for DiagCsr {
+    type Error = crate::BlockCsrError;
+    fn try_from(p: DiagCsrParts) -> Result<Self, Self::Error> {
+        if p.cols.len() != p.values.len() {
+            return Err(crate::BlockCsrError::Lengths {
+                cols: p.cols.len(),
+                blocks: p.values.len(),
+            });
+        }
+        crate::block_csr::validate_pattern(p.nrows, p.ncols, &p.row_ptr, &p.cols)?;
+        Ok(Self {
+            nrows: p.nrows,
+            ncols: p.ncols,
+            row_ptr: p.row_ptr,
+            cols: p.cols,
+            values: p.values,
+        })
+    }
+}
+
+impl From<DiagCsr> for DiagCsrParts {
+    fn from(m: DiagCsr) -> Self {
+        DiagCsrParts {
+            nrows: m.nrows,
+            ncols: m.ncols,
+            row_ptr: m.row_ptr,
+            cols: m.cols,
+            values: m.values,
+        }
+    }
+}
+
 impl DiagCsr {
+    /// Multi-vector [`DiagCsr::mul_vec3`] (layout of [`crate::ScalarCsr::mul_vec3_multi`]);
+    /// case q equals `mul_vec3` of case q bit for bit.
+    pub fn mul_vec3_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        if k == 1 {
+            return self.mul_vec3(x, y, par);
+        }
+        assert_eq!(
+            x.len(),
+            3 * k * self.ncols,
+            "DiagCsr: x has the wrong length"
+        );
+        assert_eq!(
+            y.len(),
+            3 * k * self.nrows,
+            "DiagCsr: y has the wrong length"
+        );
+        let w = 3 * k;
+        let rows = |first: usize, y: &mut [Real]| {
+            for (r, out) in y.chunks_exact_mut(w).enumerate() {
+                let a = first + r;
+                out.iter_mut().for_each(|v| *v = 0.0);
+                for p in self.row_ptr[a]..self.row_ptr[a + 1] {
+                    let (c, v) = (self.cols[p] as usize, &self.values[p]);
+                    for i in 0..3 {
+                        for q in 0..k {
+                            out[i * k + q] += v[i] * x[w * c + i * k + q];
+                        }
+                    }
+                }
+            }
+        };
+        match par {
+            Par::Seq => rows(0, y),
+            Par::Rayon => y
+                .par_chunks_mut(w * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, ch)| rows(t * ROWS_PER_TASK, ch)),
+        }
+    }
+
     /// Builds a matrix from per-row `(column, diagonal)` lists with strictly increasing
     /// columns.
     ///

@@ -22,13 +22,13 @@ mod par;
 mod rng;
 mod scalar_csr;
 
-pub use block_csr::{BlockCsr, BlockCsrError};
+pub use block_csr::{BlockCsr, BlockCsrError, BlockCsrParts};
 pub use component::ComponentOperator;
-pub use diag_csr::DiagCsr;
+pub use diag_csr::{DiagCsr, DiagCsrParts};
 pub use material::{Material, MaterialError};
 pub use par::Par;
 pub use rng::SplitMix64;
-pub use scalar_csr::ScalarCsr;
+pub use scalar_csr::{ScalarCsr, ScalarCsrParts};
 
 /// The floating-point type of every computation in spm.
 pub type Real = f64;

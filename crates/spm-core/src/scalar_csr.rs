@@ -1,6 +1,6 @@
 use crate::{Par, Real};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 const ROWS_PER_TASK: usize = 512;
 
@@ -8,9 +8,10 @@ const ROWS_PER_TASK: usize = 512;
 /// displacement component alike: traction trace B (N × N_boundary), filter Φ and
 /// de-convolution D (N × N).
 ///
-/// Not `Deserialize`: like [`crate::BlockCsr`], a stored form must go through validation of its
-/// indices (the operator store adds that path).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Deserialisation goes through [`ScalarCsr::try_from_parts`], like [`crate::BlockCsr`]'s, so
+/// a corrupt file cannot produce an out-of-bounds access.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ScalarCsrParts", into = "ScalarCsrParts")]
 pub struct ScalarCsr {
     nrows: usize,
     ncols: usize,
@@ -19,7 +20,98 @@ pub struct ScalarCsr {
     values: Vec<Real>,
 }
 
+/// The raw arrays of a [`ScalarCsr`], as stored on disk.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ScalarCsrParts {
+    pub nrows: usize,
+    pub ncols: usize,
+    pub row_ptr: Vec<usize>,
+    pub cols: Vec<u32>,
+    pub values: Vec<Real>,
+}
+
+impl TryFrom<ScalarCsrParts> for ScalarCsr {
+    type Error = crate::BlockCsrError;
+    fn try_from(p: ScalarCsrParts) -> Result<Self, Self::Error> {
+        ScalarCsr::try_from_parts(p.nrows, p.ncols, p.row_ptr, p.cols, p.values)
+    }
+}
+
+impl From<ScalarCsr> for ScalarCsrParts {
+    fn from(m: ScalarCsr) -> Self {
+        ScalarCsrParts {
+            nrows: m.nrows,
+            ncols: m.ncols,
+            row_ptr: m.row_ptr,
+            cols: m.cols,
+            values: m.values,
+        }
+    }
+}
+
 impl ScalarCsr {
+    /// Validates and wraps raw arrays (the pattern rules of [`crate::BlockCsr`]).
+    pub fn try_from_parts(
+        nrows: usize,
+        ncols: usize,
+        row_ptr: Vec<usize>,
+        cols: Vec<u32>,
+        values: Vec<Real>,
+    ) -> Result<Self, crate::BlockCsrError> {
+        if cols.len() != values.len() {
+            return Err(crate::BlockCsrError::Lengths {
+                cols: cols.len(),
+                blocks: values.len(),
+            });
+        }
+        crate::block_csr::validate_pattern(nrows, ncols, &row_ptr, &cols)?;
+        Ok(Self {
+            nrows,
+            ncols,
+            row_ptr,
+            cols,
+            values,
+        })
+    }
+
+    /// `Y = (M ⊗ I₃) X` for `k` interleaved 3-vectors stored dof-major (entry `(3c + i, q)`
+    /// at `x[(3c + i) k + q]`); case q equals [`ScalarCsr::mul_vec3`] of case q bit for bit.
+    pub fn mul_vec3_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        if k == 1 {
+            return self.mul_vec3(x, y, par);
+        }
+        assert_eq!(
+            x.len(),
+            3 * k * self.ncols,
+            "ScalarCsr: x has the wrong length"
+        );
+        assert_eq!(
+            y.len(),
+            3 * k * self.nrows,
+            "ScalarCsr: y has the wrong length"
+        );
+        let w = 3 * k;
+        let rows = |first: usize, y: &mut [Real]| {
+            for (r, out) in y.chunks_exact_mut(w).enumerate() {
+                let a = first + r;
+                out.iter_mut().for_each(|v| *v = 0.0);
+                for p in self.row_ptr[a]..self.row_ptr[a + 1] {
+                    let (c, v) = (self.cols[p] as usize, self.values[p]);
+                    for (s, xv) in out.iter_mut().zip(&x[w * c..w * c + w]) {
+                        *s += v * xv;
+                    }
+                }
+            }
+        };
+        match par {
+            Par::Seq => rows(0, y),
+            Par::Rayon => y
+                .par_chunks_mut(w * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, ch)| rows(t * ROWS_PER_TASK, ch)),
+        }
+    }
+
     /// Builds a matrix from per-row `(column, value)` lists with strictly increasing columns.
     ///
     /// # Panics

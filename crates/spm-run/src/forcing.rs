@@ -7,8 +7,8 @@
 
 use crate::time_function::TimeFunction;
 use crate::RunError;
-use spm_assembly::OperatorSet;
-use spm_core::{Par, Vec3};
+use spm_assembly::{LocalContext, RunOperators};
+use spm_core::Vec3;
 use spm_scene::spec::{LoadSpec, SceneSpec};
 use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
 use spm_scene::Particles;
@@ -78,7 +78,8 @@ pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [
 pub fn forcing(
     spec: &SceneSpec,
     p: &Particles,
-    ops: &OperatorSet,
+    ops: &RunOperators,
+    local: &LocalContext,
     base_dir: &Path,
 ) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
     let rho = spec.material()?.rho;
@@ -89,8 +90,7 @@ pub fn forcing(
         let LoadSpec::Traction { time, .. } = load;
         let time = TimeFunction::from_spec(time, base_dir, &format!("loads[{l}].time"))?;
         let (t, exact, sampled, points) = sample_traction(p, load);
-        let mut y = vec![0.0; 3 * n];
-        ops.traction.mul_vec3(&t, &mut y, Par::Seq);
+        let y = local.traction_forcing(p, &t);
         let mut applied = [0.0; 3];
         for a in 0..n {
             for i in 0..3 {

@@ -25,8 +25,9 @@ pub mod system;
 pub mod time_function;
 
 use serde::Serialize;
-use spm_assembly::{assemble_scene, AssemblyError, AssemblyParams, DeconvolutionRows};
+use spm_assembly::{assemble_run, AssemblyError, AssemblyParams, LocalContext};
 use spm_core::Par;
+use spm_scene::spec::DeconvolutionMethod;
 use spm_scene::spec::{snap_receivers, DtSpec, ReferenceKind, SceneSpec};
 use spm_scene::SceneError;
 use spm_time::{CentralDifference, SecondOrderSystem, StepError};
@@ -232,32 +233,40 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut wall = WallTimes::default();
 
     let t0 = Instant::now();
-    let (particles, ops) = assemble_scene(
+    let (particles, ops) = assemble_run(
         spec,
         AssemblyParams {
             par: opts.par,
             memory_limit: opts.memory_limit,
-            deconvolution_rows: DeconvolutionRows::Receivers,
+            ..AssemblyParams::default()
         },
     )?;
     wall.assembly = t0.elapsed().as_secs_f64();
-    let (terms, load_reports) = forcing::forcing(spec, &particles, &ops, &opts.base_dir)?;
-    let prescribed = match &ops.dirichlet {
+    let local = LocalContext::new(spec, &particles, &ops, opts.par)?;
+    let (terms, load_reports) = forcing::forcing(spec, &particles, &ops, &local, &opts.base_dir)?;
+    let prescribed = match &ops.prescribed {
         None => None,
-        Some(d) => {
+        Some(points) => {
             let mut terms = Vec::new();
-            for (k, (g, factors)) in spec.displacements.iter().zip(&d.factors).enumerate() {
+            for (k, g) in spec.displacements.iter().enumerate() {
                 let f = time_function::TimeFunction::from_spec(
                     &g.time,
                     &opts.base_dir,
                     &format!("displacements[{k}].time"),
                 )?;
-                terms.push((factors.clone(), g.displacement, f));
+                terms.push((local.eq30_factors(points, g.face), g.displacement, f));
             }
             Some(system::Prescribed {
-                points: d.points.clone(),
+                points: points.clone(),
                 terms,
             })
+        }
+    };
+    let snapped = snap_receivers(&particles, &spec.receivers);
+    let deconvolution = match spec.deconvolution.method {
+        DeconvolutionMethod::None => None,
+        DeconvolutionMethod::Eq38 => {
+            Some(local.deconvolution_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>()))
         }
     };
 
@@ -283,12 +292,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     }
     let last_row = (spec.time.duration / dt).ceil() as i64;
     let steps = last_row as u64 + 2;
-    let operator_bytes = ops.stiffness.bytes()
-        + ops.boundary.bytes()
-        + ops.system.bytes()
-        + ops.traction.bytes()
-        + ops.filter.as_ref().map_or(0, |f| f.bytes())
-        + ops.deconvolution.as_ref().map_or(0, |f| f.bytes());
+    let operator_bytes = ops.bytes() + deconvolution.as_ref().map_or(0, |f| f.bytes());
     if !opts.quiet {
         eprintln!(
             "spm run: {} particles ({} boundary), dx = {}, h = {}; L: {} blocks ({:.1} MB of \
@@ -315,11 +319,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         );
     }
 
-    let snapped = snap_receivers(&particles, &spec.receivers);
     let mut rec = recorder::Recorder::new(
         &out.join("receivers"),
         snapped.clone(),
-        ops.deconvolution.as_ref(),
+        deconvolution.as_ref(),
         spec.output.record_every,
         last_row,
         dt,

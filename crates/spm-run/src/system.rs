@@ -4,7 +4,7 @@
 
 use crate::forcing::ForcingTerm;
 use crate::time_function::TimeFunction;
-use spm_assembly::OperatorSet;
+use spm_assembly::RunOperators;
 use spm_core::{BlockCsr, ComponentOperator, Par, Real};
 use spm_scene::spec::FilterLevels;
 use spm_time::SecondOrderSystem;
@@ -31,7 +31,7 @@ pub struct OperatorSystem<'a> {
 impl<'a> OperatorSystem<'a> {
     /// The system of `ops` with the scene's forcing and prescribed values.
     pub fn new(
-        ops: &'a OperatorSet,
+        ops: &'a RunOperators,
         rho: f64,
         forcing: &'a [ForcingTerm],
         filter_levels: FilterLevels,

@@ -27,6 +27,21 @@ impl Neighbors {
     /// If `radius` is not finite and positive or a position is not finite (caller bugs; scenes
     /// are validated before).
     pub fn build(positions: &[Vec3], radius: f64, par: Par) -> Self {
+        Self::build_impl(positions, radius, None, par)
+    }
+
+    /// The neighbours of the particles in `rows` only (the other rows are empty), found
+    /// exactly as [`Neighbors::build`] finds them: what a load case needs for its loaded
+    /// points and receivers, without the whole neighbour list.
+    pub fn build_rows(positions: &[Vec3], radius: f64, rows: &[usize], par: Par) -> Self {
+        let mut wanted = vec![false; positions.len()];
+        for &a in rows {
+            wanted[a] = true;
+        }
+        Self::build_impl(positions, radius, Some(&wanted), par)
+    }
+
+    fn build_impl(positions: &[Vec3], radius: f64, wanted: Option<&[bool]>, par: Par) -> Self {
         assert!(
             radius.is_finite() && radius > 0.0,
             "Neighbors::build: radius must be > 0"
@@ -76,6 +91,9 @@ impl Neighbors {
         }
         let r2 = radius * radius;
         let row = |a: usize| -> Vec<u32> {
+            if wanted.is_some_and(|w| !w[a]) {
+                return Vec::new();
+            }
             let xa = &positions[a];
             let c = cell_of(xa);
             let mut out = Vec::new();
