@@ -10,6 +10,7 @@
 //! - [`assembly`] (spm-assembly): kernel, weights and the operators K·V, Γ·A, L, B, Φ, D;
 //! - [`time`] (spm-time): central differences on a `SecondOrderSystem` (operator interface only);
 //! - [`run`] (spm-run): a scene's loads, boundaries and receivers stepped in time, outputs;
+//! - [`store`] (spm-store): the operator store, keyed by the inputs that change operators;
 //! - [`analytic`] (spm-analytic): reference solutions (Lamb's problem, Pekeris 1955);
 //! - [`plot`] (spm-plot): PNG figures;
 //! - [`cli`] (spm-cli): the `spm` command.
@@ -21,4 +22,5 @@ pub use spm_core as core;
 pub use spm_plot as plot;
 pub use spm_run as run;
 pub use spm_scene as scene;
+pub use spm_store as store;
 pub use spm_time as time;

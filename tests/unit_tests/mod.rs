@@ -4,5 +4,6 @@ mod export;
 mod operators;
 mod patch_tests;
 mod run;
+mod store;
 mod symmetry;
 mod weights;

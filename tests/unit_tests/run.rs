@@ -410,7 +410,18 @@ fn plane_wave_reference_is_dalembert() {
 fn cli_runs_the_default_scene_and_a_scene_file_with_a_csv_load() {
     // `spm run` without a scene: the paper's test.
     let out = out_dir("cli-default");
-    spm::cli::run(["spm", "run", "--quiet", "--out", out.to_str().unwrap()]).unwrap();
+    let store = out_dir("cli-store");
+    let st = store.to_str().unwrap();
+    spm::cli::run([
+        "spm",
+        "run",
+        "--quiet",
+        "--store",
+        st,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["particles"], 3375);
@@ -457,6 +468,7 @@ fn cli_runs_the_default_scene_and_a_scene_file_with_a_csv_load() {
         "spm",
         "run",
         "--quiet",
+        "--no-store",
         dir.join("tri.toml").to_str().unwrap(),
         "--out",
         b.to_str().unwrap(),

@@ -44,6 +44,41 @@ struct SceneArgs {
     memory_limit_gb: Option<f64>,
 }
 
+#[derive(clap::Args, Debug, Clone, Default)]
+struct StoreArgs {
+    /// Operator store directory (default: $SPM_STORE, else `operators/` at the project root).
+    #[arg(long, value_name = "DIR")]
+    store: Option<PathBuf>,
+    /// Neither read nor write the store: assemble.
+    #[arg(long, conflicts_with = "rebuild")]
+    no_store: bool,
+    /// Assemble and replace the store entry.
+    #[arg(long)]
+    rebuild: bool,
+}
+
+/// The project's store: `operators/` at the root of the source tree this binary was built
+/// from.
+const PROJECT_STORE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../operators");
+
+impl StoreArgs {
+    fn store(&self) -> spm_store::Store {
+        match &self.store {
+            Some(d) => spm_store::Store::new(d),
+            None => spm_store::Store::from_env_or(PROJECT_STORE),
+        }
+    }
+    fn policy(&self) -> spm_run::StorePolicy {
+        if self.no_store {
+            spm_run::StorePolicy::Off
+        } else if self.rebuild {
+            spm_run::StorePolicy::Rebuild(self.store())
+        } else {
+            spm_run::StorePolicy::Use(self.store())
+        }
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a scene: assemble, step in time, record receivers, compare with the reference,
@@ -57,6 +92,15 @@ enum Command {
         /// No pre-run report, no progress bar.
         #[arg(long)]
         quiet: bool,
+        #[command(flatten)]
+        store: StoreArgs,
+    },
+    /// Assemble a scene's run operators and save them in the operator store.
+    Assemble {
+        #[command(flatten)]
+        scene: SceneArgs,
+        #[command(flatten)]
+        store: StoreArgs,
     },
     /// Assemble a scene's operators and write them in Matrix Market with points.csv.
     Export {
@@ -126,9 +170,16 @@ where
         },
         out: None,
         quiet: false,
+        store: StoreArgs::default(),
     });
     match command {
-        Command::Run { scene, out, quiet } => cmd_run(&scene, out, quiet),
+        Command::Run {
+            scene,
+            out,
+            quiet,
+            store,
+        } => cmd_run(&scene, out, quiet, &store),
+        Command::Assemble { scene, store } => cmd_assemble(&scene, &store),
         Command::LambTable {
             out,
             runs,
@@ -184,7 +235,37 @@ fn params(args: &SceneArgs) -> AssemblyParams {
     }
 }
 
-fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
+    let (spec, origin) = load_scene(args, &[])?;
+    if store.no_store {
+        anyhow::bail!("spm assemble: --no-store leaves nothing to do");
+    }
+    let (_, ops, src) = spm_run::obtain_operators(
+        &spec,
+        &store.policy(),
+        AssemblyParams {
+            par: Par::Rayon,
+            memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
+            ..AssemblyParams::default()
+        },
+        false,
+    )?;
+    eprintln!(
+        "spm assemble: {origin}: key {}, {} ({:.3} s), {} particles, {} blocks in L, {:.1} MB; {}",
+        src.key,
+        src.source,
+        src.seconds,
+        ops.particles,
+        ops.system.nnz_blocks(),
+        ops.bytes() as f64 / 1e6,
+        src.path
+            .map(|p| p.display().to_string())
+            .unwrap_or_default()
+    );
+    Ok(())
+}
+
+fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool, store: &StoreArgs) -> Result<()> {
     let (spec, origin) = load_scene(args, &[])?;
     let out = out.unwrap_or_else(|| match &args.scene {
         None => PathBuf::from("out/lamb"),
@@ -204,6 +285,7 @@ fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool) -> Result<()> {
         par: Par::Rayon,
         memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
         quiet,
+        store: store.policy(),
     };
     let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
     if !quiet {

@@ -91,6 +91,134 @@ impl RunError {
     }
 }
 
+/// Whether and how a run uses the operator store.
+#[derive(Clone, Debug, Default)]
+pub enum StorePolicy {
+    /// Assemble, do not store (the library default).
+    #[default]
+    Off,
+    /// Load the scene's entry if it is there and valid; otherwise assemble and save it.
+    Use(spm_store::Store),
+    /// Assemble and save, replacing any entry.
+    Rebuild(spm_store::Store),
+}
+
+/// Where a run's operators came from (`summary.json`, `operators`).
+#[derive(Clone, Debug, Serialize)]
+pub struct OperatorSource {
+    /// The operator key (hex of its first 16 bytes).
+    pub key: String,
+    /// `assembled` (no store), `store` (loaded), `assembled_and_saved` (a miss or a rebuild).
+    pub source: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<PathBuf>,
+    /// Seconds to load from the store, or to assemble.
+    pub seconds: f64,
+    /// Why an existing entry was not used, when it was rebuilt.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rebuilt_because: Option<String>,
+}
+
+/// The scene's particles and run operators, from the store or assembled, per `policy`.
+pub fn obtain_operators(
+    spec: &SceneSpec,
+    policy: &StorePolicy,
+    params: AssemblyParams,
+    quiet: bool,
+) -> Result<
+    (
+        spm_scene::Particles,
+        spm_assembly::RunOperators,
+        OperatorSource,
+    ),
+    RunError,
+> {
+    let key = spm_store::key_of(spec)?;
+    let say = |m: String| {
+        if !quiet {
+            eprintln!("  {m}");
+        }
+    };
+    let assemble = || -> Result<_, RunError> {
+        let t = Instant::now();
+        let (p, ops) = assemble_run(spec, params)?;
+        Ok((p, ops, t.elapsed().as_secs_f64()))
+    };
+    let (store, rebuild) = match policy {
+        StorePolicy::Off => {
+            let (p, ops, seconds) = assemble()?;
+            return Ok((
+                p,
+                ops,
+                OperatorSource {
+                    key: key.short(),
+                    source: "assembled".into(),
+                    path: None,
+                    seconds,
+                    rebuilt_because: None,
+                },
+            ));
+        }
+        StorePolicy::Use(s) => (s, false),
+        StorePolicy::Rebuild(s) => (s, true),
+    };
+    let mut because = rebuild.then(|| "--rebuild".to_string());
+    if !rebuild {
+        let particles = spec.particles()?;
+        let limit = params
+            .memory_limit
+            .or_else(spm_assembly::available_memory)
+            .unwrap_or(u64::MAX);
+        match store.load(&key, particles.len(), limit) {
+            Ok(Some((ops, loaded))) => {
+                say(format!(
+                    "operators: store hit, key {key}, {:.1} MB loaded in {:.3} s from {}",
+                    loaded.bytes as f64 / 1e6,
+                    loaded.seconds,
+                    loaded.path.display()
+                ));
+                return Ok((
+                    particles,
+                    ops,
+                    OperatorSource {
+                        key: key.short(),
+                        source: "store".into(),
+                        path: Some(loaded.path),
+                        seconds: loaded.seconds,
+                        rebuilt_because: None,
+                    },
+                ));
+            }
+            Ok(None) => say(format!("operators: store miss, key {key}: assembling")),
+            Err(e) => {
+                say(format!(
+                    "operators: store entry unusable ({e}): rebuilding it"
+                ));
+                because = Some(e.to_string());
+            }
+        }
+    }
+    let (p, ops, seconds) = assemble()?;
+    let path = store
+        .save(&key, spec, &ops, seconds)
+        .map_err(|e| RunError::Input {
+            key: "store".into(),
+            message: e.to_string(),
+        })?;
+    say(format!("operators: saved key {key} to {}", path.display()));
+    Ok((
+        p,
+        ops,
+        OperatorSource {
+            key: key.short(),
+            source: "assembled_and_saved".into(),
+            path: Some(path),
+            seconds,
+            rebuilt_because: because,
+        },
+    ))
+}
+
 /// How to run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -103,6 +231,8 @@ pub struct RunOptions {
     pub memory_limit: Option<u64>,
     /// No pre-run report and no progress bar.
     pub quiet: bool,
+    /// The operator store (off by default; the CLI uses the project's store).
+    pub store: StorePolicy,
 }
 
 impl RunOptions {
@@ -114,6 +244,7 @@ impl RunOptions {
             par: Par::Rayon,
             memory_limit: None,
             quiet: false,
+            store: StorePolicy::Off,
         }
     }
 }
@@ -193,6 +324,8 @@ pub struct Summary {
     pub wall_seconds: WallTimes,
     pub peak_memory_bytes: Option<u64>,
     pub loads: Vec<forcing::LoadReport>,
+    /// Where the operators came from.
+    pub operators: OperatorSource,
     pub receivers: BTreeMap<String, ReceiverSummary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<String>,
@@ -233,13 +366,15 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut wall = WallTimes::default();
 
     let t0 = Instant::now();
-    let (particles, ops) = assemble_run(
+    let (particles, ops, source) = obtain_operators(
         spec,
+        &opts.store,
         AssemblyParams {
             par: opts.par,
             memory_limit: opts.memory_limit,
             ..AssemblyParams::default()
         },
+        opts.quiet,
     )?;
     wall.assembly = t0.elapsed().as_secs_f64();
     let local = LocalContext::new(spec, &particles, &ops, opts.par)?;
@@ -296,7 +431,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     if !opts.quiet {
         eprintln!(
             "spm run: {} particles ({} boundary), dx = {}, h = {}; L: {} blocks ({:.1} MB of \
-             operators); assembled in {:.2} s",
+             operators); obtained in {:.2} s",
             particles.len(),
             particles.boundary.len(),
             particles.dx(),
@@ -442,6 +577,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         wall_seconds: wall,
         peak_memory_bytes: peak_memory(),
         loads: load_reports,
+        operators: source,
         receivers,
         reference: reference
             .as_ref()

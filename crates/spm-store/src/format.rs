@@ -1,0 +1,172 @@
+//! The file format of a store entry:
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 8 | magic `SPMOPS\0\x1a` |
+//! | 4 | format version, u32 LE ([`FORMAT_VERSION`]) |
+//! | 2 + n | spm version: u16 LE length, UTF-8 |
+//! | 32 | the key |
+//! | 8 | payload length, u64 LE |
+//! | 32 | BLAKE3 of the payload |
+//! | payload | bincode 2 (standard config, serde) of the stored value, decoded with a limit |
+//!
+//! Every field is checked on load, in this order, and the first failure is reported; the
+//! payload is decoded only after its length and checksum match, and decoding goes through
+//! the validating constructors of the sparse types, so no input produces a panic or garbage.
+
+use crate::Key;
+use serde::{de::DeserializeOwned, Serialize};
+
+/// The magic number.
+pub const MAGIC: [u8; 8] = *b"SPMOPS\0\x1a";
+/// The current format version.
+pub const FORMAT_VERSION: u32 = 1;
+/// Largest payload ever decoded (bincode's limit), 64 GiB; a smaller limit is passed at
+/// load time (the machine's memory).
+pub const MAX_PAYLOAD: u64 = 64 << 30;
+
+/// Why an entry could not be read.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum FormatError {
+    #[error("the file is empty")]
+    Empty,
+    #[error("not an spm operator file (magic number {found:02x?}, expected {MAGIC:02x?})")]
+    BadMagic { found: Vec<u8> },
+    #[error("the file ends inside its header (at byte {at})")]
+    TruncatedHeader { at: usize },
+    #[error("format version {found}, this spm reads version {FORMAT_VERSION}")]
+    Version { found: u32 },
+    #[error("the entry's key {found} is not the expected {expected}")]
+    KeyMismatch { found: String, expected: String },
+    #[error("payload of {len} bytes is above the limit of {limit} bytes")]
+    TooLarge { len: u64, limit: u64 },
+    #[error(
+        "payload of {expected} bytes announced, {found} bytes present (truncated or extended file)"
+    )]
+    Truncated { expected: u64, found: u64 },
+    #[error("checksum mismatch: the payload is corrupt")]
+    Checksum,
+    #[error("the payload does not decode: {0}")]
+    Decode(String),
+}
+
+/// Header fields of an entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Header {
+    pub version: u32,
+    pub spm_version: String,
+    pub key: Key,
+    pub payload_len: u64,
+}
+
+/// Encodes `value` under `key`.
+pub fn encode<T: Serialize>(key: &Key, value: &T) -> Vec<u8> {
+    let payload = bincode::serde::encode_to_vec(value, bincode::config::standard())
+        .expect("stored values encode");
+    let spm = env!("CARGO_PKG_VERSION").as_bytes();
+    let mut out = Vec::with_capacity(payload.len() + 128);
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(spm.len() as u16).to_le_bytes());
+    out.extend_from_slice(spm);
+    out.extend_from_slice(&key.0);
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(blake3::hash(&payload).as_bytes());
+    out.extend_from_slice(&payload);
+    out
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], FormatError> {
+        if self.bytes.len() - self.at < n {
+            return Err(FormatError::TruncatedHeader {
+                at: self.bytes.len(),
+            });
+        }
+        let s = &self.bytes[self.at..self.at + n];
+        self.at += n;
+        Ok(s)
+    }
+}
+
+/// Reads and checks the header; returns it and the payload.
+pub fn split(bytes: &[u8], limit: u64) -> Result<(Header, &[u8]), FormatError> {
+    if bytes.is_empty() {
+        return Err(FormatError::Empty);
+    }
+    let mut r = Reader { bytes, at: 0 };
+    let magic = r.take(8).map_err(|_| FormatError::BadMagic {
+        found: bytes[..bytes.len().min(8)].to_vec(),
+    })?;
+    if magic != MAGIC {
+        return Err(FormatError::BadMagic {
+            found: magic.to_vec(),
+        });
+    }
+    let version = u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes"));
+    if version != FORMAT_VERSION {
+        return Err(FormatError::Version { found: version });
+    }
+    let n = u16::from_le_bytes(r.take(2)?.try_into().expect("2 bytes")) as usize;
+    let spm_version = String::from_utf8_lossy(r.take(n)?).into_owned();
+    let key = Key(r.take(32)?.try_into().expect("32 bytes"));
+    let payload_len = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes"));
+    let checksum: [u8; 32] = r.take(32)?.try_into().expect("32 bytes");
+    let limit = limit.min(MAX_PAYLOAD);
+    if payload_len > limit {
+        return Err(FormatError::TooLarge {
+            len: payload_len,
+            limit,
+        });
+    }
+    let rest = &bytes[r.at..];
+    if rest.len() as u64 != payload_len {
+        return Err(FormatError::Truncated {
+            expected: payload_len,
+            found: rest.len() as u64,
+        });
+    }
+    if blake3::hash(rest).as_bytes() != &checksum {
+        return Err(FormatError::Checksum);
+    }
+    Ok((
+        Header {
+            version,
+            spm_version,
+            key,
+            payload_len,
+        },
+        rest,
+    ))
+}
+
+/// Checks `bytes` (header, key, size limit, checksum) and decodes the payload.
+pub fn decode<T: DeserializeOwned>(
+    bytes: &[u8],
+    expected: &Key,
+    limit: u64,
+) -> Result<(Header, T), FormatError> {
+    let (header, payload) = split(bytes, limit)?;
+    if header.key != *expected {
+        return Err(FormatError::KeyMismatch {
+            found: header.key.hex(),
+            expected: expected.hex(),
+        });
+    }
+    let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
+    let (value, used) = bincode::serde::decode_from_slice(payload, config)
+        .map_err(|e| FormatError::Decode(e.to_string()))?;
+    if used != payload.len() {
+        return Err(FormatError::Decode(format!(
+            "{} trailing bytes after the payload",
+            payload.len() - used
+        )));
+    }
+    Ok((header, value))
+}

@@ -1,0 +1,117 @@
+//! The operator key: a hash of exactly the scene inputs that change an operator.
+
+use serde::Serialize;
+use spm_scene::spec::{BoundarySection, KernelType, SceneSpec, Shepard, Variant, VolumeFactor};
+use spm_scene::{Particles, SceneError};
+
+/// 32 bytes of BLAKE3 over the canonical encoding of [`KeyInputs`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Key(pub [u8; 32]);
+
+impl Key {
+    /// Lower-case hex of the first 16 bytes: the entry's directory name.
+    pub fn short(&self) -> String {
+        self.0[..16].iter().map(|b| format!("{b:02x}")).collect()
+    }
+    /// Lower-case hex of all 32 bytes.
+    pub fn hex(&self) -> String {
+        self.0.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+impl std::fmt::Debug for Key {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Key({})", self.short())
+    }
+}
+
+impl std::fmt::Display for Key {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.short())
+    }
+}
+
+/// Every scene input an operator of the store depends on, resolved (a lattice given by `n`
+/// or by `spacing`, a material by any pair of constants, give the same key when they give the
+/// same operators) and nothing else: loads, receivers, displacements, body forces, time,
+/// outputs, reference, filter levels, de-convolution and the `traction` and
+/// `deconvolution_kernel` options do not enter.
+///
+/// Floats enter by their bits (−0 folded into +0), so the key is exact.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KeyInputs {
+    /// Bumped when the stored payload or the way operators are computed changes.
+    pub operators_version: u32,
+    pub domain_min: [u64; 3],
+    pub domain_max: [u64; 3],
+    pub dims: [usize; 3],
+    pub jitter: u64,
+    /// The jitter seed (0 when there is no jitter: the seed then changes nothing).
+    pub seed: u64,
+    pub kernel: KernelType,
+    /// h = h_over_dx · dx.
+    pub h: u64,
+    pub lambda: u64,
+    pub mu: u64,
+    pub rho: u64,
+    /// The formulation options the stored operators depend on (`traction` and
+    /// `deconvolution_kernel` only shape the per-load-case parts computed at run time).
+    pub variant: Variant,
+    pub volume_factor: VolumeFactor,
+    pub shepard: Shepard,
+    pub boundary: BoundarySection,
+    /// α_f of the filter (0: no filter operator).
+    pub filter_alpha: u64,
+}
+
+/// Version of the operators' definition; part of every key.
+pub const OPERATORS_VERSION: u32 = 1;
+
+fn bits(x: f64) -> u64 {
+    (x + 0.0).to_bits()
+}
+
+impl KeyInputs {
+    /// The inputs of a validated scene.
+    pub fn of(spec: &SceneSpec) -> Result<Self, SceneError> {
+        spec.validate()?;
+        let domain = spec.domain()?;
+        let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
+        let size = domain.size();
+        let dx = (0..3)
+            .map(|i| size[i] / (dims[i] - 1) as f64)
+            .fold(0.0, f64::max);
+        let m = spec.material()?;
+        let jitter = spec.lattice.jitter;
+        Ok(Self {
+            operators_version: OPERATORS_VERSION,
+            domain_min: std::array::from_fn(|i| bits(domain.min[i])),
+            domain_max: std::array::from_fn(|i| bits(domain.max[i])),
+            dims,
+            jitter: bits(jitter),
+            seed: if jitter > 0.0 { spec.lattice.seed } else { 0 },
+            kernel: spec.kernel.kind,
+            h: bits(spec.kernel.h_over_dx * dx),
+            lambda: bits(m.lambda),
+            mu: bits(m.mu),
+            rho: bits(m.rho),
+            variant: spec.formulation.variant,
+            volume_factor: spec.formulation.volume_factor,
+            shepard: spec.formulation.shepard,
+            boundary: spec.boundary,
+            filter_alpha: bits(spec.filter.alpha),
+        })
+    }
+
+    /// The key.
+    pub fn key(&self) -> Key {
+        let bytes = bincode::serde::encode_to_vec(self, bincode::config::standard())
+            .expect("key inputs encode");
+        Key(*blake3::hash(&bytes).as_bytes())
+    }
+}
+
+/// The key of a scene.
+pub fn key_of(spec: &SceneSpec) -> Result<Key, SceneError> {
+    Ok(KeyInputs::of(spec)?.key())
+}
