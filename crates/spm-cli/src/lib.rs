@@ -94,6 +94,13 @@ enum Command {
         quiet: bool,
         #[command(flatten)]
         store: StoreArgs,
+        /// Continue the run in this output directory from its checkpoint (the scene saved
+        /// there; no SCENE or --set).
+        #[arg(long, value_name = "OUT", conflicts_with = "out")]
+        resume: Option<PathBuf>,
+        /// Abort the process right after this step (tests of checkpoint and resume).
+        #[arg(long, hide = true)]
+        abort_after_step: Option<u64>,
     },
     /// Assemble a scene's run operators and save them in the operator store.
     Assemble {
@@ -171,6 +178,8 @@ where
         out: None,
         quiet: false,
         store: StoreArgs::default(),
+        resume: None,
+        abort_after_step: None,
     });
     match command {
         Command::Run {
@@ -178,7 +187,9 @@ where
             out,
             quiet,
             store,
-        } => cmd_run(&scene, out, quiet, &store),
+            resume,
+            abort_after_step,
+        } => cmd_run(&scene, out, quiet, &store, resume, abort_after_step),
         Command::Assemble { scene, store } => cmd_assemble(&scene, &store),
         Command::LambTable {
             out,
@@ -265,8 +276,39 @@ fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     Ok(())
 }
 
-fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool, store: &StoreArgs) -> Result<()> {
-    let (spec, origin) = load_scene(args, &[])?;
+fn cmd_run(
+    args: &SceneArgs,
+    out: Option<PathBuf>,
+    quiet: bool,
+    store: &StoreArgs,
+    resume: Option<PathBuf>,
+    abort_after_step: Option<u64>,
+) -> Result<()> {
+    let (spec, origin, out) = match &resume {
+        Some(dir) => {
+            if args.scene.is_some() || !args.set.is_empty() {
+                anyhow::bail!(
+                    "spm run --resume {}: the run continues with the scene saved there; give no \
+                     SCENE and no --set",
+                    dir.display()
+                );
+            }
+            let path = dir.join("scene.toml");
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!(
+                    "reading {} (is {} a run's output directory?)",
+                    path.display(),
+                    dir.display()
+                )
+            })?;
+            let spec = SceneSpec::parse(&text).with_context(|| format!("in {}", path.display()))?;
+            (spec, path.display().to_string(), Some(dir.clone()))
+        }
+        None => {
+            let (spec, origin) = load_scene(args, &[])?;
+            (spec, origin, out)
+        }
+    };
     let out = out.unwrap_or_else(|| match &args.scene {
         None => PathBuf::from("out/lamb"),
         Some(p) => PathBuf::from("out").join(p.file_stem().unwrap_or(p.as_os_str())),
@@ -286,6 +328,8 @@ fn cmd_run(args: &SceneArgs, out: Option<PathBuf>, quiet: bool, store: &StoreArg
         memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
         quiet,
         store: store.policy(),
+        resume: resume.is_some(),
+        abort_after_step,
     };
     let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
     if !quiet {

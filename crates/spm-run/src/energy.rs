@@ -4,59 +4,87 @@
 //! negative semi-definite. The paper's L is not symmetric, so E is tracked, not expected to
 //! be conserved.
 
+use crate::recorder::Sink;
 use crate::{EnergySummary, RunError};
-use spm_time::{SecondOrderSystem, State};
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use spm_time::State;
+use std::path::Path;
+
+const HEADER: &str = "t,kinetic,potential,total";
 
 pub(crate) struct EnergyLog {
-    path: PathBuf,
-    file: BufWriter<File>,
-    every: u64,
+    sink: Sink,
+    pub(crate) every: u64,
     mass: Vec<f64>,
-    work: Vec<f64>,
+    totals: Vec<f64>,
+}
+
+/// What a checkpoint keeps of an energy log.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct EnergyState {
+    len: u64,
     totals: Vec<f64>,
 }
 
 impl EnergyLog {
-    pub(crate) fn new(path: &Path, every: u64, volume: &[f64], rho: f64) -> Result<Self, RunError> {
-        let f = File::create(path).map_err(|e| RunError::io(path, e))?;
-        let mut file = BufWriter::new(f);
-        writeln!(file, "t,kinetic,potential,total").map_err(|e| RunError::io(path, e))?;
-        let mass: Vec<f64> = volume.iter().flat_map(|&v| [rho * v; 3]).collect();
+    /// A log at `path`; a resumed run passes `create = false` and then `restore`s it.
+    pub(crate) fn new(
+        path: &Path,
+        every: u64,
+        volume: &[f64],
+        rho: f64,
+        create: bool,
+    ) -> Result<Self, RunError> {
         Ok(Self {
-            path: path.to_path_buf(),
-            file,
+            sink: if create {
+                Sink::create(path.to_path_buf(), HEADER)?
+            } else {
+                Sink::placeholder(path.to_path_buf())
+            },
             every,
-            work: vec![0.0; mass.len()],
-            mass,
+            mass: volume.iter().flat_map(|&v| [rho * v; 3]).collect(),
             totals: vec![],
         })
     }
 
-    /// After the step to n + 1 = `s.step` (s.u_prev = uⁿ, s.u = uⁿ⁺¹).
+    pub(crate) fn state(&self) -> EnergyState {
+        EnergyState {
+            len: self.sink.len(),
+            totals: self.totals.clone(),
+        }
+    }
+
+    pub(crate) fn restore(&mut self, path: &Path, st: EnergyState) -> Result<(), RunError> {
+        self.sink = Sink::resume(path.to_path_buf(), st.len)?;
+        self.totals = st.totals;
+        Ok(())
+    }
+
+    /// Whether the step to n + 1 = `step` is sampled.
+    pub(crate) fn due(&self, step: u64) -> bool {
+        (step - 1) % self.every == 0
+    }
+
+    /// After the step to n + 1 = `s.step` (s.u_prev = uⁿ, s.u = uⁿ⁺¹), with `work` = A uⁿ,
+    /// for case q of k (dof-major).
     pub(crate) fn sample(
         &mut self,
-        sys: &dyn SecondOrderSystem,
+        work: &[f64],
         s: &State,
         dt: f64,
+        k: usize,
+        q: usize,
     ) -> Result<(), RunError> {
-        if (s.step - 1) % self.every != 0 {
-            return Ok(());
-        }
-        sys.apply(&s.u_prev, &mut self.work);
         let (mut kin, mut pot) = (0.0, 0.0);
-        for i in 0..self.mass.len() {
-            let v = (s.u[i] - s.u_prev[i]) / dt;
-            kin += 0.5 * self.mass[i] * v * v;
-            pot -= 0.5 * self.mass[i] * s.u[i] * self.work[i];
+        for (i, &m) in self.mass.iter().enumerate() {
+            let j = i * k + q;
+            let v = (s.u[j] - s.u_prev[j]) / dt;
+            kin += 0.5 * m * v * v;
+            pot -= 0.5 * m * s.u[j] * work[j];
         }
         let t = (s.step as f64 - 0.5) * dt;
         self.totals.push(kin + pot);
-        writeln!(self.file, "{t:e},{kin:e},{pot:e},{:e}", kin + pot)
-            .and_then(|_| self.file.flush())
-            .map_err(|e| RunError::io(&self.path, e))
+        self.sink
+            .line(&format!("{t:e},{kin:e},{pot:e},{:e}", kin + pot))
     }
 
     pub(crate) fn summary(&self) -> EnergySummary {

@@ -233,6 +233,10 @@ pub struct RunOptions {
     pub quiet: bool,
     /// The operator store (off by default; the CLI uses the project's store).
     pub store: StorePolicy,
+    /// Continue the run in `out` from its checkpoint.
+    pub resume: bool,
+    /// Abort the process right after this step (tests of checkpoint and resume).
+    pub abort_after_step: Option<u64>,
 }
 
 impl RunOptions {
@@ -245,6 +249,8 @@ impl RunOptions {
             memory_limit: None,
             quiet: false,
             store: StorePolicy::Off,
+            resume: false,
+            abort_after_step: None,
         }
     }
 }
@@ -298,6 +304,17 @@ pub struct WallTimes {
     pub outputs: f64,
 }
 
+/// The results of one load case.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct CaseSummary {
+    pub loads: Vec<forcing::LoadReport>,
+    pub receivers: BTreeMap<String, ReceiverSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergySummary>,
+}
+
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -313,7 +330,7 @@ pub struct Summary {
     /// Scalar non-zeros of L (9 per block).
     pub nnz: usize,
     pub nnz_blocks: usize,
-    /// Bytes of all assembled operators.
+    /// Bytes of all operators the run holds.
     pub operator_bytes: usize,
     pub dt: f64,
     pub dt_critical: f64,
@@ -321,16 +338,25 @@ pub struct Summary {
     pub critical: critical::Critical,
     pub steps: u64,
     pub duration: f64,
+    /// Load cases stepped together.
+    pub load_cases: usize,
+    /// The checkpoint step a resumed run continued from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumed_from_step: Option<u64>,
     pub wall_seconds: WallTimes,
     pub peak_memory_bytes: Option<u64>,
-    pub loads: Vec<forcing::LoadReport>,
     /// Where the operators came from.
     pub operators: OperatorSource,
+    /// The single load case's results (empty with `[[cases]]`).
+    pub loads: Vec<forcing::LoadReport>,
     pub receivers: BTreeMap<String, ReceiverSummary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<EnergySummary>,
+    /// With `[[cases]]`: each case's results by name.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub cases: BTreeMap<String, CaseSummary>,
 }
 
 /// The discrete energy over the run (`output.energy_every > 0`).
@@ -355,13 +381,83 @@ fn write_text(path: &Path, text: &str) -> Result<(), RunError> {
     std::fs::write(path, text).map_err(|e| RunError::io(path, e))
 }
 
-/// Runs a scene; outputs go to `opts.out`. On divergence the receivers recorded so far and a
-/// `summary.json` with `status = "diverged"` are kept, and the error says where it happened.
+/// One load case of a run: what it adds, and where its outputs go.
+struct CaseRun {
+    name: String,
+    dir: PathBuf,
+    spec: SceneSpec,
+    load_reports: Vec<forcing::LoadReport>,
+    snapped: Vec<spm_scene::spec::SnappedReceiver>,
+    deconvolution: Option<spm_core::ComponentOperator>,
+    rec: recorder::Recorder,
+    energy: Option<energy::EnergyLog>,
+}
+
+/// A run's checkpoint (`OUT/checkpoint.bin`, the store's checked format with its own magic
+/// number): everything needed to continue bit-identically.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Checkpoint {
+    scene_hash: [u8; 32],
+    operator_key: [u8; 32],
+    base_dir: PathBuf,
+    dt: f64,
+    step: u64,
+    u_prev: Vec<f64>,
+    u: Vec<f64>,
+    recorders: Vec<recorder::RecorderState>,
+    energy: Vec<Option<energy::EnergyState>>,
+}
+
+fn scene_hash(spec: &SceneSpec) -> [u8; 32] {
+    *blake3::hash(spec.to_toml().as_bytes()).as_bytes()
+}
+
+/// The file name of a run's checkpoint.
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
+fn checkpoint_key(hash: &[u8; 32]) -> spm_store::Key {
+    spm_store::Key(*hash)
+}
+
+/// Runs a scene; outputs go to `opts.out` (with `[[cases]]`, each case's to `OUT/NAME/`).
+/// On divergence the receivers recorded so far and a `summary.json` with
+/// `status = "diverged"` are kept, and the error says where it happened. With
+/// `opts.resume`, continues the run in `opts.out` from its checkpoint, with the scene saved
+/// there.
 pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     spec.validate()?;
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
-    write_text(&out.join("scene.toml"), &spec.to_toml())?;
+    let resume: Option<Checkpoint> = if opts.resume {
+        let path = out.join(CHECKPOINT_FILE);
+        let bytes = std::fs::read(&path).map_err(|e| RunError::io(&path, e))?;
+        let hash = scene_hash(spec);
+        let (_, ck): (_, Checkpoint) = spm_store::format::decode_as(
+            &spm_store::format::CHECKPOINT_MAGIC,
+            &bytes,
+            &checkpoint_key(&hash),
+            u64::MAX,
+        )
+        .map_err(|e| RunError::Input {
+            key: "--resume".into(),
+            message: match e {
+                spm_store::FormatError::KeyMismatch { .. } => format!(
+                    "{} belongs to another scene than {} (the scene was changed since the \
+                     checkpoint was written); refusing to resume",
+                    path.display(),
+                    out.join("scene.toml").display()
+                ),
+                e => format!("{}: {e}", path.display()),
+            },
+        })?;
+        Some(ck)
+    } else {
+        write_text(&out.join("scene.toml"), &spec.to_toml())?;
+        None
+    };
+    let base_dir = resume
+        .as_ref()
+        .map_or(opts.base_dir.clone(), |c| c.base_dir.clone());
     let material = spec.material()?;
     let mut wall = WallTimes::default();
 
@@ -377,33 +473,22 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         opts.quiet,
     )?;
     wall.assembly = t0.elapsed().as_secs_f64();
+    let key = spm_store::key_of(spec)?;
+    if let Some(ck) = &resume {
+        if ck.operator_key != key.0 {
+            return Err(RunError::Input {
+                key: "--resume".into(),
+                message: format!(
+                    "the checkpoint was written with operators of key {}, this scene's key is \
+                     {key}; refusing to resume",
+                    spm_store::Key(ck.operator_key)
+                ),
+            });
+        }
+    }
     let local = LocalContext::new(spec, &particles, &ops, opts.par)?;
-    let (terms, load_reports) = forcing::forcing(spec, &particles, &ops, &local, &opts.base_dir)?;
-    let prescribed = match &ops.prescribed {
-        None => None,
-        Some(points) => {
-            let mut terms = Vec::new();
-            for (k, g) in spec.displacements.iter().enumerate() {
-                let f = time_function::TimeFunction::from_spec(
-                    &g.time,
-                    &opts.base_dir,
-                    &format!("displacements[{k}].time"),
-                )?;
-                terms.push((local.eq30_factors(points, g.face), g.displacement, f));
-            }
-            Some(system::Prescribed {
-                points: points.clone(),
-                terms,
-            })
-        }
-    };
-    let snapped = snap_receivers(&particles, &spec.receivers);
-    let deconvolution = match spec.deconvolution.method {
-        DeconvolutionMethod::None => None,
-        DeconvolutionMethod::Eq38 => {
-            Some(local.deconvolution_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>()))
-        }
-    };
+    let cases_specs = spec.load_cases();
+    let k = cases_specs.len();
 
     let t1 = Instant::now();
     let crit = critical::critical_step(&ops.system, material.rho, 1e-4, 400, opts.par);
@@ -425,20 +510,122 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             message: "the operator is zero, so no critical step bounds Δt; give time.dt".into(),
         });
     }
+    if let Some(ck) = &resume {
+        if ck.dt.to_bits() != dt.to_bits() {
+            return Err(RunError::Input {
+                key: "--resume".into(),
+                message: format!(
+                    "the checkpoint's time step {:e} differs from this run's {dt:e}",
+                    ck.dt
+                ),
+            });
+        }
+    }
     let last_row = (spec.time.duration / dt).ceil() as i64;
     let steps = last_row as u64 + 2;
-    let operator_bytes = ops.bytes() + deconvolution.as_ref().map_or(0, |f| f.bytes());
+
+    let mut terms = Vec::with_capacity(k);
+    let mut cases: Vec<CaseRun> = Vec::with_capacity(k);
+    for (q, (name, cs)) in cases_specs.into_iter().enumerate() {
+        let dir = if name.is_empty() {
+            out.clone()
+        } else {
+            out.join(&name)
+        };
+        let (forcing, load_reports) = forcing::forcing(&cs, &particles, &ops, &local, &base_dir)?;
+        let prescribed = match &ops.prescribed {
+            None => None,
+            Some(points) => {
+                let mut t = Vec::new();
+                for (j, g) in cs.displacements.iter().enumerate() {
+                    let f = time_function::TimeFunction::from_spec(
+                        &g.time,
+                        &base_dir,
+                        &format!("displacements[{j}].time"),
+                    )?;
+                    t.push((local.eq30_factors(points, g.face), g.displacement, f));
+                }
+                Some(system::Prescribed {
+                    points: points.clone(),
+                    terms: t,
+                })
+            }
+        };
+        terms.push(system::CaseTerms {
+            forcing,
+            prescribed,
+        });
+        let snapped = snap_receivers(&particles, &cs.receivers);
+        let deconvolution = match cs.deconvolution.method {
+            DeconvolutionMethod::None => None,
+            DeconvolutionMethod::Eq38 => Some(
+                local.deconvolution_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>()),
+            ),
+        };
+        std::fs::create_dir_all(&dir).map_err(|e| RunError::io(&dir, e))?;
+        let mut rec = recorder::Recorder::new(
+            &dir.join("receivers"),
+            snapped.clone(),
+            deconvolution.as_ref(),
+            cs.output.record_every,
+            last_row,
+            dt,
+            k,
+            q,
+            resume.is_none(),
+        )?;
+        let mut energy = match cs.output.energy_every {
+            0 => None,
+            every => Some(energy::EnergyLog::new(
+                &dir.join("energy.csv"),
+                every,
+                &ops.weights.volume,
+                material.rho,
+                resume.is_none(),
+            )?),
+        };
+        if let Some(ck) = &resume {
+            let st = ck
+                .recorders
+                .get(q)
+                .cloned()
+                .ok_or_else(|| RunError::Input {
+                    key: "--resume".into(),
+                    message: "the checkpoint has fewer load cases than the scene".into(),
+                })?;
+            rec.restore(&dir.join("receivers"), st)?;
+            if let (Some(e), Some(Some(st))) = (energy.as_mut(), ck.energy.get(q)) {
+                e.restore(&dir.join("energy.csv"), st.clone())?;
+            }
+        }
+        cases.push(CaseRun {
+            name,
+            dir,
+            spec: cs,
+            load_reports,
+            snapped,
+            deconvolution,
+            rec,
+            energy,
+        });
+    }
+    let operator_bytes = ops.bytes()
+        + cases
+            .iter()
+            .map(|c| c.deconvolution.as_ref().map_or(0, |f| f.bytes()))
+            .sum::<usize>();
     if !opts.quiet {
         eprintln!(
             "spm run: {} particles ({} boundary), dx = {}, h = {}; L: {} blocks ({:.1} MB of \
-             operators); obtained in {:.2} s",
+             operators); obtained in {:.2} s; {k} load case{}",
             particles.len(),
             particles.boundary.len(),
             particles.dx(),
             ops.h,
             ops.system.nnz_blocks(),
             operator_bytes as f64 / 1e6,
-            wall.assembly
+            wall.assembly,
+            if k == 1 { "" } else { "s" }
         );
         eprintln!(
             "  critical step {:.4e} (max|eig(L/rho)| = {:.4e} by {} power iterations, \
@@ -454,106 +641,190 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         );
     }
 
-    let mut rec = recorder::Recorder::new(
-        &out.join("receivers"),
-        snapped.clone(),
-        deconvolution.as_ref(),
-        spec.output.record_every,
-        last_row,
-        dt,
-    )?;
-    let sys = OperatorSystem::new(
-        &ops,
-        material.rho,
-        &terms,
-        spec.filter.levels,
-        prescribed.as_ref(),
-        opts.par,
-    );
+    let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par);
     let n = sys.dofs();
-    let mut energy = match spec.output.energy_every {
-        0 => None,
-        every => Some(energy::EnergyLog::new(
-            &out.join("energy.csv"),
-            every,
-            &ops.weights.volume,
-            material.rho,
-        )?),
-    };
-
     let t2 = Instant::now();
     let bar = progress_bar(steps, opts.quiet);
     let mut cd = CentralDifference::new(dt, n);
-    let mut state = cd.start(&sys, vec![0.0; n], &vec![0.0; n]);
-    rec.push(-1, &state.u_prev)?;
+    let (mut state, first) = match resume {
+        Some(ck) => {
+            if ck.u.len() != n || ck.u_prev.len() != n {
+                return Err(RunError::Input {
+                    key: "--resume".into(),
+                    message: "the checkpoint's state does not fit the scene".into(),
+                });
+            }
+            let step = ck.step;
+            (
+                spm_time::State {
+                    u_prev: ck.u_prev,
+                    u: ck.u,
+                    t: step as f64 * dt,
+                    step,
+                },
+                step + 1,
+            )
+        }
+        None => {
+            let s = cd.start(&sys, vec![0.0; n], &vec![0.0; n]);
+            for c in &mut cases {
+                c.rec.push(-1, &s.u_prev)?;
+            }
+            (s, 1)
+        }
+    };
+    let resumed_from_step = (first > 1).then_some(first - 1);
+    let mut work = vec![
+        0.0;
+        if cases.iter().any(|c| c.energy.is_some()) {
+            n
+        } else {
+            0
+        }
+    ];
+    let mut last_checkpoint = Instant::now();
     let mut failure = None;
-    for k in 1..=steps {
+    for step_no in first..=steps {
         if let Err(StepError::Diverged {
             step, dof, value, ..
         }) = cd.step(&sys, &mut state)
         {
-            let a = dof / 3;
+            let unknown = dof / k;
+            let a = unknown / 3;
             let x = particles.positions[a];
             failure = Some(RunError::Diverged {
                 step,
                 t: state.t,
                 particle: a,
-                component: dof % 3,
+                component: unknown % 3,
                 position: [x.x, x.y, x.z],
                 value,
                 out: out.clone(),
             });
             break;
         }
-        rec.push(k as i64 - 1, &state.u_prev)?;
-        if let Some(e) = energy.as_mut() {
-            e.sample(&sys, &state, dt)?;
+        for c in &mut cases {
+            c.rec.push(step_no as i64 - 1, &state.u_prev)?;
         }
-        if k % 16 == 0 {
-            bar.set_position(k);
+        if cases
+            .iter()
+            .any(|c| c.energy.as_ref().is_some_and(|e| e.due(state.step)))
+        {
+            sys.apply(&state.u_prev, &mut work);
+            for (q, c) in cases.iter_mut().enumerate() {
+                if let Some(e) = c.energy.as_mut() {
+                    if e.due(state.step) {
+                        e.sample(&work, &state, dt, k, q)?;
+                    }
+                }
+            }
+        }
+        let o = &spec.output;
+        let due = (o.checkpoint_every > 0 && step_no % o.checkpoint_every == 0)
+            || (o.checkpoint_minutes > 0.0
+                && last_checkpoint.elapsed().as_secs_f64() >= 60.0 * o.checkpoint_minutes);
+        if due && step_no < steps {
+            let ck = Checkpoint {
+                scene_hash: scene_hash(spec),
+                operator_key: key.0,
+                base_dir: base_dir.clone(),
+                dt,
+                step: state.step,
+                u_prev: state.u_prev.clone(),
+                u: state.u.clone(),
+                recorders: cases.iter().map(|c| c.rec.state()).collect(),
+                energy: cases
+                    .iter()
+                    .map(|c| c.energy.as_ref().map(|e| e.state()))
+                    .collect(),
+            };
+            let bytes = spm_store::format::encode_as(
+                &spm_store::format::CHECKPOINT_MAGIC,
+                &checkpoint_key(&ck.scene_hash),
+                &ck,
+            );
+            spm_store::write_atomic(&out.join(CHECKPOINT_FILE), &bytes).map_err(|e| {
+                RunError::Input {
+                    key: "output.checkpoint_every".into(),
+                    message: e.to_string(),
+                }
+            })?;
+            last_checkpoint = Instant::now();
+        }
+        if opts.abort_after_step == Some(step_no) {
+            // A simulated crash (tests of checkpoint and resume): no clean-up at all.
+            std::process::abort();
+        }
+        if step_no % 16 == 0 {
+            bar.set_position(step_no);
         }
     }
     bar.finish_and_clear();
     wall.stepping = t2.elapsed().as_secs_f64();
 
     let t3 = Instant::now();
-    let reference = match spec.reference.kind {
-        ReferenceKind::None => None,
-        ReferenceKind::Lamb => Some(reference::lamb(spec, &rec, &out.join("analytic"))?),
-        ReferenceKind::PlaneWave => Some(reference::plane_wave(spec, &rec, &out.join("analytic"))?),
-    };
+    let mut references = Vec::with_capacity(k);
+    for c in &cases {
+        references.push(match c.spec.reference.kind {
+            ReferenceKind::None => None,
+            ReferenceKind::Lamb => Some(reference::lamb(&c.spec, &c.rec, &c.dir.join("analytic"))?),
+            ReferenceKind::PlaneWave => Some(reference::plane_wave(
+                &c.spec,
+                &c.rec,
+                &c.dir.join("analytic"),
+            )?),
+        });
+    }
     wall.reference = t3.elapsed().as_secs_f64();
 
     let t4 = Instant::now();
     let window = spec.reference.window_end.unwrap_or(6.0);
-    let mut receivers = BTreeMap::new();
-    for (r, s) in snapped.iter().zip(&rec.series) {
-        let exact = reference.as_ref().and_then(|x| x.get(&r.name));
-        let c = reference.as_ref().map_or(2, |x| x.component);
-        let reflected = reference
-            .as_ref()
-            .and_then(|x| x.reflected.get(&r.name).copied());
-        receivers.insert(
-            r.name.clone(),
-            ReceiverSummary {
-                particle: r.particle,
-                requested: r.requested,
-                position: r.position,
-                distance: r.distance,
-                component: reference.as_ref().map(|x| ["x", "y", "z"][x.component]),
-                metrics: exact.map(|e| metrics(&s.main, e, c, window, reflected)),
-                smoothed: match (exact, &s.smoothed) {
-                    (Some(e), Some(sm)) => Some(metrics(sm, e, c, window, reflected)),
-                    _ => None,
+    let mut case_summaries = BTreeMap::new();
+    for (c, reference) in cases.iter().zip(&references) {
+        let mut receivers = BTreeMap::new();
+        for (r, s) in c.snapped.iter().zip(&c.rec.series) {
+            let exact = reference.as_ref().and_then(|x| x.get(&r.name));
+            let comp = reference.as_ref().map_or(2, |x| x.component);
+            let reflected = reference
+                .as_ref()
+                .and_then(|x| x.reflected.get(&r.name).copied());
+            receivers.insert(
+                r.name.clone(),
+                ReceiverSummary {
+                    particle: r.particle,
+                    requested: r.requested,
+                    position: r.position,
+                    distance: r.distance,
+                    component: reference.as_ref().map(|x| ["x", "y", "z"][x.component]),
+                    metrics: exact.map(|e| metrics(&s.main, e, comp, window, reflected)),
+                    smoothed: match (exact, &s.smoothed) {
+                        (Some(e), Some(sm)) => Some(metrics(sm, e, comp, window, reflected)),
+                        _ => None,
+                    },
                 },
+            );
+        }
+        if spec.output.plots && failure.is_none() {
+            figures::receiver_figures(&c.dir, &c.rec, reference.as_ref())?;
+        }
+        case_summaries.insert(
+            c.name.clone(),
+            CaseSummary {
+                loads: c.load_reports.clone(),
+                receivers,
+                reference: reference.as_ref().map(|r| {
+                    match r.kind {
+                        "lamb" => "lamb (Pekeris 1955, nu = 1/4, integrated over the patch)",
+                        _ => "plane_wave (d'Alembert)",
+                    }
+                    .to_string()
+                }),
+                energy: c.energy.as_ref().map(|e| e.summary()),
             },
         );
     }
-    if spec.output.plots && failure.is_none() {
-        figures::receiver_figures(out, &rec, reference.as_ref())?;
-    }
     wall.outputs = t4.elapsed().as_secs_f64();
-    let summary = Summary {
+    let common = |main: CaseSummary, cases: BTreeMap<String, CaseSummary>| Summary {
         status: if failure.is_some() {
             "diverged".into()
         } else {
@@ -574,15 +845,27 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         critical: crit,
         steps: state.step,
         duration: spec.time.duration,
-        wall_seconds: wall,
+        load_cases: k,
+        resumed_from_step,
+        wall_seconds: wall.clone(),
         peak_memory_bytes: peak_memory(),
-        loads: load_reports,
-        operators: source,
-        receivers,
-        reference: reference
-            .as_ref()
-            .map(|_| "lamb (Pekeris 1955, nu = 1/4)".into()),
-        energy: energy.map(|e| e.summary()),
+        operators: source.clone(),
+        loads: main.loads,
+        receivers: main.receivers,
+        reference: main.reference,
+        energy: main.energy,
+        cases,
+    };
+    let summary = if k == 1 && cases[0].name.is_empty() {
+        let main = case_summaries.remove("").expect("the single case");
+        common(main, BTreeMap::new())
+    } else {
+        for c in &cases {
+            let s = common(case_summaries[&c.name].clone(), BTreeMap::new());
+            let json = serde_json::to_string_pretty(&s).expect("the summary serialises");
+            write_text(&c.dir.join("summary.json"), &(json + "\n"))?;
+        }
+        common(CaseSummary::default(), case_summaries)
     };
     let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
     write_text(&out.join("summary.json"), &(json + "\n"))?;

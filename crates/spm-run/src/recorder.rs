@@ -23,14 +23,25 @@ pub type Row = [f64; 7];
 /// The CSV header of receiver files.
 pub const HEADER: &str = "t,ux,uy,uz,vx,vy,vz";
 
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Level {
     n: i64,
     raw: Vec<[f64; 3]>,
     dec: Option<Vec<[f64; 3]>>,
 }
 
+/// What a checkpoint keeps of a recorder: its window of levels, the lengths of its files
+/// and the rows recorded so far.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RecorderState {
+    window: Vec<Level>,
+    lengths: Vec<(u64, Option<u64>)>,
+    main: Vec<Vec<Row>>,
+    smoothed: Vec<Option<Vec<Row>>>,
+}
+
 /// Recorded series of one receiver.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Series {
     /// De-convolved rows when de-convolution is on, else the raw rows.
     pub main: Vec<Row>,
@@ -38,25 +49,68 @@ pub struct Series {
     pub smoothed: Option<Vec<Row>>,
 }
 
-struct Sink {
+/// A CSV file written line by line and flushed after each, with its length kept.
+pub(crate) struct Sink {
     path: PathBuf,
     file: BufWriter<File>,
+    len: u64,
 }
 
 impl Sink {
-    fn create(path: PathBuf) -> Result<Self, RunError> {
+    pub(crate) fn create(path: PathBuf, header: &str) -> Result<Self, RunError> {
         let f = File::create(&path).map_err(|e| RunError::io(&path, e))?;
         let mut s = Sink {
             path,
             file: BufWriter::new(f),
+            len: 0,
         };
-        s.line(HEADER)?;
+        s.line(header)?;
         Ok(s)
     }
-    fn line(&mut self, text: &str) -> Result<(), RunError> {
+    /// Reopens a file written by an interrupted run, cut back to `len` bytes.
+    pub(crate) fn resume(path: PathBuf, len: u64) -> Result<Self, RunError> {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .map_err(|e| RunError::io(&path, e))?;
+        let found = f.metadata().map_err(|e| RunError::io(&path, e))?.len();
+        if found < len {
+            return Err(RunError::Input {
+                key: "--resume".into(),
+                message: format!(
+                    "{} has {found} bytes, fewer than the {len} the checkpoint recorded",
+                    path.display()
+                ),
+            });
+        }
+        f.set_len(len).map_err(|e| RunError::io(&path, e))?;
+        let mut file = BufWriter::new(f);
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::Start(len))
+            .map_err(|e| RunError::io(&path, e))?;
+        Ok(Sink { path, file, len })
+    }
+    pub(crate) fn line(&mut self, text: &str) -> Result<(), RunError> {
         writeln!(self.file, "{text}")
             .and_then(|_| self.file.flush())
-            .map_err(|e| RunError::io(&self.path, e))
+            .map_err(|e| RunError::io(&self.path, e))?;
+        self.len += text.len() as u64 + 1;
+        Ok(())
+    }
+    pub(crate) fn len(&self) -> u64 {
+        self.len
+    }
+    /// A sink to be replaced by [`Sink::resume`] (writes go to a closed sink-hole).
+    pub(crate) fn placeholder(path: PathBuf) -> Self {
+        let f = File::options()
+            .append(true)
+            .open("/dev/null")
+            .expect("/dev/null opens");
+        Sink {
+            path,
+            file: BufWriter::new(f),
+            len: 0,
+        }
     }
 }
 
@@ -74,12 +128,16 @@ pub struct Recorder {
     every: u64,
     last: i64,
     dt: f64,
+    /// Cases stepped together, and this recorder's case.
+    k: usize,
+    q: usize,
     pub series: Vec<Series>,
 }
 
 impl Recorder {
     /// Files `dir/NAME.csv` (and `NAME.smoothed.csv` with de-convolution) for rows at levels
     /// 0, every, 2·every, … ≤ `last`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         dir: &Path,
         receivers: Vec<SnappedReceiver>,
@@ -87,17 +145,26 @@ impl Recorder {
         every: u64,
         last: i64,
         dt: f64,
+        k: usize,
+        q: usize,
+        create: bool,
     ) -> Result<Self, RunError> {
         std::fs::create_dir_all(dir).map_err(|e| RunError::io(dir, e))?;
         let d_rows = deconvolution.map(|d| receivers.iter().map(|r| d.row(r.particle)).collect());
         let mut sinks = Vec::new();
-        for r in &receivers {
-            let main = Sink::create(dir.join(format!("{}.csv", r.name)))?;
-            let smoothed = match d_rows {
-                Some(_) => Some(Sink::create(dir.join(format!("{}.smoothed.csv", r.name)))?),
-                None => None,
-            };
-            sinks.push((main, smoothed));
+        // Resumed runs open their files in `restore` instead.
+        if create {
+            for r in &receivers {
+                let main = Sink::create(dir.join(format!("{}.csv", r.name)), HEADER)?;
+                let smoothed = match d_rows {
+                    Some(_) => Some(Sink::create(
+                        dir.join(format!("{}.smoothed.csv", r.name)),
+                        HEADER,
+                    )?),
+                    None => None,
+                };
+                sinks.push((main, smoothed));
+            }
         }
         let series = vec![
             Series {
@@ -114,22 +181,69 @@ impl Recorder {
             every,
             last,
             dt,
+            k,
+            q,
             series,
         })
     }
 
-    /// Records the final level `n` of the full displacement `u`; writes the row of level
-    /// n − 1 when it is due.
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> RecorderState {
+        RecorderState {
+            window: self.window.iter().cloned().collect(),
+            lengths: self
+                .sinks
+                .iter()
+                .map(|(m, s)| (m.len(), s.as_ref().map(Sink::len)))
+                .collect(),
+            main: self.series.iter().map(|s| s.main.clone()).collect(),
+            smoothed: self.series.iter().map(|s| s.smoothed.clone()).collect(),
+        }
+    }
+
+    /// Continues from a checkpoint: files cut back to their recorded lengths, window and
+    /// rows restored.
+    pub fn restore(&mut self, dir: &Path, st: RecorderState) -> Result<(), RunError> {
+        if st.lengths.len() != self.receivers.len() || st.main.len() != self.receivers.len() {
+            return Err(RunError::Input {
+                key: "--resume".into(),
+                message: "the checkpoint records other receivers than the scene has".into(),
+            });
+        }
+        self.sinks.clear();
+        for (i, r) in self.receivers.iter().enumerate() {
+            let (m, s) = st.lengths[i];
+            let main = Sink::resume(dir.join(format!("{}.csv", r.name)), m)?;
+            let smoothed = match s {
+                Some(len) => Some(Sink::resume(
+                    dir.join(format!("{}.smoothed.csv", r.name)),
+                    len,
+                )?),
+                None => None,
+            };
+            self.sinks.push((main, smoothed));
+        }
+        self.window = st.window.into_iter().collect();
+        for (i, (m, s)) in st.main.into_iter().zip(st.smoothed).enumerate() {
+            self.series[i] = Series {
+                main: m,
+                smoothed: s,
+            };
+        }
+        Ok(())
+    }
+
+    /// Records the final level `n` of the full displacement `u` (all cases, dof-major);
+    /// writes the row of level n − 1 when it is due.
     pub fn push(&mut self, n: i64, u: &[f64]) -> Result<(), RunError> {
+        let (k, q) = (self.k, self.q);
+        let at = |dof: usize| u[dof * k + q];
         let raw = self
             .receivers
             .iter()
             .map(|r| {
-                [
-                    u[3 * r.particle],
-                    u[3 * r.particle + 1],
-                    u[3 * r.particle + 2],
-                ]
+                let p = 3 * r.particle;
+                [at(p), at(p + 1), at(p + 2)]
             })
             .collect();
         let dec = self.d_rows.as_ref().map(|rows| {
@@ -138,7 +252,7 @@ impl Recorder {
                     let mut s = [0.0; 3];
                     for &(b, w) in row {
                         for i in 0..3 {
-                            s[i] += w[i] * u[3 * b + i];
+                            s[i] += w[i] * at(3 * b + i);
                         }
                     }
                     s

@@ -1,6 +1,11 @@
 //! The assembled operators seen as a [`SecondOrderSystem`]: ü + C u̇ = (L u + B T(t) + f)/ρ,
 //! C the transmitting boundaries' dashpots (eqs. 31–34), filter Φ (eq. 35) after each step,
-//! prescribed displacements (eq. 30) on fixed faces.
+//! prescribed displacements (eq. 30) on fixed faces — for k load cases at once.
+//!
+//! With k cases the unknowns are stored dof-major, unknown `3a + i` of case q at
+//! `(3a + i) k + q`, so each block of L (and each entry of Φ) is read once per step for all
+//! k cases ([`BlockCsr::mul_multi`]); every case is computed with the same operations in the
+//! same order as a run of that case alone, so its results are bit-identical.
 
 use crate::forcing::ForcingTerm;
 use crate::time_function::TimeFunction;
@@ -17,34 +22,46 @@ pub struct Prescribed {
     pub terms: Vec<(Vec<f64>, [f64; 3], TimeFunction)>,
 }
 
-/// The operator system of one scene.
+/// What one load case adds to the operators.
+#[derive(Clone, Debug, Default)]
+pub struct CaseTerms {
+    pub forcing: Vec<ForcingTerm>,
+    pub prescribed: Option<Prescribed>,
+}
+
+/// The operator system of one geometry and k load cases.
 pub struct OperatorSystem<'a> {
     pub system: &'a BlockCsr,
     pub inv_rho: f64,
-    pub forcing: &'a [ForcingTerm],
-    pub dashpot: Option<&'a [f64]>,
+    /// Number of load cases k.
+    pub k: usize,
+    pub cases: &'a [CaseTerms],
+    /// Dashpot coefficients per unknown (3N·k, expanded over the cases).
+    pub dashpot: Option<Vec<f64>>,
     pub filter: Option<(&'a ComponentOperator, FilterLevels)>,
-    pub prescribed: Option<&'a Prescribed>,
     pub par: Par,
 }
 
 impl<'a> OperatorSystem<'a> {
-    /// The system of `ops` with the scene's forcing and prescribed values.
+    /// The system of `ops` with the cases' forcing and prescribed values.
     pub fn new(
         ops: &'a RunOperators,
         rho: f64,
-        forcing: &'a [ForcingTerm],
+        cases: &'a [CaseTerms],
         filter_levels: FilterLevels,
-        prescribed: Option<&'a Prescribed>,
         par: Par,
     ) -> Self {
+        let k = cases.len().max(1);
         Self {
             system: &ops.system,
             inv_rho: 1.0 / rho,
-            forcing,
-            dashpot: ops.dashpot.as_deref(),
+            k,
+            cases,
+            dashpot: ops
+                .dashpot
+                .as_ref()
+                .map(|c| c.iter().flat_map(|&x| std::iter::repeat_n(x, k)).collect()),
             filter: ops.filter.as_ref().map(|f| (f, filter_levels)),
-            prescribed,
             par,
         }
     }
@@ -52,55 +69,61 @@ impl<'a> OperatorSystem<'a> {
 
 impl SecondOrderSystem for OperatorSystem<'_> {
     fn dofs(&self) -> usize {
-        3 * self.system.nrows()
+        3 * self.system.nrows() * self.k
     }
 
     fn apply(&self, u: &[Real], out: &mut [Real]) {
-        self.system.mul_vec(u, out, self.par);
+        self.system.mul_multi(u, out, self.k, self.par);
         if self.inv_rho != 1.0 {
             out.iter_mut().for_each(|x| *x *= self.inv_rho);
         }
     }
 
     fn add_forcing(&self, t: f64, out: &mut [Real]) {
-        for term in self.forcing {
-            let f = term.time.value(t);
-            if f != 0.0 {
-                for &(k, v) in &term.entries {
-                    out[k as usize] += f * v;
+        let k = self.k;
+        for (q, case) in self.cases.iter().enumerate() {
+            for term in &case.forcing {
+                let f = term.time.value(t);
+                if f != 0.0 {
+                    for &(dof, v) in &term.entries {
+                        out[dof as usize * k + q] += f * v;
+                    }
                 }
             }
         }
     }
 
     fn damping(&self) -> Option<&[Real]> {
-        self.dashpot
+        self.dashpot.as_deref()
     }
 
     fn filter(&self, u_next: &mut [Real], u: &mut [Real], scratch: &mut [Real]) {
         let Some((phi, levels)) = self.filter else {
             return;
         };
-        phi.mul_vec3(u_next, scratch, self.par);
+        phi.mul_vec3_multi(u_next, scratch, self.k, self.par);
         u_next.copy_from_slice(scratch);
         if levels == FilterLevels::Both {
-            phi.mul_vec3(u, scratch, self.par);
+            phi.mul_vec3_multi(u, scratch, self.k, self.par);
             u.copy_from_slice(scratch);
         }
     }
 
     fn prescribe(&self, t: f64, u: &mut [Real]) {
-        let Some(p) = self.prescribed else {
-            return;
-        };
-        for (i, &a) in p.points.iter().enumerate() {
-            for c in 0..3 {
-                u[3 * a + c] = 0.0;
-            }
-            for (factors, g, f) in &p.terms {
-                let s = factors[i] * f.value(t);
+        let k = self.k;
+        for (q, case) in self.cases.iter().enumerate() {
+            let Some(p) = &case.prescribed else {
+                continue;
+            };
+            for (i, &a) in p.points.iter().enumerate() {
                 for c in 0..3 {
-                    u[3 * a + c] += s * g[c];
+                    u[(3 * a + c) * k + q] = 0.0;
+                }
+                for (factors, g, f) in &p.terms {
+                    let s = factors[i] * f.value(t);
+                    for c in 0..3 {
+                        u[(3 * a + c) * k + q] += s * g[c];
+                    }
                 }
             }
         }

@@ -88,6 +88,22 @@ pub struct DisplacementSpec {
     pub time: TimeFunctionSpec,
 }
 
+/// One load case of a scene with several (`[[cases]]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    /// File-name safe, unique: the case's outputs go to `OUT/NAME/`.
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub body_forces: Vec<BodyForceSpec>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub displacements: Vec<DisplacementSpec>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub receivers: Vec<ReceiverSpec>,
+}
+
 /// How a receiver position maps to particles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -183,6 +199,13 @@ pub struct OutputSection {
     /// default; each sample costs one extra operator application).
     #[serde(default)]
     pub energy_every: u64,
+    /// Write `OUT/checkpoint.bin` every this many steps (0: never, the default).
+    #[serde(default)]
+    pub checkpoint_every: u64,
+    /// Write `OUT/checkpoint.bin` when this many minutes passed since the last one (0:
+    /// never, the default).
+    #[serde(default)]
+    pub checkpoint_minutes: f64,
 }
 
 fn one_u64() -> u64 {
@@ -198,6 +221,8 @@ impl Default for OutputSection {
             record_every: 1,
             plots: true,
             energy_every: 0,
+            checkpoint_every: 0,
+            checkpoint_minutes: 0.0,
         }
     }
 }
@@ -292,9 +317,94 @@ fn finite3(key: &str, v: &[f64; 3]) -> Result<(), SceneError> {
     }
 }
 
+fn file_name_safe(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+        && !name.starts_with('.')
+}
+
 impl SceneSpec {
+    /// The load cases: the scene itself when it has no `[[cases]]` (name `""`), else one
+    /// scene per case with that case's loads, body forces, displacements and receivers.
+    pub fn load_cases(&self) -> Vec<(String, SceneSpec)> {
+        if self.cases.is_empty() {
+            return vec![(String::new(), self.clone())];
+        }
+        self.cases
+            .iter()
+            .map(|c| {
+                let mut s = self.clone();
+                s.cases.clear();
+                s.loads = c.loads.clone();
+                s.body_forces = c.body_forces.clone();
+                s.displacements = c.displacements.clone();
+                s.receivers = c.receivers.clone();
+                (c.name.clone(), s)
+            })
+            .collect()
+    }
+
     /// Validates the load-case sections against the geometry (called by `validate`).
     pub(crate) fn validate_case(&self) -> Result<(), SceneError> {
+        if self.cases.is_empty() {
+            return self.validate_one_case();
+        }
+        if !(self.loads.is_empty()
+            && self.body_forces.is_empty()
+            && self.displacements.is_empty()
+            && self.receivers.is_empty())
+        {
+            return Err(SceneError::invalid(
+                "cases",
+                format!("{} cases", self.cases.len()),
+                "loads, body_forces, displacements and receivers either at the top level or \
+                 in every [[cases]] entry, not both",
+            ));
+        }
+        for (i, c) in self.cases.iter().enumerate() {
+            if !file_name_safe(&c.name) {
+                return Err(SceneError::invalid(
+                    format!("cases[{i}].name"),
+                    format!("{:?}", c.name),
+                    "a file-name safe name: letters, digits, _, -, . (not leading)",
+                ));
+            }
+            if self.cases[..i].iter().any(|o| o.name == c.name) {
+                return Err(SceneError::invalid(
+                    format!("cases[{i}].name"),
+                    &c.name,
+                    "a name no other case has",
+                ));
+            }
+        }
+        for (i, (_, s)) in self.load_cases().into_iter().enumerate() {
+            s.validate_one_case().map_err(|e| match e {
+                SceneError::Invalid {
+                    key,
+                    value,
+                    expected,
+                } => SceneError::Invalid {
+                    key: if key.starts_with("loads")
+                        || key.starts_with("receivers")
+                        || key.starts_with("body_forces")
+                        || key.starts_with("displacements")
+                    {
+                        format!("cases[{i}].{key}")
+                    } else {
+                        format!("{key} (in case cases[{i}])")
+                    },
+                    value,
+                    expected,
+                },
+                e => e,
+            })?;
+        }
+        Ok(())
+    }
+
+    fn validate_one_case(&self) -> Result<(), SceneError> {
         let domain = self.domain()?;
         let tol = 1e-9 * domain.size().norm();
         let planes = crate::symmetry::planes(&domain, &self.boundary)?;
@@ -454,6 +564,14 @@ impl SceneSpec {
                 "time.safety",
                 t.safety,
                 "a finite number > 0 (fraction of the critical step)",
+            ));
+        }
+        let m = self.output.checkpoint_minutes;
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(SceneError::invalid(
+                "output.checkpoint_minutes",
+                m,
+                "a finite number >= 0 (0: no timed checkpoints)",
             ));
         }
         if self.output.record_every == 0 {

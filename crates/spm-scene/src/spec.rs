@@ -39,6 +39,11 @@ pub struct SceneSpec {
     pub displacements: Vec<DisplacementSpec>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub receivers: Vec<ReceiverSpec>,
+    /// Several load cases on this geometry, stepped together (each with its own loads,
+    /// body forces, displacements and receivers); when given, those top-level lists must be
+    /// empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<CaseSpec>,
     #[serde(default)]
     pub time: TimeSection,
     #[serde(default)]

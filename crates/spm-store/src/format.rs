@@ -17,8 +17,10 @@
 use crate::Key;
 use serde::{de::DeserializeOwned, Serialize};
 
-/// The magic number.
+/// The magic number of operator entries.
 pub const MAGIC: [u8; 8] = *b"SPMOPS\0\x1a";
+/// The magic number of run checkpoints (same layout).
+pub const CHECKPOINT_MAGIC: [u8; 8] = *b"SPMCKPT\x1a";
 /// The current format version.
 pub const FORMAT_VERSION: u32 = 1;
 /// Largest payload ever decoded (bincode's limit), 64 GiB; a smaller limit is passed at
@@ -31,8 +33,8 @@ pub const MAX_PAYLOAD: u64 = 64 << 30;
 pub enum FormatError {
     #[error("the file is empty")]
     Empty,
-    #[error("not an spm operator file (magic number {found:02x?}, expected {MAGIC:02x?})")]
-    BadMagic { found: Vec<u8> },
+    #[error("not an spm file of this kind (magic number {found:02x?}, expected {expected:02x?})")]
+    BadMagic { found: Vec<u8>, expected: Vec<u8> },
     #[error("the file ends inside its header (at byte {at})")]
     TruncatedHeader { at: usize },
     #[error("format version {found}, this spm reads version {FORMAT_VERSION}")]
@@ -60,13 +62,18 @@ pub struct Header {
     pub payload_len: u64,
 }
 
-/// Encodes `value` under `key`.
+/// Encodes `value` under `key` as an operator entry.
 pub fn encode<T: Serialize>(key: &Key, value: &T) -> Vec<u8> {
+    encode_as(&MAGIC, key, value)
+}
+
+/// Encodes `value` under `key` with the magic number `magic`.
+pub fn encode_as<T: Serialize>(magic: &[u8; 8], key: &Key, value: &T) -> Vec<u8> {
     let payload = bincode::serde::encode_to_vec(value, bincode::config::standard())
         .expect("stored values encode");
     let spm = env!("CARGO_PKG_VERSION").as_bytes();
     let mut out = Vec::with_capacity(payload.len() + 128);
-    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(magic);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&(spm.len() as u16).to_le_bytes());
     out.extend_from_slice(spm);
@@ -95,18 +102,29 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// Reads and checks the header; returns it and the payload.
+/// Reads and checks the header of an operator entry; returns it and the payload.
 pub fn split(bytes: &[u8], limit: u64) -> Result<(Header, &[u8]), FormatError> {
+    split_as(&MAGIC, bytes, limit)
+}
+
+/// [`split`] for files with the magic number `expected`.
+pub fn split_as<'a>(
+    expected: &[u8; 8],
+    bytes: &'a [u8],
+    limit: u64,
+) -> Result<(Header, &'a [u8]), FormatError> {
     if bytes.is_empty() {
         return Err(FormatError::Empty);
     }
     let mut r = Reader { bytes, at: 0 };
     let magic = r.take(8).map_err(|_| FormatError::BadMagic {
         found: bytes[..bytes.len().min(8)].to_vec(),
+        expected: expected.to_vec(),
     })?;
-    if magic != MAGIC {
+    if magic != expected {
         return Err(FormatError::BadMagic {
             found: magic.to_vec(),
+            expected: expected.to_vec(),
         });
     }
     let version = u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes"));
@@ -146,13 +164,24 @@ pub fn split(bytes: &[u8], limit: u64) -> Result<(Header, &[u8]), FormatError> {
     ))
 }
 
-/// Checks `bytes` (header, key, size limit, checksum) and decodes the payload.
+/// Checks `bytes` (header, key, size limit, checksum) and decodes the payload of an
+/// operator entry.
 pub fn decode<T: DeserializeOwned>(
     bytes: &[u8],
     expected: &Key,
     limit: u64,
 ) -> Result<(Header, T), FormatError> {
-    let (header, payload) = split(bytes, limit)?;
+    decode_as(&MAGIC, bytes, expected, limit)
+}
+
+/// [`decode`] for files with the magic number `magic`.
+pub fn decode_as<T: DeserializeOwned>(
+    magic: &[u8; 8],
+    bytes: &[u8],
+    expected: &Key,
+    limit: u64,
+) -> Result<(Header, T), FormatError> {
+    let (header, payload) = split_as(magic, bytes, limit)?;
     if header.key != *expected {
         return Err(FormatError::KeyMismatch {
             found: header.key.hex(),
