@@ -162,9 +162,9 @@ fn expect_format(
     case: &str,
 ) {
     match r {
-        Err(StoreError::Format { source, path }) => {
-            assert!(what(&source), "{case}: {source}");
-            assert!(!format!("{source}").is_empty() && path.ends_with("operators.bin"));
+        Err(StoreError::Format { error, path }) => {
+            assert!(what(&error), "{case}: {error}");
+            assert!(!format!("{error}").is_empty() && path.ends_with("operators.bin"));
         }
         Err(e) => panic!("{case}: unexpected error {e}"),
         Ok(Some(_)) => panic!("{case}: a damaged entry was accepted"),

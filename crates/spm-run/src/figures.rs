@@ -13,7 +13,7 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 fn plot_err(path: &Path, e: PlotError) -> RunError {
     RunError::Io {
         path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
+        error: std::io::Error::other(e.to_string()),
     }
 }
 

@@ -48,10 +48,10 @@ pub enum RunError {
     /// A scene input that only a run can check (a CSV table, …).
     #[error("{key}: {message}")]
     Input { key: String, message: String },
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// Δt above the critical step.
     #[error(
@@ -83,10 +83,10 @@ pub enum RunError {
 }
 
 impl RunError {
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+    pub(crate) fn io(path: &Path, error: std::io::Error) -> Self {
         RunError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 }
@@ -871,7 +871,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     write_text(&out.join("summary.json"), &(json + "\n"))?;
     match failure {
         Some(e) => Err(e),
-        None => Ok(summary),
+        None => {
+            // A completed run needs no checkpoint; a stale one would only invite a resume.
+            let _ = std::fs::remove_file(out.join(CHECKPOINT_FILE));
+            Ok(summary)
+        }
     }
 }
 

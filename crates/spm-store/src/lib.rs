@@ -30,13 +30,13 @@ use std::time::Instant;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum StoreError {
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
-    #[error("{}: {source}", path.display())]
-    Format { path: PathBuf, source: FormatError },
+    #[error("{}: {error}", path.display())]
+    Format { path: PathBuf, error: FormatError },
     #[error("{}: the operators do not fit the scene: {why}", path.display())]
     Mismatch { path: PathBuf, why: String },
 }
@@ -101,12 +101,12 @@ impl Store {
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(StoreError::Io { path, source }),
+            Err(error) => return Err(StoreError::Io { path, error }),
         };
         let (header, ops): (_, RunOperators) =
-            format::decode(&bytes, key, limit).map_err(|source| StoreError::Format {
+            format::decode(&bytes, key, limit).map_err(|error| StoreError::Format {
                 path: path.clone(),
-                source,
+                error,
             })?;
         ops.check(particles).map_err(|why| StoreError::Mismatch {
             path: path.clone(),
@@ -132,9 +132,9 @@ impl Store {
         assembly_seconds: f64,
     ) -> Result<PathBuf, StoreError> {
         let dir = self.entry_dir(key);
-        std::fs::create_dir_all(&dir).map_err(|source| StoreError::Io {
+        std::fs::create_dir_all(&dir).map_err(|error| StoreError::Io {
             path: dir.clone(),
-            source,
+            error,
         })?;
         let bytes = format::encode(key, ops);
         let path = self.entry_path(key);
@@ -165,9 +165,9 @@ impl Store {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let io = |source| StoreError::Io {
+    let io = |error| StoreError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     };
     let tmp = path.with_extension(format!(
         "tmp-{}-{}",

@@ -1,0 +1,195 @@
+//! Several load cases stepped together, and checkpoint/resume.
+
+use spm::run::{run, RunOptions};
+use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use std::path::{Path, PathBuf};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("spm-cases-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn geometry() -> Vec<String> {
+    [
+        "lattice.n=9",
+        "domain.max=[4,4,4]",
+        "boundary.z_max=\"fixed\"",
+        "time.duration=3",
+        "output.plots=false",
+        "output.energy_every=3",
+        "reference.kind=\"none\"",
+        "loads=[]",
+        "receivers=[]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+const CASES: &str = r#"cases=[
+  {name="lamb", loads=[{type="traction",face="z_min",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1]}],
+   receivers=[{name="c",position=[2,2,0]},{name="s",position=[3,2,0]}]},
+  {name="shear", loads=[{type="traction",face="z_min",min=[0.3,1.1,0],max=[2.2,3.7,0],traction=[1,0.5,0],time={type="ricker",frequency=1.5}}],
+   body_forces=[{force=[0,0,-0.1],max=[4,4,1]}],
+   receivers=[{name="c",position=[2,2,0]},{name="deep",position=[2,2,2]}]},
+  {name="pull", displacements=[{face="z_max",displacement=[0,0,0.01]}],
+   receivers=[{name="mid",position=[2,2,2]}]}
+]"#;
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = vec![];
+    for sub in ["receivers", ""] {
+        let d = dir.join(sub);
+        let mut names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+            .collect();
+        names.sort();
+        for p in names {
+            v.push((
+                p.strip_prefix(dir).unwrap().display().to_string(),
+                std::fs::read(&p).unwrap(),
+            ));
+        }
+    }
+    v
+}
+
+#[test]
+fn load_cases_stepped_together_equal_each_case_alone_bit_for_bit() {
+    let mut o = geometry();
+    o.push(CASES.into());
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let mut opts = RunOptions::new(tmp("together"));
+    opts.quiet = true;
+    let s = run(&spec, &opts).unwrap();
+    assert_eq!(s.load_cases, 3);
+    assert_eq!(s.cases.len(), 3);
+    for (name, case) in spec.load_cases() {
+        let mut alone = RunOptions::new(tmp(&format!("alone-{name}")));
+        alone.quiet = true;
+        let sa = run(&case, &alone).unwrap();
+        assert_eq!(sa.dt.to_bits(), s.dt.to_bits());
+        let a = files(&alone.out);
+        let b = files(&opts.out.join(&name));
+        assert!(!a.is_empty());
+        assert_eq!(a.len(), b.len(), "{name}");
+        for ((fa, da), (fb, db)) in a.iter().zip(&b) {
+            assert_eq!(fa, fb);
+            assert!(
+                da == db,
+                "case {name}, {fa}: stepping together changed the result"
+            );
+        }
+        assert!(opts.out.join(&name).join("summary.json").exists());
+    }
+}
+
+fn spm_bin() -> &'static str {
+    env!("CARGO_BIN_EXE_spm")
+}
+
+#[test]
+fn a_killed_run_resumes_bit_identically() {
+    let dir = tmp("ckpt");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut o = geometry();
+    o.push(CASES.into());
+    o.push("output.checkpoint_every=7".into());
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, spec.to_toml()).unwrap();
+    let (whole, cut) = (dir.join("whole"), dir.join("cut"));
+    let status = |args: &[&str]| {
+        std::process::Command::new(spm_bin())
+            .args(args)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap()
+    };
+    let sc = scene.to_str().unwrap();
+    assert!(status(&[
+        "run",
+        "--quiet",
+        "--no-store",
+        sc,
+        "--out",
+        whole.to_str().unwrap()
+    ])
+    .success());
+    // Killed after step 17: the checkpoint of step 14 survives, and rows after it exist.
+    let killed = status(&[
+        "run",
+        "--quiet",
+        "--no-store",
+        sc,
+        "--out",
+        cut.to_str().unwrap(),
+        "--abort-after-step",
+        "17",
+    ]);
+    assert!(!killed.success(), "the run was not killed");
+    assert!(cut.join("checkpoint.bin").exists());
+    // A changed scene is refused, with the reason.
+    let original = std::fs::read_to_string(cut.join("scene.toml")).unwrap();
+    let changed = original.replace("duration = 3.0", "duration = 4.0");
+    assert_ne!(changed, original);
+    std::fs::write(cut.join("scene.toml"), &changed).unwrap();
+    let out = std::process::Command::new(spm_bin())
+        .args([
+            "run",
+            "--quiet",
+            "--no-store",
+            "--resume",
+            cut.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        msg.contains("another scene") && msg.contains("refusing"),
+        "{msg}"
+    );
+    std::fs::write(cut.join("scene.toml"), &original).unwrap();
+    // The original scene resumes, bit-identically to the uninterrupted run.
+    assert!(status(&[
+        "run",
+        "--quiet",
+        "--no-store",
+        "--resume",
+        cut.to_str().unwrap()
+    ])
+    .success());
+    for case in ["lamb", "shear", "pull"] {
+        let a = files(&whole.join(case));
+        let b = files(&cut.join(case));
+        assert_eq!(a.len(), b.len());
+        for ((fa, da), (_, db)) in a.iter().zip(&b) {
+            assert!(da == db, "{case}/{fa}: the resumed run differs");
+        }
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["resumed_from_step"], 14);
+    assert!(
+        !cut.join("checkpoint.bin").exists(),
+        "a completed run keeps no checkpoint"
+    );
+    // No checkpoint: a clear error.
+    let out = std::process::Command::new(spm_bin())
+        .args([
+            "run",
+            "--quiet",
+            "--no-store",
+            "--resume",
+            whole.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("checkpoint.bin"));
+}
