@@ -1,6 +1,7 @@
 //! Operators in Matrix Market (`scipy.io.mmread` reads them) and the particle table as CSV.
 
-use crate::OperatorSet;
+use crate::npz::{block_csr_arrays, component_csr_arrays, write_csr_npz, write_npy_f64};
+use crate::{OperatorSet, RunOperators, Weights};
 use spm_core::ComponentOperator;
 use spm_scene::Particles;
 use std::fs::File;
@@ -120,15 +121,103 @@ pub fn export_operators(
         }
         files.push(path);
     }
+    // scipy .npz twins of every matrix.
+    for (name, m) in [
+        ("K", &ops.stiffness),
+        ("Gamma", &ops.boundary),
+        ("L", &ops.system),
+    ] {
+        let (indptr, indices, data) = block_csr_arrays(m);
+        let path = dir.join(format!("{name}.npz"));
+        write_csr_npz(&path, (3 * n, 3 * n), &indptr, &indices, &data)?;
+        files.push(path);
+    }
+    let mut comps = vec![("B", &ops.traction)];
+    if let Some(f) = &ops.filter {
+        comps.push(("filter", f));
+    }
+    if let Some(d) = &ops.deconvolution {
+        comps.push(("deconvolution", d));
+    }
+    for (name, m) in comps {
+        let (shape, indptr, indices, data) = component_csr_arrays(m);
+        let path = dir.join(format!("{name}.npz"));
+        write_csr_npz(&path, shape, &indptr, &indices, &data)?;
+        files.push(path);
+    }
     let path = dir.join("points.csv");
-    write_points(&path, p, ops)?;
+    write_points(&path, p, &ops.weights)?;
+    files.push(path);
+    Ok(files)
+}
+
+/// Writes a geometry's run operators (as held by the operator store) into `dir`: `L` and
+/// `filter` as `.mtx` and `.npz`, `dashpot.npy` (3N, per unit mass), `points.csv`.
+pub fn export_run_operators(
+    dir: &Path,
+    p: &Particles,
+    ops: &RunOperators,
+    scene_toml: &str,
+) -> io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut files = Vec::new();
+    let comment = |what: &str| {
+        format!(
+            "spm {} — {what}\nscene:\n{scene_toml}",
+            env!("CARGO_PKG_VERSION")
+        )
+    };
+    let n = p.len();
+    let path = dir.join("L.mtx");
+    write_matrix_market(
+        &path,
+        3 * n,
+        3 * n,
+        ops.system.nnz(),
+        &comment("system operator L = α(K·V + Γ·A) (eqs. 23, 28-29): ρ ü = L u + B T + f"),
+        ops.system.triplets(),
+    )?;
+    files.push(path);
+    let (indptr, indices, data) = block_csr_arrays(&ops.system);
+    let path = dir.join("L.npz");
+    write_csr_npz(&path, (3 * n, 3 * n), &indptr, &indices, &data)?;
+    files.push(path);
+    if let Some(f) = &ops.filter {
+        let (shape, indptr, indices, data) = component_csr_arrays(f);
+        let path = dir.join("filter.npz");
+        write_csr_npz(&path, shape, &indptr, &indices, &data)?;
+        files.push(path);
+        let path = dir.join("filter.mtx");
+        let triplets: Vec<(usize, usize, f64)> = (0..shape.0)
+            .flat_map(|r| {
+                let (s, e) = (indptr[r] as usize, indptr[r + 1] as usize);
+                (s..e).map(move |q| (r, q))
+            })
+            .map(|(r, q)| (r, indices[q] as usize, data[q]))
+            .collect();
+        write_matrix_market(
+            &path,
+            shape.0,
+            shape.1,
+            triplets.len(),
+            &comment("filter Φ = (1 - α_f) I + α_f N (eq. 35)"),
+            triplets.into_iter(),
+        )?;
+        files.push(path);
+    }
+    if let Some(c) = &ops.dashpot {
+        let path = dir.join("dashpot.npy");
+        write_npy_f64(&path, &[c.len()], c)?;
+        files.push(path);
+    }
+    let path = dir.join("points.csv");
+    write_points(&path, p, &ops.weights)?;
     files.push(path);
     Ok(files)
 }
 
 /// `points.csv`: one row per particle with its weights and facets.
-pub fn write_points(path: &Path, p: &Particles, ops: &OperatorSet) -> io::Result<()> {
-    let w_ = &ops.weights;
+pub fn write_points(path: &Path, p: &Particles, w_: &Weights) -> io::Result<()> {
     let mut w = BufWriter::new(File::create(path)?);
     write!(
         w,

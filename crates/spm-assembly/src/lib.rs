@@ -23,6 +23,7 @@ pub mod export;
 pub mod filter;
 pub mod geometry_factor;
 pub mod kernel;
+pub mod npz;
 mod operator_set;
 pub mod operators;
 pub mod patch;

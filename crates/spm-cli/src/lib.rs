@@ -116,6 +116,12 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out/export")]
         out: PathBuf,
+        /// Assemble and write every operator (K·V, Γ·A, L, B, Φ, D), not only the run
+        /// operators of the store (L, Φ, dashpots, weights).
+        #[arg(long)]
+        full: bool,
+        #[command(flatten)]
+        store: StoreArgs,
     },
     /// Patch tests (translation, rotation, constant strain) per row class and h/dx.
     PatchTest {
@@ -202,7 +208,12 @@ where
             n,
             h_over_dx,
         }),
-        Command::Export { scene, out } => cmd_export(&scene, &out),
+        Command::Export {
+            scene,
+            out,
+            full,
+            store,
+        } => cmd_export(&scene, &out, full, &store),
         Command::PatchTest {
             scene,
             h_over_dx,
@@ -358,22 +369,34 @@ fn cmd_run(
     Ok(())
 }
 
-fn cmd_export(args: &SceneArgs, out: &Path) -> Result<()> {
+fn cmd_export(args: &SceneArgs, out: &Path, full: bool, store: &StoreArgs) -> Result<()> {
     let (spec, origin) = load_scene(args, &[])?;
-    let (p, ops) = assemble_scene(&spec, params(args))?;
-    eprintln!(
-        "assembled {origin}: {} particles ({} boundary), h = {}, {} blocks in L; {:.3} s (neighbours {:.3}, weights {:.3}, operators {:.3})",
-        p.len(),
-        p.boundary.len(),
-        ops.h,
-        ops.system.nnz_blocks(),
-        ops.seconds.iter().sum::<f64>(),
-        ops.seconds[0],
-        ops.seconds[1],
-        ops.seconds[2]
-    );
-    let files = export::export_operators(out, &p, &ops, &spec.to_toml())
-        .with_context(|| format!("writing to {}", out.display()))?;
+    let files = if full {
+        let (p, ops) = assemble_scene(&spec, params(args))?;
+        eprintln!(
+            "assembled {origin}: {} particles ({} boundary), h = {}, {} blocks in L; {:.3} s (neighbours {:.3}, weights {:.3}, operators {:.3})",
+            p.len(),
+            p.boundary.len(),
+            ops.h,
+            ops.system.nnz_blocks(),
+            ops.seconds.iter().sum::<f64>(),
+            ops.seconds[0],
+            ops.seconds[1],
+            ops.seconds[2]
+        );
+        export::export_operators(out, &p, &ops, &spec.to_toml())
+    } else {
+        let (p, ops, src) = spm_run::obtain_operators(&spec, &store.policy(), params(args), false)?;
+        eprintln!(
+            "{origin}: run operators ({}, key {}): {} particles, {} blocks in L",
+            src.source,
+            src.key,
+            p.len(),
+            ops.system.nnz_blocks()
+        );
+        export::export_run_operators(out, &p, &ops, &spec.to_toml())
+    }
+    .with_context(|| format!("writing to {}", out.display()))?;
     for f in files {
         eprintln!("wrote {}", f.display());
     }
