@@ -1,4 +1,5 @@
 //! Scenes shared by the benchmarks: the paper's material on a cube with n points per side.
+#![allow(dead_code)]
 
 use spm::assembly::kernel::CubicSpline;
 use spm::assembly::Discretization;

@@ -36,6 +36,7 @@ pub struct RunOperators {
     /// Φ (eq. 35), when `filter.alpha > 0`.
     pub filter: Option<ComponentOperator>,
     /// Dashpot coefficients per unit mass (eqs. 31–34), 3N, when a face is transmitting.
+    #[serde(with = "spm_core::blob::opt_f64s")]
     pub dashpot: Option<Vec<f64>>,
     /// The particles on fixed faces (eq. 30), when a face is fixed.
     pub prescribed: Option<Vec<usize>>,

@@ -11,16 +11,22 @@ use spm_scene::spec::{Shepard, VolumeFactor};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Weights {
     /// Σ_b W_ab over all neighbours, self included.
+    #[serde(with = "spm_core::blob::f64s")]
     pub kernel_sum: Vec<f64>,
     /// F^V_a (eq. 24) as used by the `volume_factor` option (1 where it does not apply).
+    #[serde(with = "spm_core::blob::f64s")]
     pub fv: Vec<f64>,
     /// V_a = F^V_a / Σ_b W_ab (eq. 25).
+    #[serde(with = "spm_core::blob::f64s")]
     pub volume: Vec<f64>,
     /// F^A_a (eq. 26) of boundary points (0 for interior points).
+    #[serde(with = "spm_core::blob::f64s")]
     pub fa: Vec<f64>,
     /// A_a = F^A_a / (S Σ_{b∈∂Ω} W_ab) (eq. 27) of boundary points (0 for interior points).
+    #[serde(with = "spm_core::blob::f64s")]
     pub area: Vec<f64>,
     /// α_a = 1 / Σ_b W_ab V_b (eq. 29) on the rows the `shepard` option selects, else 1.
+    #[serde(with = "spm_core::blob::f64s")]
     pub alpha: Vec<f64>,
     /// S = h / (h ∫_plane W) = 10h/7 for the cubic spline (eq. 41).
     pub s: f64,

@@ -154,11 +154,41 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
         h_over_dx: Vec<f64>,
     },
+    /// Benchmarks reported as tables and CSV.
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
     /// Print the embedded default scene.
     Scene {
         /// Print the default scene as a TOML file to start from.
         #[arg(long)]
         print_default: bool,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchWhat {
+    /// The operator store: load against assembly, and k load cases stepped together.
+    Store {
+        /// Lattices (points per side) of the default scene.
+        #[arg(long, value_delimiter = ',', default_value = "15,31,63")]
+        sizes: Vec<usize>,
+        /// Values of h/dx.
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.5")]
+        h_over_dx: Vec<f64>,
+        /// Numbers of load cases stepped together.
+        #[arg(long, value_delimiter = ',', default_value = "1,2,4,8")]
+        cases: Vec<usize>,
+        /// Steps timed per measurement.
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Scratch store directory (removed afterwards).
+        #[arg(long, default_value = "out/bench-store/store")]
+        store: PathBuf,
+        /// CSV files are written here.
+        #[arg(long, default_value = "out/bench-store")]
+        out: PathBuf,
     },
 }
 
@@ -220,6 +250,17 @@ where
             json,
             markdown,
         } => cmd_patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
+        Command::Bench {
+            what:
+                BenchWhat::Store {
+                    sizes,
+                    h_over_dx,
+                    cases,
+                    steps,
+                    store,
+                    out,
+                },
+        } => cmd_bench_store(&sizes, &h_over_dx, &cases, steps, &store, &out),
         Command::Scene { print_default } => {
             if !print_default {
                 anyhow::bail!("spm scene: nothing to do; use --print-default");
@@ -366,6 +407,78 @@ fn cmd_run(
             }
         }
     }
+    Ok(())
+}
+
+fn cmd_bench_store(
+    sizes: &[usize],
+    h_over_dx: &[f64],
+    cases: &[usize],
+    steps: usize,
+    store: &Path,
+    out: &Path,
+) -> Result<()> {
+    use spm_run::bench::{case_timings, store_timing};
+    std::fs::create_dir_all(out)?;
+    let mut csv =
+        String::from("n,h_over_dx,particles,blocks,file_bytes,assemble_s,save_s,load_s,speedup\n");
+    let mut md = String::from(
+        "| n | h/dx | particles | L blocks | file MB | assemble s | save s | load s | assemble / load |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for &n in sizes {
+        for &h in h_over_dx {
+            let dir = store.join(format!("n{n}_h{h}"));
+            let t = store_timing(n, h, &dir, 3)?;
+            let _ = std::fs::remove_dir_all(&dir);
+            csv += &format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                t.n,
+                t.h_over_dx,
+                t.particles,
+                t.blocks,
+                t.file_bytes,
+                t.assemble_s,
+                t.save_s,
+                t.load_s,
+                t.speedup
+            );
+            let row = format!(
+                "| {} | {} | {} | {} | {:.1} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
+                t.n,
+                t.h_over_dx,
+                t.particles,
+                t.blocks,
+                t.file_bytes as f64 / 1e6,
+                t.assemble_s,
+                t.save_s,
+                t.load_s,
+                t.speedup
+            );
+            eprint!("{row}");
+            md += &row;
+        }
+    }
+    std::fs::write(out.join("store.csv"), &csv)?;
+    let mut csv2 = String::from("n,h_over_dx,k,step_s,per_case_s,relative\n");
+    md += "\n| n | h/dx | k | s per step (all k) | s per step per case | relative to k = 1 |\n|---|---|---|---|---|---|\n";
+    for &n in sizes {
+        for &h in h_over_dx {
+            for t in case_timings(n, h, cases, steps, Par::Rayon)? {
+                csv2 += &format!(
+                    "{},{},{},{},{},{}\n",
+                    t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
+                );
+                let row = format!(
+                    "| {} | {} | {} | {:.4e} | {:.4e} | {:.3} |\n",
+                    t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
+                );
+                eprint!("{row}");
+                md += &row;
+            }
+        }
+    }
+    std::fs::write(out.join("cases.csv"), &csv2)?;
+    println!("{md}");
     Ok(())
 }
 

@@ -31,8 +31,11 @@ pub struct BlockCsr {
 pub struct BlockCsrParts {
     pub nrows: usize,
     pub ncols: usize,
+    #[serde(with = "crate::blob::usizes")]
     pub row_ptr: Vec<usize>,
+    #[serde(with = "crate::blob::u32s")]
     pub cols: Vec<u32>,
+    #[serde(with = "crate::blob::f64x9s")]
     pub blocks: Vec<[Real; 9]>,
 }
 

@@ -22,8 +22,11 @@ pub struct DiagCsr {
 pub struct DiagCsrParts {
     pub nrows: usize,
     pub ncols: usize,
+    #[serde(with = "crate::blob::usizes")]
     pub row_ptr: Vec<usize>,
+    #[serde(with = "crate::blob::u32s")]
     pub cols: Vec<u32>,
+    #[serde(with = "crate::blob::f64x3s")]
     pub values: Vec<[Real; 3]>,
 }
 

@@ -14,6 +14,7 @@
 //! - [`SplitMix64`]: a tiny seeded generator, so jittered lattices are reproducible
 //!   without pulling a random-number crate into the numerics.
 
+pub mod blob;
 mod block_csr;
 mod component;
 mod diag_csr;

@@ -25,8 +25,11 @@ pub struct ScalarCsr {
 pub struct ScalarCsrParts {
     pub nrows: usize,
     pub ncols: usize,
+    #[serde(with = "crate::blob::usizes")]
     pub row_ptr: Vec<usize>,
+    #[serde(with = "crate::blob::u32s")]
     pub cols: Vec<u32>,
+    #[serde(with = "crate::blob::f64s")]
     pub values: Vec<Real>,
 }
 

@@ -16,6 +16,7 @@
 //! | `OUT/summary.json` | sizes, Δt, wall times, peak memory, load resultants, errors |
 //! | `OUT/vz.png`, `OUT/vz_deconvolution.png` | v_z against the reference (paper Figs. 2–4) |
 
+pub mod bench;
 pub mod critical;
 pub mod figures;
 pub mod forcing;

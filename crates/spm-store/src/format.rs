@@ -8,7 +8,7 @@
 //! | 32 | the key |
 //! | 8 | payload length, u64 LE |
 //! | 32 | BLAKE3 of the payload |
-//! | payload | bincode 2 (standard config, serde) of the stored value, decoded with a limit |
+//! | payload | bincode 2 (standard config, fixed-width integers, serde) of the stored value, decoded with a limit |
 //!
 //! Every field is checked on load, in this order, and the first failure is reported; the
 //! payload is decoded only after its length and checksum match, and decoding goes through
@@ -69,8 +69,7 @@ pub fn encode<T: Serialize>(key: &Key, value: &T) -> Vec<u8> {
 
 /// Encodes `value` under `key` with the magic number `magic`.
 pub fn encode_as<T: Serialize>(magic: &[u8; 8], key: &Key, value: &T) -> Vec<u8> {
-    let payload = bincode::serde::encode_to_vec(value, bincode::config::standard())
-        .expect("stored values encode");
+    let payload = bincode::serde::encode_to_vec(value, config()).expect("stored values encode");
     let spm = env!("CARGO_PKG_VERSION").as_bytes();
     let mut out = Vec::with_capacity(payload.len() + 128);
     out.extend_from_slice(magic);
@@ -79,9 +78,27 @@ pub fn encode_as<T: Serialize>(magic: &[u8; 8], key: &Key, value: &T) -> Vec<u8>
     out.extend_from_slice(spm);
     out.extend_from_slice(&key.0);
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(blake3::hash(&payload).as_bytes());
+    out.extend_from_slice(checksum(&payload).as_bytes());
     out.extend_from_slice(&payload);
     out
+}
+
+/// bincode's standard configuration with fixed-width integers (indices decode as fast as
+/// they are read) and the decode limit.
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard()
+        .with_fixed_int_encoding()
+        .with_limit::<{ MAX_PAYLOAD as usize }>()
+}
+
+/// BLAKE3 of a payload, on all cores for large ones (the same hash either way).
+fn checksum(bytes: &[u8]) -> blake3::Hash {
+    if bytes.len() < 1 << 20 {
+        return blake3::hash(bytes);
+    }
+    let mut h = blake3::Hasher::new();
+    h.update_rayon(bytes);
+    h.finalize()
 }
 
 struct Reader<'a> {
@@ -150,7 +167,7 @@ pub fn split_as<'a>(
             found: rest.len() as u64,
         });
     }
-    if blake3::hash(rest).as_bytes() != &checksum {
+    if self::checksum(rest).as_bytes() != &checksum {
         return Err(FormatError::Checksum);
     }
     Ok((
@@ -188,8 +205,7 @@ pub fn decode_as<T: DeserializeOwned>(
             expected: expected.hex(),
         });
     }
-    let config = bincode::config::standard().with_limit::<{ MAX_PAYLOAD as usize }>();
-    let (value, used) = bincode::serde::decode_from_slice(payload, config)
+    let (value, used) = bincode::serde::decode_from_slice(payload, config())
         .map_err(|e| FormatError::Decode(e.to_string()))?;
     if used != payload.len() {
         return Err(FormatError::Decode(format!(
