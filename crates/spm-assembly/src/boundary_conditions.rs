@@ -12,20 +12,23 @@ use spm_scene::spec::{BoundarySection, FaceType};
 /// support): the weight the paper's traction term (eq. 19, lumped) and the dashpot of
 /// eq. (33) carry at the point itself.
 pub fn lumped_boundary_weight(d: &Discretization, w: &Weights, par: Par) -> Vec<f64> {
+    map_rows(d.particles.len(), par, |a| lumped_weight_of(d, w, a))
+}
+
+/// w_a of one row, summed over its boundary neighbours in neighbour order.
+pub fn lumped_weight_of(d: &Discretization, w: &Weights, a: usize) -> f64 {
     let p = d.particles;
-    map_rows(p.len(), par, |a| {
-        let s: f64 = d
-            .neighbors
-            .of(a)
-            .iter()
-            .filter(|&&b| p.boundary_index[b as usize].is_some())
-            .map(|&b| {
-                let bu = b as usize;
-                d.kernel.value(&(p.positions[a] - p.positions[bu]), d.h) * w.area[bu]
-            })
-            .sum();
-        w.alpha[a] * s
-    })
+    let s: f64 = d
+        .neighbors
+        .of(a)
+        .iter()
+        .filter(|&&b| p.boundary_index[b as usize].is_some())
+        .map(|&b| {
+            let bu = b as usize;
+            d.kernel.value(&(p.positions[a] - p.positions[bu]), d.h) * w.area[bu]
+        })
+        .sum();
+    w.alpha[a] * s
 }
 
 /// The diagonal dashpot coefficients per unit mass, 3N values (eqs. 31–34): for a point on

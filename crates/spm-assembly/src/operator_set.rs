@@ -262,16 +262,7 @@ pub fn assemble(
     let t = Instant::now();
     let n = u.n_real;
     let mut weights = raw.weights;
-    for v in [
-        &mut weights.kernel_sum,
-        &mut weights.fv,
-        &mut weights.volume,
-        &mut weights.fa,
-        &mut weights.area,
-        &mut weights.alpha,
-    ] {
-        v.truncate(n);
-    }
+    weights.truncate(n);
     let dirichlet = raw.dirichlet.map(|d| {
         let keep: Vec<usize> = (0..d.points.len()).filter(|&i| d.points[i] < n).collect();
         Dirichlet {

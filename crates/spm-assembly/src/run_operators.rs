@@ -195,16 +195,7 @@ fn assemble_run_on(
     let (system, filter, dashpot) = match &u {
         None => (system, filter.map(ComponentOperator::Scalar), dashpot),
         Some(u) => {
-            for v in [
-                &mut weights.kernel_sum,
-                &mut weights.fv,
-                &mut weights.volume,
-                &mut weights.fa,
-                &mut weights.area,
-                &mut weights.alpha,
-            ] {
-                v.truncate(n);
-            }
+            weights.truncate(n);
             (
                 sym::fold_block(&system, u),
                 filter.map(|f| ComponentOperator::Diagonal(sym::fold_scalar(&f, u))),
@@ -315,7 +306,7 @@ impl LocalContext {
                 let nb = self.neighbors(&rows);
                 let d = self.disc(&nb);
                 for (&j, &a) in loaded.iter().zip(&rows) {
-                    let w = lumped_weight(&d, &self.weights, a);
+                    let w = bc::lumped_weight_of(&d, &self.weights, a);
                     for i in 0..3 {
                         y[3 * a + i] = w * t[3 * j + i];
                     }
@@ -392,21 +383,4 @@ impl LocalContext {
         }
         bc::eq30_factors(&d, &self.weights, points, &on_face)
     }
-}
-
-/// α_a Σ_{b∈∂Ω} W_ab A_b of one row, summed in neighbour order (as
-/// [`bc::lumped_boundary_weight`] does for all rows).
-fn lumped_weight(d: &Discretization, w: &Weights, a: usize) -> f64 {
-    let p = d.particles;
-    let s: f64 = d
-        .neighbors
-        .of(a)
-        .iter()
-        .filter(|&&b| p.boundary_index[b as usize].is_some())
-        .map(|&b| {
-            let bu = b as usize;
-            d.kernel.value(&(p.positions[a] - p.positions[bu]), d.h) * w.area[bu]
-        })
-        .sum();
-    w.alpha[a] * s
 }

@@ -59,6 +59,20 @@ impl Weights {
             && self.s.is_finite()
     }
 
+    /// Keeps the first `n` particles' weights (the real ones of an unfolded set).
+    pub fn truncate(&mut self, n: usize) {
+        for v in [
+            &mut self.kernel_sum,
+            &mut self.fv,
+            &mut self.volume,
+            &mut self.fa,
+            &mut self.area,
+            &mut self.alpha,
+        ] {
+            v.truncate(n);
+        }
+    }
+
     /// The weights of an unfolded particle set: entry g is entry `source[g]`.
     pub fn expanded(&self, source: &[u32]) -> Self {
         let map = |v: &Vec<f64>| source.iter().map(|&s| v[s as usize]).collect();

@@ -6,32 +6,6 @@ use serde::de::{Error, SeqAccess, Visitor};
 use serde::{Deserializer, Serializer};
 use std::fmt;
 
-struct Bytes;
-
-impl<'de> Visitor<'de> for Bytes {
-    type Value = Vec<u8>;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a byte string")
-    }
-    fn visit_bytes<E: Error>(self, v: &[u8]) -> Result<Vec<u8>, E> {
-        Ok(v.to_vec())
-    }
-    fn visit_byte_buf<E: Error>(self, v: Vec<u8>) -> Result<Vec<u8>, E> {
-        Ok(v)
-    }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<u8>, A::Error> {
-        let mut v = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
-        while let Some(b) = seq.next_element()? {
-            v.push(b);
-        }
-        Ok(v)
-    }
-}
-
-fn bytes<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u8>, D::Error> {
-    d.deserialize_byte_buf(Bytes)
-}
-
 fn chunks<'a, const W: usize, E: Error>(
     b: &'a [u8],
     what: &str,
@@ -43,6 +17,33 @@ fn chunks<'a, const W: usize, E: Error>(
         )));
     }
     Ok(b.chunks_exact(W))
+}
+
+/// Converts the byte string straight into the target vector (borrowed bytes are read in
+/// place, so a slice decoder copies the data once).
+struct Into<T, const W: usize>(fn(&[u8]) -> T, &'static str);
+
+impl<'de, T, const W: usize> Visitor<'de> for Into<T, W> {
+    type Value = Vec<T>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "a byte string of {W}-byte values ({})", self.1)
+    }
+    fn visit_bytes<E: Error>(self, v: &[u8]) -> Result<Vec<T>, E> {
+        Ok(chunks::<W, E>(v, self.1)?.map(self.0).collect())
+    }
+    fn visit_borrowed_bytes<E: Error>(self, v: &'de [u8]) -> Result<Vec<T>, E> {
+        self.visit_bytes(v)
+    }
+    fn visit_byte_buf<E: Error>(self, v: Vec<u8>) -> Result<Vec<T>, E> {
+        self.visit_bytes(&v)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+        let mut v: Vec<u8> = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
+        while let Some(b) = seq.next_element()? {
+            v.push(b);
+        }
+        self.visit_bytes(&v)
+    }
 }
 
 macro_rules! blob {
@@ -57,10 +58,7 @@ macro_rules! blob {
                 s.serialize_bytes(&b)
             }
             pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<$t>, D::Error> {
-                let b = bytes(d)?;
-                Ok(chunks::<$w, D::Error>(&b, stringify!($name))?
-                    .map(|c| $from(c))
-                    .collect())
+                d.deserialize_bytes(Into::<$t, $w>($from, stringify!($name)))
             }
         }
     };

@@ -205,7 +205,7 @@ pub fn decode_as<T: DeserializeOwned>(
             expected: expected.hex(),
         });
     }
-    let (value, used) = bincode::serde::decode_from_slice(payload, config())
+    let (value, used) = bincode::serde::borrow_decode_from_slice(payload, config())
         .map_err(|e| FormatError::Decode(e.to_string()))?;
     if used != payload.len() {
         return Err(FormatError::Decode(format!(
