@@ -284,3 +284,29 @@ fn concurrent_writers_of_one_key_leave_one_valid_file() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+#[test]
+fn an_entry_holds_only_what_the_scene_uses_and_says_why() {
+    let store = Store::new(tmp("minimal"));
+    // No transmitting face, no filter, no fixed face: L and the weights only.
+    let spec = small(&["boundary={}", "filter.alpha=0"]);
+    let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+    assert!(ops.dashpot.is_none() && ops.filter.is_none() && ops.prescribed.is_none());
+    let key = key_of(&spec).unwrap();
+    store.save(&key, &spec, &ops, 0.0).unwrap();
+    let meta: toml::Table = std::fs::read_to_string(store.entry_dir(&key).join("meta.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let built = meta["built"].as_table().unwrap();
+    for part in ["filter", "dashpot", "prescribed"] {
+        assert!(
+            built[part].as_str().unwrap().starts_with("not built"),
+            "{part}"
+        );
+    }
+    // The paper's scene with a fixed face: all three.
+    let spec = small(&["boundary.z_max=\"fixed\""]);
+    let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+    assert!(ops.dashpot.is_some() && ops.filter.is_some() && ops.prescribed.is_some());
+}
