@@ -65,7 +65,10 @@ impl StoreArgs {
     fn store(&self) -> spm_store::Store {
         match &self.store {
             Some(d) => spm_store::Store::new(d),
-            None => spm_store::Store::from_env_or(PROJECT_STORE),
+            None => {
+                let dir = Path::new(PROJECT_STORE);
+                spm_store::Store::from_env_or(dir.canonicalize().unwrap_or(dir.to_path_buf()))
+            }
         }
     }
     fn policy(&self) -> spm_run::StorePolicy {
