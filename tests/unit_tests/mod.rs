@@ -5,6 +5,7 @@ mod export;
 mod operators;
 mod patch_tests;
 mod run;
+mod spectrum;
 mod store;
 mod symmetry;
 mod weights;

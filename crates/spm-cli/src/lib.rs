@@ -7,6 +7,7 @@
 //! scene). [`run`] takes the arguments, so tests call it in-process.
 
 mod lamb_table;
+mod spectrum_cmd;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -157,6 +158,27 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
         h_over_dx: Vec<f64>,
     },
+    /// Spectra of a scene's operator L/ρ: extreme eigenvalue (Arnoldi), critical step, the
+    /// full spectrum and the amplification factor of one step for small scenes.
+    Spectrum {
+        #[command(flatten)]
+        scene: SceneArgs,
+        #[command(flatten)]
+        store: StoreArgs,
+        /// Output directory.
+        #[arg(long, default_value = "out/spectrum")]
+        out: PathBuf,
+    },
+    /// The spectra of the paper's formulation at several h/dx, as a doc page.
+    SpectraReport {
+        #[arg(long, default_value = "docs/spectra")]
+        out: PathBuf,
+        /// Particles per side of the box (dx = 0.5).
+        #[arg(long, default_value_t = 7)]
+        n: usize,
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.2,1.5,2.0")]
+        h_over_dx: Vec<f64>,
+    },
     /// Benchmarks reported as tables and CSV.
     Bench {
         #[command(subcommand)]
@@ -253,6 +275,29 @@ where
             json,
             markdown,
         } => cmd_patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
+        Command::Spectrum { scene, store, out } => {
+            let (spec, origin) = load_scene(&scene, &[])?;
+            let r = spectrum_cmd::spectrum(&spec, &store.policy(), Some(&out))?;
+            eprintln!(
+                "{origin}: {} unknowns; max|eig(L/rho)| = {:.6e} (Arnoldi, dimension {}), dt_c = {:.6e}, dt = {:.6e}{}{}; outputs in {}",
+                r.unknowns,
+                r.lambda_max_abs,
+                r.arnoldi_dimension,
+                r.dt_critical,
+                r.dt,
+                r.full.as_ref().map_or(String::new(), |s| format!(
+                    "; {} complex, {} positive real, {} near zero, growth rate {:.4}",
+                    s.n_complex, s.n_positive_real, s.n_near_zero, s.max_growth_rate
+                )),
+                r.amplification_spectral_radius
+                    .map_or(String::new(), |x| format!("; one step amplifies by {x:.6}")),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::SpectraReport { out, n, h_over_dx } => {
+            spectrum_cmd::spectra_report(&out, n, &h_over_dx)
+        }
         Command::Bench {
             what:
                 BenchWhat::Store {

@@ -22,6 +22,7 @@ pub mod figures;
 pub mod forcing;
 pub mod recorder;
 pub mod reference;
+pub mod spectrum;
 pub mod system;
 pub mod time_function;
 

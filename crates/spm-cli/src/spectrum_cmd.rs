@@ -1,0 +1,228 @@
+//! `spm spectrum` (one scene) and `spm spectra-report` (the baseline doc page).
+
+use anyhow::{Context, Result};
+use spm_plot::{Color, Figure, Panel, Series};
+use spm_run::spectrum::{
+    amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, growth_rate, stats, Eig,
+    SpectrumStats, Tolerances,
+};
+use spm_run::StorePolicy;
+use spm_scene::spec::{DtSpec, SceneSpec, DEFAULT_SCENE_TOML};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Unknowns up to which the full spectrum of L/ρ is computed (dense, O(n³)).
+pub const DENSE_LIMIT: usize = 3000;
+/// Unknowns (3N) up to which the amplification factor of a full step is computed (dense, 6N).
+pub const AMPLIFICATION_LIMIT: usize = 1500;
+
+/// Everything `spm spectrum` reports.
+#[derive(serde::Serialize)]
+pub struct SpectrumReport {
+    pub unknowns: usize,
+    /// Largest |λ| of L/ρ by Arnoldi, and the Krylov dimension it took.
+    pub lambda_max_abs: f64,
+    pub arnoldi_dimension: usize,
+    pub dt_critical: f64,
+    /// The scene's Δt (its `time` policy applied to this Δt_c).
+    pub dt: f64,
+    /// Full-spectrum numbers (when 3N ≤ the dense limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full: Option<SpectrumStats>,
+    /// Spectral radius of one full step at Δt with the scene's filter and dashpots, and
+    /// without the filter (when 3N ≤ the amplification limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplification_spectral_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplification_spectral_radius_no_filter: Option<f64>,
+}
+
+fn radius(v: &[Eig]) -> f64 {
+    v.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max)
+}
+
+/// The spectra of one scene; writes `spectrum.csv`, `spectrum.png`, `amplification.csv`
+/// and `summary.json` into `out` when given.
+pub fn spectrum(
+    spec: &SceneSpec,
+    store: &StorePolicy,
+    out: Option<&Path>,
+) -> Result<SpectrumReport> {
+    let (_, ops, _) = spm_run::obtain_operators(spec, store, Default::default(), true)?;
+    let rho = spec.material()?.rho;
+    let n = 3 * ops.particles;
+    let ((re, im), dim) = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
+    let lambda = re.hypot(im);
+    let dt_c = 2.0 / lambda.sqrt();
+    let dt = match spec.time.dt {
+        DtSpec::Auto(_) => spec.time.safety * dt_c,
+        DtSpec::Fixed(dt) => dt,
+    };
+    let mut report = SpectrumReport {
+        unknowns: n,
+        lambda_max_abs: lambda,
+        arnoldi_dimension: dim,
+        dt_critical: dt_c,
+        dt,
+        full: None,
+        amplification_spectral_radius: None,
+        amplification_spectral_radius_no_filter: None,
+    };
+    let mut full = None;
+    if n <= DENSE_LIMIT {
+        let v = dense_eigenvalues(&ops.system, rho);
+        report.full = Some(stats(&v, Tolerances::default()));
+        full = Some(v);
+    }
+    let mut amp = None;
+    if n <= AMPLIFICATION_LIMIT {
+        let g = amplification_eigenvalues(
+            &ops.system,
+            rho,
+            dt,
+            ops.dashpot.as_deref(),
+            ops.filter.as_ref(),
+        );
+        report.amplification_spectral_radius = Some(radius(&g));
+        if ops.filter.is_some() {
+            let g0 = amplification_eigenvalues(&ops.system, rho, dt, ops.dashpot.as_deref(), None);
+            report.amplification_spectral_radius_no_filter = Some(radius(&g0));
+        }
+        amp = Some(g);
+    }
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir)?;
+        let write = |name: &str, v: &[Eig]| -> Result<()> {
+            let mut s = String::from("re,im\n");
+            for z in v {
+                writeln!(s, "{:e},{:e}", z.0, z.1)?;
+            }
+            std::fs::write(dir.join(name), s).with_context(|| format!("writing {name}"))
+        };
+        if let Some(v) = &full {
+            write("spectrum.csv", v)?;
+            let re: Vec<f64> = v.iter().map(|z| z.0).collect();
+            let im: Vec<f64> = v.iter().map(|z| z.1).collect();
+            let mut fig = Figure::grid(1, 1, 900, 600).title(&format!(
+                "eigenvalues of L/ρ: {} of {} complex, growth rate {:.3}",
+                report.full.as_ref().map_or(0, |s| s.n_complex),
+                v.len(),
+                growth_rate(v)
+            ));
+            fig.add_panel(
+                Panel::new()
+                    .x_label("Re λ")
+                    .y_label("Im λ")
+                    .plot(Series::points("eigenvalues", &re, &im).marker_size(4.0))
+                    .plot(Series::hline(0.0))
+                    .plot(Series::vline(0.0).color(Color::GRAY)),
+            );
+            fig.write_png(dir.join("spectrum.png"))?;
+        }
+        if let Some(g) = &amp {
+            write("amplification.csv", g)?;
+        }
+        std::fs::write(
+            dir.join("summary.json"),
+            serde_json::to_string_pretty(&report)? + "\n",
+        )?;
+    }
+    Ok(report)
+}
+
+/// `spm spectra-report`: the paper's formulation on a small box at several h/dx.
+pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
+    std::fs::create_dir_all(out)?;
+    let side = 0.5 * (n - 1) as f64;
+    let mut md = String::new();
+    writeln!(md, "# Spectra of the paper's formulation\n")?;
+    writeln!(
+        md,
+        "Regenerate: `cargo run --release -- spectra-report --out {} --n {n} --h-over-dx {}`.\n",
+        out.display(),
+        h_over_dx
+            .iter()
+            .map(|h| h.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    )?;
+    writeln!(
+        md,
+        "Scene: the default (paper) scene on the box [0,{side}]³ with {n}³ particles (dx = 0.5, \
+         λ = μ = ρ = 1, the paper's options), every eigenvalue of L/ρ (dense, {} unknowns), and \
+         the amplification factor ρ(G) of one full central-difference step at Δt = 0.5 Δt_c with \
+         the dashpots of the default faces (transmitting but x3 = 0), with and without the filter \
+         α = 0.1. Tolerances relative to max|λ|: complex |Im λ| > 1e-8, positive Re λ > 1e-8, \
+         near zero |λ| < 1e-8. Growth rate: max Re sqrt(λ), the exponential rate of the fastest \
+         undamped mode; ρ(G) > 1 means the scheme grows by that factor per step. These numbers \
+         are the baseline a consistent formulation must beat (6 rigid-body zero modes, no complex \
+         or positive eigenvalue, growth 0).\n",
+        3 * n * n * n
+    )?;
+    writeln!(
+        md,
+        "| h/dx | max\\|λ\\| | Δt_c | complex | positive real | near zero | growth rate max Re√λ | max \\|Im λ\\| | ρ(G), dashpots | ρ(G), dashpots + filter |\n|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    let mut fig = Figure::grid(h_over_dx.len().div_ceil(2), 2, 600, 420)
+        .title("eigenvalues of L/ρ, paper formulation");
+    for &h in h_over_dx {
+        let spec = SceneSpec::parse_with_overrides(
+            DEFAULT_SCENE_TOML,
+            &[
+                format!("lattice.n={n}"),
+                format!("domain.max=[{side},{side},{side}]"),
+                format!("kernel.h_over_dx={h}"),
+                "loads=[]".into(),
+                "receivers=[]".into(),
+                "reference.kind=\"none\"".into(),
+            ],
+        )?;
+        let dir = out.join(format!("h{h}"));
+        let r = spectrum(&spec, &StorePolicy::Off, Some(&dir))?;
+        let s = r
+            .full
+            .as_ref()
+            .expect("a small scene gets its full spectrum");
+        writeln!(
+            md,
+            "| {h} | {:.4} | {:.4} | {} of {} | {} | {} | {:.4} | {:.4} | {} | {} |",
+            s.lambda_max_abs,
+            s.dt_critical,
+            s.n_complex,
+            s.n,
+            s.n_positive_real,
+            s.n_near_zero,
+            s.max_growth_rate,
+            s.max_imag,
+            r.amplification_spectral_radius_no_filter
+                .map_or("—".into(), |x| format!("{x:.6}")),
+            r.amplification_spectral_radius
+                .map_or("—".into(), |x| format!("{x:.6}")),
+        )?;
+        let text = std::fs::read_to_string(dir.join("spectrum.csv"))?;
+        let (mut re, mut im) = (vec![], vec![]);
+        for l in text.lines().skip(1) {
+            let mut it = l.split(',').map(|x| x.parse::<f64>().unwrap_or(f64::NAN));
+            re.push(it.next().unwrap_or(f64::NAN));
+            im.push(it.next().unwrap_or(f64::NAN));
+        }
+        fig.add_panel(
+            Panel::new()
+                .title(&format!("h/dx = {h}"))
+                .x_label("Re λ")
+                .y_label("Im λ")
+                .legend(false)
+                .plot(Series::points("", &re, &im).marker_size(3.0))
+                .plot(Series::hline(0.0)),
+        );
+    }
+    fig.write_png(out.join("spectra.png"))?;
+    writeln!(
+        md,
+        "\n![spectra](spectra.png)\n\nPer h/dx: `h*/spectrum.csv` (`re,im`), `h*/amplification.csv`, \
+         `h*/summary.json`, `h*/spectrum.png`.\n"
+    )?;
+    std::fs::write(out.join("README.md"), &md)?;
+    println!("{md}");
+    Ok(())
+}

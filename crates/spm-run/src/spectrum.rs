@@ -1,0 +1,231 @@
+//! Spectra of the semi-discrete operator A = L/ρ (eq. 23) and of one full time step.
+//!
+//! - [`dense_eigenvalues`]: every eigenvalue (faer's dense non-symmetric eigensolver), for
+//!   systems up to a few thousand unknowns;
+//! - [`arnoldi_extreme`]: the eigenvalue of largest modulus by Arnoldi (modified
+//!   Gram–Schmidt with one re-orthogonalisation, Ritz values from faer), for any size;
+//! - [`stats`]: the numbers that decide stability: Δt_c = 2/sqrt(max|λ|) of central
+//!   differences, complex and positive-real eigenvalues, near-zero modes, and the growth rate
+//!   max Re sqrt(λ) of the undamped scheme's modes e^{st}, s² = λ;
+//! - [`amplification_eigenvalues`]: the eigenvalues of the map (uⁿ, uⁿ⁻¹) → (uⁿ⁺¹, uⁿ) of
+//!   one full step with the dashpots and the filter: the scheme is stable at Δt when their
+//!   largest modulus is ≤ 1.
+
+use faer::Mat;
+use serde::Serialize;
+use spm_core::{BlockCsr, ComponentOperator, Par, SplitMix64};
+
+/// An eigenvalue (re, im).
+pub type Eig = (f64, f64);
+
+fn dense_of(l: &BlockCsr, scale: f64) -> Mat<f64> {
+    let n = 3 * l.nrows();
+    let mut m = Mat::<f64>::zeros(n, n);
+    for (r, c, v) in l.triplets() {
+        m[(r, c)] = v * scale;
+    }
+    m
+}
+
+fn eigvals(m: &Mat<f64>) -> Vec<Eig> {
+    let e = m.eigenvalues().expect("the dense eigensolver converges");
+    let mut v: Vec<Eig> = e.iter().map(|z| (z.re, z.im)).collect();
+    sort(&mut v);
+    v
+}
+
+/// Sorted by real part, then imaginary part (a deterministic order for files and tests).
+fn sort(v: &mut [Eig]) {
+    v.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+}
+
+/// Every eigenvalue of L/ρ (dense; 3N unknowns, O((3N)³) work).
+pub fn dense_eigenvalues(l: &BlockCsr, rho: f64) -> Vec<Eig> {
+    eigvals(&dense_of(l, 1.0 / rho))
+}
+
+/// The eigenvalue of largest modulus of L/ρ by Arnoldi, with the Krylov dimension doubled
+/// from 32 until the largest Ritz modulus changes by less than `tol` (relative) or the
+/// dimension reaches `max_dim` (or 3N, where it is exact).
+pub fn arnoldi_extreme(l: &BlockCsr, rho: f64, tol: f64, max_dim: usize, par: Par) -> (Eig, usize) {
+    let n = 3 * l.nrows();
+    let mut rng = SplitMix64::new(0xa4a0_1d1);
+    let start: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
+    let mut prev: Option<f64> = None;
+    let mut m = 32.min(n);
+    loop {
+        let ritz = arnoldi_ritz(l, rho, &start, m, par);
+        let top = ritz.iter().copied().fold((0.0, 0.0), |b: Eig, z| {
+            if z.0.hypot(z.1) > b.0.hypot(b.1) {
+                z
+            } else {
+                b
+            }
+        });
+        let modulus = top.0.hypot(top.1);
+        let done = prev.is_some_and(|p| ((modulus - p) / modulus).abs() < tol);
+        if done || m >= n.min(max_dim) {
+            return (top, m);
+        }
+        prev = Some(modulus);
+        m = (2 * m).min(n).min(max_dim);
+    }
+}
+
+/// Ritz values of an m-step Arnoldi factorisation of L/ρ from `start`.
+fn arnoldi_ritz(l: &BlockCsr, rho: f64, start: &[f64], m: usize, par: Par) -> Vec<Eig> {
+    let n = start.len();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let norm = |a: &[f64]| dot(a, a).sqrt();
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(m + 1);
+    let s = norm(start);
+    q.push(start.iter().map(|x| x / s).collect());
+    let mut h = Mat::<f64>::zeros(m, m);
+    let mut w = vec![0.0; n];
+    let mut steps = m;
+    for j in 0..m {
+        l.mul_vec(&q[j], &mut w, par);
+        w.iter_mut().for_each(|x| *x /= rho);
+        for _pass in 0..2 {
+            for (i, qi) in q.iter().enumerate() {
+                let c = dot(qi, &w);
+                if i < m {
+                    h[(i, j)] += c;
+                }
+                for (x, y) in w.iter_mut().zip(qi) {
+                    *x -= c * y;
+                }
+            }
+        }
+        let beta = norm(&w);
+        if j + 1 < m {
+            h[(j + 1, j)] = beta;
+        }
+        if beta <= 1e-14 * (1.0 + h[(j, j)].abs()) {
+            // An invariant subspace: its Ritz values are exact eigenvalues.
+            steps = j + 1;
+            break;
+        }
+        q.push(w.iter().map(|x| x / beta).collect());
+    }
+    let hk = Mat::from_fn(steps, steps, |i, j| h[(i, j)]);
+    eigvals(&hk)
+}
+
+/// The eigenvalues of one full step, (uⁿ, uⁿ⁻¹) → (uⁿ⁺¹, uⁿ), with Δt `dt`, dashpots `c`
+/// (per unit mass, 3N) and filter Φ (after the step, new level only):
+/// uⁿ⁺¹ = Φ D⁻¹ [(2I + Δt² A) uⁿ − (I − K) uⁿ⁻¹], K = Δt c/2, D = I + K. Dense, 6N unknowns.
+pub fn amplification_eigenvalues(
+    l: &BlockCsr,
+    rho: f64,
+    dt: f64,
+    c: Option<&[f64]>,
+    filter: Option<&ComponentOperator>,
+) -> Vec<Eig> {
+    let n = 3 * l.nrows();
+    let a = dense_of(l, dt * dt / rho);
+    let k: Vec<f64> = (0..n).map(|i| c.map_or(0.0, |c| 0.5 * dt * c[i])).collect();
+    // Rows of D⁻¹[(2I + Δt²A), −(I − K)].
+    let mut top = Mat::<f64>::zeros(n, 2 * n);
+    for i in 0..n {
+        let d = 1.0 / (1.0 + k[i]);
+        for j in 0..n {
+            top[(i, j)] = d * (a[(i, j)] + if i == j { 2.0 } else { 0.0 });
+        }
+        top[(i, n + i)] = -d * (1.0 - k[i]);
+    }
+    // Φ acting on each component (interleaved).
+    let top = match filter {
+        None => top,
+        Some(f) => {
+            let mut out = Mat::<f64>::zeros(n, 2 * n);
+            for a_ in 0..l.nrows() {
+                for (b, v) in f.row(a_) {
+                    for i in 0..3 {
+                        let (r, s) = (3 * a_ + i, 3 * b + i);
+                        for j in 0..2 * n {
+                            out[(r, j)] += v[i] * top[(s, j)];
+                        }
+                    }
+                }
+            }
+            out
+        }
+    };
+    let g = Mat::from_fn(2 * n, 2 * n, |i, j| {
+        if i < n {
+            top[(i, j)]
+        } else if j == i - n {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    eigvals(&g)
+}
+
+/// Tolerances of [`stats`], relative to max|λ|.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Tolerances {
+    /// |Im λ| above this counts as complex.
+    pub complex: f64,
+    /// Re λ above this counts as positive.
+    pub positive: f64,
+    /// |λ| below this counts as near zero.
+    pub near_zero: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            complex: 1e-8,
+            positive: 1e-8,
+            near_zero: 1e-8,
+        }
+    }
+}
+
+/// The stability numbers of a spectrum of L/ρ.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpectrumStats {
+    pub n: usize,
+    pub lambda_max_abs: f64,
+    pub dt_critical: f64,
+    pub n_complex: usize,
+    pub n_positive_real: usize,
+    pub n_near_zero: usize,
+    /// max Re sqrt(λ): the fastest exponential growth of an undamped mode.
+    pub max_growth_rate: f64,
+    /// The eigenvalue of largest imaginary part.
+    pub max_imag: f64,
+    pub tolerances: Tolerances,
+}
+
+/// max Re sqrt(λ) over a spectrum (principal square root, Re ≥ 0).
+pub fn growth_rate(v: &[Eig]) -> f64 {
+    v.iter()
+        .map(|&(re, im)| {
+            let r = re.hypot(im);
+            ((r + re) / 2.0).max(0.0).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Summary numbers of a full spectrum.
+pub fn stats(v: &[Eig], tol: Tolerances) -> SpectrumStats {
+    let lmax = v.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
+    SpectrumStats {
+        n: v.len(),
+        lambda_max_abs: lmax,
+        dt_critical: 2.0 / lmax.sqrt(),
+        n_complex: v.iter().filter(|z| z.1.abs() > tol.complex * lmax).count(),
+        n_positive_real: v.iter().filter(|z| z.0 > tol.positive * lmax).count(),
+        n_near_zero: v
+            .iter()
+            .filter(|z| z.0.hypot(z.1) < tol.near_zero * lmax)
+            .count(),
+        max_growth_rate: growth_rate(v),
+        max_imag: v.iter().map(|z| z.1.abs()).fold(0.0, f64::max),
+        tolerances: tol,
+    }
+}
