@@ -165,6 +165,12 @@ fn spm_spectrum_writes_the_spectrum_and_its_summary() {
         "lattice.n=5",
         "--set",
         "domain.max=[2,2,2]",
+        "--set",
+        "loads=[]",
+        "--set",
+        "receivers=[]",
+        "--set",
+        "reference.kind=\"none\"",
         "--out",
         out.to_str().unwrap(),
     ])
