@@ -200,3 +200,51 @@ fn spm_spectrum_writes_the_spectrum_and_its_summary() {
     assert_eq!(csv.lines().count(), 1 + 375);
     assert!(out.join("spectrum.png").exists() && out.join("amplification.csv").exists());
 }
+
+#[test]
+fn the_long_wave_limit_of_a_consistent_stencil_is_c_p_and_c_s() {
+    use spm::run::dispersion::{
+        finite_difference_stencil, paper_stencil, point, symbol, Form, DIRECTIONS,
+    };
+    // Navier's equation by second-order finite differences: consistent, so the Bloch
+    // analysis must return c_p and c_s in the long-wave limit (error O((k dx)²): 4e-7 at
+    // 10⁴ points per wavelength).
+    for m in [
+        spm::core::Material::new(1.0, 1.0, 1.0).unwrap(),
+        spm::core::Material::new(3.0, 0.5, 2.0).unwrap(),
+    ] {
+        let st = finite_difference_stencil(&m);
+        for (name, d) in DIRECTIONS {
+            let q = point(&st, &m, &spm::core::Vec3::from(d), 1e4);
+            for (w, r) in [("P", q.p_ratio), ("S1", q.s1_ratio), ("S2", q.s2_ratio)] {
+                assert!((r - 1.0).abs() < 1e-6, "[{name}] {w}: {r}");
+            }
+        }
+    }
+    // The paper's interior stencil carries the constant term K0/dx² of the assembled
+    // operator (the spurious foundation; `interior_lattice_sum_k0`), the difference form none.
+    let m = spm::core::Material::new(1.0, 1.0, 1.0).unwrap();
+    let zero = spm::core::Vec3::zeros();
+    for (h, k0) in [(1.0, -0.05592264160), (1.5, -0.2239405204)] {
+        let s0 = symbol(
+            &paper_stencil(
+                spm::scene::spec::KernelType::CubicSpline,
+                h,
+                &m,
+                Form::Paper,
+            ),
+            &zero,
+        );
+        assert!((s0[(0, 0)] - k0).abs() < 1e-10, "h/dx {h}: {}", s0[(0, 0)]);
+        let d0 = symbol(
+            &paper_stencil(
+                spm::scene::spec::KernelType::CubicSpline,
+                h,
+                &m,
+                Form::Difference,
+            ),
+            &zero,
+        );
+        assert!(d0.norm() < 1e-12, "h/dx {h}: difference form S(0) = {d0}");
+    }
+}

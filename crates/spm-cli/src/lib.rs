@@ -179,6 +179,14 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2,1.5,2.0")]
         h_over_dx: Vec<f64>,
     },
+    /// Bloch-wave dispersion of the interior operator: P and S phase-velocity error vs
+    /// points per wavelength, as a doc page with CSV and PNG.
+    Dispersion {
+        #[arg(long, default_value = "docs/dispersion")]
+        out: PathBuf,
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.2,1.5,2.0")]
+        h_over_dx: Vec<f64>,
+    },
     /// Benchmarks reported as tables and CSV.
     Bench {
         #[command(subcommand)]
@@ -295,6 +303,7 @@ where
             );
             Ok(())
         }
+        Command::Dispersion { out, h_over_dx } => spectrum_cmd::dispersion(&out, &h_over_dx),
         Command::SpectraReport { out, n, h_over_dx } => {
             spectrum_cmd::spectra_report(&out, n, &h_over_dx)
         }

@@ -226,3 +226,114 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
     println!("{md}");
     Ok(())
 }
+
+/// `spm dispersion`: phase-velocity error of P and S waves vs points per wavelength.
+pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
+    use spm_run::dispersion::{paper_stencil, point, Form, DIRECTIONS};
+    std::fs::create_dir_all(out)?;
+    let m = spm_core::Material::new(1.0, 1.0, 1.0)?;
+    let ppws: Vec<f64> = (0..=60)
+        .map(|i| 2.0 * (20.0f64).powf(i as f64 / 60.0))
+        .collect();
+    let mut csv = String::from(
+        "h_over_dx,form,direction,points_per_wavelength,p_ratio,s1_ratio,s2_ratio,amplitude_smoothed,amplitude_deconvolved\n",
+    );
+    let mut md = String::new();
+    writeln!(md, "# Dispersion of the paper's interior operator\n")?;
+    writeln!(
+        md,
+        "Regenerate: `cargo run --release -- dispersion --out {} --h-over-dx {}`.\n\nBloch waves on \
+         the infinite lattice (λ = μ = ρ = 1, cubic spline): phase velocity over the exact c_p, c_s \
+         from the symbol S(k) = Σ_d K(d) V e^(ik·d) (`spm-run::dispersion`), for the paper's \
+         interior row (`paper`) and with its constant term removed (`difference`: diagonal = −Σ \
+         of the others). Amplitude: the smoothing transfer function Ŵ(k) the computed field \
+         carries, and D(k)Ŵ(k) after eq. (38). NaN: ω² < 0 (an unstable wave). CSV: \
+         [dispersion.csv](dispersion.csv).\n",
+        out.display(),
+        h_over_dx.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(",")
+    )?;
+    writeln!(
+        md,
+        "| h/dx | form | direction | P at 40 ppw | S at 40 ppw | P at 10 ppw | S at 10 ppw | P at 5 ppw | S at 5 ppw | ppw for 5 % P/S error |\n|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    let mut fig = Figure::grid(h_over_dx.len(), 2, 560, 360)
+        .title("phase velocity / exact (paper left, difference form right)");
+    for &h in h_over_dx {
+        for form in [Form::Paper, Form::Difference] {
+            let st = paper_stencil(spm_scene::spec::KernelType::CubicSpline, h, &m, form);
+            let mut panel = Panel::new()
+                .title(&format!("h/dx = {h}, {form:?}").to_lowercase())
+                .x_label("points per wavelength")
+                .y_label("c / c_exact")
+                .log_x()
+                .y_range(0.0, 2.0);
+            for (name, d) in DIRECTIONS {
+                let dir = spm_core::Vec3::from(d);
+                let pts: Vec<_> = ppws.iter().map(|&p| point(&st, &m, &dir, p)).collect();
+                for q in &pts {
+                    writeln!(
+                        csv,
+                        "{h},{},{name},{},{},{},{},{},{}",
+                        format!("{form:?}").to_lowercase(),
+                        q.points_per_wavelength,
+                        q.p_ratio,
+                        q.s1_ratio,
+                        q.s2_ratio,
+                        q.amplitude_smoothed,
+                        q.amplitude_deconvolved
+                    )?;
+                }
+                let at = |ppw: f64| point(&st, &m, &dir, ppw);
+                let (a, b, c) = (at(40.0), at(10.0), at(5.0));
+                let need = ppws
+                    .iter()
+                    .rev()
+                    .map(|&p| (p, at(p)))
+                    .take_while(|(_, q)| {
+                        (q.p_ratio - 1.0).abs() <= 0.05
+                            && (q.s1_ratio - 1.0).abs() <= 0.05
+                            && (q.s2_ratio - 1.0).abs() <= 0.05
+                    })
+                    .last()
+                    .map(|(p, _)| p);
+                let need = match need {
+                    Some(p) if (at(40.0).p_ratio - 1.0).abs() <= 0.05 => format!("{p:.1}"),
+                    _ => "not reached (> 5 % at 40 ppw)".into(),
+                };
+                writeln!(
+                    md,
+                    "| {h} | {} | [{name}] | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {need} |",
+                    format!("{form:?}").to_lowercase(),
+                    a.p_ratio,
+                    a.s1_ratio,
+                    b.p_ratio,
+                    b.s1_ratio,
+                    c.p_ratio,
+                    c.s1_ratio
+                )?;
+                let x: Vec<f64> = pts.iter().map(|q| q.points_per_wavelength).collect();
+                panel = panel
+                    .plot(Series::line(
+                        &format!("P [{name}]"),
+                        &x,
+                        &pts.iter().map(|q| q.p_ratio).collect::<Vec<_>>(),
+                    ))
+                    .plot(
+                        Series::line(
+                            &format!("S [{name}]"),
+                            &x,
+                            &pts.iter().map(|q| q.s1_ratio).collect::<Vec<_>>(),
+                        )
+                        .dashed(),
+                    );
+            }
+            fig.add_panel(panel.plot(Series::hline(1.0)));
+        }
+    }
+    fig.write_png(out.join("dispersion.png"))?;
+    std::fs::write(out.join("dispersion.csv"), &csv)?;
+    writeln!(md, "\n![dispersion](dispersion.png)\n")?;
+    std::fs::write(out.join("README.md"), &md)?;
+    println!("{md}");
+    Ok(())
+}

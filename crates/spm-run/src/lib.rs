@@ -18,6 +18,7 @@
 
 pub mod bench;
 pub mod critical;
+pub mod dispersion;
 pub mod figures;
 pub mod forcing;
 pub mod recorder;
