@@ -184,3 +184,29 @@ pub fn finite_difference_stencil(m: &Material) -> Stencil {
         self_weight: 1.0,
     }
 }
+
+/// The smallest resolution (points per wavelength, ≤ 40) from which every P and S phase
+/// velocity in the three directions stays within `tol` of the exact one up to 40 points per
+/// wavelength; `None` when even 40 is not enough.
+pub fn ppw_for(s: &Stencil, m: &Material, tol: f64) -> Option<f64> {
+    let ok = |ppw: f64| {
+        DIRECTIONS.iter().all(|(_, d)| {
+            let q = point(s, m, &Vec3::from(*d), ppw);
+            [q.p_ratio, q.s1_ratio, q.s2_ratio]
+                .iter()
+                .all(|r| (r - 1.0).abs() <= tol)
+        })
+    };
+    let grid: Vec<f64> = (0..=120)
+        .map(|i| 2.0 * 20f64.powf(i as f64 / 120.0))
+        .collect();
+    let mut best = None;
+    for &p in grid.iter().rev() {
+        if ok(p) {
+            best = Some(p);
+        } else {
+            break;
+        }
+    }
+    best
+}

@@ -307,6 +307,112 @@ pub struct WallTimes {
     pub outputs: f64,
 }
 
+/// What `spm run` reports before stepping (and keeps in `summary.json`).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PreRun {
+    pub particles: usize,
+    pub nnz: usize,
+    pub operator_bytes: usize,
+    pub peak_memory_bytes: Option<u64>,
+    pub dt_critical: f64,
+    pub dt: f64,
+    /// The loads' dominant frequency (triangle: 1/(2 t1); Ricker: its peak frequency).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dominant_frequency: Option<f64>,
+    /// c_s / (f dx) at that frequency.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub points_per_s_wavelength: Option<f64>,
+    /// Points per wavelength the interior operator needs for 5 % phase error (dispersion
+    /// analysis), `None` when 40 are not enough.
+    pub points_per_wavelength_for_5_percent: Option<f64>,
+    pub warnings: Vec<String>,
+}
+
+/// The dominant frequency of the scene's loads (the highest among its triangles and
+/// Rickers; steps and tables have none).
+fn dominant_frequency(spec: &SceneSpec) -> Option<f64> {
+    use spm_scene::spec::{LoadSpec, TimeFunctionSpec};
+    spec.load_cases()
+        .iter()
+        .flat_map(|(_, c)| c.loads.clone())
+        .filter_map(|l| {
+            let LoadSpec::Traction { time, .. } = l;
+            match time {
+                TimeFunctionSpec::Triangle { peak_time } => Some(0.5 / peak_time),
+                TimeFunctionSpec::Ricker { frequency, .. } => Some(frequency),
+                _ => None,
+            }
+        })
+        .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))))
+}
+
+/// The pre-run report: sizes, steps, resolution and the warnings that follow from them.
+fn pre_run(
+    spec: &SceneSpec,
+    particles: &spm_scene::Particles,
+    ops: &spm_assembly::RunOperators,
+    operator_bytes: usize,
+    dt_c: f64,
+    dt: f64,
+) -> Result<PreRun, RunError> {
+    use spm_scene::spec::Variant;
+    let m = spec.material()?;
+    let f = dominant_frequency(spec);
+    let ppw = f.map(|f| m.c_s() / (f * particles.dx()));
+    let stencil = dispersion::paper_stencil(
+        spec.kernel.kind,
+        spec.kernel.h_over_dx,
+        &m,
+        dispersion::Form::Paper,
+    );
+    let need = dispersion::ppw_for(&stencil, &m, 0.05);
+    let mut warnings = Vec::new();
+    match (ppw, need) {
+        (Some(p), Some(n)) if p < n => warnings.push(format!(
+            "{p:.1} points per S wavelength at the load's dominant frequency; the interior \
+             operator needs {n:.1} for 5 % phase error (spm dispersion)"
+        )),
+        (_, None) => warnings.push(format!(
+            "the interior operator at h/dx = {} misses 5 % phase error even at 40 points per \
+             wavelength (spm dispersion: its constant term K0/dx^2 makes long waves too fast)",
+            spec.kernel.h_over_dx
+        )),
+        _ => {}
+    }
+    if spec.formulation.variant == Variant::Paper {
+        warnings.push(
+            "the paper's operator L has complex eigenvalues (spm spectrum): without enough \
+             filtering its modes grow exponentially"
+                .into(),
+        );
+        if spec.filter.alpha == 0.0 {
+            warnings.push(
+                "filter.alpha = 0: the paper's scheme grows at every step (amplification factor \
+                 > 1, docs/spectra)"
+                    .into(),
+            );
+        }
+    }
+    if spec.kernel.h_over_dx < 1.0 {
+        warnings.push(format!(
+            "kernel.h_over_dx = {} < 1: the support 2h reaches only the nearest neighbours",
+            spec.kernel.h_over_dx
+        ));
+    }
+    Ok(PreRun {
+        particles: particles.len(),
+        nnz: ops.system.nnz(),
+        operator_bytes,
+        peak_memory_bytes: peak_memory(),
+        dt_critical: dt_c,
+        dt,
+        dominant_frequency: f,
+        points_per_s_wavelength: ppw,
+        points_per_wavelength_for_5_percent: need,
+        warnings,
+    })
+}
+
 /// The results of one load case.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct CaseSummary {
@@ -343,6 +449,8 @@ pub struct Summary {
     pub duration: f64,
     /// Load cases stepped together.
     pub load_cases: usize,
+    /// The pre-run report.
+    pub pre_run: PreRun,
     /// The checkpoint step a resumed run continued from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub resumed_from_step: Option<u64>,
@@ -644,6 +752,21 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         );
     }
 
+    let pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
+    if !opts.quiet {
+        eprintln!(
+            "  resolution: {}; 5 % phase error needs {}",
+            match (pre.dominant_frequency, pre.points_per_s_wavelength) {
+                (Some(f), Some(p)) => format!("{p:.1} points per S wavelength at f = {f:.3}"),
+                _ => "no dominant load frequency".into(),
+            },
+            pre.points_per_wavelength_for_5_percent
+                .map_or("more than 40 points per wavelength".into(), |p| format!("{p:.1}"))
+        );
+        for w in &pre.warnings {
+            eprintln!("  warning: {w}");
+        }
+    }
     let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par);
     let n = sys.dofs();
     let t2 = Instant::now();
@@ -849,6 +972,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         steps: state.step,
         duration: spec.time.duration,
         load_cases: k,
+        pre_run: pre.clone(),
         resumed_from_step,
         wall_seconds: wall.clone(),
         peak_memory_bytes: peak_memory(),
