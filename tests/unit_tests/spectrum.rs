@@ -171,10 +171,26 @@ fn spm_spectrum_writes_the_spectrum_and_its_summary() {
         "receivers=[]",
         "--set",
         "reference.kind=\"none\"",
+        "--modes",
+        "2",
         "--out",
         out.to_str().unwrap(),
     ])
     .unwrap();
+    // Modes for ParaView: VTK XML PolyData with the particles and the mode's arrays.
+    for i in 0..2 {
+        let vtp = std::fs::read_to_string(out.join(format!("mode_{i:03}.vtp"))).unwrap();
+        assert!(vtp.contains("<VTKFile type=\"PolyData\""));
+        assert!(vtp.contains("NumberOfPoints=\"125\""));
+        for name in ["mode_re", "mode_im", "mode_abs", "connectivity", "offsets"] {
+            assert!(vtp.contains(&format!("Name=\"{name}\"")), "{name}");
+        }
+        assert_eq!(
+            vtp.matches("<DataArray").count(),
+            vtp.matches("</DataArray>").count()
+        );
+    }
+    assert!(!out.join("mode_002.vtp").exists());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for key in [

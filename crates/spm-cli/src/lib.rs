@@ -168,6 +168,10 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out/spectrum")]
         out: PathBuf,
+        /// Export this many eigenvectors (fastest-growing first) as mode_NNN.vtp for
+        /// ParaView (full spectrum sizes only).
+        #[arg(long, default_value_t = 0)]
+        modes: usize,
     },
     /// The spectra of the paper's formulation at several h/dx, as a doc page.
     SpectraReport {
@@ -283,9 +287,14 @@ where
             json,
             markdown,
         } => cmd_patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
-        Command::Spectrum { scene, store, out } => {
+        Command::Spectrum {
+            scene,
+            store,
+            out,
+            modes,
+        } => {
             let (spec, origin) = load_scene(&scene, &[])?;
-            let r = spectrum_cmd::spectrum(&spec, &store.policy(), Some(&out))?;
+            let r = spectrum_cmd::spectrum(&spec, &store.policy(), Some(&out), modes)?;
             eprintln!(
                 "{origin}: {} unknowns; max|eig(L/rho)| = {:.6e} (Arnoldi, dimension {}), dt_c = {:.6e}, dt = {:.6e}{}{}; outputs in {}",
                 r.unknowns,

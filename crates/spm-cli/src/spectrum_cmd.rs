@@ -41,14 +41,15 @@ fn radius(v: &[Eig]) -> f64 {
     v.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max)
 }
 
-/// The spectra of one scene; writes `spectrum.csv`, `spectrum.png`, `amplification.csv`
-/// and `summary.json` into `out` when given.
+/// The spectra of one scene; writes `spectrum.csv`, `spectrum.png`, `amplification.csv`,
+/// `summary.json` and `modes` eigenvectors as `mode_NNN.vtp` into `out` when given.
 pub fn spectrum(
     spec: &SceneSpec,
     store: &StorePolicy,
     out: Option<&Path>,
+    modes: usize,
 ) -> Result<SpectrumReport> {
-    let (_, ops, _) = spm_run::obtain_operators(spec, store, Default::default(), true)?;
+    let (particles, ops, _) = spm_run::obtain_operators(spec, store, Default::default(), true)?;
     let rho = spec.material()?.rho;
     let n = 3 * ops.particles;
     let ((re, im), dim) = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
@@ -122,6 +123,24 @@ pub fn spectrum(
         if let Some(g) = &amp {
             write("amplification.csv", g)?;
         }
+        if modes > 0 && n <= DENSE_LIMIT {
+            // The fastest-growing modes first (largest Re sqrt(λ)), then the slowest.
+            let mut pairs = spm_run::spectrum::dense_eigenpairs(&ops.system, rho);
+            pairs.sort_by(|a, b| {
+                growth_rate(&[b.0])
+                    .total_cmp(&growth_rate(&[a.0]))
+                    .then((a.0 .0.hypot(a.0 .1)).total_cmp(&(b.0 .0.hypot(b.0 .1))))
+            });
+            for (i, (z, re, im)) in pairs.iter().take(modes).enumerate() {
+                spm_run::spectrum::write_mode_vtp(
+                    &dir.join(format!("mode_{i:03}.vtp")),
+                    &particles.positions,
+                    re,
+                    im,
+                    *z,
+                )?;
+            }
+        }
         std::fs::write(
             dir.join("summary.json"),
             serde_json::to_string_pretty(&report)? + "\n",
@@ -178,7 +197,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             ],
         )?;
         let dir = out.join(format!("h{h}"));
-        let r = spectrum(&spec, &StorePolicy::Off, Some(&dir))?;
+        let r = spectrum(&spec, &StorePolicy::Off, Some(&dir), 0)?;
         let s = r
             .full
             .as_ref()

@@ -761,7 +761,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 _ => "no dominant load frequency".into(),
             },
             pre.points_per_wavelength_for_5_percent
-                .map_or("more than 40 points per wavelength".into(), |p| format!("{p:.1}"))
+                .map_or("more than 40 points per wavelength".into(), |p| format!(
+                    "{p:.1}"
+                ))
         );
         for w in &pre.warnings {
             eprintln!("  warning: {w}");

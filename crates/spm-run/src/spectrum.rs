@@ -229,3 +229,102 @@ pub fn stats(v: &[Eig], tol: Tolerances) -> SpectrumStats {
         tolerances: tol,
     }
 }
+
+/// The eigenpairs of L/ρ (dense), sorted like [`dense_eigenvalues`]: (λ, real and imaginary
+/// parts of the eigenvector, 3N each, normalised to unit Euclidean norm).
+pub fn dense_eigenpairs(l: &BlockCsr, rho: f64) -> Vec<(Eig, Vec<f64>, Vec<f64>)> {
+    let m = dense_of(l, 1.0 / rho);
+    let e = m.eigen().expect("the dense eigensolver converges");
+    let (u, s) = (e.U(), e.S());
+    let n = m.nrows();
+    let mut out: Vec<(Eig, Vec<f64>, Vec<f64>)> = (0..n)
+        .map(|j| {
+            let z = s.column_vector()[j];
+            let re: Vec<f64> = (0..n).map(|i| u[(i, j)].re).collect();
+            let im: Vec<f64> = (0..n).map(|i| u[(i, j)].im).collect();
+            let norm = re
+                .iter()
+                .chain(&im)
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
+            (
+                (z.re, z.im),
+                re.iter().map(|x| x / norm).collect(),
+                im.iter().map(|x| x / norm).collect(),
+            )
+        })
+        .collect();
+    out.sort_by(|a, b| a.0 .0.total_cmp(&b.0 .0).then(a.0 .1.total_cmp(&b.0 .1)));
+    out
+}
+
+/// Writes a mode as VTK XML PolyData (ParaView opens it): the particles as vertices with
+/// point data `mode_re`, `mode_im` (3-vectors) and `mode_abs`.
+pub fn write_mode_vtp(
+    path: &std::path::Path,
+    positions: &[spm_core::Vec3],
+    re: &[f64],
+    im: &[f64],
+    eig: Eig,
+) -> std::io::Result<()> {
+    use std::fmt::Write as _;
+    let n = positions.len();
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        s,
+        "<!-- spm mode: eigenvalue of L/rho = {:e} {:+e} i -->",
+        eig.0, eig.1
+    );
+    let _ = writeln!(
+        s,
+        "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>\n<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    );
+    let _ = writeln!(
+        s,
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
+    for x in positions {
+        let _ = writeln!(s, "{:e} {:e} {:e}", x.x, x.y, x.z);
+    }
+    let _ = writeln!(
+        s,
+        "</DataArray>\n</Points>\n<PointData Vectors=\"mode_re\" Scalars=\"mode_abs\">"
+    );
+    for (name, v) in [("mode_re", re), ("mode_im", im)] {
+        let _ = writeln!(s, "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">");
+        for a in 0..n {
+            let _ = writeln!(s, "{:e} {:e} {:e}", v[3 * a], v[3 * a + 1], v[3 * a + 2]);
+        }
+        let _ = writeln!(s, "</DataArray>");
+    }
+    let _ = writeln!(
+        s,
+        "<DataArray type=\"Float64\" Name=\"mode_abs\" format=\"ascii\">"
+    );
+    for a in 0..n {
+        let m: f64 = (0..3)
+            .map(|i| re[3 * a + i].powi(2) + im[3 * a + i].powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let _ = writeln!(s, "{m:e}");
+    }
+    let _ = writeln!(s, "</DataArray>\n</PointData>\n<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">");
+    for a in 0..n {
+        let _ = writeln!(s, "{a}");
+    }
+    let _ = writeln!(
+        s,
+        "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
+    );
+    for a in 0..n {
+        let _ = writeln!(s, "{}", a + 1);
+    }
+    let _ = writeln!(
+        s,
+        "</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>"
+    );
+    std::fs::write(path, s)
+}
