@@ -35,6 +35,10 @@ pub struct SpectrumReport {
     pub amplification_spectral_radius: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub amplification_spectral_radius_no_filter: Option<f64>,
+    /// max Re s of the damped system ü + C u̇ = A u (companion form; when 3N is at most the
+    /// amplification limit): > 0 means a growing mode despite the dashpots.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damped_max_real: Option<f64>,
 }
 
 fn radius(v: &[Eig]) -> f64 {
@@ -68,6 +72,7 @@ pub fn spectrum(
         full: None,
         amplification_spectral_radius: None,
         amplification_spectral_radius_no_filter: None,
+        damped_max_real: None,
     };
     let mut full = None;
     if n <= DENSE_LIMIT {
@@ -90,6 +95,10 @@ pub fn spectrum(
             report.amplification_spectral_radius_no_filter = Some(radius(&g0));
         }
         amp = Some(g);
+        if ops.dashpot.is_some() {
+            let d = spm_run::spectrum::damped_eigenvalues(&ops.system, rho, ops.dashpot.as_deref());
+            report.damped_max_real = Some(d.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max));
+        }
     }
     if let Some(dir) = out {
         std::fs::create_dir_all(dir)?;
@@ -169,7 +178,9 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
         md,
         "Scene: the default (paper) scene on the box [0,{side}]³ with {n}³ particles (dx = 0.5, \
          λ = μ = ρ = 1, the paper's options), every eigenvalue of L/ρ (dense, {} unknowns), and \
-         the amplification factor ρ(G) of one full central-difference step at Δt = 0.5 Δt_c with \
+         the largest real part of the damped system (companion form of ü + C u̇ = L u/ρ with the \
+         dashpots), and the amplification factor ρ(G) of one full central-difference step at \
+         Δt = 0.5 Δt_c with \
          the dashpots of the default faces (transmitting but x3 = 0), with and without the filter \
          α = 0.1. Tolerances relative to max|λ|: complex |Im λ| > 1e-8, positive Re λ > 1e-8, \
          near zero |λ| < 1e-8. Growth rate: max Re sqrt(λ), the exponential rate of the fastest \
@@ -180,7 +191,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
     )?;
     writeln!(
         md,
-        "| h/dx | max\\|λ\\| | Δt_c | complex | positive real | near zero | growth rate max Re√λ | max \\|Im λ\\| | ρ(G), dashpots | ρ(G), dashpots + filter |\n|---|---|---|---|---|---|---|---|---|---|"
+        "| h/dx | max\\|λ\\| | Δt_c | complex | positive real | near zero | growth rate max Re√λ | max \\|Im λ\\| | max Re s with dashpots | ρ(G), dashpots | ρ(G), dashpots + filter |\n|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let mut fig = Figure::grid(h_over_dx.len().div_ceil(2), 2, 600, 420)
         .title("eigenvalues of L/ρ, paper formulation");
@@ -204,7 +215,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             .expect("a small scene gets its full spectrum");
         writeln!(
             md,
-            "| {h} | {:.4} | {:.4} | {} of {} | {} | {} | {:.4} | {:.4} | {} | {} |",
+            "| {h} | {:.4} | {:.4} | {} of {} | {} | {} | {:.4} | {:.4} | {} | {} | {} |",
             s.lambda_max_abs,
             s.dt_critical,
             s.n_complex,
@@ -213,6 +224,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             s.n_near_zero,
             s.max_growth_rate,
             s.max_imag,
+            r.damped_max_real.map_or("—".into(), |x| format!("{x:.4}")),
             r.amplification_spectral_radius_no_filter
                 .map_or("—".into(), |x| format!("{x:.6}")),
             r.amplification_spectral_radius

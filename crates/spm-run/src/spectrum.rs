@@ -328,3 +328,27 @@ pub fn write_mode_vtp(
     );
     std::fs::write(path, s)
 }
+
+/// The eigenvalues s of the damped semi-discrete system ü + C u̇ = A u (A = L/ρ, C the
+/// diagonal dashpots) in first-order companion form [[0, I], [A, −C]]: modes e^{st}; the
+/// system is stable when every Re s ≤ 0. Dense, 6N unknowns.
+pub fn damped_eigenvalues(l: &BlockCsr, rho: f64, c: Option<&[f64]>) -> Vec<Eig> {
+    let n = 3 * l.nrows();
+    let a = dense_of(l, 1.0 / rho);
+    let m = Mat::from_fn(2 * n, 2 * n, |i, j| {
+        if i < n {
+            if j == n + i {
+                1.0
+            } else {
+                0.0
+            }
+        } else if j < n {
+            a[(i - n, j)]
+        } else if j - n == i - n {
+            -c.map_or(0.0, |c| c[i - n])
+        } else {
+            0.0
+        }
+    });
+    eigvals(&m)
+}
