@@ -4,6 +4,7 @@ mod errors;
 mod export;
 mod operators;
 mod patch_tests;
+mod python;
 mod run;
 mod spectrum;
 mod store;

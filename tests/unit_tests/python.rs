@@ -1,0 +1,116 @@
+//! The exports read by the tools users open them with: scipy loads `L.npz`, numpy's
+//! eigenvalues match `spm spectrum`'s, and the stepping example runs. The test installs numpy
+//! and scipy (tests/python/requirements.txt) into `target/pydeps` with pip, once.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `target/pydeps` with numpy and scipy, installed by pip when missing.
+fn pydeps() -> PathBuf {
+    let dir = root().join("target/pydeps");
+    let ok = |d: &Path| {
+        Command::new("python3")
+            .args(["-c", "import numpy, scipy.sparse"])
+            .env("PYTHONPATH", d)
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if !ok(&dir) {
+        let status = Command::new("python3")
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "--target",
+            ])
+            .arg(&dir)
+            .arg("-r")
+            .arg(root().join("tests/python/requirements.txt"))
+            .status()
+            .expect("python3 runs");
+        assert!(
+            status.success(),
+            "pip could not install tests/python/requirements.txt"
+        );
+    }
+    assert!(
+        ok(&dir),
+        "numpy and scipy do not import from {}",
+        dir.display()
+    );
+    dir
+}
+
+fn python(script: &str, args: &[&Path]) -> String {
+    let out = Command::new("python3")
+        .arg(root().join(script))
+        .args(args)
+        .env("PYTHONPATH", pydeps())
+        .output()
+        .expect("python3 runs");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{script} failed:\n{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
+#[test]
+fn numpy_and_scipy_read_the_exports_and_agree_with_spm() {
+    let tmp = std::env::temp_dir().join(format!("spm-python-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let (ex, sp) = (tmp.join("export"), tmp.join("spectrum"));
+    let sets = [
+        "--set",
+        "lattice.n=5",
+        "--set",
+        "domain.max=[2,2,2]",
+        "--set",
+        "loads=[]",
+        "--set",
+        "receivers=[]",
+        "--set",
+        "reference.kind=\"none\"",
+    ];
+    let mut a = vec!["spm", "export", "--no-store", "--out", ex.to_str().unwrap()];
+    a.extend_from_slice(&sets);
+    spm::cli::run(a).unwrap();
+    let mut b = vec![
+        "spm",
+        "spectrum",
+        "--no-store",
+        "--out",
+        sp.to_str().unwrap(),
+    ];
+    b.extend_from_slice(&sets);
+    spm::cli::run(b).unwrap();
+    let text = python("docs/examples/spectrum_exported.py", &[&ex, &sp]);
+    // "...: largest distance to spm's spectrum: 7.97e-15 of max |lambda|"
+    let d: f64 = text
+        .split("spectrum: ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("unexpected output:\n{text}"));
+    // Two dense eigensolvers on a 375 × 375 matrix: rounding of order 1e-14 max|λ|.
+    assert!(
+        d < 1e-12,
+        "numpy and spm spectra differ by {d:e} of max|λ|:\n{text}"
+    );
+    let counts: Vec<&str> = text.lines().filter(|l| l.starts_with("complex")).collect();
+    let nums: Vec<usize> = counts[0]
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    assert_eq!(nums[nums.len() - 2], nums[nums.len() - 1], "{text}");
+    let step = python("docs/examples/step_exported.py", &[&ex]);
+    assert!(step.contains("finite: True"), "{step}");
+}
