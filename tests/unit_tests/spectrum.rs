@@ -29,7 +29,8 @@ fn krylov_extreme_eigenvalue_equals_the_dense_one() {
         let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
         let dense = dense_eigenvalues(&ops.system, 1.0);
         let s = stats(&dense, Tolerances::default());
-        let (top, dim) = arnoldi_extreme(&ops.system, 1.0, 1e-12, 1000, Par::Seq);
+        let ex = arnoldi_extreme(&ops.system, 1.0, 1e-12, 1000, Par::Seq);
+        let (top, dim) = (ex.eigenvalue, ex.dimension);
         let m = top.0.hypot(top.1);
         eprintln!("{h}: dense max|λ| {} (n {}), Arnoldi {m} at dim {dim}; complex {}, positive {}, near zero {}, growth {}", s.lambda_max_abs, s.n, s.n_complex, s.n_positive_real, s.n_near_zero, s.max_growth_rate);
         assert!(
@@ -80,7 +81,7 @@ fn central_differences_are_stable_just_below_the_critical_step_and_not_above() {
         * (n as f64 * std::f64::consts::PI / (2.0 * (n as f64 + 1.0)))
             .sin()
             .powi(2);
-    let (top, _) = arnoldi_extreme(&l, 1.0, 1e-13, 1000, Par::Seq);
+    let top = arnoldi_extreme(&l, 1.0, 1e-13, 1000, Par::Seq).eigenvalue;
     let lmax = top.0.hypot(top.1);
     // The spectrum is real and negative, so Δt_c = 2/sqrt(max|λ|) is the bound.
     assert!((lmax - exact).abs() < 1e-10 * exact, "{lmax} vs {exact}");

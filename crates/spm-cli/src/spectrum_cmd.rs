@@ -23,6 +23,8 @@ pub struct SpectrumReport {
     /// Largest |λ| of L/ρ by Arnoldi, and the Krylov dimension it took.
     pub lambda_max_abs: f64,
     pub arnoldi_dimension: usize,
+    /// Relative change of max|λ| at the last doubling of the Krylov dimension (0: exact).
+    pub arnoldi_relative_change: f64,
     pub dt_critical: f64,
     /// The scene's Δt (its `time` policy applied to this Δt_c).
     pub dt: f64,
@@ -56,7 +58,8 @@ pub fn spectrum(
     let (particles, ops, _) = spm_run::obtain_operators(spec, store, Default::default(), true)?;
     let rho = spec.material()?.rho;
     let n = 3 * ops.particles;
-    let ((re, im), dim) = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
+    let ex = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
+    let ((re, im), dim) = (ex.eigenvalue, ex.dimension);
     let lambda = re.hypot(im);
     let dt_c = 2.0 / lambda.sqrt();
     let dt = match spec.time.dt {
@@ -67,6 +70,7 @@ pub fn spectrum(
         unknowns: n,
         lambda_max_abs: lambda,
         arnoldi_dimension: dim,
+        arnoldi_relative_change: ex.relative_change,
         dt_critical: dt_c,
         dt,
         full: None,

@@ -44,10 +44,21 @@ pub fn dense_eigenvalues(l: &BlockCsr, rho: f64) -> Vec<Eig> {
     eigvals(&dense_of(l, 1.0 / rho))
 }
 
+/// The result of [`arnoldi_extreme`].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Extreme {
+    /// The Ritz value of largest modulus.
+    pub eigenvalue: Eig,
+    /// The Krylov dimension it took.
+    pub dimension: usize,
+    /// The relative change of its modulus from the previous dimension (0 when exact).
+    pub relative_change: f64,
+}
+
 /// The eigenvalue of largest modulus of L/ρ by Arnoldi, with the Krylov dimension doubled
 /// from 32 until the largest Ritz modulus changes by less than `tol` (relative) or the
 /// dimension reaches `max_dim` (or 3N, where it is exact).
-pub fn arnoldi_extreme(l: &BlockCsr, rho: f64, tol: f64, max_dim: usize, par: Par) -> (Eig, usize) {
+pub fn arnoldi_extreme(l: &BlockCsr, rho: f64, tol: f64, max_dim: usize, par: Par) -> Extreme {
     let n = 3 * l.nrows();
     let mut rng = SplitMix64::new(0xa4a0_1d1);
     let start: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
@@ -63,9 +74,13 @@ pub fn arnoldi_extreme(l: &BlockCsr, rho: f64, tol: f64, max_dim: usize, par: Pa
             }
         });
         let modulus = top.0.hypot(top.1);
-        let done = prev.is_some_and(|p| ((modulus - p) / modulus).abs() < tol);
-        if done || m >= n.min(max_dim) {
-            return (top, m);
+        let change = prev.map_or(f64::INFINITY, |p| ((modulus - p) / modulus).abs());
+        if change < tol || m >= n.min(max_dim) {
+            return Extreme {
+                eigenvalue: top,
+                dimension: m,
+                relative_change: if m >= n { 0.0 } else { change },
+            };
         }
         prev = Some(modulus);
         m = (2 * m).min(n).min(max_dim);
