@@ -17,11 +17,13 @@ pub const VOLUME_FRACTION_POINTS: usize = 48;
 /// F^V: |B(c, R) ∩ Ω| / |B(c, R)|, by an exact slice area integrated with Gauss–Legendre
 /// over the pieces between breakpoints (error < 1e-14, see [`VOLUME_FRACTION_POINTS`]).
 pub fn volume_fraction(c: &Vec3, radius: f64, domain: &AxisBox) -> f64 {
+    // The rule is built once per process (its nodes come from Newton iterations).
+    static RULE: std::sync::OnceLock<GaussLegendre> = std::sync::OnceLock::new();
     volume_fraction_with(
         c,
         radius,
         domain,
-        &GaussLegendre::new(VOLUME_FRACTION_POINTS),
+        RULE.get_or_init(|| GaussLegendre::new(VOLUME_FRACTION_POINTS)),
     )
 }
 
