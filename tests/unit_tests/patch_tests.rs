@@ -51,3 +51,37 @@ fn patch_test_residuals_of_the_paper_formulation_are_pinned() {
         }
     }
 }
+
+#[test]
+fn the_difference_variant_is_exact_for_translations_everywhere_and_in_the_far_interior() {
+    // Σ_b L_ab = 0 by construction: translations exact in every row class (rounding of a
+    // sum of ~100 blocks of size ≤ 10/h², far below 1e-12). Rotations and constant strain
+    // are exact only where a row and all its neighbours have the interior volume, so the
+    // stencil is point-symmetric: the "far" rows (≥ 2h from ∂Ω) at h = dx (measured 1e-14);
+    // at h/dx = 1.5 their neighbours' volumes still feel ∂Ω (measured 0.015 σ/h). Near ∂Ω
+    // neither holds, which is what the convergent formulation must fix.
+    for h in [1.0, 1.5] {
+        let (spec, p, ops) = super::common::assembled(
+            &[
+                &format!("kernel.h_over_dx={h}"),
+                "formulation.variant=\"difference\"",
+            ],
+            Par::Rayon,
+        );
+        let r = spm::assembly::patch::patch_tests(&p, &ops, &spec.material().unwrap(), 2.0 * ops.h);
+        for c in &r.classes {
+            assert!(
+                c.translation < 1e-12,
+                "h/dx {h} {:?}: translation {}",
+                c.class,
+                c.translation
+            );
+            if h == 1.0 && c.class == spm::assembly::patch::RowClass::InteriorFar {
+                assert!(
+                    c.rotation < 1e-11 && c.constant_strain < 1e-11,
+                    "h/dx {h}: {c:?}"
+                );
+            }
+        }
+    }
+}

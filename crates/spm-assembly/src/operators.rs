@@ -7,7 +7,7 @@
 
 use crate::{block_rows, scalar_rows, Discretization, Weights};
 use spm_core::{Mat3, Par, Vec3};
-use spm_scene::spec::Traction;
+use spm_scene::spec::{Traction, Variant};
 
 /// K_ik(x) = μ δ_ik W_,jj(x) + (λ + μ) W_,ik(x), eq. (15) ("W_,ji" there is a typo for the
 /// Laplacian W_,jj; FORMULATION.md).
@@ -68,11 +68,16 @@ pub fn boundary(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr
     })
 }
 
-/// L = α (K·V + Γ·A): row a of both terms, scaled by α_a (eqs. 23, 28–29).
+/// L = α (K·V + Γ·A): row a of both terms, scaled by α_a (eqs. 23, 28–29). With
+/// `variant = "difference"` the diagonal block of each row is then replaced by minus the sum
+/// of the row's other blocks (summed in column order), so Σ_b L_ab = 0 and rigid translations
+/// are in the kernel of L.
 pub fn system(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
     let p = d.particles;
+    let difference = d.formulation.variant == Variant::Difference;
     block_rows(p.len(), p.len(), par, |a| {
-        d.neighbors
+        let mut row: Vec<(u32, Mat3)> = d
+            .neighbors
             .of(a)
             .iter()
             .map(|&b| {
@@ -83,7 +88,20 @@ pub fn system(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
                 }
                 (b, m * w.alpha[a])
             })
-            .collect()
+            .collect();
+        if difference {
+            let others: Mat3 = row
+                .iter()
+                .filter(|(b, _)| *b as usize != a)
+                .map(|(_, m)| *m)
+                .sum();
+            for (b, m) in &mut row {
+                if *b as usize == a {
+                    *m = -others;
+                }
+            }
+        }
+        row
     })
 }
 

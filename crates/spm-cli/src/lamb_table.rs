@@ -19,10 +19,14 @@ pub struct TableArgs {
     pub runs: PathBuf,
     pub n: Vec<usize>,
     pub h_over_dx: Vec<f64>,
+    /// Overrides applied to every run (e.g. `formulation.variant=difference`).
+    pub set: Vec<String>,
 }
 
 fn run_one(text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
-    let spec = SceneSpec::parse_with_overrides(text, sets)?;
+    let mut all: Vec<String> = EXTRA.with(|e| e.borrow().clone());
+    all.extend_from_slice(sets);
+    let spec = SceneSpec::parse_with_overrides(text, &all)?;
     let mut opts = RunOptions::new(dir);
     opts.quiet = true;
     let s = run(&spec, &opts).with_context(|| format!("run {} ({sets:?})", dir.display()))?;
@@ -54,7 +58,13 @@ fn column(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
     rows.iter().map(|r| r[c]).collect()
 }
 
+thread_local! {
+    /// The `--set` overrides of the current table, applied before each run's own.
+    static EXTRA: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 pub fn lamb_table(args: &TableArgs) -> Result<()> {
+    EXTRA.with(|e| *e.borrow_mut() = args.set.clone());
     std::fs::create_dir_all(&args.out)?;
     let mut md = String::new();
     let mut csv = String::from(
@@ -62,7 +72,7 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
          centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,centre_peak_ratio,x5_peak_ratio,x6_peak_ratio\n",
     );
     let cmd = format!(
-        "cargo run --release -- lamb-table --out {} --n {} --h-over-dx {}",
+        "cargo run --release -- lamb-table --out {} --n {} --h-over-dx {}{}",
         args.out.display(),
         args.n
             .iter()
@@ -73,12 +83,19 @@ pub fn lamb_table(args: &TableArgs) -> Result<()> {
             .iter()
             .map(|h| h.to_string())
             .collect::<Vec<_>>()
-            .join(",")
+            .join(","),
+        args.set
+            .iter()
+            .map(|s| format!(" --set '{s}'"))
+            .collect::<String>()
     );
     writeln!(
         md,
         "# The paper's Lamb test against the analytic solution\n"
     )?;
+    if !args.set.is_empty() {
+        writeln!(md, "With `{}` on every run.\n", args.set.join("`, `"))?;
+    }
     writeln!(md, "Regenerate everything on this page: `{cmd}`.\n")?;
     writeln!(
         md,

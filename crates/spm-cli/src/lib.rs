@@ -157,6 +157,9 @@ enum Command {
         /// Values of h/dx.
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
         h_over_dx: Vec<f64>,
+        /// Override a scene key on every run, e.g. `--set formulation.variant=difference`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Spectra of a scene's operator L/ρ: extreme eigenvalue (Arnoldi), critical step, the
     /// full spectrum and the amplification factor of one step for small scenes.
@@ -269,11 +272,13 @@ where
             runs,
             n,
             h_over_dx,
+            set,
         } => lamb_table::lamb_table(&lamb_table::TableArgs {
             out,
             runs,
             n,
             h_over_dx,
+            set,
         }),
         Command::Export {
             scene,

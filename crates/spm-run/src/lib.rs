@@ -379,16 +379,19 @@ fn pre_run(
         )),
         _ => {}
     }
-    if spec.formulation.variant == Variant::Paper {
-        warnings.push(
-            "the paper's operator L has complex eigenvalues (spm spectrum): without enough \
-             filtering its modes grow exponentially"
-                .into(),
-        );
+    if matches!(
+        spec.formulation.variant,
+        Variant::Paper | Variant::Difference
+    ) {
+        warnings.push(format!(
+            "formulation.variant = {:?}: L is not symmetric and has complex eigenvalues (spm \
+             spectrum); without enough filtering its modes grow exponentially",
+            format!("{:?}", spec.formulation.variant).to_lowercase()
+        ));
         if spec.filter.alpha == 0.0 {
             warnings.push(
-                "filter.alpha = 0: the paper's scheme grows at every step (amplification factor \
-                 > 1, docs/spectra)"
+                "filter.alpha = 0: nothing damps the growing modes (amplification factor > 1 for \
+                 the paper's scheme, docs/spectra)"
                     .into(),
             );
         }

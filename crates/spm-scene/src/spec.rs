@@ -280,6 +280,10 @@ pub enum Variant {
     /// Eqs. (15)–(29) of the paper, with the options below.
     #[default]
     Paper,
+    /// The paper's L with each diagonal block replaced by minus the sum of its row's other
+    /// blocks, so that L annihilates rigid translations in every row (the "difference form"
+    /// of FORMULATION.md): a measured step, not a convergent formulation.
+    Difference,
 }
 
 /// Option `volume_factor`: where F^V (eq. 24) multiplies the Shepard volume (eq. 25).
