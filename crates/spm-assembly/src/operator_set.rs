@@ -3,9 +3,7 @@ use crate::{
     boundary_conditions as bc, deconvolution, filter, operators, symmetry as sym, Weights,
 };
 use spm_core::{BlockCsr, ComponentOperator, Material, Par, ScalarCsr};
-use spm_scene::spec::{
-    snap_receivers, BoundarySection, DeconvolutionMethod, FaceType, Formulation,
-};
+use spm_scene::spec::{BoundarySection, DeconvolutionMethod, FaceType, Formulation};
 use spm_scene::{Neighbors, Particles, SceneError, SceneSpec};
 use std::time::Instant;
 
@@ -28,16 +26,6 @@ impl Discretization<'_> {
     }
 }
 
-/// Which rows of the de-convolution D to assemble.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum DeconvolutionRows {
-    /// Every row (for exporting D or de-convolving whole fields).
-    #[default]
-    All,
-    /// Only the rows of the scene's receivers (all a run records); the other rows are empty.
-    Receivers,
-}
-
 /// How to assemble.
 #[derive(Clone, Copy, Debug)]
 pub struct AssemblyParams {
@@ -45,7 +33,6 @@ pub struct AssemblyParams {
     /// Refuse to assemble when the estimated bytes exceed this; `None`: the machine's
     /// available memory (`MemAvailable` of /proc/meminfo), no limit where that is unknown.
     pub memory_limit: Option<u64>,
-    pub deconvolution_rows: DeconvolutionRows,
 }
 
 impl Default for AssemblyParams {
@@ -53,7 +40,6 @@ impl Default for AssemblyParams {
         Self {
             par: Par::Rayon,
             memory_limit: None,
-            deconvolution_rows: DeconvolutionRows::All,
         }
     }
 }
@@ -105,8 +91,7 @@ pub struct OperatorSet {
     pub traction: ComponentOperator,
     /// Filter Φ (eq. 35), when the scene filters (α_f > 0).
     pub filter: Option<ComponentOperator>,
-    /// De-convolution D (eq. 38), when the scene de-convolves (rows per
-    /// [`DeconvolutionRows`]).
+    /// De-convolution D (eq. 38), when the scene de-convolves.
     pub deconvolution: Option<ComponentOperator>,
     /// Dashpot coefficients per unit mass, 3N (eqs. 31–34), when a face is transmitting.
     pub dashpot: Option<Vec<f64>>,
@@ -186,29 +171,20 @@ pub fn assemble_scene(
 ) -> Result<(Particles, OperatorSet), AssemblyError> {
     let (kernel, h) = check_memory(spec, &params)?;
     let particles = spec.particles()?;
-    let rows = match params.deconvolution_rows {
-        DeconvolutionRows::All => None,
-        DeconvolutionRows::Receivers => Some(
-            snap_receivers(&particles, &spec.receivers)
-                .iter()
-                .map(|r| r.particle)
-                .collect::<Vec<_>>(),
-        ),
-    };
     let ops = assemble(
         &particles,
         kernel.as_ref(),
         h,
         spec.material()?,
         spec,
-        rows.as_deref(),
         params.par,
     )?;
     Ok((particles, ops))
 }
 
 /// Assembles the operators of `particles` with the scene's formulation, boundary types,
-/// filter and de-convolution settings (D's rows limited to `deconvolution_rows` when given).
+/// filter and de-convolution settings (every row of D; a run computes only its receivers'
+/// rows, [`crate::LocalContext::deconvolution_rows`]).
 /// With symmetry planes, the operators are those of the unfolded scene folded onto
 /// `particles` (`spm_scene::symmetry`).
 pub fn assemble(
@@ -217,7 +193,6 @@ pub fn assemble(
     h: f64,
     material: Material,
     spec: &SceneSpec,
-    deconvolution_rows: Option<&[usize]>,
     par: Par,
 ) -> Result<OperatorSet, AssemblyError> {
     let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
@@ -230,7 +205,6 @@ pub fn assemble(
             h,
             material,
             spec,
-            deconvolution_rows,
             par,
         );
         return Ok(OperatorSet {
@@ -256,7 +230,6 @@ pub fn assemble(
         h,
         material,
         spec,
-        deconvolution_rows,
         par,
     );
     let t = Instant::now();
@@ -321,7 +294,6 @@ fn assemble_raw(
     h: f64,
     material: Material,
     spec: &SceneSpec,
-    deconvolution_rows: Option<&[usize]>,
     par: Par,
 ) -> Raw {
     let t0 = Instant::now();
@@ -347,12 +319,7 @@ fn assemble_raw(
         (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
     let deconvolution = match spec.deconvolution.method {
         DeconvolutionMethod::None => None,
-        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(
-            &d,
-            &weights,
-            deconvolution_rows,
-            par,
-        )),
+        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
     };
     let dashpot = faces.any(FaceType::Transmitting).then(|| {
         let lumped = bc::lumped_boundary_weight(&d, &weights, par);

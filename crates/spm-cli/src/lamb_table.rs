@@ -23,9 +23,9 @@ pub struct TableArgs {
     pub set: Vec<String>,
 }
 
-fn run_one(text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
-    let mut all: Vec<String> = EXTRA.with(|e| e.borrow().clone());
-    all.extend_from_slice(sets);
+/// One run of `text` with the table's overrides `base`, then the run's own `sets`.
+fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
+    let all = [base, sets].concat();
     let spec = SceneSpec::parse_with_overrides(text, &all)?;
     let mut opts = RunOptions::new(dir);
     opts.quiet = true;
@@ -58,13 +58,8 @@ fn column(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
     rows.iter().map(|r| r[c]).collect()
 }
 
-thread_local! {
-    /// The `--set` overrides of the current table, applied before each run's own.
-    static EXTRA: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
 pub fn lamb_table(args: &TableArgs) -> Result<()> {
-    EXTRA.with(|e| *e.borrow_mut() = args.set.clone());
+    let run_one = |text: &str, sets: &[String], dir: &Path| run_one(&args.set, text, sets, dir);
     std::fs::create_dir_all(&args.out)?;
     let mut md = String::new();
     let mut csv = String::from(

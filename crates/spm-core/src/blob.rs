@@ -110,12 +110,14 @@ blob!(
 pub mod opt_f64s {
     use super::*;
     use serde::{Deserialize, Serialize};
-    #[derive(Serialize, Deserialize)]
-    struct W(#[serde(with = "super::f64s")] Vec<f64>);
+    #[derive(Serialize)]
+    struct Borrowed<'a>(#[serde(with = "super::f64s")] &'a [f64]);
+    #[derive(Deserialize)]
+    struct Owned(#[serde(with = "super::f64s")] Vec<f64>);
     pub fn serialize<S: Serializer>(v: &Option<Vec<f64>>, s: S) -> Result<S::Ok, S::Error> {
-        v.as_ref().map(|v| W(v.clone())).serialize(s)
+        v.as_deref().map(Borrowed).serialize(s)
     }
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<f64>>, D::Error> {
-        Ok(Option::<W>::deserialize(d)?.map(|w| w.0))
+        Ok(Option::<Owned>::deserialize(d)?.map(|w| w.0))
     }
 }

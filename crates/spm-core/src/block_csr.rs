@@ -267,24 +267,23 @@ impl BlockCsr {
     }
 
     fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
-        let mut acc = vec![0.0; 3 * k];
+        // Each row accumulates in place in its own slice of y (no scratch per call).
         for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
             let a = first + r;
             let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-            acc.iter_mut().for_each(|v| *v = 0.0);
+            out.iter_mut().for_each(|v| *v = 0.0);
+            let (y0, rest) = out.split_at_mut(k);
+            let (y1, y2) = rest.split_at_mut(k);
             for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
                 let base = 3 * k * c as usize;
                 let (x0, rest) = x[base..base + 3 * k].split_at(k);
                 let (x1, x2) = rest.split_at(k);
-                let (y0, rest) = acc.split_at_mut(k);
-                let (y1, y2) = rest.split_at_mut(k);
                 for q in 0..k {
                     y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
                     y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
                     y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
                 }
             }
-            out.copy_from_slice(&acc);
         }
     }
 

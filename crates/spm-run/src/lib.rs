@@ -582,7 +582,6 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         AssemblyParams {
             par: opts.par,
             memory_limit: opts.memory_limit,
-            ..AssemblyParams::default()
         },
         opts.quiet,
     )?;

@@ -60,7 +60,7 @@ pub struct Extreme {
 /// dimension reaches `max_dim` (or 3N, where it is exact).
 pub fn arnoldi_extreme(l: &BlockCsr, rho: f64, tol: f64, max_dim: usize, par: Par) -> Extreme {
     let n = 3 * l.nrows();
-    let mut rng = SplitMix64::new(0xa4a0_1d1);
+    let mut rng = SplitMix64::new(0x0a4a_01d1);
     let start: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
     let mut prev: Option<f64> = None;
     let mut m = 32.min(n);
