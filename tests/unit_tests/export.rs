@@ -163,7 +163,7 @@ fn npy(bytes: &[u8]) -> (String, String, Vec<u8>) {
     let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
     let field = |k: &str| {
         let s = &header[header.find(k).unwrap() + k.len()..];
-        s[..s.find(|c| c == ',' || c == '}').unwrap_or(s.len())]
+        s[..s.find([',', '}']).unwrap_or(s.len())]
             .trim()
             .to_string()
     };

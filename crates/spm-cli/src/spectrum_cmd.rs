@@ -117,7 +117,7 @@ pub fn spectrum(
             write("spectrum.csv", v)?;
             let re: Vec<f64> = v.iter().map(|z| z.0).collect();
             let im: Vec<f64> = v.iter().map(|z| z.1).collect();
-            let mut fig = Figure::grid(1, 1, 900, 600).title(&format!(
+            let mut fig = Figure::grid(1, 1, 900, 600).title(format!(
                 "eigenvalues of L/ρ: {} of {} complex, growth rate {:.3}",
                 report.full.as_ref().map_or(0, |s| s.n_complex),
                 v.len(),
@@ -243,7 +243,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
         }
         fig.add_panel(
             Panel::new()
-                .title(&format!("h/dx = {h}"))
+                .title(format!("h/dx = {h}"))
                 .x_label("Re λ")
                 .y_label("Im λ")
                 .legend(false)
@@ -297,7 +297,7 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
         for form in [Form::Paper, Form::Difference] {
             let st = paper_stencil(spm_scene::spec::KernelType::CubicSpline, h, &m, form);
             let mut panel = Panel::new()
-                .title(&format!("h/dx = {h}, {form:?}").to_lowercase())
+                .title(format!("h/dx = {h}, {form:?}").to_lowercase())
                 .x_label("points per wavelength")
                 .y_label("c / c_exact")
                 .log_x()
@@ -349,13 +349,13 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
                 let x: Vec<f64> = pts.iter().map(|q| q.points_per_wavelength).collect();
                 panel = panel
                     .plot(Series::line(
-                        &format!("P [{name}]"),
+                        format!("P [{name}]"),
                         &x,
                         &pts.iter().map(|q| q.p_ratio).collect::<Vec<_>>(),
                     ))
                     .plot(
                         Series::line(
-                            &format!("S [{name}]"),
+                            format!("S [{name}]"),
                             &x,
                             &pts.iter().map(|q| q.s1_ratio).collect::<Vec<_>>(),
                         )
