@@ -365,7 +365,6 @@ fn params(args: &SceneArgs) -> AssemblyParams {
     AssemblyParams {
         par: Par::Rayon,
         memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
-        ..AssemblyParams::default()
     }
 }
 
@@ -380,7 +379,6 @@ fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
         AssemblyParams {
             par: Par::Rayon,
             memory_limit: args.memory_limit_gb.map(|g| (g * 1e9) as u64),
-            ..AssemblyParams::default()
         },
         false,
     )?;
