@@ -195,6 +195,9 @@ pub fn assemble(
     spec: &SceneSpec,
     par: Par,
 ) -> Result<OperatorSet, AssemblyError> {
+    if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
+        return assemble_galerkin(particles, kernel, h, material, spec, par);
+    }
     let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
     if planes.is_empty() {
         let raw = assemble_raw(
@@ -271,6 +274,85 @@ pub fn assemble(
     Ok(ops)
 }
 
+/// The `galerkin` operator set (crate::galerkin): `stiffness` is −K (so that, as for the
+/// paper, ρ ü = V⁻¹·stiffness·u + …), `boundary` is empty (the free surface is natural),
+/// `system` is L = −V⁻¹K, `traction` the trace of [`crate::galerkin::traction_trace`],
+/// `deconvolution` the interpolation rows ψ_I(x_a) when `deconvolution.method = interpolate`.
+fn assemble_galerkin(
+    particles: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    material: Material,
+    spec: &SceneSpec,
+    par: Par,
+) -> Result<OperatorSet, AssemblyError> {
+    use crate::galerkin;
+    let t0 = Instant::now();
+    let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
+    let t1 = Instant::now();
+    let weights = galerkin::weights(particles, kernel);
+    let t2 = Instant::now();
+    let g = galerkin::assemble(
+        particles,
+        kernel,
+        h,
+        &material,
+        galerkin::Rk::of(&spec.formulation),
+        par,
+    )?;
+    let n = particles.len();
+    let stiffness = BlockCsr::from_rows(
+        n,
+        (0..n)
+            .map(|a| g.stiffness.row(a).map(|(j, m)| (j as u32, -m)).collect())
+            .collect(),
+    );
+    let d = Discretization {
+        particles,
+        neighbors: &neighbors,
+        kernel,
+        h,
+        material,
+        formulation: spec.formulation,
+    };
+    let filter =
+        (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
+    let deconvolution = match spec.deconvolution.method {
+        DeconvolutionMethod::Interpolate => Some(galerkin::interpolation_rows(
+            particles,
+            kernel,
+            h,
+            &(0..n).collect::<Vec<_>>(),
+            galerkin::Rk::of(&spec.formulation),
+        )?),
+        _ => None,
+    };
+    let traction =
+        galerkin::traction_trace(particles, kernel, h, galerkin::Rk::of(&spec.formulation))?;
+    let dashpot = spec
+        .boundary
+        .any(FaceType::Transmitting)
+        .then(|| galerkin::dashpots(particles, &spec.boundary, &material));
+    let t3 = Instant::now();
+    Ok(OperatorSet {
+        h,
+        weights,
+        stiffness,
+        boundary: BlockCsr::from_rows(n, vec![Vec::new(); n]),
+        system: g.system,
+        traction: ComponentOperator::Scalar(traction),
+        filter: filter.map(ComponentOperator::Scalar),
+        deconvolution: deconvolution.map(ComponentOperator::Scalar),
+        dashpot,
+        dirichlet: None,
+        seconds: [
+            (t1 - t0).as_secs_f64(),
+            (t2 - t1).as_secs_f64(),
+            (t3 - t2).as_secs_f64(),
+        ],
+    })
+}
+
 /// The operators of one particle set before any folding.
 struct Raw {
     weights: Weights,
@@ -318,7 +400,7 @@ fn assemble_raw(
     let filter =
         (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
     let deconvolution = match spec.deconvolution.method {
-        DeconvolutionMethod::None => None,
+        DeconvolutionMethod::None | DeconvolutionMethod::Interpolate => None,
         DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
     };
     let dashpot = faces.any(FaceType::Transmitting).then(|| {

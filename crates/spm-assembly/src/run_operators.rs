@@ -162,6 +162,9 @@ fn assemble_run_on(
     h: f64,
     par: Par,
 ) -> Result<RunOperators, AssemblyError> {
+    if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
+        return assemble_run_galerkin(spec, particles, kernel, h, par);
+    }
     let t0 = Instant::now();
     let u = evaluation_set(spec, particles, kernel.support() * h)?;
     let set = u.as_ref().map_or(particles, |u| &u.particles);
@@ -220,6 +223,64 @@ fn assemble_run_on(
             (t2 - t1).as_secs_f64(),
             (t3 - t2).as_secs_f64(),
         ],
+    })
+}
+
+/// The `galerkin` run operators: L = −V⁻¹K, the cell-volume weights, Φ when asked, the
+/// nodal dashpots (crate::galerkin).
+fn assemble_run_galerkin(
+    spec: &SceneSpec,
+    particles: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    par: Par,
+) -> Result<RunOperators, AssemblyError> {
+    use crate::galerkin;
+    let material = spec.material()?;
+    let t0 = Instant::now();
+    let weights = galerkin::weights(particles, kernel);
+    let filter = if spec.filter.alpha > 0.0 {
+        let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
+        let d = Discretization {
+            particles,
+            neighbors: &neighbors,
+            kernel,
+            h,
+            material,
+            formulation: spec.formulation,
+        };
+        Some(ComponentOperator::Scalar(filter::filter(
+            &d,
+            &weights,
+            spec.filter.alpha,
+            par,
+        )))
+    } else {
+        None
+    };
+    let t1 = Instant::now();
+    let g = galerkin::assemble(
+        particles,
+        kernel,
+        h,
+        &material,
+        galerkin::Rk::of(&spec.formulation),
+        par,
+    )?;
+    let dashpot = spec
+        .boundary
+        .any(FaceType::Transmitting)
+        .then(|| galerkin::dashpots(particles, &spec.boundary, &material));
+    let t2 = Instant::now();
+    Ok(RunOperators {
+        h,
+        particles: particles.len(),
+        weights,
+        system: g.system,
+        filter,
+        dashpot,
+        prescribed: None,
+        seconds: [0.0, (t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64()],
     })
 }
 
@@ -360,6 +421,37 @@ impl LocalContext {
             }
         }
         y
+    }
+
+    /// The receiver rows of `galerkin`: ψ_I(x_a) for a in `rows` (other rows empty), N × N.
+    pub fn interpolation_rows(&self, rows: &[usize]) -> Result<ComponentOperator, AssemblyError> {
+        crate::galerkin::interpolation_rows(
+            &self.set,
+            self.kernel.as_ref(),
+            self.h,
+            rows,
+            crate::galerkin::Rk::of(&self.spec.formulation),
+        )
+        .map(ComponentOperator::Scalar)
+    }
+
+    /// `galerkin`: the forcing per unit volume (3N) of traction `t` on the part `rect` of
+    /// `face`, (1/V_I) ∫ ψ_I T dS ([`crate::galerkin::traction_forcing`]).
+    pub fn galerkin_traction(
+        &self,
+        face: Face,
+        rect: &spm_scene::surface::FaceRect,
+        t: spm_core::Vec3,
+    ) -> Result<Vec<f64>, AssemblyError> {
+        crate::galerkin::traction_forcing(
+            &self.set,
+            self.kernel.as_ref(),
+            self.h,
+            face,
+            rect,
+            &|_| t,
+            crate::galerkin::Rk::of(&self.spec.formulation),
+        )
     }
 
     /// The rows of D (eq. 38) of the particles `rows` (other rows empty), N × N.

@@ -9,7 +9,7 @@ use crate::time_function::TimeFunction;
 use crate::RunError;
 use spm_assembly::{LocalContext, RunOperators};
 use spm_core::Vec3;
-use spm_scene::spec::{LoadSpec, SceneSpec};
+use spm_scene::spec::{LoadSpec, SceneSpec, Variant};
 use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
 use spm_scene::Particles;
 use std::path::Path;
@@ -90,7 +90,25 @@ pub fn forcing(
         let LoadSpec::Traction { time, .. } = load;
         let time = TimeFunction::from_spec(time, base_dir, &format!("loads[{l}].time"))?;
         let (t, exact, sampled, points) = sample_traction(p, load);
-        let y = local.traction_forcing(p, &t);
+        let y = match spec.formulation.variant {
+            Variant::Galerkin => {
+                // ∫ ψ_I T dS over the rectangle itself (docs/galerkin.md).
+                let LoadSpec::Traction {
+                    face,
+                    min,
+                    max,
+                    traction,
+                    ..
+                } = load;
+                let (u, v) = tangential_axes(*face);
+                let rect = FaceRect {
+                    u: [min[u], max[u]],
+                    v: [min[v], max[v]],
+                };
+                local.galerkin_traction(*face, &rect, Vec3::from(*traction))?
+            }
+            Variant::Paper | Variant::Difference => local.traction_forcing(p, &t),
+        };
         let mut applied = [0.0; 3];
         for a in 0..n {
             for i in 0..3 {

@@ -674,6 +674,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             DeconvolutionMethod::Eq38 => Some(
                 local.deconvolution_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>()),
             ),
+            DeconvolutionMethod::Interpolate => Some(
+                local
+                    .interpolation_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>())?,
+            ),
         };
         std::fs::create_dir_all(&dir).map_err(|e| RunError::io(&dir, e))?;
         let mut rec = recorder::Recorder::new(

@@ -23,7 +23,7 @@ pub mod surface;
 pub mod symmetry;
 
 pub use geometry::{AxisBox, Face};
-pub use lattice::{Facet, LatticeSpec, Particles};
+pub use lattice::{Facet, LatticeSpec, Particles, MAX_JITTER};
 pub use neighbors::Neighbors;
 pub use spec::SceneSpec;
 

@@ -273,7 +273,7 @@ impl BoundarySection {
     }
 }
 
-/// Which formulation (one today: the paper's).
+/// Which formulation discretises the very weak form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Variant {
@@ -284,6 +284,52 @@ pub enum Variant {
     /// blocks, so that L annihilates rigid translations in every row (the "difference form"
     /// of FORMULATION.md): a measured step, not a convergent formulation.
     Difference,
+    /// Reproducing-kernel Galerkin with stabilised conforming nodal integration
+    /// (docs/galerkin.md): the paper's kernel corrected to reproduce linear fields, strains
+    /// smoothed over eight sub-cells of each particle's cell, lumped mass. Its stiffness is
+    /// symmetric positive semi-definite, it passes the patch tests in every row and it
+    /// converges under refinement.
+    Galerkin,
+}
+
+impl Variant {
+    /// The scene-file word.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Paper => "paper",
+            Variant::Difference => "difference",
+            Variant::Galerkin => "galerkin",
+        }
+    }
+
+    /// The default of `filter.alpha`: the paper's 0.1 for the paper's operator (its
+    /// growing modes need damping, docs/spectra), none for `galerkin` (stable without).
+    pub fn default_filter_alpha(self) -> f64 {
+        match self {
+            Variant::Paper | Variant::Difference => 0.1,
+            Variant::Galerkin => 0.0,
+        }
+    }
+
+    /// The default of `kernel.h_over_dx`: 1 for the paper's operator (the smallest h whose
+    /// support reaches the second neighbours), 0.7 for `galerkin` with its default linear
+    /// basis (docs/galerkin.md: the smallest measured error at 15³ to 43³; 0.6 is the
+    /// smallest that covers every point by four non-coplanar particles).
+    pub fn default_h_over_dx(self) -> f64 {
+        match self {
+            Variant::Paper | Variant::Difference => 1.0,
+            Variant::Galerkin => 0.7,
+        }
+    }
+
+    /// The default of `deconvolution.method`: eq. (38) for the paper's smoothed field,
+    /// interpolation of the Galerkin field for `galerkin`.
+    pub fn default_deconvolution(self) -> DeconvolutionMethod {
+        match self {
+            Variant::Paper | Variant::Difference => DeconvolutionMethod::Eq38,
+            Variant::Galerkin => DeconvolutionMethod::Interpolate,
+        }
+    }
 }
 
 /// Option `volume_factor`: where F^V (eq. 24) multiplies the Shepard volume (eq. 25).
@@ -335,8 +381,38 @@ pub enum DeconvolutionKernel {
     Literal,
 }
 
-/// `[formulation]`.
+/// Option `basis` of `galerkin`: the polynomials the corrected kernel reproduces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Basis {
+    /// 1, x, y, z (needs a support that covers four non-coplanar particles everywhere;
+    /// h/dx ≥ 0.6 on a lattice).
+    #[default]
+    Linear,
+    /// Adds the six quadratic monomials (ten non-degenerate particles everywhere, corners
+    /// included; h/dx ≥ 1.2 on a lattice).
+    Quadratic,
+}
+
+impl Basis {
+    /// Highest degree of the basis.
+    pub fn degree(self) -> usize {
+        match self {
+            Basis::Linear => 1,
+            Basis::Quadratic => 2,
+        }
+    }
+}
+
+/// Default of `formulation.subcells`.
+pub const DEFAULT_SUBCELLS: u32 = 2;
+
+fn default_subcells() -> u32 {
+    DEFAULT_SUBCELLS
+}
+
+/// `[formulation]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Formulation {
     #[serde(default)]
@@ -349,6 +425,27 @@ pub struct Formulation {
     pub traction: Traction,
     #[serde(default)]
     pub deconvolution_kernel: DeconvolutionKernel,
+    /// `galerkin`: the reproduced polynomials.
+    #[serde(default)]
+    pub basis: Basis,
+    /// `galerkin`: sub-cells per cell and axis over which strains are smoothed (≥ 2: one
+    /// sub-cell per cell leaves the lattice's checkerboard mode without energy).
+    #[serde(default = "default_subcells")]
+    pub subcells: u32,
+}
+
+impl Default for Formulation {
+    fn default() -> Self {
+        Self {
+            variant: Variant::default(),
+            volume_factor: VolumeFactor::default(),
+            shepard: Shepard::default(),
+            traction: Traction::default(),
+            deconvolution_kernel: DeconvolutionKernel::default(),
+            basis: Basis::default(),
+            subcells: DEFAULT_SUBCELLS,
+        }
+    }
 }
 
 /// Option `filter_levels`: which time levels the filter of eq. (35) smooths after a step.
@@ -382,6 +479,9 @@ pub enum DeconvolutionMethod {
     None,
     /// Eq. (38): one Jacobi step.
     Eq38,
+    /// `galerkin` only: the field at the receiver, Σ_I ψ_I(x) u_I (the particle values of
+    /// that formulation are coefficients of the reproducing-kernel shape functions ψ_I).
+    Interpolate,
 }
 
 /// `[deconvolution]`.
@@ -412,6 +512,7 @@ impl SceneSpec {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
+        fill_variant_defaults(&mut table);
         let spec: SceneSpec = serde_path_to_error::deserialize(table).map_err(|e| {
             let path = e.path().to_string();
             SceneError::Parse(format!(
@@ -450,7 +551,91 @@ impl SceneSpec {
         if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
             return Err(SceneError::invalid("filter.alpha", a, "a number in [0, 1]"));
         }
+        self.validate_formulation()?;
         self.validate_case()
+    }
+
+    /// The options that only one formulation reads, refused where they would do nothing.
+    fn validate_formulation(&self) -> Result<(), SceneError> {
+        let f = &self.formulation;
+        let method = self.deconvolution.method;
+        if f.variant == Variant::Galerkin {
+            let paper_only: [(&str, bool, &str); 4] = [
+                (
+                    "volume_factor",
+                    f.volume_factor != VolumeFactor::default(),
+                    "boundary",
+                ),
+                ("shepard", f.shepard != Shepard::default(), "boundary"),
+                ("traction", f.traction != Traction::default(), "lumped"),
+                (
+                    "deconvolution_kernel",
+                    f.deconvolution_kernel != DeconvolutionKernel::default(),
+                    "shepard",
+                ),
+            ];
+            for (key, set, default) in paper_only {
+                if set {
+                    return Err(SceneError::invalid(
+                        format!("formulation.{key}"),
+                        "a non-default value",
+                        format!(
+                            "the default ({default}) or no value: it is an option of the paper's \
+                             operator (variant = paper or difference); galerkin integrates \
+                             volumes, areas and tractions by its own cells (docs/galerkin.md)"
+                        ),
+                    ));
+                }
+            }
+            if method == DeconvolutionMethod::Eq38 {
+                return Err(SceneError::invalid(
+                    "deconvolution.method",
+                    "eq38",
+                    "interpolate or none: eq. (38) de-convolves the paper's smoothed field; \
+                     galerkin's receivers are its field Σ ψ_I u_I (interpolate)",
+                ));
+            }
+            for face in Face::ALL {
+                let t = self.boundary.of(face);
+                if matches!(
+                    t,
+                    FaceType::Fixed | FaceType::Symmetry | FaceType::Antisymmetry
+                ) {
+                    return Err(SceneError::invalid(
+                        format!("boundary.{}", face.name()),
+                        format!("{t:?}").to_lowercase(),
+                        "free or transmitting: variant = galerkin does not implement fixed or \
+                         mirror faces yet (use variant = paper)",
+                    ));
+                }
+            }
+            if !(2..=8).contains(&f.subcells) {
+                return Err(SceneError::invalid(
+                    "formulation.subcells",
+                    f.subcells,
+                    "an integer in [2, 8] (sub-cells per cell and axis; 1 leaves the \
+                     checkerboard mode without energy)",
+                ));
+            }
+        } else if f.basis != Basis::default() || f.subcells != DEFAULT_SUBCELLS {
+            return Err(SceneError::invalid(
+                if f.basis != Basis::default() {
+                    "formulation.basis"
+                } else {
+                    "formulation.subcells"
+                },
+                "a non-default value",
+                "no value: basis and subcells are options of variant = galerkin",
+            ));
+        } else if method == DeconvolutionMethod::Interpolate {
+            return Err(SceneError::invalid(
+                "deconvolution.method",
+                "interpolate",
+                "none or eq38: interpolate evaluates galerkin's shape functions \
+                 (formulation.variant = galerkin)",
+            ));
+        }
+        Ok(())
     }
 
     /// The box.
@@ -495,6 +680,51 @@ impl SceneSpec {
     /// Smoothing length h = h_over_dx · dx of the scene's lattice.
     pub fn smoothing_length(&self, particles: &Particles) -> f64 {
         self.kernel.h_over_dx * particles.dx()
+    }
+}
+
+/// Fills `kernel.h_over_dx`, `filter.alpha` and `deconvolution.method`, when the scene leaves
+/// them out, with the defaults of its `formulation.variant` ([`Variant::default_h_over_dx`],
+/// [`Variant::default_filter_alpha`], [`Variant::default_deconvolution`]), so that switching the variant alone switches to that
+/// formulation's documented setup. An unknown variant is left for deserialisation to report.
+fn fill_variant_defaults(table: &mut toml::Table) {
+    let variant = match table
+        .get("formulation")
+        .and_then(|f| f.get("variant"))
+        .and_then(|v| v.as_str())
+    {
+        None => Variant::default(),
+        Some("paper") => Variant::Paper,
+        Some("difference") => Variant::Difference,
+        Some("galerkin") => Variant::Galerkin,
+        Some(_) => return,
+    };
+    let section = |table: &mut toml::Table, name: &str| -> Option<toml::Table> {
+        match table.get(name) {
+            None => Some(toml::Table::new()),
+            Some(toml::Value::Table(t)) => Some(t.clone()),
+            Some(_) => None,
+        }
+    };
+    if let Some(mut k) = section(table, "kernel") {
+        k.entry("h_over_dx")
+            .or_insert(toml::Value::Float(variant.default_h_over_dx()));
+        table.insert("kernel".into(), toml::Value::Table(k));
+    }
+    if let Some(mut f) = section(table, "filter") {
+        f.entry("alpha")
+            .or_insert(toml::Value::Float(variant.default_filter_alpha()));
+        table.insert("filter".into(), toml::Value::Table(f));
+    }
+    if let Some(mut d) = section(table, "deconvolution") {
+        let word = match variant.default_deconvolution() {
+            DeconvolutionMethod::None => "none",
+            DeconvolutionMethod::Eq38 => "eq38",
+            DeconvolutionMethod::Interpolate => "interpolate",
+        };
+        d.entry("method")
+            .or_insert(toml::Value::String(word.into()));
+        table.insert("deconvolution".into(), toml::Value::Table(d));
     }
 }
 

@@ -1,7 +1,9 @@
 //! The operator key: a hash of exactly the scene inputs that change an operator.
 
 use serde::Serialize;
-use spm_scene::spec::{BoundarySection, KernelType, SceneSpec, Shepard, Variant, VolumeFactor};
+use spm_scene::spec::{
+    Basis, BoundarySection, KernelType, SceneSpec, Shepard, Variant, VolumeFactor,
+};
 use spm_scene::{Particles, SceneError};
 
 /// 32 bytes of BLAKE3 over the canonical encoding of [`KeyInputs`].
@@ -59,13 +61,16 @@ pub struct KeyInputs {
     pub variant: Variant,
     pub volume_factor: VolumeFactor,
     pub shepard: Shepard,
+    /// `galerkin`'s basis and sub-cells (their defaults for the other variants).
+    pub basis: Basis,
+    pub subcells: u32,
     pub boundary: BoundarySection,
     /// α_f of the filter (0: no filter operator).
     pub filter_alpha: u64,
 }
 
 /// Version of the operators' definition; part of every key.
-pub const OPERATORS_VERSION: u32 = 1;
+pub const OPERATORS_VERSION: u32 = 2;
 
 fn bits(x: f64) -> u64 {
     (x + 0.0).to_bits()
@@ -98,6 +103,8 @@ impl KeyInputs {
             variant: spec.formulation.variant,
             volume_factor: spec.formulation.volume_factor,
             shepard: spec.formulation.shepard,
+            basis: spec.formulation.basis,
+            subcells: spec.formulation.subcells,
             boundary: spec.boundary,
             filter_alpha: bits(spec.filter.alpha),
         })

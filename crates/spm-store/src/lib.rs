@@ -217,10 +217,13 @@ fn meta_toml(
     );
     let f = &spec.formulation;
     s += &format!(
-        "formulation = {{ variant = {:?}, volume_factor = {:?}, shepard = {:?} }}\n",
-        format!("{:?}", f.variant).to_lowercase(),
+        "formulation = {{ variant = {:?}, volume_factor = {:?}, shepard = {:?}, basis = {:?}, \
+         subcells = {} }}\n",
+        f.variant.name(),
         format!("{:?}", f.volume_factor).to_lowercase(),
-        format!("{:?}", f.shepard).to_lowercase()
+        format!("{:?}", f.shepard).to_lowercase(),
+        format!("{:?}", f.basis).to_lowercase(),
+        f.subcells
     );
     s += &format!(
         "boundary = {}\n",
