@@ -2,6 +2,7 @@ mod cases;
 mod common;
 mod errors;
 mod export;
+mod galerkin;
 mod operators;
 mod patch_tests;
 mod python;

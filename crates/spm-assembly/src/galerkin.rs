@@ -270,6 +270,9 @@ fn basis<const D: usize>(d: &Vec3, h: f64) -> SVector<f64, D> {
     q
 }
 
+/// The smoothed gradients (particle, g_sI) of one sub-cell and its volume.
+type SubcellRow = (Vec<(u32, [f64; 3])>, f64);
+
 /// The smoothed gradients g_sI of every sub-cell (CSR over sub-cells in lattice order of the
 /// sub-cell grid, x fastest), with the sub-cell volumes.
 struct SubcellGradients {
@@ -298,7 +301,7 @@ fn subcell_gradients(
 ) -> Result<SubcellGradients, AssemblyError> {
     let [mx, my, mz] = cells.dims.map(|n| cells.split * n);
     let e = &cells.sub_edges;
-    let one = |s: usize| -> Result<(Vec<(u32, [f64; 3])>, f64), String> {
+    let one = |s: usize| -> Result<SubcellRow, String> {
         let idx = [s % mx, (s / mx) % my, s / (mx * my)];
         let lo = Vec3::from_fn(|k, _| e[k][idx[k]]);
         let hi = Vec3::from_fn(|k, _| e[k][idx[k] + 1]);
@@ -446,7 +449,7 @@ pub fn assemble(
         let ia = p.lattice_index(a);
         let slot = |j: usize| {
             let ij = p.lattice_index(j);
-            let o = [0, 1, 2].map(|k| (ij[k] + reach[k] - ia[k]) as usize);
+            let o = [0, 1, 2].map(|k| ij[k] + reach[k] - ia[k]);
             o[0] + side[0] * (o[1] + side[1] * o[2])
         };
         for &(s, e) in &holders[count[a]..count[a + 1]] {

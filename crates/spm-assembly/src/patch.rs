@@ -86,15 +86,96 @@ pub fn patch_strain() -> Mat3 {
     Mat3::new(1.0, 0.5, 0.2, 0.5, -0.3, 0.4, 0.2, 0.4, 0.7)
 }
 
-/// Runs the three patch tests on `ops` (see the module docs for the normalisation).
+/// Runs the three patch tests on `ops` of the paper's formulation (constant strain: the
+/// tractions T_j = Σ_f s_f σ n_f per boundary point through the traction trace B); see the
+/// module docs for the normalisation.
 pub fn patch_tests(
     p: &Particles,
     ops: &OperatorSet,
     material: &Material,
     radius: f64,
 ) -> PatchReport {
+    let sigma = material.stress(&patch_strain());
+    let t: Vec<f64> = p
+        .facets
+        .iter()
+        .flat_map(|fs| {
+            let t: Vec3 = fs.iter().map(|f| sigma * f.normal * f.share).sum();
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    let mut bt = vec![0.0; 3 * p.len()];
+    ops.traction.mul_vec3(&t, &mut bt, Par::Seq);
+    patch_residuals(p, ops.h, &ops.system, &bt, material, radius)
+}
+
+/// The constant-strain patch's traction forcing of `galerkin`: Σ over the six faces of
+/// (1/V_I) ∫_face ψ_I σ n dS, each face with its own normal (crate::galerkin).
+pub fn galerkin_strain_forcing(
+    p: &Particles,
+    kernel: &dyn crate::Kernel,
+    h: f64,
+    rk: crate::galerkin::Rk,
+    material: &Material,
+) -> Result<Vec<f64>, crate::AssemblyError> {
+    let sigma = material.stress(&patch_strain());
+    let mut y = vec![0.0; 3 * p.len()];
+    for face in spm_scene::Face::ALL {
+        let (u, v) = spm_scene::surface::tangential_axes(face);
+        let rect = spm_scene::surface::FaceRect {
+            u: [p.domain.min[u], p.domain.max[u]],
+            v: [p.domain.min[v], p.domain.max[v]],
+        };
+        let t = sigma * face.normal();
+        let f = crate::galerkin::traction_forcing(p, kernel, h, face, &rect, &|_| t, rk)?;
+        for (a, b) in y.iter_mut().zip(&f) {
+            *a += b;
+        }
+    }
+    Ok(y)
+}
+
+/// The patch tests of the scene's formulation on its assembled `ops`.
+pub fn patch_tests_of_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    ops: &OperatorSet,
+    radius: f64,
+) -> Result<PatchReport, crate::AssemblyError> {
+    let material = spec.material()?;
+    if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
+        let kernel = crate::kernel::kernel_of(spec.kernel.kind);
+        let f = galerkin_strain_forcing(
+            p,
+            kernel.as_ref(),
+            ops.h,
+            crate::galerkin::Rk::of(&spec.formulation),
+            &material,
+        )?;
+        Ok(patch_residuals(
+            p,
+            ops.h,
+            &ops.system,
+            &f,
+            &material,
+            radius,
+        ))
+    } else {
+        Ok(patch_tests(p, ops, &material, radius))
+    }
+}
+
+/// The patch-test residuals of a system operator L given the constant-strain patch's
+/// traction forcing (3N, per unit volume): r = L u (+ forcing for the strain patch).
+pub fn patch_residuals(
+    p: &Particles,
+    h: f64,
+    system: &spm_core::BlockCsr,
+    strain_forcing: &[f64],
+    material: &Material,
+    radius: f64,
+) -> PatchReport {
     let n = p.len();
-    let h = ops.h;
     let centre = (p.domain.min + p.domain.max) * 0.5;
     let field = |f: &dyn Fn(&Vec3) -> Vec3| -> Vec<f64> {
         p.positions
@@ -102,13 +183,11 @@ pub fn patch_tests(
             .flat_map(|x| f(x).iter().copied().collect::<Vec<_>>())
             .collect()
     };
-    let apply = |u: &[f64], traction: Option<&[f64]>| -> Vec<f64> {
+    let apply = |u: &[f64], forcing: Option<&[f64]>| -> Vec<f64> {
         let mut r = vec![0.0; 3 * n];
-        ops.system.mul_vec(u, &mut r, Par::Seq);
-        if let Some(t) = traction {
-            let mut bt = vec![0.0; 3 * n];
-            ops.traction.mul_vec3(t, &mut bt, Par::Seq);
-            for (x, y) in r.iter_mut().zip(&bt) {
+        system.mul_vec(u, &mut r, Par::Seq);
+        if let Some(f) = forcing {
+            for (x, y) in r.iter_mut().zip(f) {
                 *x += y;
             }
         }
@@ -123,15 +202,7 @@ pub fn patch_tests(
     let rotation = apply(&field(&|x| omega.cross(&(x - centre))), None);
     let eps = patch_strain();
     let sigma = material.stress(&eps);
-    let t: Vec<f64> = p
-        .facets
-        .iter()
-        .flat_map(|fs| {
-            let t: Vec3 = fs.iter().map(|f| sigma * f.normal * f.share).sum();
-            [t.x, t.y, t.z]
-        })
-        .collect();
-    let strain = apply(&field(&|x| eps * (x - centre)), Some(&t));
+    let strain = apply(&field(&|x| eps * (x - centre)), Some(strain_forcing));
 
     let mut classes = Vec::new();
     for class in RowClass::ALL {

@@ -592,17 +592,19 @@ fn cmd_patch(
     markdown: Option<&Path>,
 ) -> Result<()> {
     let mut table = Vec::new();
+    let mut variant = spm_scene::spec::Variant::default();
     for &hdx in h_over_dx {
         let (spec, _) = load_scene(args, &[format!("kernel.h_over_dx={hdx}")])?;
         let (p, ops) = assemble_scene(&spec, params(args))?;
-        let report = patch::patch_tests(&p, &ops, &spec.material()?, 2.0 * ops.h);
+        let report = patch::patch_tests_of_scene(&spec, &p, &ops, 2.0 * ops.h)?;
+        variant = spec.formulation.variant;
         table.push(PatchRow {
             h_over_dx: hdx,
             lattice: p.dims,
             report,
         });
     }
-    let md = patch_markdown(&table, args);
+    let md = patch_markdown(&table, args, variant);
     println!("{md}");
     if let Some(path) = json {
         std::fs::write(path, serde_json::to_string_pretty(&table)? + "\n")
@@ -614,6 +616,48 @@ fn cmd_patch(
     Ok(())
 }
 
+/// The patch-test page of `galerkin` (docs/galerkin-patch-tests.md).
+fn galerkin_patch_markdown(table: &[PatchRow], args: &SceneArgs) -> String {
+    let mut s = String::new();
+    let sets: String = args.set.iter().map(|x| format!(" --set {x}")).collect();
+    s += "# Patch tests of the galerkin formulation\n\n";
+    s += &format!(
+        "Regenerate: `cargo run --release -- patch-test --h-over-dx {}{sets} --markdown \
+         docs/galerkin-patch-tests.md`. The tests `unit::galerkin` assert these residuals \
+         below C·ε·‖L‖∞·max|u| (docs/galerkin.md).\n\n",
+        table
+            .iter()
+            .map(|r| r.h_over_dx.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    s += "Residual r = L u + f of an exact static field, max over the rows of each class, \
+          dimensionless as for the paper's table (docs/patch-tests.md): translation \
+          |r|/(μ/h²), rotation |r|/(μ|ω|/h), constant strain (f: the traction σ·n of each \
+          face integrated against ψ_I with the same face points as the smoothed strains) \
+          |r|/(|σ|_F/h). Rounding-level numbers in every class: the formulation is \
+          consistent.\n\n";
+    for row in table {
+        s += &format!(
+            "## h/dx = {} (lattice {}×{}×{})\n\n",
+            row.h_over_dx, row.lattice[0], row.lattice[1], row.lattice[2]
+        );
+        s += "| row class | rows | translation | rotation | constant strain |\n|---|---:|---:|---:|---:|\n";
+        for c in &row.report.classes {
+            s += &format!(
+                "| {} | {} | {:.2e} | {:.2e} | {:.2e} |\n",
+                c.class.name(),
+                c.rows,
+                c.translation,
+                c.rotation,
+                c.constant_strain
+            );
+        }
+        s += "\n";
+    }
+    s
+}
+
 /// One h/dx of the patch-test table.
 #[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct PatchRow {
@@ -622,7 +666,14 @@ pub struct PatchRow {
     pub report: patch::PatchReport,
 }
 
-fn patch_markdown(table: &[PatchRow], args: &SceneArgs) -> String {
+fn patch_markdown(
+    table: &[PatchRow],
+    args: &SceneArgs,
+    variant: spm_scene::spec::Variant,
+) -> String {
+    if variant == spm_scene::spec::Variant::Galerkin {
+        return galerkin_patch_markdown(table, args);
+    }
     let mut s = String::new();
     let scene = args
         .scene

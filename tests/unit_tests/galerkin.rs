@@ -1,0 +1,505 @@
+//! `formulation.variant = "galerkin"` (docs/galerkin.md): patch tests in every row class,
+//! symmetry and determinism of the stiffness, the spectrum of the undamped operator, energy
+//! with transmitting faces, and convergence on a manufactured solution (with the paper's
+//! formulation measured on the same problem).
+
+use spm::assembly::galerkin::{self, Rk};
+use spm::assembly::patch::{galerkin_strain_forcing, patch_residuals, RowClass};
+use spm::assembly::{assemble_run, assemble_scene, AssemblyParams, CubicSpline};
+use spm::core::{BlockCsr, Mat3, Material, Par, Vec3};
+use spm::scene::spec::Variant;
+use spm::scene::surface::{tangential_axes, FaceRect};
+use spm::scene::{Face, Particles, SceneSpec};
+
+/// Residual bound of the patch tests: |r_a| ≤ C ε ‖L‖∞ max|u| with ‖L‖∞ the largest absolute
+/// row sum of L. The residual is a cancelling sum of the row's ~100–500 block products (and,
+/// for constant strain, of the face terms), each of size ≤ ‖L‖∞ max|u|; measured C ≤ 2 over
+/// the cases below, so C = 16 bounds rounding without admitting any O(h) inconsistency
+/// (which would be ~1e13 times larger).
+const PATCH_C: f64 = 16.0;
+
+fn galerkin_scene(extra: &[&str]) -> SceneSpec {
+    let mut o = vec!["formulation.variant=galerkin"];
+    o.extend_from_slice(extra);
+    super::common::scene(&o)
+}
+
+fn row_sum_norm(l: &BlockCsr) -> f64 {
+    (0..l.nrows())
+        .map(|a| {
+            let mut s = [0.0f64; 3];
+            for (_, m) in l.row(a) {
+                for i in 0..3 {
+                    for j in 0..3 {
+                        s[i] += m[(i, j)].abs();
+                    }
+                }
+            }
+            s.into_iter().fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The worst |r_a| / (ε ‖L‖∞ max|u|) of the three patches over all rows, per class.
+fn patch_constants(spec: &SceneSpec) -> Vec<(RowClass, f64, f64, f64)> {
+    let (p, ops) = assemble_scene(spec, AssemblyParams::default()).unwrap();
+    let m = spec.material().unwrap();
+    let rk = Rk::of(&spec.formulation);
+    let f = galerkin_strain_forcing(&p, &CubicSpline, ops.h, rk, &m).unwrap();
+    let report = patch_residuals(&p, ops.h, &ops.system, &f, &m, 2.0 * ops.h);
+    let norm = row_sum_norm(&ops.system);
+    let half = (p.domain.max - p.domain.min).norm() / 2.0;
+    let eps = spm::assembly::patch::patch_strain();
+    let sigma = m.stress(&eps);
+    // Undo the report's normalisation: translation × μ/h², rotation × μ/h (|u| ≤ half the
+    // diagonal), strain × |σ|/h (|u| ≤ |ε| × half the diagonal).
+    let h = ops.h;
+    report
+        .classes
+        .iter()
+        .map(|c| {
+            let e = f64::EPSILON * norm;
+            (
+                c.class,
+                c.translation * (m.mu / (h * h)) / e,
+                c.rotation * (m.mu / h) / (e * half),
+                c.constant_strain * (sigma.norm() / h) / (e * eps.norm() * half),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn patch_tests_pass_to_rounding_in_every_row_class_on_regular_and_jittered_lattices() {
+    let cases: [&[&str]; 6] = [
+        &["lattice.n=11"],
+        &["lattice.n=11", "kernel.h_over_dx=1.0"],
+        &["lattice.n=11", "lattice.jitter=0.1"],
+        // Jitter 0.3 leaves boundary points whose 1.4 dx support holds only coplanar
+        // particles (refused, see below); h = dx covers them.
+        &["lattice.n=11", "lattice.jitter=0.3", "kernel.h_over_dx=1.0"],
+        &[
+            "lattice.n=11",
+            "lattice.jitter=0.3",
+            "formulation.basis=quadratic",
+            "kernel.h_over_dx=1.2",
+        ],
+        &[
+            "lattice.n=[9,11,7]",
+            "domain.max=[7,5,3]",
+            "formulation.subcells=3",
+        ],
+    ];
+    let mut worst = 0.0f64;
+    for extra in cases {
+        let spec = galerkin_scene(extra);
+        let rows = patch_constants(&spec);
+        let classes: Vec<RowClass> = rows.iter().map(|r| r.0).collect();
+        assert_eq!(
+            classes,
+            RowClass::ALL.to_vec(),
+            "{extra:?}: every class present"
+        );
+        for (class, t, r, s) in rows {
+            for (name, c) in [("translation", t), ("rotation", r), ("constant strain", s)] {
+                worst = worst.max(c);
+                assert!(
+                    c <= PATCH_C,
+                    "{extra:?} {class:?} {name}: |r| = {c:.2} ε‖L‖ max|u| > {PATCH_C}"
+                );
+            }
+        }
+    }
+    eprintln!("largest patch-test residual: {worst:.3} ε ‖L‖∞ max|u|");
+}
+
+#[test]
+fn the_stiffness_is_bit_symmetric_and_identical_for_any_thread_count() {
+    let spec = galerkin_scene(&["lattice.n=9", "lattice.jitter=0.2"]);
+    let p = spec.particles().unwrap();
+    let m = spec.material().unwrap();
+    let h = spec.smoothing_length(&p);
+    let rk = Rk::of(&spec.formulation);
+    let seq = galerkin::assemble(&p, &CubicSpline, h, &m, rk, Par::Seq).unwrap();
+    let par = galerkin::assemble(&p, &CubicSpline, h, &m, rk, Par::Rayon).unwrap();
+    assert_eq!(seq.stiffness, par.stiffness);
+    assert_eq!(seq.system, par.system);
+    let k = &seq.stiffness;
+    for a in 0..k.nrows() {
+        for (b, block) in k.row(a) {
+            let t = k
+                .row(b)
+                .find(|(c, _)| *c == a)
+                .map(|(_, m)| m)
+                .expect("the pattern is symmetric");
+            assert_eq!(block, t.transpose(), "K[{a},{b}] = K[{b},{a}]ᵀ bit for bit");
+        }
+    }
+    // L = −V⁻¹K: V L symmetric to the rounding of one division.
+    for a in 0..k.nrows() {
+        for (b, l_ab) in seq.system.row(a) {
+            let l_ba = seq.system.row(b).find(|(c, _)| *c == a).unwrap().1;
+            let d: Mat3 = l_ab * seq.volume[a] - l_ba.transpose() * seq.volume[b];
+            assert!(d.norm() <= 4.0 * f64::EPSILON * (l_ab * seq.volume[a]).norm().max(1e-300));
+        }
+    }
+}
+
+#[test]
+fn the_cell_volumes_and_areas_are_the_box_s_exactly() {
+    let spec = galerkin_scene(&[
+        "lattice.n=[6,9,7]",
+        "domain.max=[3,2,5]",
+        "loads=[]",
+        "receivers=[]",
+        "reference.kind=none",
+    ]);
+    let p = spec.particles().unwrap();
+    let w = galerkin::weights(&p, &CubicSpline);
+    let v: f64 = w.volume.iter().sum();
+    let a: f64 = p
+        .boundary
+        .iter()
+        .flat_map(|&b| {
+            let idx = p.lattice_index(b);
+            let cells = galerkin::Cells::of(&p, 1);
+            p.facets_of(b)
+                .iter()
+                .map(move |f| cells.face_area(idx, f.face))
+                .collect::<Vec<_>>()
+        })
+        .sum();
+    assert!((v - 30.0).abs() <= 8.0 * f64::EPSILON * 30.0, "Σ V = {v}");
+    let area = 2.0 * (3.0 * 2.0 + 2.0 * 5.0 + 3.0 * 5.0);
+    assert!((a - area).abs() <= 8.0 * f64::EPSILON * area, "Σ A = {a}");
+}
+
+#[test]
+fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes() {
+    use spm::run::spectrum::{dense_eigenvalues, stats, Tolerances};
+    let lowest = |n: usize| {
+        let spec = galerkin_scene(&[&format!("lattice.n={n}"), "boundary={}"]);
+        let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+        let v = dense_eigenvalues(&ops.system, 1.0);
+        let s = stats(&v, Tolerances::default());
+        assert_eq!(
+            s.n_complex, 0,
+            "{n}³: complex eigenvalues (|Im| > 1e-8 max|λ|)"
+        );
+        assert_eq!(
+            s.n_positive_real, 0,
+            "{n}³: positive eigenvalues (> 1e-8 max|λ|)"
+        );
+        assert_eq!(
+            s.n_near_zero, 6,
+            "{n}³: the six rigid-body modes and no other"
+        );
+        assert!(s.max_growth_rate <= 1e-6 * s.lambda_max_abs.sqrt());
+        let mut mag: Vec<f64> = v.iter().map(|z| z.0.hypot(z.1)).collect();
+        mag.sort_by(f64::total_cmp);
+        (mag[6], mag[7], s.lambda_max_abs)
+    };
+    // No spurious low modes: the lowest elastic modes of the free cube [0,7]³ agree between
+    // two lattices (a spurious mode would not converge to the continuum's).
+    let (a7, b7, max7) = lowest(7);
+    let (a9, b9, _) = lowest(9);
+    eprintln!("7³: λ₇ = {a7:.5}, λ₈ = {b7:.5}, max {max7:.3}; 9³: λ₇ = {a9:.5}, λ₈ = {b9:.5}");
+    assert!((a7 / a9 - 1.0).abs() < 0.05, "{a7} vs {a9}");
+    assert!((b7 / b9 - 1.0).abs() < 0.05, "{b7} vs {b9}");
+}
+
+#[test]
+fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
+    let spec = galerkin_scene(&[
+        "lattice.n=11",
+        "output.energy_every=1",
+        "output.plots=false",
+        "time.duration=12",
+    ]);
+    let out = super::common::scratch("galerkin_energy");
+    let mut opts = spm::run::RunOptions::new(&out);
+    opts.quiet = true;
+    spm::run::run(&spec, &opts).unwrap();
+    let text = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    let rows: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[3])
+        })
+        .collect();
+    let emax = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    assert!(emax > 0.0);
+    let after: Vec<&(f64, f64)> = rows.iter().filter(|r| r.0 > 2.0).collect();
+    assert!(after.len() > 20, "{} samples after the load", after.len());
+    for w in after.windows(2) {
+        assert!(
+            w[1].1 <= w[0].1 + 1e-12 * emax,
+            "energy grows at t = {}: {} → {}",
+            w[1].0,
+            w[0].1,
+            w[1].1
+        );
+    }
+    // And the dashpots absorb: measured E(12)/max E = 0.28 at 11³.
+    let last = after.last().unwrap().1;
+    eprintln!("E(12) / max E = {:.4}", last / emax);
+    assert!(last < 0.5 * emax, "E(12) / max E = {}", last / emax);
+}
+
+#[test]
+fn galerkin_refuses_what_it_does_not_implement_and_the_paper_refuses_its_options() {
+    let base = spm::scene::spec::DEFAULT_SCENE_TOML;
+    for (sets, key) in [
+        (
+            vec!["formulation.variant=galerkin", "deconvolution.method=eq38"],
+            "deconvolution.method",
+        ),
+        (
+            vec![
+                "formulation.variant=galerkin",
+                "formulation.volume_factor=all",
+            ],
+            "formulation.volume_factor",
+        ),
+        (
+            vec!["formulation.variant=galerkin", "boundary.x_min=symmetry"],
+            "boundary.x_min",
+        ),
+        (
+            vec!["formulation.variant=galerkin", "boundary.z_max=fixed"],
+            "boundary.z_max",
+        ),
+        (
+            vec!["formulation.variant=galerkin", "formulation.subcells=1"],
+            "formulation.subcells",
+        ),
+        (vec!["formulation.basis=quadratic"], "formulation.basis"),
+        (
+            vec!["deconvolution.method=interpolate"],
+            "deconvolution.method",
+        ),
+    ] {
+        let o: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let e = SceneSpec::parse_with_overrides(base, &o)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{sets:?}: {e}");
+    }
+    // A support too small for the basis is refused with the point and the particle count.
+    let spec = galerkin_scene(&["lattice.n=7", "kernel.h_over_dx=0.5"]);
+    let e = assemble_run(&spec, AssemblyParams::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("kernel.h_over_dx") && e.contains("moment matrix"),
+        "{e}"
+    );
+    // Switching the variant alone switches the defaults that follow it.
+    let g = galerkin_scene(&[]);
+    assert_eq!(g.filter.alpha, 0.0);
+    assert_eq!(g.kernel.h_over_dx, 0.7);
+    let p = super::common::scene(&[]);
+    assert_eq!((p.filter.alpha, p.kernel.h_over_dx), (0.1, 1.0));
+    assert_eq!(p.formulation.variant, Variant::Paper);
+}
+
+/// The manufactured solution u(x, t) = a(x) cos(ωt) on the free box [0,1]³, a a sum of two
+/// plane waves; the body force ρü − ∇·σ and the face tractions σ(a)·n follow.
+struct Manufactured {
+    waves: [(Vec3, Vec3, f64); 2],
+    omega: f64,
+    m: Material,
+}
+
+impl Manufactured {
+    fn new() -> Self {
+        Self {
+            waves: [
+                (Vec3::new(1.0, 0.5, -0.3), Vec3::new(2.1, 1.1, 1.4), 0.3),
+                (Vec3::new(-0.4, 0.8, 0.6), Vec3::new(0.8, -1.7, 2.2), 1.1),
+            ],
+            omega: 2.0,
+            m: Material {
+                lambda: 2.0,
+                mu: 1.0,
+                rho: 1.0,
+            },
+        }
+    }
+    fn a(&self, x: &Vec3) -> Vec3 {
+        self.waves
+            .iter()
+            .map(|(amp, k, ph)| amp * (k.dot(x) + ph).sin())
+            .sum()
+    }
+    fn stress(&self, x: &Vec3) -> Mat3 {
+        let g: Mat3 = self
+            .waves
+            .iter()
+            .map(|(amp, k, ph)| amp * k.transpose() * (k.dot(x) + ph).cos())
+            .sum();
+        self.m.stress(&((g + g.transpose()) * 0.5))
+    }
+    /// ρ(−ω²)a − ∇·σ(a) (the spatial factor of the body force).
+    fn body(&self, x: &Vec3) -> Vec3 {
+        let (l, mu) = (self.m.lambda, self.m.mu);
+        let div: Vec3 = self
+            .waves
+            .iter()
+            .map(|(amp, k, ph)| {
+                -(k * ((l + mu) * amp.dot(k)) + amp * (mu * k.dot(k))) * (k.dot(x) + ph).sin()
+            })
+            .sum();
+        -self.a(x) * (self.m.rho * self.omega * self.omega) - div
+    }
+}
+
+/// Steps ü = L u/ρ + f cos(ωt)/ρ with central differences from the exact u⁰, u⁻¹ to t = 1;
+/// `filter` is applied to each new level. Returns the relative L2 error of the nodal values
+/// at t = 1 against a(x_I) cos ω.
+fn march(
+    p: &Particles,
+    l: &BlockCsr,
+    f: &[f64],
+    filter: Option<&spm::core::ComponentOperator>,
+    ms: &Manufactured,
+) -> f64 {
+    let rho = ms.m.rho;
+    let crit = spm::run::critical::critical_step(l, rho, 1e-4, 400, Par::Rayon);
+    let steps = (1.0 / (0.5 * crit.dt_critical)).ceil() as usize;
+    let dt = 1.0 / steps as f64;
+    let exact = |t: f64| -> Vec<f64> {
+        p.positions
+            .iter()
+            .flat_map(|x| {
+                let a = ms.a(x) * (ms.omega * t).cos();
+                [a.x, a.y, a.z]
+            })
+            .collect()
+    };
+    let mut prev = exact(-dt);
+    let mut u = exact(0.0);
+    let mut lu = vec![0.0; u.len()];
+    let mut tmp = vec![0.0; u.len()];
+    for n in 0..steps {
+        let t = n as f64 * dt;
+        l.mul_vec(&u, &mut lu, Par::Rayon);
+        let c = (ms.omega * t).cos();
+        for i in 0..u.len() {
+            let next = 2.0 * u[i] - prev[i] + dt * dt * (lu[i] + f[i] * c) / rho;
+            prev[i] = u[i];
+            u[i] = next;
+        }
+        if let Some(phi) = filter {
+            phi.mul_vec3(&u, &mut tmp, Par::Rayon);
+            u.copy_from_slice(&tmp);
+        }
+    }
+    let e = exact(1.0);
+    let num: f64 = u.iter().zip(&e).map(|(a, b)| (a - b) * (a - b)).sum();
+    let den: f64 = e.iter().map(|b| b * b).sum();
+    (num / den).sqrt()
+}
+
+fn manufactured_error(variant: Variant, n: usize) -> f64 {
+    let ms = Manufactured::new();
+    let sets = [
+        format!("formulation.variant={}", variant.name()),
+        format!("lattice.n={n}"),
+        "domain.max=[1,1,1]".into(),
+        "boundary={}".into(),
+        "material={ lambda = 2.0, mu = 1.0, rho = 1.0 }".into(),
+        "loads=[]".into(),
+        "receivers=[]".into(),
+        "reference.kind=none".into(),
+    ];
+    let spec =
+        SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &sets).unwrap();
+    let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
+    let mut f: Vec<f64> = p
+        .positions
+        .iter()
+        .flat_map(|x| {
+            let b = ms.body(x);
+            [b.x, b.y, b.z]
+        })
+        .collect();
+    match variant {
+        Variant::Galerkin => {
+            let rk = Rk::of(&spec.formulation);
+            for face in Face::ALL {
+                let (u, v) = tangential_axes(face);
+                let rect = FaceRect {
+                    u: [0.0, 1.0],
+                    v: [0.0, 1.0],
+                };
+                let _ = (u, v);
+                let n = face.normal();
+                let t = |x: &Vec3| ms.stress(x) * n;
+                let y = galerkin::traction_forcing(&p, &CubicSpline, ops.h, face, &rect, &t, rk)
+                    .unwrap();
+                for (a, b) in f.iter_mut().zip(&y) {
+                    *a += b;
+                }
+            }
+        }
+        _ => {
+            // The paper's trace B of the per-point tractions Σ_f s_f σ(x_b) n_f.
+            let t: Vec<f64> = p
+                .boundary
+                .iter()
+                .zip(&p.facets)
+                .flat_map(|(&b, fs)| {
+                    let s = ms.stress(&p.positions[b]);
+                    let t: Vec3 = fs.iter().map(|f| s * f.normal * f.share).sum();
+                    [t.x, t.y, t.z]
+                })
+                .collect();
+            let mut bt = vec![0.0; f.len()];
+            ops.traction.mul_vec3(&t, &mut bt, Par::Seq);
+            for (a, b) in f.iter_mut().zip(&bt) {
+                *a += b;
+            }
+        }
+    }
+    march(&p, &ops.system, &f, ops.filter.as_ref(), &ms)
+}
+
+#[test]
+fn manufactured_solution_converges_for_galerkin_and_not_for_the_paper() {
+    let ns = [7, 11, 15];
+    let dx = |n: usize| 1.0 / (n - 1) as f64;
+    let order = |e: &[f64], i: usize| (e[i] / e[i + 1]).ln() / (dx(ns[i]) / dx(ns[i + 1])).ln();
+    let g: Vec<f64> = ns
+        .iter()
+        .map(|&n| manufactured_error(Variant::Galerkin, n))
+        .collect();
+    let p: Vec<f64> = ns
+        .iter()
+        .map(|&n| manufactured_error(Variant::Paper, n))
+        .collect();
+    eprintln!(
+        "manufactured, relative L2 at t = 1: galerkin {g:.3?} (orders {:.2}, {:.2}); paper \
+         (alpha 0.1) {p:.3?} (orders {:.2}, {:.2})",
+        order(&g, 0),
+        order(&g, 1),
+        order(&p, 0),
+        order(&p, 1)
+    );
+    for i in 0..2 {
+        assert!(
+            order(&g, i) >= 1.5,
+            "galerkin order {} on {:?}",
+            order(&g, i),
+            ns
+        );
+    }
+    // Measured 0.223, 0.079, 0.040 (orders 2.04, 2.02).
+    assert!(g[2] < 0.05, "galerkin error at 15³: {}", g[2]);
+    // The paper's formulation, with its filter, does not converge on this problem: its
+    // error at 15³ is not below half of its error at 7³ (measured, docs/galerkin.md).
+    assert!(p[2] > 0.5 * p[0], "paper: {p:?}");
+    assert!(p[2] > 10.0 * g[2], "paper {} vs galerkin {}", p[2], g[2]);
+}
