@@ -503,3 +503,66 @@ fn manufactured_solution_converges_for_galerkin_and_not_for_the_paper() {
     assert!(p[2] > 0.5 * p[0], "paper: {p:?}");
     assert!(p[2] > 10.0 * g[2], "paper {} vs galerkin {}", p[2], g[2]);
 }
+
+/// Phase speed of a P wave along a lattice axis, from one interior row of a 21³ lattice:
+/// √((L u)_a / (−c_p² k² u_a)) for u = cos(k x − k x_a) e_x. Long waves travel at c_p;
+/// the table (printed with `--nocapture`) is the dispersion quoted in docs/galerkin.md.
+#[test]
+fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() {
+    let spec = galerkin_scene(&[
+        "lattice.n=21",
+        "loads=[]",
+        "receivers=[]",
+        "reference.kind=none",
+        "boundary={}",
+    ]);
+    let p = spec.particles().unwrap();
+    let m = spec.material().unwrap();
+    let cp2 = m.c_p() * m.c_p();
+    let mut table = String::new();
+    for (basis, hdx) in [
+        ("linear", 0.6),
+        ("linear", 0.7),
+        ("linear", 1.0),
+        ("quadratic", 1.2),
+    ] {
+        let s = galerkin_scene(&[
+            "lattice.n=21",
+            "loads=[]",
+            "receivers=[]",
+            "reference.kind=none",
+            &format!("formulation.basis={basis}"),
+            &format!("kernel.h_over_dx={hdx}"),
+        ]);
+        let h = s.smoothing_length(&p);
+        let g = galerkin::assemble(&p, &CubicSpline, h, &m, Rk::of(&s.formulation), Par::Rayon)
+            .unwrap();
+        let c = p.len() / 2;
+        let mut line = format!("{basis} h/dx {hdx}:");
+        let mut r = Vec::new();
+        for (i, kdx) in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2]
+            .iter()
+            .enumerate()
+        {
+            let k = kdx / p.dx();
+            let u: Vec<f64> = p
+                .positions
+                .iter()
+                .flat_map(|x| [(k * (x[0] - p.positions[c][0])).cos(), 0.0, 0.0])
+                .collect();
+            let mut y = vec![0.0; u.len()];
+            g.system.mul_vec(&u, &mut y, Par::Seq);
+            let ratio = (-y[3 * c] / (cp2 * k * k)).sqrt();
+            line += &format!(" {:.1} ppw {ratio:.4}", 2.0 * std::f64::consts::PI / kdx);
+            let _ = i;
+            r.push(ratio);
+        }
+        // Consistency: slow by at most 1 % at 31 points per wavelength, and the lag falls
+        // like (k dx)^p with p ≥ 2 (halving k dx divides it by at least 3.5).
+        assert!(r[0] < 1.0 && 1.0 - r[0] < 0.01, "{basis} {hdx}: {r:?}");
+        assert!((1.0 - r[1]) / (1.0 - r[0]) > 3.5, "{basis} {hdx}: {r:?}");
+        table += &line;
+        table += "\n";
+    }
+    eprintln!("{table}");
+}

@@ -6,6 +6,7 @@
 //! (the patch-test table of a scene at several h/dx) and `scene` (print the embedded default
 //! scene). [`run`] takes the arguments, so tests call it in-process.
 
+mod compare;
 mod lamb_table;
 mod spectrum_cmd;
 
@@ -161,6 +162,25 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Compare the paper's formulation with galerkin on the Lamb test: errors at the three
+    /// receivers, observed orders, spectrum summary and cost, as a doc page (docs/galerkin).
+    CompareFormulations {
+        /// Directory of the page and its files.
+        #[arg(long, default_value = "docs/galerkin")]
+        out: PathBuf,
+        /// Directory of the individual runs.
+        #[arg(long, default_value = "out/compare-formulations")]
+        runs: PathBuf,
+        /// Lattices (points per side).
+        #[arg(long, value_delimiter = ',', default_value = "15,22,29,43")]
+        n: Vec<usize>,
+        /// h/dx of the paper's formulation.
+        #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
+        paper_h: Vec<f64>,
+        /// h/dx of galerkin.
+        #[arg(long, value_delimiter = ',', default_value = "0.7,1.0,1.2")]
+        galerkin_h: Vec<f64>,
+    },
     /// Spectra of a scene's operator L/ρ: extreme eigenvalue (Arnoldi), critical step, the
     /// full spectrum and the amplification factor of one step for small scenes.
     Spectrum {
@@ -279,6 +299,19 @@ where
             n,
             h_over_dx,
             set,
+        }),
+        Command::CompareFormulations {
+            out,
+            runs,
+            n,
+            paper_h,
+            galerkin_h,
+        } => compare::compare(&compare::CompareArgs {
+            out,
+            runs,
+            n,
+            paper_h,
+            galerkin_h,
         }),
         Command::Export {
             scene,

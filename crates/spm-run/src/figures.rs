@@ -6,6 +6,7 @@ use crate::recorder::Recorder;
 use crate::reference::Reference;
 use crate::RunError;
 use spm_plot::{Color, Figure, Panel, PlotError, Series};
+use spm_scene::spec::DeconvolutionMethod;
 use std::path::Path;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -24,6 +25,7 @@ fn receiver_figure(
     rec: &Recorder,
     reference: Option<&Reference>,
     smoothed: bool,
+    method: DeconvolutionMethod,
 ) -> Result<(), RunError> {
     let c = reference.map_or(2, |r| r.component);
     let mut fig = Figure::grid(rec.receivers.len().max(1), 1, 900, 300).title(title);
@@ -37,15 +39,21 @@ fn receiver_figure(
             ))
             .x_label("t")
             .y_label(format!("v_{{{}}}", AXES[c]));
-        let main_label = if s.smoothed.is_some() {
-            "spm, de-convolved (eq. 38)"
-        } else {
-            "spm"
+        let (main_label, raw_label) = match (s.smoothed.is_some(), method) {
+            (true, DeconvolutionMethod::Interpolate) => (
+                "spm, interpolated field",
+                "spm, particle coefficients (not interpolated)",
+            ),
+            (true, _) => (
+                "spm, de-convolved (eq. 38)",
+                "spm, smoothed (no de-convolution)",
+            ),
+            (false, _) => ("spm", ""),
         };
         if smoothed {
             if let Some(raw) = &s.smoothed {
                 let vr: Vec<f64> = raw.iter().map(|row| row[4 + c]).collect();
-                panel = panel.plot(Series::line("spm, smoothed (no de-convolution)", &t, &vr));
+                panel = panel.plot(Series::line(raw_label, &t, &vr));
             }
         }
         panel = panel.plot(Series::line(main_label, &t, &v).width(1.5));
@@ -73,6 +81,7 @@ pub fn receiver_figures(
     out: &Path,
     rec: &Recorder,
     reference: Option<&Reference>,
+    method: DeconvolutionMethod,
 ) -> Result<(), RunError> {
     if rec.receivers.is_empty() {
         return Ok(());
@@ -84,14 +93,19 @@ pub fn receiver_figures(
         rec,
         reference,
         false,
+        method,
     )?;
     if rec.series.iter().any(|s| s.smoothed.is_some()) {
         receiver_figure(
             &out.join(format!("v{}_deconvolution.png", AXES[c])),
-            "with and without de-convolution (eq. 38)",
+            match method {
+                DeconvolutionMethod::Interpolate => "with and without interpolation (galerkin)",
+                _ => "with and without de-convolution (eq. 38)",
+            },
             rec,
             reference,
             true,
+            method,
         )?;
     }
     Ok(())

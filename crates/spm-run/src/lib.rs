@@ -322,8 +322,9 @@ pub struct PreRun {
     /// c_s / (f dx) at that frequency.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub points_per_s_wavelength: Option<f64>,
-    /// Points per wavelength the interior operator needs for 5 % phase error (dispersion
-    /// analysis), `None` when 40 are not enough.
+    /// Points per wavelength the paper's interior operator needs for 5 % phase error
+    /// (dispersion analysis), `None` when 40 are not enough or for `galerkin` (whose
+    /// dispersion is in docs/galerkin.md).
     pub points_per_wavelength_for_5_percent: Option<f64>,
     pub warnings: Vec<String>,
 }
@@ -365,19 +366,33 @@ fn pre_run(
         &m,
         dispersion::Form::Paper,
     );
-    let need = dispersion::ppw_for(&stencil, &m, 0.05);
+    let need = match spec.formulation.variant {
+        Variant::Galerkin => None,
+        _ => dispersion::ppw_for(&stencil, &m, 0.05),
+    };
     let mut warnings = Vec::new();
-    match (ppw, need) {
-        (Some(p), Some(n)) if p < n => warnings.push(format!(
-            "{p:.1} points per S wavelength at the load's dominant frequency; the interior \
-             operator needs {n:.1} for 5 % phase error (spm dispersion)"
-        )),
-        (_, None) => warnings.push(format!(
-            "the interior operator at h/dx = {} misses 5 % phase error even at 40 points per \
-             wavelength (spm dispersion: its constant term K0/dx^2 makes long waves too fast)",
-            spec.kernel.h_over_dx
-        )),
-        _ => {}
+    if spec.formulation.variant == Variant::Galerkin {
+        if let Some(p) = ppw.filter(|&p| p < 8.0) {
+            warnings.push(format!(
+                "{p:.1} points per S wavelength at the load's dominant frequency; galerkin \
+                 (linear basis, h/dx 0.7) is 4 % slow at 8 and 14 % at 4 points per \
+                 wavelength along a lattice axis (docs/galerkin.md)"
+            ));
+        }
+    } else {
+        match (ppw, need) {
+            (Some(p), Some(n)) if p < n => warnings.push(format!(
+                "{p:.1} points per S wavelength at the load's dominant frequency; the interior \
+                 operator needs {n:.1} for 5 % phase error (spm dispersion)"
+            )),
+            (_, None) => warnings.push(format!(
+                "the interior operator at h/dx = {} misses 5 % phase error even at 40 points \
+                 per wavelength (spm dispersion: its constant term K0/dx^2 makes long waves too \
+                 fast)",
+                spec.kernel.h_over_dx
+            )),
+            _ => {}
+        }
     }
     if matches!(
         spec.formulation.variant,
@@ -396,7 +411,7 @@ fn pre_run(
             );
         }
     }
-    if spec.kernel.h_over_dx < 1.0 {
+    if spec.kernel.h_over_dx < 1.0 && spec.formulation.variant != Variant::Galerkin {
         warnings.push(format!(
             "kernel.h_over_dx = {} < 1: the support 2h reaches only the nearest neighbours",
             spec.kernel.h_over_dx
@@ -766,10 +781,16 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 (Some(f), Some(p)) => format!("{p:.1} points per S wavelength at f = {f:.3}"),
                 _ => "no dominant load frequency".into(),
             },
-            pre.points_per_wavelength_for_5_percent
-                .map_or("more than 40 points per wavelength".into(), |p| format!(
-                    "{p:.1}"
-                ))
+            if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
+                "about 7 points per wavelength along a lattice axis for galerkin at h/dx 0.7 \
+                 (docs/galerkin.md)"
+                    .to_string()
+            } else {
+                pre.points_per_wavelength_for_5_percent
+                    .map_or("more than 40 points per wavelength".into(), |p| {
+                        format!("{p:.1}")
+                    })
+            }
         );
         for w in &pre.warnings {
             eprintln!("  warning: {w}");
@@ -939,7 +960,12 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             );
         }
         if spec.output.plots && failure.is_none() {
-            figures::receiver_figures(&c.dir, &c.rec, reference.as_ref())?;
+            figures::receiver_figures(
+                &c.dir,
+                &c.rec,
+                reference.as_ref(),
+                c.spec.deconvolution.method,
+            )?;
         }
         case_summaries.insert(
             c.name.clone(),

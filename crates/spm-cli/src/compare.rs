@@ -1,0 +1,368 @@
+//! `spm compare-formulations`: the paper's formulation against `galerkin` on the paper's Lamb
+//! test (errors at the three receivers, observed orders, spectrum summary, cost), written as
+//! a doc page with its CSV and PNG files.
+
+use anyhow::{Context, Result};
+use spm_plot::{Color, Figure, Marker, Panel, Series};
+use spm_run::{run, RunOptions, Summary};
+use spm_scene::spec::{SceneSpec, Variant, DEFAULT_SCENE_TOML};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to compare.
+pub struct CompareArgs {
+    pub out: PathBuf,
+    pub runs: PathBuf,
+    pub n: Vec<usize>,
+    /// h/dx of the paper's formulation.
+    pub paper_h: Vec<f64>,
+    /// h/dx of galerkin.
+    pub galerkin_h: Vec<f64>,
+}
+
+const RECEIVERS: [&str; 3] = ["centre", "x5", "x6"];
+
+struct Row {
+    variant: Variant,
+    h: f64,
+    n: usize,
+    s: Summary,
+}
+
+fn sets(variant: Variant, h: f64, n: usize) -> Vec<String> {
+    vec![
+        format!("formulation.variant={}", variant.name()),
+        format!("kernel.h_over_dx={h}"),
+        format!("lattice.n={n}"),
+    ]
+}
+
+fn run_one(sets: &[String], dir: &Path) -> Result<Summary> {
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, sets)?;
+    let mut opts = RunOptions::new(dir);
+    opts.quiet = true;
+    let s = run(&spec, &opts).with_context(|| format!("run {} ({sets:?})", dir.display()))?;
+    eprintln!(
+        "  {}: {} particles, {} steps, assembly {:.2} s, stepping {:.2} s",
+        dir.display(),
+        s.particles,
+        s.steps,
+        s.wall_seconds.assembly,
+        s.wall_seconds.stepping
+    );
+    Ok(s)
+}
+
+fn err(s: &Summary, r: &str) -> f64 {
+    s.receivers[r]
+        .metrics
+        .as_ref()
+        .map_or(f64::NAN, |m| m.vz_rel_l2_0_6)
+}
+
+/// Least-squares slope of log(error) against log(dx) (dx ∝ 1/(n − 1)).
+fn fitted_order(pts: &[(usize, f64)]) -> f64 {
+    let xy: Vec<(f64, f64)> = pts
+        .iter()
+        .map(|&(n, e)| ((1.0 / (n - 1) as f64).ln(), e.ln()))
+        .collect();
+    let k = xy.len() as f64;
+    let mx = xy.iter().map(|p| p.0).sum::<f64>() / k;
+    let my = xy.iter().map(|p| p.1).sum::<f64>() / k;
+    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = xy.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    sxy / sxx
+}
+
+fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect())
+}
+
+fn col(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
+    rows.iter().map(|r| r[c]).collect()
+}
+
+/// The spectrum summary of (variant, h) at 7³: free faces without filter (real? rigid
+/// modes?), and the default faces with the variant's filter (one step's spectral radius,
+/// damped growth).
+fn spectrum_line(variant: Variant, h: f64) -> Result<String> {
+    use spm_run::spectrum::{dense_eigenvalues, stats, Tolerances};
+    let mut s = sets(variant, h, 7);
+    s.push("boundary={}".into());
+    s.push("filter.alpha=0".into());
+    let free = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &s)?;
+    let (_, ops, _) =
+        spm_run::obtain_operators(&free, &spm_run::StorePolicy::Off, Default::default(), true)?;
+    let f = stats(
+        &dense_eigenvalues(&ops.system, free.material()?.rho),
+        Tolerances::default(),
+    );
+    let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &sets(variant, h, 7))?;
+    let d = crate::spectrum_cmd::spectrum(&dflt, &spm_run::StorePolicy::Off, None, 0)?;
+    Ok(format!(
+        "| {} | {h} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.6} | {:.3e} |",
+        variant.name(),
+        f.n,
+        f.n_complex,
+        f.n_positive_real,
+        f.n_near_zero,
+        f.max_growth_rate,
+        d.amplification_spectral_radius_no_filter
+            .or(d.amplification_spectral_radius)
+            .unwrap_or(f64::NAN),
+        d.amplification_spectral_radius.unwrap_or(f64::NAN),
+        d.damped_max_real.unwrap_or(f64::NAN),
+    ))
+}
+
+pub fn compare(args: &CompareArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out)?;
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let cmd = format!(
+        "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {}",
+        args.out.display(),
+        args.n
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+        list(&args.paper_h),
+        list(&args.galerkin_h)
+    );
+    let mut rows: Vec<Row> = Vec::new();
+    let configs: Vec<(Variant, f64)> = args
+        .paper_h
+        .iter()
+        .map(|&h| (Variant::Paper, h))
+        .chain(args.galerkin_h.iter().map(|&h| (Variant::Galerkin, h)))
+        .collect();
+    for &(variant, h) in &configs {
+        for &n in &args.n {
+            let dir = args.runs.join(format!("{}_h{h}_n{n}", variant.name()));
+            let s = run_one(&sets(variant, h, n), &dir)?;
+            rows.push(Row { variant, h, n, s });
+        }
+    }
+
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# The paper's formulation against galerkin on the Lamb test\n"
+    )?;
+    writeln!(md, "Regenerate everything on this page: `{cmd}`.\n")?;
+    writeln!(
+        md,
+        "Scene: the embedded default (box [0,7]³, λ = μ = ρ = 1, the triangle load of eqs. \
+         42–43 on the unit square at the centre of the free face x3 = 0, transmitting other \
+         faces), with `formulation.variant`, `kernel.h_over_dx` and `lattice.n` as listed and \
+         every other option at the variant's default: `paper` with the filter α = 0.1 and \
+         eq. (38) de-convolution, `galerkin` without filter, receivers interpolated \
+         (docs/galerkin.md). Δt = 0.5 Δt_c, t ∈ [0, 10]. Error: relative L2 of v_z over \
+         t ∈ [0, 6] against Pekeris' closed form. Order: −d log(error)/d log(dx) between \
+         consecutive lattices, and the least-squares slope over all of them. Cost: wall \
+         seconds on this machine (2 cores, all runs in one process, one after the other), blocks \
+         of L, bytes of the operators a run holds (the process's peak memory is in each run's \
+         `summary.json` when it runs alone).\n"
+    )?;
+    writeln!(
+        md,
+        "| variant | h/dx | n | centre | x5 | x6 | order centre | order x5 | order x6 | assembly s | s/step | steps | blocks of L | operator MB |"
+    )?;
+    writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    let mut csv = String::from(
+        "variant,h_over_dx,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,assembly_s,\
+         seconds_per_step,steps,blocks,operator_bytes\n",
+    );
+    let mut orders_md = String::new();
+    for &(variant, h) in &configs {
+        let group: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.variant == variant && r.h == h)
+            .collect();
+        for (i, r) in group.iter().enumerate() {
+            let s = &r.s;
+            let order = |rec: &str| -> String {
+                if i == 0 {
+                    "".into()
+                } else {
+                    let p = &group[i - 1];
+                    let o = (err(&p.s, rec) / err(s, rec)).ln()
+                        / ((r.n - 1) as f64 / (p.n - 1) as f64).ln();
+                    format!("{o:.2}")
+                }
+            };
+            let step = s.wall_seconds.stepping / s.steps as f64;
+            writeln!(
+                md,
+                "| {} | {h} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
+                variant.name(),
+                r.n,
+                err(s, "centre"),
+                err(s, "x5"),
+                err(s, "x6"),
+                order("centre"),
+                order("x5"),
+                order("x6"),
+                s.wall_seconds.assembly,
+                step,
+                s.steps,
+                s.nnz_blocks,
+                s.operator_bytes as f64 / 1e6,
+            )?;
+            writeln!(
+                csv,
+                "{},{h},{},{},{},{},{},{},{},{},{},{}",
+                variant.name(),
+                r.n,
+                s.particles,
+                err(s, "centre"),
+                err(s, "x5"),
+                err(s, "x6"),
+                s.wall_seconds.assembly,
+                step,
+                s.steps,
+                s.nnz_blocks,
+                s.operator_bytes
+            )?;
+        }
+        let fit = |rec: &str| {
+            fitted_order(
+                &group
+                    .iter()
+                    .map(|r| (r.n, err(&r.s, rec)))
+                    .collect::<Vec<_>>(),
+            )
+        };
+        writeln!(
+            orders_md,
+            "| {} | {h} | {:.2} | {:.2} | {:.2} |",
+            variant.name(),
+            fit("centre"),
+            fit("x5"),
+            fit("x6")
+        )?;
+    }
+    writeln!(
+        md,
+        "\nLeast-squares order over n = {}:\n\n| variant | h/dx | centre | x5 | x6 |\n|---|---|---|---|---|\n{orders_md}",
+        args.n
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )?;
+    std::fs::write(args.out.join("comparison.csv"), &csv)?;
+
+    // Convergence plot.
+    let mut fig = Figure::grid(1, 2, 1200, 480).title("v_{z} error, t in [0, 6], against n");
+    for rec in ["centre", "x5"] {
+        let mut p = Panel::new()
+            .title(rec)
+            .x_label("particles per side n")
+            .y_label("relative L_{2} error")
+            .log_x()
+            .log_y();
+        for &(variant, h) in &configs {
+            let pts: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.variant == variant && r.h == h)
+                .collect();
+            let x: Vec<f64> = pts.iter().map(|r| r.n as f64).collect();
+            let y: Vec<f64> = pts.iter().map(|r| err(&r.s, rec)).collect();
+            p = p.plot(
+                Series::line(format!("{}, h/dx {h}", variant.name()), &x, &y)
+                    .marker(Marker::Circle),
+            );
+        }
+        fig.add_panel(p);
+    }
+    fig.write_png(args.out.join("convergence.png"))?;
+    writeln!(
+        md,
+        "![error against n](convergence.png)\n\nCSV: [comparison.csv](comparison.csv).\n"
+    )?;
+
+    // v_z at 29^3 (or the finest lattice below it).
+    let n29 = args
+        .n
+        .iter()
+        .copied()
+        .filter(|&n| n <= 29)
+        .max()
+        .unwrap_or(args.n[0]);
+    let mut fig = Figure::grid(3, 1, 900, 300).title(format!(
+        "v_{{z}} at {n29}^{{3}}: paper (h = dx, α = 0.1) and galerkin against Pekeris"
+    ));
+    let paper_dir = args.runs.join(format!(
+        "paper_h{}_n{n29}",
+        args.paper_h.first().copied().unwrap_or(1.0)
+    ));
+    let gal_h = Variant::Galerkin.default_h_over_dx();
+    let gal_dir = args.runs.join(format!("galerkin_h{gal_h}_n{n29}"));
+    if !gal_dir.exists() {
+        run_one(&sets(Variant::Galerkin, gal_h, n29), &gal_dir)?;
+    }
+    for rec in RECEIVERS {
+        let mut p = Panel::new().title(rec).x_label("t").y_label("v_{z}");
+        if paper_dir.exists() {
+            let r = read_rows(&paper_dir.join(format!("receivers/{rec}.csv")))?;
+            p = p.plot(Series::line("paper", &col(&r, 0), &col(&r, 6)));
+        }
+        let r = read_rows(&gal_dir.join(format!("receivers/{rec}.csv")))?;
+        p = p.plot(Series::line("galerkin", &col(&r, 0), &col(&r, 6)).width(1.5));
+        let e = read_rows(&gal_dir.join(format!("analytic/{rec}.csv")))?;
+        p = p.plot(
+            Series::line("analytic (Pekeris)", &col(&e, 0), &col(&e, 2))
+                .color(Color::BLACK)
+                .dashed(),
+        );
+        fig.add_panel(p.plot(Series::hline(0.0)));
+    }
+    fig.write_png(args.out.join("vz_29.png"))?;
+    writeln!(md, "## v_z at {n29}³\n\n![v_z at {n29}^3](vz_29.png)\n")?;
+
+    // Spectra.
+    writeln!(
+        md,
+        "## Spectrum summary (7³)\n\n\
+         L/ρ of the free cube without filter (`boundary = {{}}`, `filter.alpha = 0`): \
+         unknowns, eigenvalues with |Im λ| > 1e-8 max|λ|, with Re λ > 1e-8 max|λ|, with \
+         |λ| < 1e-8 max|λ| (the six rigid motions are the only exact ones), the largest \
+         growth rate max Re √λ; then, with the default faces (dashpots), the spectral radius \
+         of one central-difference step at Δt = 0.5 Δt_c without filter and with the \
+         variant's default filter (paper α = 0.1, galerkin none), and the largest Re s of the \
+         damped system ü + C u̇ = A u (docs/spectra). A radius of exactly 1 is the rigid \
+         translation that dashpots do not hold.\n\n\
+         | variant | h/dx | unknowns | complex | positive | near zero | growth rate | ρ(G), no filter | ρ(G), default filter | damped max Re s |\n\
+         |---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for &(variant, h) in &configs {
+        let t = std::time::Instant::now();
+        writeln!(md, "{}", spectrum_line(variant, h)?)?;
+        eprintln!(
+            "  spectra of {} at h/dx {h}: {:.1} s",
+            variant.name(),
+            t.elapsed().as_secs_f64()
+        );
+    }
+    std::fs::write(args.out.join("README.md"), md)?;
+    eprintln!("wrote {}", args.out.join("README.md").display());
+    Ok(())
+}
