@@ -45,7 +45,7 @@ fn patch_constants(spec: &SceneSpec) -> Vec<(RowClass, f64, f64, f64)> {
     let (p, ops) = assemble_scene(spec, AssemblyParams::default()).unwrap();
     let m = spec.material().unwrap();
     let rk = Rk::of(&spec.formulation);
-    let f = galerkin_strain_forcing(&p, &CubicSpline, ops.h, rk, &m).unwrap();
+    let f = galerkin_strain_forcing(&p, &CubicSpline, ops.h, rk, &m, &spec.boundary).unwrap();
     let report = patch_residuals(&p, ops.h, &ops.system, &f, &m, 2.0 * ops.h);
     let norm = row_sum_norm(&ops.system);
     let half = (p.domain.max - p.domain.min).norm() / 2.0;
@@ -71,7 +71,7 @@ fn patch_constants(spec: &SceneSpec) -> Vec<(RowClass, f64, f64, f64)> {
 
 #[test]
 fn patch_tests_pass_to_rounding_in_every_row_class_on_regular_and_jittered_lattices() {
-    let cases: [&[&str]; 6] = [
+    let cases: [&[&str]; 7] = [
         &["lattice.n=11"],
         &["lattice.n=11", "kernel.h_over_dx=1.0"],
         &["lattice.n=11", "lattice.jitter=0.1"],
@@ -89,6 +89,9 @@ fn patch_tests_pass_to_rounding_in_every_row_class_on_regular_and_jittered_latti
             "domain.max=[7,5,3]",
             "formulation.subcells=3",
         ],
+        // The reciprocal mass multiplies residual and forcing alike (default faces: its
+        // Laplacian stops at the transmitting ones).
+        &["lattice.n=11", "formulation.reciprocal_mass=0.13"],
     ];
     let mut worst = 0.0f64;
     for extra in cases {
@@ -120,8 +123,9 @@ fn the_stiffness_is_bit_symmetric_and_identical_for_any_thread_count() {
     let m = spec.material().unwrap();
     let h = spec.smoothing_length(&p);
     let rk = Rk::of(&spec.formulation);
-    let seq = galerkin::assemble(&p, &CubicSpline, h, &m, rk, Par::Seq).unwrap();
-    let par = galerkin::assemble(&p, &CubicSpline, h, &m, rk, Par::Rayon).unwrap();
+    let none = vec![false; p.len()];
+    let seq = galerkin::assemble(&p, &CubicSpline, h, &m, rk, &none, Par::Seq).unwrap();
+    let par = galerkin::assemble(&p, &CubicSpline, h, &m, rk, &none, Par::Rayon).unwrap();
     assert_eq!(seq.stiffness, par.stiffness);
     assert_eq!(seq.system, par.system);
     let k = &seq.stiffness;
@@ -201,6 +205,17 @@ fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes()
     };
     // No spurious low modes: the lowest elastic modes of the free cube [0,7]³ agree between
     // two lattices (a spurious mode would not converge to the continuum's).
+    // The reciprocal mass keeps the spectrum real and non-positive with the same null space.
+    {
+        let spec = galerkin_scene(&[
+            "lattice.n=7",
+            "boundary={}",
+            "formulation.reciprocal_mass=0.13",
+        ]);
+        let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+        let s = stats(&dense_eigenvalues(&ops.system, 1.0), Tolerances::default());
+        assert_eq!((s.n_complex, s.n_positive_real, s.n_near_zero), (0, 0, 6));
+    }
     let (a7, b7, max7) = lowest(7);
     let (a9, b9, _) = lowest(9);
     eprintln!("7³: λ₇ = {a7:.5}, λ₈ = {b7:.5}, max {max7:.3}; 9³: λ₇ = {a9:.5}, λ₈ = {b9:.5}");
@@ -535,8 +550,17 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
             &format!("kernel.h_over_dx={hdx}"),
         ]);
         let h = s.smoothing_length(&p);
-        let g = galerkin::assemble(&p, &CubicSpline, h, &m, Rk::of(&s.formulation), Par::Rayon)
-            .unwrap();
+        let none = vec![false; p.len()];
+        let g = galerkin::assemble(
+            &p,
+            &CubicSpline,
+            h,
+            &m,
+            Rk::of(&s.formulation),
+            &none,
+            Par::Rayon,
+        )
+        .unwrap();
         let c = p.len() / 2;
         let mut line = format!("{basis} h/dx {hdx}:");
         let mut r = Vec::new();

@@ -120,6 +120,8 @@ pub struct Rk {
     pub degree: usize,
     /// Sub-cells per cell and axis of the strain smoothing.
     pub split: usize,
+    /// γ of the reciprocal mass (0: lumped).
+    pub gamma: f64,
 }
 
 impl Rk {
@@ -128,6 +130,7 @@ impl Rk {
         Self {
             degree: f.basis.degree(),
             split: f.subcells as usize,
+            gamma: f.reciprocal_mass,
         }
     }
 }
@@ -383,7 +386,7 @@ fn stiffness_block(a: &[f64; 3], b: &[f64; 3], lambda: f64, mu: f64, v: f64) -> 
 pub struct Assembled {
     /// K (symmetric positive semi-definite, 3N × 3N).
     pub stiffness: BlockCsr,
-    /// L = −V⁻¹ K.
+    /// L = −V⁻¹ K, times the reciprocal-mass factor when γ > 0.
     pub system: BlockCsr,
     /// The cell volumes V_I.
     pub volume: Vec<f64>,
@@ -397,6 +400,7 @@ pub fn assemble(
     h: f64,
     material: &Material,
     rk: Rk,
+    fixed_mass: &[bool],
     par: Par,
 ) -> Result<Assembled, AssemblyError> {
     let cells = Cells::of(p, rk.split);
@@ -495,6 +499,12 @@ pub fn assemble(
             r.iter().map(|(j, m)| (*j, m * s)).collect()
         })
         .collect();
+    let system_rows = if rk.gamma > 0.0 {
+        let r = Reciprocal::new(p, rk.gamma, fixed_mass);
+        r.rows(&system_rows, par)
+    } else {
+        system_rows
+    };
     Ok(Assembled {
         stiffness: BlockCsr::from_rows(n, rows),
         system: BlockCsr::from_rows(n, system_rows),
@@ -675,4 +685,109 @@ pub fn traction_trace(
         p.boundary.len(),
         rows.into_iter().map(|r| r.into_iter().collect()).collect(),
     ))
+}
+
+/// The reciprocal-mass factor R = I − γ dx² V⁻¹ D (docs/galerkin.md): D is the finite-volume
+/// Laplacian of the cells, D_IJ = A_IJ / |x_J − x_I| between face neighbours (A_IJ their
+/// shared face), D_II = −Σ_J D_IJ, with no coupling to the particles of `fixed` (those on
+/// transmitting faces keep their lumped mass, so that the dashpots stay diagonal and the
+/// energy with the mass V(V − γ dx² D)⁻¹V never grows). R multiplies L and every forcing,
+/// so a static patch stays static (R multiplies the residual); V⁻¹(V − γdx²D)V⁻¹ is
+/// positive definite, so the spectrum of R L stays real and non-positive.
+pub struct Reciprocal {
+    /// Rows of −γ dx² V⁻¹ D (the off-identity part), increasing columns.
+    rows: Vec<Vec<(u32, f64)>>,
+}
+
+impl Reciprocal {
+    pub fn new(p: &Particles, gamma: f64, fixed: &[bool]) -> Self {
+        let cells = Cells::of(p, 1);
+        let vol = cells.volumes();
+        let [nx, ny, _] = p.dims;
+        let dx2 = p.dx() * p.dx();
+        let rows = (0..p.len())
+            .map(|a| {
+                if fixed[a] {
+                    return Vec::new();
+                }
+                let idx = p.lattice_index(a);
+                let mut row = Vec::new();
+                let mut diag = 0.0;
+                for k in 0..3 {
+                    for side in [-1i64, 1] {
+                        let j = idx[k] as i64 + side;
+                        if j < 0 || j >= p.dims[k] as i64 {
+                            continue;
+                        }
+                        let mut jdx = idx;
+                        jdx[k] = j as usize;
+                        let b = jdx[0] + nx * (jdx[1] + ny * jdx[2]);
+                        if fixed[b] {
+                            continue;
+                        }
+                        let area: f64 = (0..3)
+                            .filter(|&q| q != k)
+                            .map(|q| cells.cell_edges[q][idx[q] + 1] - cells.cell_edges[q][idx[q]])
+                            .product();
+                        let w = area / (p.positions[b] - p.positions[a]).norm();
+                        row.push((b as u32, -gamma * dx2 * w / vol[a]));
+                        diag -= w;
+                    }
+                }
+                row.push((a as u32, -gamma * dx2 * diag / vol[a]));
+                row.sort_by_key(|e| e.0);
+                row
+            })
+            .collect();
+        Self { rows }
+    }
+
+    /// R y for a 3N vector.
+    pub fn apply(&self, y: &[f64]) -> Vec<f64> {
+        let mut out = y.to_vec();
+        for (a, row) in self.rows.iter().enumerate() {
+            for &(b, w) in row {
+                for k in 0..3 {
+                    out[3 * a + k] += w * y[3 * b as usize + k];
+                }
+            }
+        }
+        out
+    }
+
+    /// The rows of R L from the rows of L (columns increasing, one writer per row).
+    fn rows(&self, l: &[Vec<(u32, Mat3)>], par: Par) -> Vec<Vec<(u32, Mat3)>> {
+        let one = |a: usize| -> Vec<(u32, Mat3)> {
+            if self.rows[a].is_empty() {
+                return l[a].clone();
+            }
+            let mut acc: std::collections::BTreeMap<u32, Mat3> = Default::default();
+            for (j, m) in &l[a] {
+                *acc.entry(*j).or_insert_with(Mat3::zeros) += m;
+            }
+            for &(b, w) in &self.rows[a] {
+                for (j, m) in &l[b as usize] {
+                    *acc.entry(*j).or_insert_with(Mat3::zeros) += m * w;
+                }
+            }
+            acc.into_iter().collect()
+        };
+        match par {
+            Par::Seq => (0..l.len()).map(one).collect(),
+            Par::Rayon => (0..l.len()).into_par_iter().map(one).collect(),
+        }
+    }
+}
+
+/// The particles that keep their lumped mass under the reciprocal mass: those on a
+/// transmitting face.
+pub fn transmitting_points(p: &Particles, faces: &spm_scene::spec::BoundarySection) -> Vec<bool> {
+    let mut fixed = vec![false; p.len()];
+    for &a in &p.boundary {
+        fixed[a] = p
+            .facets_of(a)
+            .iter()
+            .any(|f| faces.of(f.face) == spm_scene::spec::FaceType::Transmitting);
+    }
+    fixed
 }

@@ -298,6 +298,7 @@ fn assemble_galerkin(
         h,
         &material,
         galerkin::Rk::of(&spec.formulation),
+        &galerkin::transmitting_points(particles, &spec.boundary),
         par,
     )?;
     let n = particles.len();

@@ -117,6 +117,7 @@ pub fn galerkin_strain_forcing(
     h: f64,
     rk: crate::galerkin::Rk,
     material: &Material,
+    faces: &spm_scene::spec::BoundarySection,
 ) -> Result<Vec<f64>, crate::AssemblyError> {
     let sigma = material.stress(&patch_strain());
     let mut y = vec![0.0; 3 * p.len()];
@@ -131,6 +132,10 @@ pub fn galerkin_strain_forcing(
         for (a, b) in y.iter_mut().zip(&f) {
             *a += b;
         }
+    }
+    if rk.gamma > 0.0 {
+        let fixed = crate::galerkin::transmitting_points(p, faces);
+        y = crate::galerkin::Reciprocal::new(p, rk.gamma, &fixed).apply(&y);
     }
     Ok(y)
 }
@@ -151,6 +156,7 @@ pub fn patch_tests_of_scene(
             ops.h,
             crate::galerkin::Rk::of(&spec.formulation),
             &material,
+            &spec.boundary,
         )?;
         Ok(patch_residuals(
             p,

@@ -265,6 +265,7 @@ fn assemble_run_galerkin(
         h,
         &material,
         galerkin::Rk::of(&spec.formulation),
+        &galerkin::transmitting_points(particles, &spec.boundary),
         par,
     )?;
     let dashpot = spec
@@ -435,8 +436,20 @@ impl LocalContext {
         .map(ComponentOperator::Scalar)
     }
 
+    /// `galerkin`: the reciprocal-mass factor R applied to a forcing (3N; the identity when
+    /// `formulation.reciprocal_mass = 0`).
+    pub fn galerkin_reciprocal(&self, y: Vec<f64>) -> Vec<f64> {
+        let gamma = self.spec.formulation.reciprocal_mass;
+        if gamma == 0.0 {
+            return y;
+        }
+        let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
+        crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed).apply(&y)
+    }
+
     /// `galerkin`: the forcing per unit volume (3N) of traction `t` on the part `rect` of
-    /// `face`, (1/V_I) ∫ ψ_I T dS ([`crate::galerkin::traction_forcing`]).
+    /// `face`, (1/V_I) ∫ ψ_I T dS ([`crate::galerkin::traction_forcing`]), times the
+    /// reciprocal-mass factor.
     pub fn galerkin_traction(
         &self,
         face: Face,
@@ -452,6 +465,7 @@ impl LocalContext {
             &|_| t,
             crate::galerkin::Rk::of(&self.spec.formulation),
         )
+        .map(|y| self.galerkin_reciprocal(y))
     }
 
     /// The rows of D (eq. 38) of the particles `rows` (other rows empty), N × N.

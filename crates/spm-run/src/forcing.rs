@@ -144,6 +144,24 @@ pub fn forcing(
                 }
             }
         }
+        let entries = if spec.formulation.variant == Variant::Galerkin
+            && spec.formulation.reciprocal_mass > 0.0
+        {
+            // The reciprocal mass multiplies every forcing (docs/galerkin.md).
+            let mut y = vec![0.0; 3 * n];
+            for &(k, v) in &entries {
+                y[k as usize] = v;
+            }
+            local
+                .galerkin_reciprocal(y)
+                .into_iter()
+                .enumerate()
+                .filter(|(_, v)| *v != 0.0)
+                .map(|(k, v)| (k as u32, v))
+                .collect()
+        } else {
+            entries
+        };
         terms.push(ForcingTerm { time, entries });
     }
     Ok((terms, reports))

@@ -412,7 +412,7 @@ fn default_subcells() -> u32 {
 }
 
 /// `[formulation]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Formulation {
     #[serde(default)]
@@ -432,6 +432,11 @@ pub struct Formulation {
     /// sub-cell per cell leaves the lattice's checkerboard mode without energy).
     #[serde(default = "default_subcells")]
     pub subcells: u32,
+    /// `galerkin`: γ of the reciprocal mass, ü = (I − γ dx² V⁻¹D)(L u + f) with D the
+    /// cells' finite-volume Laplacian off the transmitting faces (docs/galerkin.md); 0 (the
+    /// default) is the lumped mass.
+    #[serde(default)]
+    pub reciprocal_mass: f64,
 }
 
 impl Default for Formulation {
@@ -444,6 +449,7 @@ impl Default for Formulation {
             deconvolution_kernel: DeconvolutionKernel::default(),
             basis: Basis::default(),
             subcells: DEFAULT_SUBCELLS,
+            reciprocal_mass: 0.0,
         }
     }
 }
@@ -617,15 +623,28 @@ impl SceneSpec {
                      checkerboard mode without energy)",
                 ));
             }
-        } else if f.basis != Basis::default() || f.subcells != DEFAULT_SUBCELLS {
+            let g = f.reciprocal_mass;
+            if !(g.is_finite() && (0.0..=0.5).contains(&g)) {
+                return Err(SceneError::invalid(
+                    "formulation.reciprocal_mass",
+                    g,
+                    "a number in [0, 0.5] (γ; 0.13 cancels the leading phase lag at h/dx 0.7)",
+                ));
+            }
+        } else if f.basis != Basis::default()
+            || f.subcells != DEFAULT_SUBCELLS
+            || f.reciprocal_mass != 0.0
+        {
             return Err(SceneError::invalid(
                 if f.basis != Basis::default() {
                     "formulation.basis"
-                } else {
+                } else if f.subcells != DEFAULT_SUBCELLS {
                     "formulation.subcells"
+                } else {
+                    "formulation.reciprocal_mass"
                 },
                 "a non-default value",
-                "no value: basis and subcells are options of variant = galerkin",
+                "no value: basis, subcells and reciprocal_mass are options of variant = galerkin",
             ));
         } else if method == DeconvolutionMethod::Interpolate {
             return Err(SceneError::invalid(

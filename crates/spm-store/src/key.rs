@@ -64,6 +64,7 @@ pub struct KeyInputs {
     /// `galerkin`'s basis and sub-cells (their defaults for the other variants).
     pub basis: Basis,
     pub subcells: u32,
+    pub reciprocal_mass: u64,
     pub boundary: BoundarySection,
     /// α_f of the filter (0: no filter operator).
     pub filter_alpha: u64,
@@ -105,6 +106,7 @@ impl KeyInputs {
             shepard: spec.formulation.shepard,
             basis: spec.formulation.basis,
             subcells: spec.formulation.subcells,
+            reciprocal_mass: bits(spec.formulation.reciprocal_mass),
             boundary: spec.boundary,
             filter_alpha: bits(spec.filter.alpha),
         })
