@@ -96,6 +96,32 @@ fn the_key_changes_with_every_operator_input() {
         let s = scene(&[o, "reference.kind=\"none\"", "loads=[]", "receivers=[]"]);
         keys.push((o, key_of(&s).unwrap()));
     }
+    // galerkin and each of its options.
+    for (name, o) in [
+        ("galerkin", vec!["formulation.variant=galerkin"]),
+        (
+            "galerkin quadratic",
+            vec![
+                "formulation.variant=galerkin",
+                "formulation.basis=quadratic",
+            ],
+        ),
+        (
+            "galerkin 3 sub-cells",
+            vec!["formulation.variant=galerkin", "formulation.subcells=3"],
+        ),
+        (
+            "galerkin reciprocal mass",
+            vec![
+                "formulation.variant=galerkin",
+                "formulation.reciprocal_mass=0.13",
+            ],
+        ),
+    ] {
+        let mut o = o;
+        o.extend(["reference.kind=\"none\"", "loads=[]", "receivers=[]"]);
+        keys.push((name, key_of(&scene(&o)).unwrap()));
+    }
     // With jitter, the seed changes the particles, hence the key.
     let j = |seed: &str| key_of(&scene(&["lattice.jitter=0.1", seed])).unwrap();
     assert_ne!(j("lattice.seed=1"), j("lattice.seed=2"));
