@@ -512,6 +512,34 @@ pub fn assemble(
     })
 }
 
+/// K and L of a scene's particles with its `[formulation]` options (the reciprocal mass off
+/// its transmitting faces), and the dashpots when a face is transmitting: what a run and a
+/// full operator set both build.
+pub fn assemble_for_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    par: Par,
+) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
+    let material = spec.material()?;
+    let fixed = transmitting_points(p, &spec.boundary);
+    let g = assemble(
+        p,
+        kernel,
+        h,
+        &material,
+        Rk::of(&spec.formulation),
+        &fixed,
+        par,
+    )?;
+    let dashpot = spec
+        .boundary
+        .any(spm_scene::spec::FaceType::Transmitting)
+        .then(|| dashpots(p, &spec.boundary, &material));
+    Ok((g, dashpot))
+}
+
 /// The weights a `galerkin` run stores: V = the cell volumes, A = the cell-face areas of the
 /// boundary points (summed over their faces), α = 1; the paper's other weights are not used
 /// (kernel sums 0, F^V = 1, F^A = 0).

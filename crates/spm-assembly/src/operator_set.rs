@@ -292,15 +292,7 @@ fn assemble_galerkin(
     let t1 = Instant::now();
     let weights = galerkin::weights(particles, kernel);
     let t2 = Instant::now();
-    let g = galerkin::assemble(
-        particles,
-        kernel,
-        h,
-        &material,
-        galerkin::Rk::of(&spec.formulation),
-        &galerkin::transmitting_points(particles, &spec.boundary),
-        par,
-    )?;
+    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
     let n = particles.len();
     let stiffness = BlockCsr::from_rows(
         n,
@@ -330,10 +322,7 @@ fn assemble_galerkin(
     };
     let traction =
         galerkin::traction_trace(particles, kernel, h, galerkin::Rk::of(&spec.formulation))?;
-    let dashpot = spec
-        .boundary
-        .any(FaceType::Transmitting)
-        .then(|| galerkin::dashpots(particles, &spec.boundary, &material));
+
     let t3 = Instant::now();
     Ok(OperatorSet {
         h,

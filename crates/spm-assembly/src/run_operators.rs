@@ -259,19 +259,7 @@ fn assemble_run_galerkin(
         None
     };
     let t1 = Instant::now();
-    let g = galerkin::assemble(
-        particles,
-        kernel,
-        h,
-        &material,
-        galerkin::Rk::of(&spec.formulation),
-        &galerkin::transmitting_points(particles, &spec.boundary),
-        par,
-    )?;
-    let dashpot = spec
-        .boundary
-        .any(FaceType::Transmitting)
-        .then(|| galerkin::dashpots(particles, &spec.boundary, &material));
+    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
     let t2 = Instant::now();
     Ok(RunOperators {
         h,

@@ -2,9 +2,10 @@
 //! test (errors at the three receivers, observed orders, spectrum summary, cost), written as
 //! a doc page with its CSV and PNG files.
 
-use anyhow::{Context, Result};
+use crate::lamb_table::{column as col, read_rows};
+use anyhow::Result;
 use spm_plot::{Color, Figure, Marker, Panel, Series};
-use spm_run::{run, RunOptions, Summary};
+use spm_run::Summary;
 use spm_scene::spec::{SceneSpec, Variant, DEFAULT_SCENE_TOML};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -38,19 +39,7 @@ fn sets(variant: Variant, h: f64, n: usize) -> Vec<String> {
 }
 
 fn run_one(sets: &[String], dir: &Path) -> Result<Summary> {
-    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, sets)?;
-    let mut opts = RunOptions::new(dir);
-    opts.quiet = true;
-    let s = run(&spec, &opts).with_context(|| format!("run {} ({sets:?})", dir.display()))?;
-    eprintln!(
-        "  {}: {} particles, {} steps, assembly {:.2} s, stepping {:.2} s",
-        dir.display(),
-        s.particles,
-        s.steps,
-        s.wall_seconds.assembly,
-        s.wall_seconds.stepping
-    );
-    Ok(s)
+    crate::lamb_table::run_one(&[], DEFAULT_SCENE_TOML, sets, dir)
 }
 
 fn err(s: &Summary, r: &str) -> f64 {
@@ -72,23 +61,6 @@ fn fitted_order(pts: &[(usize, f64)]) -> f64 {
     let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = xy.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
     sxy / sxx
-}
-
-fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    Ok(text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect())
-}
-
-fn col(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
-    rows.iter().map(|r| r[c]).collect()
 }
 
 /// The spectrum summary of (variant, h) at 7³: free faces without filter (real? rigid

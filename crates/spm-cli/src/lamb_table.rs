@@ -24,7 +24,7 @@ pub struct TableArgs {
 }
 
 /// One run of `text` with the table's overrides `base`, then the run's own `sets`.
-fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
+pub(crate) fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
     let all = [base, sets].concat();
     let spec = SceneSpec::parse_with_overrides(text, &all)?;
     let mut opts = RunOptions::new(dir);
@@ -41,7 +41,8 @@ fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<S
     Ok(s)
 }
 
-fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
+/// The rows of a CSV file with a header line (unparsable fields as NaN).
+pub(crate) fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
     Ok(text
         .lines()
@@ -54,7 +55,8 @@ fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
         .collect())
 }
 
-fn column(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
+/// Column `c` of [`read_rows`]' rows.
+pub(crate) fn column(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
     rows.iter().map(|r| r[c]).collect()
 }
 

@@ -670,25 +670,7 @@ fn galerkin_patch_markdown(table: &[PatchRow], args: &SceneArgs) -> String {
           face integrated against ψ_I with the same face points as the smoothed strains) \
           |r|/(|σ|_F/h). Rounding-level numbers in every class: the formulation is \
           consistent.\n\n";
-    for row in table {
-        s += &format!(
-            "## h/dx = {} (lattice {}×{}×{})\n\n",
-            row.h_over_dx, row.lattice[0], row.lattice[1], row.lattice[2]
-        );
-        s += "| row class | rows | translation | rotation | constant strain |\n|---|---:|---:|---:|---:|\n";
-        for c in &row.report.classes {
-            s += &format!(
-                "| {} | {} | {:.2e} | {:.2e} | {:.2e} |\n",
-                c.class.name(),
-                c.rows,
-                c.translation,
-                c.rotation,
-                c.constant_strain
-            );
-        }
-        s += "\n";
-    }
-    s
+    s + &patch_tables(table, 2)
 }
 
 /// One h/dx of the patch-test table.
@@ -726,6 +708,12 @@ fn patch_markdown(
           A consistent method gives rounding-level numbers (≈1e-13); the paper's formulation does not\n\
           (FORMULATION.md): in the interior Σ_b K V_b = K0/dx² ≠ 0, and at the boundary the Shepard\n\
           volumes and areas add more.\n\n";
+    s + &patch_tables(table, 4)
+}
+
+/// The per-h/dx tables of a patch-test page, residuals with `digits` decimals.
+fn patch_tables(table: &[PatchRow], digits: usize) -> String {
+    let mut s = String::new();
     for row in table {
         s += &format!(
             "## h/dx = {} (lattice {}×{}×{})\n\n",
@@ -734,12 +722,13 @@ fn patch_markdown(
         s += "| row class | rows | translation | rotation | constant strain |\n|---|---:|---:|---:|---:|\n";
         for c in &row.report.classes {
             s += &format!(
-                "| {} | {} | {:.4e} | {:.4e} | {:.4e} |\n",
+                "| {} | {} | {:.d$e} | {:.d$e} | {:.d$e} |\n",
                 c.class.name(),
                 c.rows,
                 c.translation,
                 c.rotation,
-                c.constant_strain
+                c.constant_strain,
+                d = digits
             );
         }
         s += "\n";

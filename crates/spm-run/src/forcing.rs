@@ -11,7 +11,7 @@ use spm_assembly::{LocalContext, RunOperators};
 use spm_core::Vec3;
 use spm_scene::spec::{LoadSpec, SceneSpec, Variant};
 use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
-use spm_scene::Particles;
+use spm_scene::{Face, Particles};
 use std::path::Path;
 
 /// One forcing term f(t) · g: a time function and a sparse vector over the unknowns.
@@ -36,9 +36,9 @@ pub struct LoadReport {
     pub points: usize,
 }
 
-/// The sampled tractions T_j (3 per boundary point, boundary order) of a traction load, and
-/// its report pieces.
-pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [f64; 3], usize) {
+/// The face, the rectangle in the face's tangential coordinates and the traction vector of
+/// a traction load.
+fn load_rect(load: &LoadSpec) -> (Face, FaceRect, [f64; 3]) {
     let LoadSpec::Traction {
         face,
         min,
@@ -51,6 +51,14 @@ pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [
         u: [min[u], max[u]],
         v: [min[v], max[v]],
     };
+    (*face, rect, *traction)
+}
+
+/// The sampled tractions T_j (3 per boundary point, boundary order) of a traction load, and
+/// its report pieces.
+pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [f64; 3], usize) {
+    let (face, rect, traction) = load_rect(load);
+    let (u, v) = tangential_axes(face);
     let whole = FaceRect {
         u: [p.domain.min[u], p.domain.max[u]],
         v: [p.domain.min[v], p.domain.max[v]],
@@ -58,10 +66,10 @@ pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [
     let area = rect.intersect(&whole).area();
     let mut t = vec![0.0; 3 * p.boundary.len()];
     let mut sampled = [0.0; 3];
-    let overlaps = patch_overlaps(p, *face, &rect);
+    let overlaps = patch_overlaps(p, face, &rect);
     for &(j, overlap) in &overlaps {
         let a = p.boundary[j as usize];
-        let cell = face_cell(p, a, *face)
+        let cell = face_cell(p, a, face)
             .expect("overlapping cells are on the face")
             .area();
         let frac = overlap / cell;
@@ -93,19 +101,8 @@ pub fn forcing(
         let y = match spec.formulation.variant {
             Variant::Galerkin => {
                 // ∫ ψ_I T dS over the rectangle itself (docs/galerkin.md).
-                let LoadSpec::Traction {
-                    face,
-                    min,
-                    max,
-                    traction,
-                    ..
-                } = load;
-                let (u, v) = tangential_axes(*face);
-                let rect = FaceRect {
-                    u: [min[u], max[u]],
-                    v: [min[v], max[v]],
-                };
-                local.galerkin_traction(*face, &rect, Vec3::from(*traction))?
+                let (face, rect, traction) = load_rect(load);
+                local.galerkin_traction(face, &rect, Vec3::from(traction))?
             }
             Variant::Paper | Variant::Difference => local.traction_forcing(p, &t),
         };
