@@ -540,6 +540,36 @@ pub fn assemble_for_scene(
     Ok((g, dashpot))
 }
 
+/// The filter Φ of eq. (35) on a `galerkin` scene's particles and cell volumes, when
+/// `filter.alpha > 0` (not needed for stability; available as for the paper).
+pub fn filter_for_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    weights: &Weights,
+    par: Par,
+) -> Result<Option<ScalarCsr>, AssemblyError> {
+    if spec.filter.alpha <= 0.0 {
+        return Ok(None);
+    }
+    let neighbors = spm_scene::Neighbors::build(&p.positions, kernel.support() * h, par);
+    let d = crate::Discretization {
+        particles: p,
+        neighbors: &neighbors,
+        kernel,
+        h,
+        material: spec.material()?,
+        formulation: spec.formulation,
+    };
+    Ok(Some(crate::filter::filter(
+        &d,
+        weights,
+        spec.filter.alpha,
+        par,
+    )))
+}
+
 /// The weights a `galerkin` run stores: V = the cell volumes, A = the cell-face areas of the
 /// boundary points (summed over their faces), α = 1; the paper's other weights are not used
 /// (kernel sums 0, F^V = 1, F^A = 0).

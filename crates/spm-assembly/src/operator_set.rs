@@ -196,7 +196,7 @@ pub fn assemble(
     par: Par,
 ) -> Result<OperatorSet, AssemblyError> {
     if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
-        return assemble_galerkin(particles, kernel, h, material, spec, par);
+        return assemble_galerkin(particles, kernel, h, spec, par);
     }
     let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
     if planes.is_empty() {
@@ -282,13 +282,10 @@ fn assemble_galerkin(
     particles: &Particles,
     kernel: &dyn Kernel,
     h: f64,
-    material: Material,
     spec: &SceneSpec,
     par: Par,
 ) -> Result<OperatorSet, AssemblyError> {
     use crate::galerkin;
-    let t0 = Instant::now();
-    let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
     let t1 = Instant::now();
     let weights = galerkin::weights(particles, kernel);
     let t2 = Instant::now();
@@ -300,16 +297,7 @@ fn assemble_galerkin(
             .map(|a| g.stiffness.row(a).map(|(j, m)| (j as u32, -m)).collect())
             .collect(),
     );
-    let d = Discretization {
-        particles,
-        neighbors: &neighbors,
-        kernel,
-        h,
-        material,
-        formulation: spec.formulation,
-    };
-    let filter =
-        (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
+    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?;
     let deconvolution = match spec.deconvolution.method {
         DeconvolutionMethod::Interpolate => Some(galerkin::interpolation_rows(
             particles,
@@ -335,11 +323,7 @@ fn assemble_galerkin(
         deconvolution: deconvolution.map(ComponentOperator::Scalar),
         dashpot,
         dirichlet: None,
-        seconds: [
-            (t1 - t0).as_secs_f64(),
-            (t2 - t1).as_secs_f64(),
-            (t3 - t2).as_secs_f64(),
-        ],
+        seconds: [0.0, (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()],
     })
 }
 

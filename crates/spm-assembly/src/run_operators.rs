@@ -236,28 +236,10 @@ fn assemble_run_galerkin(
     par: Par,
 ) -> Result<RunOperators, AssemblyError> {
     use crate::galerkin;
-    let material = spec.material()?;
     let t0 = Instant::now();
     let weights = galerkin::weights(particles, kernel);
-    let filter = if spec.filter.alpha > 0.0 {
-        let neighbors = Neighbors::build(&particles.positions, kernel.support() * h, par);
-        let d = Discretization {
-            particles,
-            neighbors: &neighbors,
-            kernel,
-            h,
-            material,
-            formulation: spec.formulation,
-        };
-        Some(ComponentOperator::Scalar(filter::filter(
-            &d,
-            &weights,
-            spec.filter.alpha,
-            par,
-        )))
-    } else {
-        None
-    };
+    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?
+        .map(ComponentOperator::Scalar);
     let t1 = Instant::now();
     let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
     let t2 = Instant::now();
