@@ -223,27 +223,33 @@ fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes()
     assert!((b7 / b9 - 1.0).abs() < 0.05, "{b7} vs {b9}");
 }
 
-#[test]
-fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
-    let spec = galerkin_scene(&[
+/// The energy of a galerkin run with transmitting faces, t ∈ [0, 12] at 11³: (t, E) rows.
+fn energy_with_dashpots(extra: &[&str], name: &str) -> Vec<(f64, f64)> {
+    let mut o = vec![
         "lattice.n=11",
         "output.energy_every=1",
         "output.plots=false",
         "time.duration=12",
-    ]);
-    let out = super::common::scratch("galerkin_energy");
+    ];
+    o.extend_from_slice(extra);
+    let spec = galerkin_scene(&o);
+    let out = super::common::scratch(name);
     let mut opts = spm::run::RunOptions::new(&out);
     opts.quiet = true;
     spm::run::run(&spec, &opts).unwrap();
     let text = std::fs::read_to_string(out.join("energy.csv")).unwrap();
-    let rows: Vec<(f64, f64)> = text
-        .lines()
+    text.lines()
         .skip(1)
         .map(|l| {
             let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
             (v[0], v[3])
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
+    let rows = energy_with_dashpots(&[], "galerkin_energy");
     let emax = rows.iter().map(|r| r.1).fold(0.0, f64::max);
     assert!(emax > 0.0);
     let after: Vec<&(f64, f64)> = rows.iter().filter(|r| r.0 > 2.0).collect();
@@ -261,6 +267,35 @@ fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
     let last = after.last().unwrap().1;
     eprintln!("E(12) / max E = {:.4}", last / emax);
     assert!(last < 0.5 * emax, "E(12) / max E = {}", last / emax);
+}
+
+#[test]
+fn with_the_reciprocal_mass_its_energy_never_grows_after_the_load() {
+    // E with the mass ρ V P⁻¹ V (energy.csv); the dashpot rows keep their lumped mass.
+    let rows = energy_with_dashpots(&["formulation.reciprocal_mass=0.13"], "galerkin_energy_rm");
+    let emax = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    let after: Vec<&(f64, f64)> = rows.iter().filter(|r| r.0 > 2.0).collect();
+    assert!(after.len() > 20);
+    for w in after.windows(2) {
+        assert!(
+            w[1].1 <= w[0].1 + 1e-12 * emax,
+            "energy grows at t = {}: {} → {}",
+            w[1].0,
+            w[0].1,
+            w[1].1
+        );
+    }
+    // Without dashpots it is the scheme's invariant: constant after the load to rounding
+    // (measured relative spread 1.6e-14).
+    let free = energy_with_dashpots(
+        &["formulation.reciprocal_mass=0.13", "boundary={}"],
+        "galerkin_energy_rm_free",
+    );
+    let e: Vec<f64> = free.iter().filter(|r| r.0 > 2.2).map(|r| r.1).collect();
+    let (lo, hi) = e
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!((hi - lo) <= 1e-12 * hi, "spread {}", (hi - lo) / hi);
 }
 
 #[test]

@@ -813,6 +813,45 @@ impl Reciprocal {
         out
     }
 
+    /// P y = V ⊙ (R y) = V y − γ dx² D y (3N, per component): the symmetric positive definite
+    /// matrix of the mass M = ρ V P⁻¹ V (`vol` the cell volumes).
+    pub fn mass_apply(&self, vol: &[f64], y: &[f64]) -> Vec<f64> {
+        let mut r = self.apply(y);
+        for (i, x) in r.iter_mut().enumerate() {
+            *x *= vol[i / 3];
+        }
+        r
+    }
+
+    /// P⁻¹ b by conjugate gradients from zero (P is diagonally dominant, so a few tens of
+    /// iterations reach the relative residual 1e-14; serial, deterministic).
+    pub fn mass_solve(&self, vol: &[f64], b: &[f64]) -> Vec<f64> {
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        let mut x = vec![0.0; b.len()];
+        let mut r = b.to_vec();
+        let mut p = r.clone();
+        let mut rr = dot(&r, &r);
+        let stop = 1e-28 * rr;
+        for _ in 0..500 {
+            if rr <= stop || rr == 0.0 {
+                break;
+            }
+            let ap = self.mass_apply(vol, &p);
+            let alpha = rr / dot(&p, &ap);
+            for i in 0..x.len() {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * ap[i];
+            }
+            let next = dot(&r, &r);
+            let beta = next / rr;
+            rr = next;
+            for i in 0..p.len() {
+                p[i] = r[i] + beta * p[i];
+            }
+        }
+        x
+    }
+
     /// The rows of R L from the rows of L (columns increasing, one writer per row).
     fn rows(&self, l: &[Vec<(u32, Mat3)>], par: Par) -> Vec<Vec<(u32, Mat3)>> {
         let one = |a: usize| -> Vec<(u32, Mat3)> {

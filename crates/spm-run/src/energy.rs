@@ -2,7 +2,8 @@
 //! E^{n+½} = ½ Σ m ((uⁿ⁺¹ − uⁿ)/Δt)² − ½ Σ m uⁿ⁺¹ (A uⁿ), m = ρ V per unknown, A = L/ρ:
 //! exactly conserved by undamped, unfiltered central differences when M A is symmetric
 //! negative semi-definite. The paper's L is not symmetric, so E is tracked, not expected to
-//! be conserved.
+//! be conserved. With `galerkin`'s reciprocal mass the mass is ρ V P⁻¹ V (P = V − γ dx² D,
+//! solved by conjugate gradients), the matrix for which the same E is the invariant.
 
 use crate::recorder::Sink;
 use crate::{EnergySummary, RunError};
@@ -16,6 +17,9 @@ pub(crate) struct EnergyLog {
     pub(crate) every: u64,
     mass: Vec<f64>,
     totals: Vec<f64>,
+    /// `galerkin` with a reciprocal mass: the mass is ρ V P⁻¹ V (docs/galerkin.md), and
+    /// the cell volumes.
+    reciprocal: Option<(spm_assembly::galerkin::Reciprocal, Vec<f64>)>,
 }
 
 /// What a checkpoint keeps of an energy log.
@@ -33,6 +37,7 @@ impl EnergyLog {
         volume: &[f64],
         rho: f64,
         create: bool,
+        reciprocal: Option<spm_assembly::galerkin::Reciprocal>,
     ) -> Result<Self, RunError> {
         Ok(Self {
             sink: if create {
@@ -43,6 +48,7 @@ impl EnergyLog {
             every,
             mass: volume.iter().flat_map(|&v| [rho * v; 3]).collect(),
             totals: vec![],
+            reciprocal: reciprocal.map(|r| (r, volume.to_vec())),
         })
     }
 
@@ -75,11 +81,28 @@ impl EnergyLog {
         q: usize,
     ) -> Result<(), RunError> {
         let (mut kin, mut pot) = (0.0, 0.0);
-        for (i, &m) in self.mass.iter().enumerate() {
-            let j = i * k + q;
-            let v = (s.u[j] - s.u_prev[j]) / dt;
-            kin += 0.5 * m * v * v;
-            pot -= 0.5 * m * s.u[j] * work[j];
+        match &self.reciprocal {
+            None => {
+                for (i, &m) in self.mass.iter().enumerate() {
+                    let j = i * k + q;
+                    let v = (s.u[j] - s.u_prev[j]) / dt;
+                    kin += 0.5 * m * v * v;
+                    pot -= 0.5 * m * s.u[j] * work[j];
+                }
+            }
+            Some((r, vol)) => {
+                // M = ρ V P⁻¹ V: kinetic ½ (Mv)·v, potential ½ uⁿ⁺¹·K uⁿ = −½ uⁿ⁺¹·M A uⁿ.
+                let n = self.mass.len();
+                let pick = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..n).map(f).collect() };
+                let v = pick(&|i| (s.u[i * k + q] - s.u_prev[i * k + q]) / dt);
+                let au = pick(&|i| work[i * k + q]);
+                let mv = r.mass_solve(vol, &pick(&|i| self.mass[i] * v[i]));
+                let mau = r.mass_solve(vol, &pick(&|i| self.mass[i] * au[i]));
+                for i in 0..n {
+                    kin += 0.5 * vol[i / 3] * v[i] * mv[i];
+                    pot -= 0.5 * vol[i / 3] * s.u[i * k + q] * mau[i];
+                }
+            }
         }
         let t = (s.step as f64 - 0.5) * dt;
         self.totals.push(kin + pot);

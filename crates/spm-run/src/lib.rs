@@ -714,6 +714,18 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 &ops.weights.volume,
                 material.rho,
                 resume.is_none(),
+                (spec.formulation.variant == spm_scene::spec::Variant::Galerkin
+                    && spec.formulation.reciprocal_mass > 0.0)
+                    .then(|| {
+                        spm_assembly::galerkin::Reciprocal::new(
+                            &particles,
+                            spec.formulation.reciprocal_mass,
+                            &spm_assembly::galerkin::transmitting_points(
+                                &particles,
+                                &spec.boundary,
+                            ),
+                        )
+                    }),
             )?),
         };
         if let Some(ck) = &resume {
