@@ -247,9 +247,9 @@ fn energy_with_dashpots(extra: &[&str], name: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-#[test]
-fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
-    let rows = energy_with_dashpots(&[], "galerkin_energy");
+/// E never grows once the load has stopped (t > 2), to 1e-12 of its maximum; returns the
+/// maximum and the last value.
+fn assert_non_increasing_after_the_load(rows: &[(f64, f64)]) -> (f64, f64) {
     let emax = rows.iter().map(|r| r.1).fold(0.0, f64::max);
     assert!(emax > 0.0);
     let after: Vec<&(f64, f64)> = rows.iter().filter(|r| r.0 > 2.0).collect();
@@ -263,8 +263,14 @@ fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
             w[1].1
         );
     }
+    (emax, after.last().unwrap().1)
+}
+
+#[test]
+fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
+    let rows = energy_with_dashpots(&[], "galerkin_energy");
+    let (emax, last) = assert_non_increasing_after_the_load(&rows);
     // And the dashpots absorb: measured E(12)/max E = 0.28 at 11³.
-    let last = after.last().unwrap().1;
     eprintln!("E(12) / max E = {:.4}", last / emax);
     assert!(last < 0.5 * emax, "E(12) / max E = {}", last / emax);
 }
@@ -273,18 +279,7 @@ fn with_transmitting_faces_the_energy_never_grows_after_the_load() {
 fn with_the_reciprocal_mass_its_energy_never_grows_after_the_load() {
     // E with the mass ρ V P⁻¹ V (energy.csv); the dashpot rows keep their lumped mass.
     let rows = energy_with_dashpots(&["formulation.reciprocal_mass=0.13"], "galerkin_energy_rm");
-    let emax = rows.iter().map(|r| r.1).fold(0.0, f64::max);
-    let after: Vec<&(f64, f64)> = rows.iter().filter(|r| r.0 > 2.0).collect();
-    assert!(after.len() > 20);
-    for w in after.windows(2) {
-        assert!(
-            w[1].1 <= w[0].1 + 1e-12 * emax,
-            "energy grows at t = {}: {} → {}",
-            w[1].0,
-            w[0].1,
-            w[1].1
-        );
-    }
+    assert_non_increasing_after_the_load(&rows);
     // Without dashpots it is the scheme's invariant: constant after the load to rounding
     // (measured relative spread 1.6e-14).
     let free = energy_with_dashpots(
