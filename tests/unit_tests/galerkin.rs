@@ -8,7 +8,7 @@ use spm::assembly::patch::{galerkin_strain_forcing, patch_residuals, RowClass};
 use spm::assembly::{assemble_run, assemble_scene, AssemblyParams, CubicSpline};
 use spm::core::{BlockCsr, Mat3, Material, Par, Vec3};
 use spm::scene::spec::Variant;
-use spm::scene::surface::{tangential_axes, FaceRect};
+use spm::scene::surface::FaceRect;
 use spm::scene::{Face, Particles, SceneSpec};
 
 /// Residual bound of the patch tests: |r_a| ≤ C ε ‖L‖∞ max|u| with ‖L‖∞ the largest absolute
@@ -475,12 +475,11 @@ fn manufactured_error(variant: Variant, n: usize) -> f64 {
         Variant::Galerkin => {
             let rk = Rk::of(&spec.formulation);
             for face in Face::ALL {
-                let (u, v) = tangential_axes(face);
+                // The unit cube: every face's tangential range is [0, 1]².
                 let rect = FaceRect {
                     u: [0.0, 1.0],
                     v: [0.0, 1.0],
                 };
-                let _ = (u, v);
                 let n = face.normal();
                 let t = |x: &Vec3| ms.stress(x) * n;
                 let y = galerkin::traction_forcing(&p, &CubicSpline, ops.h, face, &rect, &t, rk)
@@ -594,10 +593,7 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
         let c = p.len() / 2;
         let mut line = format!("{basis} h/dx {hdx}:");
         let mut r = Vec::new();
-        for (i, kdx) in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2]
-            .iter()
-            .enumerate()
-        {
+        for kdx in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2] {
             let k = kdx / p.dx();
             let u: Vec<f64> = p
                 .positions
@@ -608,7 +604,6 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
             g.system.mul_vec(&u, &mut y, Par::Seq);
             let ratio = (-y[3 * c] / (cp2 * k * k)).sqrt();
             line += &format!(" {:.1} ppw {ratio:.4}", 2.0 * std::f64::consts::PI / kdx);
-            let _ = i;
             r.push(ratio);
         }
         // Consistency: slow by at most 1 % at 31 points per wavelength, and the lag falls

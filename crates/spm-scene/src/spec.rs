@@ -736,13 +736,9 @@ fn fill_variant_defaults(table: &mut toml::Table) {
         table.insert("filter".into(), toml::Value::Table(f));
     }
     if let Some(mut d) = section(table, "deconvolution") {
-        let word = match variant.default_deconvolution() {
-            DeconvolutionMethod::None => "none",
-            DeconvolutionMethod::Eq38 => "eq38",
-            DeconvolutionMethod::Interpolate => "interpolate",
-        };
-        d.entry("method")
-            .or_insert(toml::Value::String(word.into()));
+        let method = toml::Value::try_from(variant.default_deconvolution())
+            .expect("a unit variant serialises to its word");
+        d.entry("method").or_insert(method);
         table.insert("deconvolution".into(), toml::Value::Table(d));
     }
 }
