@@ -11,11 +11,13 @@ use spm::scene::{Particles, SceneSpec};
 pub const SIZES: [usize; 3] = [15, 31, 63];
 pub const H_OVER_DX: [f64; 2] = [1.0, 1.5];
 
-/// The default scene at `n` points per side and `h_over_dx`, its particles and h.
+/// The embedded scene with the paper's formulation at `n` points per side and `h_over_dx`,
+/// its particles and h.
 pub fn scene(n: usize, h_over_dx: f64) -> (SceneSpec, Particles, f64) {
     let spec = SceneSpec::parse_with_overrides(
         DEFAULT_SCENE_TOML,
         &[
+            "formulation.variant=paper".into(),
             format!("lattice.n={n}"),
             format!("kernel.h_over_dx={h_over_dx}"),
             "domain.max=[7,7,7]".into(),

@@ -1,12 +1,14 @@
 """Load operators exported by `spm export` with scipy, check the critical step, and step them.
 
-    cargo run --release -- export --out out/export        # L.npz, filter.npz, dashpot.npy, points.csv
+    cargo run --release -- export --out out/export        # L.npz, dashpot.npy, points.csv
     python3 docs/examples/step_exported.py out/export
 
 Central differences for u'' + c u' = L u / rho (the paper's eq. 23 with the dashpots of
 eqs. 31-34, per unit mass in dashpot.npy), from a smooth initial bump at the centre of the
-free surface, with the filter of eq. (35) after each step, as `spm run` does it.
+free surface, with the filter of eq. (35) after each step when the scene has one
+(filter.npz: the paper's formulation, `--set formulation.variant=paper`), as `spm run` does it.
 """
+import os
 import sys
 
 import numpy as np
@@ -15,7 +17,7 @@ import scipy.sparse.linalg as sla
 
 d = sys.argv[1] if len(sys.argv) > 1 else "out/export"
 L = sp.load_npz(f"{d}/L.npz").tocsr()            # 3N x 3N, unknown 3a + i
-F = sp.load_npz(f"{d}/filter.npz").tocsr()       # N x N, acts on each component
+F = sp.load_npz(f"{d}/filter.npz").tocsr() if os.path.exists(f"{d}/filter.npz") else None
 c = np.load(f"{d}/dashpot.npy")                  # 3N dashpot coefficients
 pts = np.genfromtxt(f"{d}/points.csv", delimiter=",", names=True)
 rho = 1.0
@@ -37,6 +39,7 @@ k = 0.5 * dt * c
 for step in range(200):
     a = L @ u / rho
     u_next = (2 * u - u_prev + dt * dt * a + k * u_prev) / (1 + k)
-    u_next = (F @ u_next.reshape(n, 3)).reshape(-1)   # filter each component
+    if F is not None:                            # N x N, acts on each component
+        u_next = (F @ u_next.reshape(n, 3)).reshape(-1)
     u_prev, u = u, u_next
 print(f"after 200 steps: max |u| = {np.abs(u).max():.6g} (started at 1), finite: {np.isfinite(u).all()}")

@@ -1,7 +1,6 @@
 //! Several load cases stepped together, and checkpoint/resume.
 
 use spm::run::{run, RunOptions};
-use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -62,7 +61,7 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 fn load_cases_stepped_together_equal_each_case_alone_bit_for_bit() {
     let mut o = geometry();
     o.push(CASES.into());
-    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let spec = super::common::parse_paper(&o).unwrap();
     let mut opts = RunOptions::new(tmp("together"));
     opts.quiet = true;
     let s = run(&spec, &opts).unwrap();
@@ -99,7 +98,7 @@ fn a_killed_run_resumes_bit_identically() {
     let mut o = geometry();
     o.push(CASES.into());
     o.push("output.checkpoint_every=7".into());
-    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let spec = super::common::parse_paper(&o).unwrap();
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, spec.to_toml()).unwrap();
     let (whole, cut) = (dir.join("whole"), dir.join("cut"));

@@ -3,9 +3,14 @@ use spm::core::Par;
 use spm::scene::spec::DEFAULT_SCENE_TOML;
 use spm::scene::{Particles, SceneSpec};
 
-/// The default scene with overrides.
+/// The embedded Lamb scene with the paper's formulation (most tests pin the paper's
+/// operators; the embedded default is `galerkin`), then `overrides` (which may choose
+/// another variant).
 pub fn scene(overrides: &[&str]) -> SceneSpec {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let o: Vec<String> = std::iter::once("formulation.variant=paper")
+        .chain(overrides.iter().copied())
+        .map(|s| s.to_string())
+        .collect();
     SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).expect("test scene is valid")
 }
 
@@ -29,4 +34,14 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// [`SceneSpec::parse_with_overrides`] of the embedded Lamb scene with the paper's
+/// formulation first, then `overrides`.
+pub fn parse_paper<S: AsRef<str>>(overrides: &[S]) -> Result<SceneSpec, spm::scene::SceneError> {
+    let o: Vec<String> = std::iter::once("formulation.variant=paper")
+        .chain(overrides.iter().map(|s| s.as_ref()))
+        .map(|s| s.to_string())
+        .collect();
+    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o)
 }

@@ -2,11 +2,9 @@
 
 use super::common::scene;
 use spm::assembly::{assemble_scene, AssemblyError, AssemblyParams};
-use spm::scene::spec::DEFAULT_SCENE_TOML;
-use spm::scene::SceneSpec;
 
 fn err(o: &str) -> String {
-    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &[o.to_string()])
+    super::common::parse_paper(&[o.to_string()])
         .unwrap_err()
         .to_string()
 }

@@ -118,7 +118,12 @@ fn patch_tests_pass_to_rounding_in_every_row_class_on_regular_and_jittered_latti
 
 #[test]
 fn the_stiffness_is_bit_symmetric_and_identical_for_any_thread_count() {
-    let spec = galerkin_scene(&["lattice.n=9", "lattice.jitter=0.2"]);
+    // The lumped mass, so that L = −V⁻¹K (the reciprocal mass multiplies it by R).
+    let spec = galerkin_scene(&[
+        "lattice.n=9",
+        "lattice.jitter=0.2",
+        "formulation.reciprocal_mass=0",
+    ]);
     let p = spec.particles().unwrap();
     let m = spec.material().unwrap();
     let h = spec.smoothing_length(&p);
@@ -320,9 +325,22 @@ fn galerkin_refuses_what_it_does_not_implement_and_the_paper_refuses_its_options
             vec!["formulation.variant=galerkin", "formulation.subcells=1"],
             "formulation.subcells",
         ),
-        (vec!["formulation.basis=quadratic"], "formulation.basis"),
         (
-            vec!["deconvolution.method=interpolate"],
+            vec!["formulation.variant=paper", "formulation.basis=quadratic"],
+            "formulation.basis",
+        ),
+        (
+            vec![
+                "formulation.variant=paper",
+                "formulation.reciprocal_mass=0.1",
+            ],
+            "formulation.reciprocal_mass",
+        ),
+        (
+            vec![
+                "formulation.variant=paper",
+                "deconvolution.method=interpolate",
+            ],
             "deconvolution.method",
         ),
     ] {
@@ -448,9 +466,9 @@ fn march(
     (num / den).sqrt()
 }
 
-fn manufactured_error(variant: Variant, n: usize) -> f64 {
+fn manufactured_error(variant: Variant, n: usize, extra: &[&str]) -> f64 {
     let ms = Manufactured::new();
-    let sets = [
+    let mut sets = vec![
         format!("formulation.variant={}", variant.name()),
         format!("lattice.n={n}"),
         "domain.max=[1,1,1]".into(),
@@ -460,6 +478,7 @@ fn manufactured_error(variant: Variant, n: usize) -> f64 {
         "receivers=[]".into(),
         "reference.kind=none".into(),
     ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
     let spec =
         SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &sets).unwrap();
     let (p, ops) = assemble_scene(&spec, AssemblyParams::default()).unwrap();
@@ -488,6 +507,10 @@ fn manufactured_error(variant: Variant, n: usize) -> f64 {
                     *a += b;
                 }
             }
+            // ü = R (L u + f): the stored system is R L, the forcing takes R here (as in a
+            // run); R = I with the lumped mass.
+            let free = galerkin::transmitting_points(&p, &spec.boundary);
+            f = galerkin::Reciprocal::new(&p, spec.formulation.reciprocal_mass, &free).apply(&f);
         }
         _ => {
             // The paper's trace B of the per-point tractions Σ_f s_f σ(x_b) n_f.
@@ -518,30 +541,35 @@ fn manufactured_solution_converges_for_galerkin_and_not_for_the_paper() {
     let order = |e: &[f64], i: usize| (e[i] / e[i + 1]).ln() / (dx(ns[i]) / dx(ns[i + 1])).ln();
     let g: Vec<f64> = ns
         .iter()
-        .map(|&n| manufactured_error(Variant::Galerkin, n))
+        .map(|&n| manufactured_error(Variant::Galerkin, n, &[]))
+        .collect();
+    let gl: Vec<f64> = ns
+        .iter()
+        .map(|&n| manufactured_error(Variant::Galerkin, n, &["formulation.reciprocal_mass=0"]))
         .collect();
     let p: Vec<f64> = ns
         .iter()
-        .map(|&n| manufactured_error(Variant::Paper, n))
+        .map(|&n| manufactured_error(Variant::Paper, n, &[]))
         .collect();
     eprintln!(
-        "manufactured, relative L2 at t = 1: galerkin {g:.3?} (orders {:.2}, {:.2}); paper \
-         (alpha 0.1) {p:.3?} (orders {:.2}, {:.2})",
+        "manufactured, relative L2 at t = 1: galerkin {g:.3?} (orders {:.2}, {:.2}); galerkin \
+         lumped mass {gl:.3?} (orders {:.2}, {:.2}); paper (alpha 0.1) {p:.3?} (orders {:.2}, \
+         {:.2})",
         order(&g, 0),
         order(&g, 1),
+        order(&gl, 0),
+        order(&gl, 1),
         order(&p, 0),
         order(&p, 1)
     );
-    for i in 0..2 {
-        assert!(
-            order(&g, i) >= 1.5,
-            "galerkin order {} on {:?}",
-            order(&g, i),
-            ns
-        );
+    for (name, e) in [("galerkin", &g), ("galerkin lumped", &gl)] {
+        for i in 0..2 {
+            assert!(order(e, i) >= 1.5, "{name} order {} on {ns:?}", order(e, i));
+        }
+        // Measured 0.201, 0.072, 0.036 (orders 2.02, 2.01) with the default reciprocal mass,
+        // 0.223, 0.079, 0.040 (orders 2.04, 2.02) with the lumped mass.
+        assert!(e[2] < 0.05, "{name} error at 15³: {}", e[2]);
     }
-    // Measured 0.223, 0.079, 0.040 (orders 2.04, 2.02).
-    assert!(g[2] < 0.05, "galerkin error at 15³: {}", g[2]);
     // The paper's formulation, with its filter, does not converge on this problem: its
     // error at 15³ is not below half of its error at 7³ (measured, docs/galerkin.md).
     assert!(p[2] > 0.5 * p[0], "paper: {p:?}");
@@ -564,11 +592,12 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
     let m = spec.material().unwrap();
     let cp2 = m.c_p() * m.c_p();
     let mut table = String::new();
-    for (basis, hdx) in [
-        ("linear", 0.6),
-        ("linear", 0.7),
-        ("linear", 1.0),
-        ("quadratic", 1.2),
+    for (basis, hdx, gamma) in [
+        ("linear", 0.6, 0.0),
+        ("linear", 0.7, 0.0),
+        ("linear", 0.7, 0.13),
+        ("linear", 1.0, 0.0),
+        ("quadratic", 1.2, 0.0),
     ] {
         let s = galerkin_scene(&[
             "lattice.n=21",
@@ -577,6 +606,7 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
             "reference.kind=none",
             &format!("formulation.basis={basis}"),
             &format!("kernel.h_over_dx={hdx}"),
+            &format!("formulation.reciprocal_mass={gamma}"),
         ]);
         let h = s.smoothing_length(&p);
         let none = vec![false; p.len()];
@@ -591,7 +621,7 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
         )
         .unwrap();
         let c = p.len() / 2;
-        let mut line = format!("{basis} h/dx {hdx}:");
+        let mut line = format!("{basis} h/dx {hdx} reciprocal mass {gamma}:");
         let mut r = Vec::new();
         for kdx in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2] {
             let k = kdx / p.dx();
@@ -606,10 +636,14 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
             line += &format!(" {:.1} ppw {ratio:.4}", 2.0 * std::f64::consts::PI / kdx);
             r.push(ratio);
         }
-        // Consistency: slow by at most 1 % at 31 points per wavelength, and the lag falls
-        // like (k dx)^p with p ≥ 2 (halving k dx divides it by at least 3.5).
-        assert!(r[0] < 1.0 && 1.0 - r[0] < 0.01, "{basis} {hdx}: {r:?}");
-        assert!((1.0 - r[1]) / (1.0 - r[0]) > 3.5, "{basis} {hdx}: {r:?}");
+        // Consistency: within 1 % of c_p at 31 points per wavelength, and the error falls
+        // like (k dx)^p with p ≥ 2 (halving k dx divides it by at least 3.5). The lumped
+        // mass is slow; the reciprocal mass cancels the leading lag (measured +1.8e-5 at 31
+        // and −2.7e-3 at 7.9 points per wavelength).
+        let e: Vec<f64> = r.iter().map(|x| (1.0 - x).abs()).collect();
+        assert!(e[0] < 0.01, "{basis} {hdx}: {r:?}");
+        assert!(gamma > 0.0 || r[0] < 1.0, "{basis} {hdx}: {r:?}");
+        assert!(e[1] / e[0] > 3.5, "{basis} {hdx}: {r:?}");
         table += &line;
         table += "\n";
     }

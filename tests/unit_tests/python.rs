@@ -65,10 +65,20 @@ fn python(script: &str, args: &[&Path]) -> String {
 
 #[test]
 fn numpy_and_scipy_read_the_exports_and_agree_with_spm() {
-    let tmp = std::env::temp_dir().join(format!("spm-python-{}", std::process::id()));
+    for variant in ["galerkin", "paper"] {
+        exports_agree(variant);
+    }
+}
+
+/// The export of one formulation read by numpy/scipy: spectrum and a few steps.
+fn exports_agree(variant: &str) {
+    let tmp = std::env::temp_dir().join(format!("spm-python-{}-{variant}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     let (ex, sp) = (tmp.join("export"), tmp.join("spectrum"));
+    let variant = format!("formulation.variant={variant}");
     let sets = [
+        "--set",
+        &variant,
         "--set",
         "lattice.n=5",
         "--set",

@@ -3,11 +3,11 @@
 use spm::core::{Material, Par};
 use spm::run::forcing::sample_traction;
 use spm::run::{run, RunError, RunOptions};
-use spm::scene::spec::{snap_receivers, SceneSpec, DEFAULT_SCENE_TOML};
+use spm::scene::spec::{snap_receivers, SceneSpec};
 
 fn parse(overrides: &[&str]) -> Result<SceneSpec, String> {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).map_err(|e| e.to_string())
+    super::common::parse_paper(&o).map_err(|e| e.to_string())
 }
 
 fn out_dir(name: &str) -> std::path::PathBuf {

@@ -5,7 +5,7 @@ use spm::core::{BlockCsr, Mat3, Par};
 use spm::run::spectrum::{
     amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, stats, Tolerances,
 };
-use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use spm::scene::spec::SceneSpec;
 
 fn tiny(extra: &[&str]) -> SceneSpec {
     let mut o: Vec<String> = [
@@ -19,7 +19,7 @@ fn tiny(extra: &[&str]) -> SceneSpec {
     .map(|s| s.to_string())
     .collect();
     o.extend(extra.iter().map(|s| s.to_string()));
-    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap()
+    super::common::parse_paper(&o).unwrap()
 }
 
 #[test]

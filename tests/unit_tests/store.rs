@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 fn scene(o: &[&str]) -> SceneSpec {
     let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
-    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap()
+    super::common::parse_paper(&o).unwrap()
 }
 
 /// Equal operators (the assembly timings aside).
@@ -66,8 +66,11 @@ fn the_key_ignores_load_case_inputs() {
         );
     }
     // A lattice by spacing is the same lattice.
-    let by_spacing =
-        SceneSpec::parse(&DEFAULT_SCENE_TOML.replace("n = 15", "spacing = 0.5")).unwrap();
+    let by_spacing = SceneSpec::parse_with_overrides(
+        &DEFAULT_SCENE_TOML.replace("n = 15", "spacing = 0.5"),
+        &["formulation.variant=paper".to_string()],
+    )
+    .unwrap();
     assert_eq!(key_of(&by_spacing).unwrap(), base);
 }
 
@@ -111,10 +114,10 @@ fn the_key_changes_with_every_operator_input() {
             vec!["formulation.variant=galerkin", "formulation.subcells=3"],
         ),
         (
-            "galerkin reciprocal mass",
+            "galerkin lumped mass",
             vec![
                 "formulation.variant=galerkin",
-                "formulation.reciprocal_mass=0.13",
+                "formulation.reciprocal_mass=0",
             ],
         ),
     ] {

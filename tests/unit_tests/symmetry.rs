@@ -1,10 +1,10 @@
 //! Symmetry and antisymmetry faces: a part of a symmetric scene reproduces the whole.
 
 use spm::run::{run, RunOptions};
-use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use spm::scene::spec::SceneSpec;
 
 fn scene(overrides: &[String]) -> SceneSpec {
-    SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, overrides).unwrap()
+    super::common::parse_paper(overrides).unwrap()
 }
 
 fn run_rows(name: &str, spec: &SceneSpec) -> Vec<Vec<Vec<f64>>> {
@@ -119,18 +119,15 @@ fn antisymmetry_face_reproduces_a_tangential_load() {
 
 #[test]
 fn a_mirror_plane_closer_than_the_support_is_refused() {
-    let e = SceneSpec::parse_with_overrides(
-        DEFAULT_SCENE_TOML,
-        &[
-            "lattice.n=[3,15,15]".into(),
-            "domain.min=[6,0,0]".into(),
-            "boundary.x_min=\"symmetry\"".into(),
-            "kernel.h_over_dx=1.5".into(),
-            "loads=[]".into(),
-            "receivers=[]".into(),
-            "reference.kind=\"none\"".into(),
-        ],
-    )
+    let e = super::common::parse_paper::<String>(&[
+        "lattice.n=[3,15,15]".into(),
+        "domain.min=[6,0,0]".into(),
+        "boundary.x_min=\"symmetry\"".into(),
+        "kernel.h_over_dx=1.5".into(),
+        "loads=[]".into(),
+        "receivers=[]".into(),
+        "reference.kind=\"none\"".into(),
+    ])
     .map(|s| spm::assembly::assemble_scene(&s, Default::default()).map(|_| ()));
     let msg = match e {
         Err(e) => e.to_string(),

@@ -17,25 +17,53 @@ pub struct CompareArgs {
     pub n: Vec<usize>,
     /// h/dx of the paper's formulation.
     pub paper_h: Vec<f64>,
-    /// h/dx of galerkin.
+    /// h/dx of galerkin (its default reciprocal mass).
     pub galerkin_h: Vec<f64>,
+    /// h/dx of galerkin with the lumped mass (`formulation.reciprocal_mass = 0`).
+    pub lumped_h: Vec<f64>,
 }
 
 const RECEIVERS: [&str; 3] = ["centre", "x5", "x6"];
 
-struct Row {
+/// One compared setup: a variant at one h/dx, galerkin with its default or the lumped mass.
+#[derive(Clone, Copy, PartialEq)]
+struct Config {
     variant: Variant,
     h: f64,
-    n: usize,
-    s: Summary,
+    lumped: bool,
 }
 
-fn sets(variant: Variant, h: f64, n: usize) -> Vec<String> {
-    vec![
-        format!("formulation.variant={}", variant.name()),
-        format!("kernel.h_over_dx={h}"),
-        format!("lattice.n={n}"),
-    ]
+impl Config {
+    fn label(self) -> String {
+        if self.lumped {
+            format!("{} (lumped)", self.variant.name())
+        } else {
+            self.variant.name().to_string()
+        }
+    }
+
+    fn dir_name(self, n: usize) -> String {
+        let lumped = if self.lumped { "_lumped" } else { "" };
+        format!("{}{lumped}_h{}_n{n}", self.variant.name(), self.h)
+    }
+
+    fn sets(self, n: usize) -> Vec<String> {
+        let mut s = vec![
+            format!("formulation.variant={}", self.variant.name()),
+            format!("kernel.h_over_dx={}", self.h),
+            format!("lattice.n={n}"),
+        ];
+        if self.lumped {
+            s.push("formulation.reciprocal_mass=0".into());
+        }
+        s
+    }
+}
+
+struct Row {
+    config: Config,
+    n: usize,
+    s: Summary,
 }
 
 fn run_one(sets: &[String], dir: &Path) -> Result<Summary> {
@@ -66,9 +94,9 @@ fn fitted_order(pts: &[(usize, f64)]) -> f64 {
 /// The spectrum summary of (variant, h) at 7³: free faces without filter (real? rigid
 /// modes?), and the default faces with the variant's filter (one step's spectral radius,
 /// damped growth).
-fn spectrum_line(variant: Variant, h: f64) -> Result<String> {
+fn spectrum_line(c: Config) -> Result<String> {
     use spm_run::spectrum::{dense_eigenvalues, stats, Tolerances};
-    let mut s = sets(variant, h, 7);
+    let mut s = c.sets(7);
     s.push("boundary={}".into());
     s.push("filter.alpha=0".into());
     let free = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &s)?;
@@ -78,11 +106,12 @@ fn spectrum_line(variant: Variant, h: f64) -> Result<String> {
         &dense_eigenvalues(&ops.system, free.material()?.rho),
         Tolerances::default(),
     );
-    let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &sets(variant, h, 7))?;
+    let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &c.sets(7))?;
     let d = crate::spectrum_cmd::spectrum(&dflt, &spm_run::StorePolicy::Off, None, 0)?;
     Ok(format!(
-        "| {} | {h} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.6} | {:.3e} |",
-        variant.name(),
+        "| {} | {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.6} | {:.3e} |",
+        c.label(),
+        c.h,
         f.n,
         f.n_complex,
         f.n_positive_real,
@@ -105,7 +134,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .join(",")
     };
     let cmd = format!(
-        "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {}",
+        "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {} \
+         --lumped-h {}",
         args.out.display(),
         args.n
             .iter()
@@ -113,20 +143,31 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join(","),
         list(&args.paper_h),
-        list(&args.galerkin_h)
+        list(&args.galerkin_h),
+        list(&args.lumped_h)
     );
     let mut rows: Vec<Row> = Vec::new();
-    let configs: Vec<(Variant, f64)> = args
+    let config = |variant, h, lumped| Config { variant, h, lumped };
+    let configs: Vec<Config> = (args
         .paper_h
         .iter()
-        .map(|&h| (Variant::Paper, h))
-        .chain(args.galerkin_h.iter().map(|&h| (Variant::Galerkin, h)))
-        .collect();
-    for &(variant, h) in &configs {
+        .map(|&h| config(Variant::Paper, h, false)))
+    .chain(
+        args.galerkin_h
+            .iter()
+            .map(|&h| config(Variant::Galerkin, h, false)),
+    )
+    .chain(
+        args.lumped_h
+            .iter()
+            .map(|&h| config(Variant::Galerkin, h, true)),
+    )
+    .collect();
+    for &c in &configs {
         for &n in &args.n {
-            let dir = args.runs.join(format!("{}_h{h}_n{n}", variant.name()));
-            let s = run_one(&sets(variant, h, n), &dir)?;
-            rows.push(Row { variant, h, n, s });
+            let dir = args.runs.join(c.dir_name(n));
+            let s = run_one(&c.sets(n), &dir)?;
+            rows.push(Row { config: c, n, s });
         }
     }
 
@@ -142,13 +183,15 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
          42–43 on the unit square at the centre of the free face x3 = 0, transmitting other \
          faces), with `formulation.variant`, `kernel.h_over_dx` and `lattice.n` as listed and \
          every other option at the variant's default: `paper` with the filter α = 0.1 and \
-         eq. (38) de-convolution, `galerkin` without filter, receivers interpolated \
-         (docs/galerkin.md). Δt = 0.5 Δt_c, t ∈ [0, 10]. Error: relative L2 of v_z over \
+         eq. (38) de-convolution, `galerkin` without filter, receivers interpolated, the \
+         reciprocal mass γ = {} (docs/galerkin.md); `galerkin (lumped)` is galerkin with \
+         `formulation.reciprocal_mass = 0`. Δt = 0.5 Δt_c, t ∈ [0, 10]. Error: relative L2 of v_z over \
          t ∈ [0, 6] against Pekeris' closed form. Order: −d log(error)/d log(dx) between \
          consecutive lattices, and the least-squares slope over all of them. Cost: wall \
          seconds on this machine (2 cores, all runs in one process, one after the other), blocks \
          of L, bytes of the operators a run holds (the process's peak memory is in each run's \
-         `summary.json` when it runs alone).\n"
+         `summary.json` when it runs alone).\n",
+        Variant::Galerkin.default_reciprocal_mass()
     )?;
     writeln!(
         md,
@@ -159,15 +202,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let mut csv = String::from(
-        "variant,h_over_dx,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,assembly_s,\
+        "variant,h_over_dx,reciprocal_mass,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,assembly_s,\
          seconds_per_step,steps,blocks,operator_bytes\n",
     );
     let mut orders_md = String::new();
-    for &(variant, h) in &configs {
-        let group: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.variant == variant && r.h == h)
-            .collect();
+    for &c in &configs {
+        let group: Vec<&Row> = rows.iter().filter(|r| r.config == c).collect();
         for (i, r) in group.iter().enumerate() {
             let s = &r.s;
             let order = |rec: &str| -> String {
@@ -183,8 +223,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             let step = s.wall_seconds.stepping / s.steps as f64;
             writeln!(
                 md,
-                "| {} | {h} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
-                variant.name(),
+                "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
+                c.label(),
+                c.h,
                 r.n,
                 err(s, "centre"),
                 err(s, "x5"),
@@ -200,8 +241,14 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             )?;
             writeln!(
                 csv,
-                "{},{h},{},{},{},{},{},{},{},{},{},{}",
-                variant.name(),
+                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                c.variant.name(),
+                c.h,
+                if c.lumped {
+                    0.0
+                } else {
+                    c.variant.default_reciprocal_mass()
+                },
                 r.n,
                 s.particles,
                 err(s, "centre"),
@@ -224,8 +271,9 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         };
         writeln!(
             orders_md,
-            "| {} | {h} | {:.2} | {:.2} | {:.2} |",
-            variant.name(),
+            "| {} | {} | {:.2} | {:.2} | {:.2} |",
+            c.label(),
+            c.h,
             fit("centre"),
             fit("x5"),
             fit("x6")
@@ -251,16 +299,12 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .y_label("relative L_{2} error")
             .log_x()
             .log_y();
-        for &(variant, h) in &configs {
-            let pts: Vec<&Row> = rows
-                .iter()
-                .filter(|r| r.variant == variant && r.h == h)
-                .collect();
+        for &c in &configs {
+            let pts: Vec<&Row> = rows.iter().filter(|r| r.config == c).collect();
             let x: Vec<f64> = pts.iter().map(|r| r.n as f64).collect();
             let y: Vec<f64> = pts.iter().map(|r| err(&r.s, rec)).collect();
             p = p.plot(
-                Series::line(format!("{}, h/dx {h}", variant.name()), &x, &y)
-                    .marker(Marker::Circle),
+                Series::line(format!("{}, h/dx {}", c.label(), c.h), &x, &y).marker(Marker::Circle),
             );
         }
         fig.add_panel(p);
@@ -286,10 +330,14 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "paper_h{}_n{n29}",
         args.paper_h.first().copied().unwrap_or(1.0)
     ));
-    let gal_h = Variant::Galerkin.default_h_over_dx();
-    let gal_dir = args.runs.join(format!("galerkin_h{gal_h}_n{n29}"));
+    let gal = config(
+        Variant::Galerkin,
+        Variant::Galerkin.default_h_over_dx(),
+        false,
+    );
+    let gal_dir = args.runs.join(gal.dir_name(n29));
     if !gal_dir.exists() {
-        run_one(&sets(Variant::Galerkin, gal_h, n29), &gal_dir)?;
+        run_one(&gal.sets(n29), &gal_dir)?;
     }
     for rec in RECEIVERS {
         let mut p = Panel::new().title(rec).x_label("t").y_label("v_{z}");
@@ -325,12 +373,13 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
          | variant | h/dx | unknowns | complex | positive | near zero | growth rate | ρ(G), no filter | ρ(G), default filter | damped max Re s |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     )?;
-    for &(variant, h) in &configs {
+    for &c in &configs {
         let t = std::time::Instant::now();
-        writeln!(md, "{}", spectrum_line(variant, h)?)?;
+        writeln!(md, "{}", spectrum_line(c)?)?;
         eprintln!(
-            "  spectra of {} at h/dx {h}: {:.1} s",
-            variant.name(),
+            "  spectra of {} at h/dx {}: {:.1} s",
+            c.label(),
+            c.h,
             t.elapsed().as_secs_f64()
         );
     }

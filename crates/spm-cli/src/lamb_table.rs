@@ -23,6 +23,9 @@ pub struct TableArgs {
     pub set: Vec<String>,
 }
 
+/// The override that selects the paper's formulation in the embedded scene.
+pub(crate) const PAPER: &str = "formulation.variant=paper";
+
 /// One run of `text` with the table's overrides `base`, then the run's own `sets`.
 pub(crate) fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
     let all = [base, sets].concat();
@@ -61,7 +64,10 @@ pub(crate) fn column(rows: &[Vec<f64>], c: usize) -> Vec<f64> {
 }
 
 pub fn lamb_table(args: &TableArgs) -> Result<()> {
-    let run_one = |text: &str, sets: &[String], dir: &Path| run_one(&args.set, text, sets, dir);
+    // The paper's formulation, whatever the embedded scene's default; `--set` may still
+    // choose another variant (`formulation.variant=difference`).
+    let base = [vec![PAPER.to_string()], args.set.clone()].concat();
+    let run_one = |text: &str, sets: &[String], dir: &Path| run_one(&base, text, sets, dir);
     std::fs::create_dir_all(&args.out)?;
     let mut md = String::new();
     let mut csv = String::from(

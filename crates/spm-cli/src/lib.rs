@@ -177,9 +177,12 @@ enum Command {
         /// h/dx of the paper's formulation.
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
         paper_h: Vec<f64>,
-        /// h/dx of galerkin.
+        /// h/dx of galerkin (its default reciprocal mass).
         #[arg(long, value_delimiter = ',', default_value = "0.7,1.0,1.2")]
         galerkin_h: Vec<f64>,
+        /// h/dx of galerkin with the lumped mass (`formulation.reciprocal_mass = 0`).
+        #[arg(long, value_delimiter = ',', default_value = "0.7")]
+        lumped_h: Vec<f64>,
     },
     /// Spectra of a scene's operator L/ρ: extreme eigenvalue (Arnoldi), critical step, the
     /// full spectrum and the amplification factor of one step for small scenes.
@@ -306,12 +309,14 @@ where
             n,
             paper_h,
             galerkin_h,
+            lumped_h,
         } => compare::compare(&compare::CompareArgs {
             out,
             runs,
             n,
             paper_h,
             galerkin_h,
+            lumped_h,
         }),
         Command::Export {
             scene,

@@ -203,6 +203,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
         let spec = SceneSpec::parse_with_overrides(
             DEFAULT_SCENE_TOML,
             &[
+                crate::lamb_table::PAPER.to_string(),
                 format!("lattice.n={n}"),
                 format!("domain.max=[{side},{side},{side}]"),
                 format!("kernel.h_over_dx={h}"),

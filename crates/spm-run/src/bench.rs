@@ -14,11 +14,12 @@ use spm_time::{CentralDifference, SecondOrderSystem};
 use std::path::Path;
 use std::time::Instant;
 
-/// The default scene at `n` points per side and `h_over_dx`.
+/// The embedded scene with the paper's formulation at `n` points per side and `h_over_dx`.
 pub fn bench_scene(n: usize, h_over_dx: f64) -> SceneSpec {
     SceneSpec::parse_with_overrides(
         DEFAULT_SCENE_TOML,
         &[
+            "formulation.variant=paper".into(),
             format!("lattice.n={n}"),
             format!("kernel.h_over_dx={h_over_dx}"),
         ],

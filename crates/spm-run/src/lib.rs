@@ -347,6 +347,55 @@ fn dominant_frequency(spec: &SceneSpec) -> Option<f64> {
         .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))))
 }
 
+/// The measured P phase speed of `galerkin` along a lattice axis at 8 and 4 points per
+/// wavelength, for the setups of the test
+/// `unit::galerkin::galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented`
+/// (docs/galerkin.md), as a sentence and the two ratios; other setups are referred to that
+/// test.
+fn galerkin_axis_dispersion(
+    f: &spm_scene::spec::Formulation,
+    h_over_dx: f64,
+) -> (String, Option<(f64, f64)>) {
+    use spm_scene::spec::Basis;
+    const MEASURED: [(Basis, f64, f64, f64, f64); 5] = [
+        (Basis::Linear, 0.6, 0.0, 0.9721, 0.8958),
+        (Basis::Linear, 0.7, 0.0, 0.9601, 0.8588),
+        (Basis::Linear, 0.7, 0.13, 0.9973, 0.9640),
+        (Basis::Linear, 1.0, 0.0, 0.9020, 0.6691),
+        (Basis::Quadratic, 1.2, 0.0, 0.9873, 0.9057),
+    ];
+    let setup = format!(
+        "galerkin ({} basis, h/dx {h_over_dx}, reciprocal mass {})",
+        if f.basis == Basis::Linear {
+            "linear"
+        } else {
+            "quadratic"
+        },
+        f.reciprocal_mass
+    );
+    match MEASURED
+        .iter()
+        .find(|m| m.0 == f.basis && m.1 == h_over_dx && m.2 == f.reciprocal_mass && f.subcells == 2)
+    {
+        Some(&(_, _, _, at8, at4)) => (
+            format!(
+                "{setup} is {:.1} % slow at 8 and {:.1} % at 4 points per wavelength along a \
+                 lattice axis (docs/galerkin.md)",
+                100.0 * (1.0 - at8),
+                100.0 * (1.0 - at4)
+            ),
+            Some((at8, at4)),
+        ),
+        None => (
+            format!(
+                "the axis dispersion of {setup} is not tabulated; the test \
+                 unit::galerkin::galerkin_long_waves... measures it (docs/galerkin.md)"
+            ),
+            None,
+        ),
+    }
+}
+
 /// The pre-run report: sizes, steps, resolution and the warnings that follow from them.
 fn pre_run(
     spec: &SceneSpec,
@@ -372,11 +421,13 @@ fn pre_run(
     };
     let mut warnings = Vec::new();
     if spec.formulation.variant == Variant::Galerkin {
-        if let Some(p) = ppw.filter(|&p| p < 8.0) {
+        let (text, lag) = galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx);
+        // Warn where the lag may pass 5 %: below 4 points per wavelength, below 8 when the
+        // lag at 4 exceeds 5 % or is not tabulated.
+        let coarse = |p: f64| p < 4.0 || (p < 8.0 && lag.is_none_or(|(_, at4)| 1.0 - at4 > 0.05));
+        if let Some(p) = ppw.filter(|&p| coarse(p)) {
             warnings.push(format!(
-                "{p:.1} points per S wavelength at the load's dominant frequency; galerkin \
-                 (linear basis, h/dx 0.7) is 4 % slow at 8 and 14 % at 4 points per \
-                 wavelength along a lattice axis (docs/galerkin.md)"
+                "{p:.1} points per S wavelength at the load's dominant frequency; {text}"
             ));
         }
     } else {
@@ -788,20 +839,21 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
     if !opts.quiet {
         eprintln!(
-            "  resolution: {}; 5 % phase error needs {}",
+            "  resolution: {}; {}",
             match (pre.dominant_frequency, pre.points_per_s_wavelength) {
                 (Some(f), Some(p)) => format!("{p:.1} points per S wavelength at f = {f:.3}"),
                 _ => "no dominant load frequency".into(),
             },
             if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
-                "about 7 points per wavelength along a lattice axis for galerkin at h/dx 0.7 \
-                 (docs/galerkin.md)"
-                    .to_string()
+                galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx).0
             } else {
-                pre.points_per_wavelength_for_5_percent
-                    .map_or("more than 40 points per wavelength".into(), |p| {
-                        format!("{p:.1}")
-                    })
+                format!(
+                    "5 % phase error needs {}",
+                    pre.points_per_wavelength_for_5_percent
+                        .map_or("more than 40 points per wavelength".into(), |p| {
+                            format!("{p:.1}")
+                        })
+                )
             }
         );
         for w in &pre.warnings {

@@ -278,7 +278,6 @@ impl BoundarySection {
 #[serde(rename_all = "snake_case")]
 pub enum Variant {
     /// Eqs. (15)–(29) of the paper, with the options below.
-    #[default]
     Paper,
     /// The paper's L with each diagonal block replaced by minus the sum of its row's other
     /// blocks, so that L annihilates rigid translations in every row (the "difference form"
@@ -288,7 +287,9 @@ pub enum Variant {
     /// (docs/galerkin.md): the paper's kernel corrected to reproduce linear fields, strains
     /// smoothed over eight sub-cells of each particle's cell, lumped mass. Its stiffness is
     /// symmetric positive semi-definite, it passes the patch tests in every row and it
-    /// converges under refinement.
+    /// converges under refinement. The default: it beats `paper` at every receiver and
+    /// lattice of the Lamb comparison (docs/galerkin/README.md) and needs no filter.
+    #[default]
     Galerkin,
 }
 
@@ -319,6 +320,16 @@ impl Variant {
         match self {
             Variant::Paper | Variant::Difference => 1.0,
             Variant::Galerkin => 0.7,
+        }
+    }
+
+    /// The default of `formulation.reciprocal_mass`: γ = 0.13 for `galerkin` (it cancels the
+    /// leading phase lag of the lumped mass at the default h/dx 0.7 and halves the Lamb error
+    /// at 15³, docs/galerkin.md), 0 for the paper's operator (which has no such option).
+    pub fn default_reciprocal_mass(self) -> f64 {
+        match self {
+            Variant::Paper | Variant::Difference => 0.0,
+            Variant::Galerkin => 0.13,
         }
     }
 
@@ -433,8 +444,8 @@ pub struct Formulation {
     #[serde(default = "default_subcells")]
     pub subcells: u32,
     /// `galerkin`: γ of the reciprocal mass, ü = (I − γ dx² V⁻¹D)(L u + f) with D the
-    /// cells' finite-volume Laplacian off the transmitting faces (docs/galerkin.md); 0 (the
-    /// default) is the lumped mass.
+    /// cells' finite-volume Laplacian off the transmitting faces (docs/galerkin.md); 0 is the
+    /// lumped mass. A scene that leaves it out gets [`Variant::default_reciprocal_mass`].
     #[serde(default)]
     pub reciprocal_mass: f64,
 }
@@ -449,7 +460,7 @@ impl Default for Formulation {
             deconvolution_kernel: DeconvolutionKernel::default(),
             basis: Basis::default(),
             subcells: DEFAULT_SUBCELLS,
-            reciprocal_mass: 0.0,
+            reciprocal_mass: Variant::default().default_reciprocal_mass(),
         }
     }
 }
@@ -702,10 +713,11 @@ impl SceneSpec {
     }
 }
 
-/// Fills `kernel.h_over_dx`, `filter.alpha` and `deconvolution.method`, when the scene leaves
-/// them out, with the defaults of its `formulation.variant` ([`Variant::default_h_over_dx`],
-/// [`Variant::default_filter_alpha`], [`Variant::default_deconvolution`]), so that switching the variant alone switches to that
-/// formulation's documented setup. An unknown variant is left for deserialisation to report.
+/// Fills `kernel.h_over_dx`, `filter.alpha`, `deconvolution.method` and (for `galerkin`)
+/// `formulation.reciprocal_mass`, when the scene leaves them out, with the defaults of its
+/// `formulation.variant` ([`Variant::default_h_over_dx`], [`Variant::default_filter_alpha`],
+/// [`Variant::default_deconvolution`], [`Variant::default_reciprocal_mass`]), so that
+/// switching the variant alone switches to that formulation's documented setup. An unknown variant is left for deserialisation to report.
 fn fill_variant_defaults(table: &mut toml::Table) {
     let variant = match table
         .get("formulation")
@@ -734,6 +746,13 @@ fn fill_variant_defaults(table: &mut toml::Table) {
         f.entry("alpha")
             .or_insert(toml::Value::Float(variant.default_filter_alpha()));
         table.insert("filter".into(), toml::Value::Table(f));
+    }
+    if variant == Variant::Galerkin {
+        if let Some(mut f) = section(table, "formulation") {
+            f.entry("reciprocal_mass")
+                .or_insert(toml::Value::Float(variant.default_reciprocal_mass()));
+            table.insert("formulation".into(), toml::Value::Table(f));
+        }
     }
     if let Some(mut d) = section(table, "deconvolution") {
         let method = toml::Value::try_from(variant.default_deconvolution())
