@@ -8,6 +8,7 @@ mod patch_tests;
 mod python;
 mod run;
 mod spectrum;
+mod stability;
 mod store;
 mod symmetry;
 mod weights;

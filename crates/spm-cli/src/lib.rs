@@ -9,6 +9,7 @@
 mod compare;
 mod lamb_table;
 mod spectrum_cmd;
+mod stability_cmd;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -217,6 +218,20 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2,1.5,2.0")]
         h_over_dx: Vec<f64>,
     },
+    /// Stability at the extremes (Δt near Δt_c, λ/μ up to 1000, h/dx 0.8 and 3, jitter,
+    /// 10⁵-step energy, scale invariance, degenerate scenes): each case's outcome against what
+    /// it expects, as a doc page with CSV (the same cases as the tests `unit::stability`).
+    Stability {
+        /// Directory of the page and its CSV.
+        #[arg(long, default_value = "docs/stability")]
+        out: PathBuf,
+        /// Directory of the individual runs.
+        #[arg(long, default_value = "out/stability")]
+        runs: PathBuf,
+        /// Only the cases whose names contain one of these (default: all).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
     /// Benchmarks reported as tables and CSV.
     Bench {
         #[command(subcommand)]
@@ -356,6 +371,7 @@ where
             Ok(())
         }
         Command::Dispersion { out, h_over_dx } => spectrum_cmd::dispersion(&out, &h_over_dx),
+        Command::Stability { out, runs, only } => stability_cmd::stability(&out, &runs, &only),
         Command::SpectraReport { out, n, h_over_dx } => {
             spectrum_cmd::spectra_report(&out, n, &h_over_dx)
         }

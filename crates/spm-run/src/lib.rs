@@ -24,6 +24,7 @@ pub mod forcing;
 pub mod recorder;
 pub mod reference;
 pub mod spectrum;
+pub mod stability;
 pub mod system;
 pub mod time_function;
 
@@ -289,7 +290,8 @@ pub struct ReceiverSummary {
     /// The compared component (`x`, `y`, `z`), with a reference.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub component: Option<&'static str>,
-    /// The recorded series (de-convolved when de-convolution is on).
+    /// The recorded series (de-convolved when de-convolution is on); none without a
+    /// reference, or where the reference is zero over the window ([`metrics`]).
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
     /// The raw (smoothed) series, with de-convolution on.
@@ -463,9 +465,34 @@ fn pre_run(
         }
     }
     if spec.kernel.h_over_dx < 1.0 && spec.formulation.variant != Variant::Galerkin {
+        // Lattice neighbours strictly inside the support 2h (the kernel vanishes at 2h).
+        let r2 = (2.0 * spec.kernel.h_over_dx).powi(2);
+        let inside = |o: [i32; 3]| ((o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) as f64) < r2;
+        let mut n = 0;
+        for i in -2..=2 {
+            for j in -2..=2 {
+                for k in -2..=2 {
+                    n += usize::from((i, j, k) != (0, 0, 0) && inside([i, j, k]));
+                }
+            }
+        }
         warnings.push(format!(
-            "kernel.h_over_dx = {} < 1: the support 2h reaches only the nearest neighbours",
-            spec.kernel.h_over_dx
+            "kernel.h_over_dx = {} < 1: the support 2h = {:.2} dx holds {n} of a lattice \
+             particle's 26 nearest neighbours; the scheme still runs (the filter bounds it), \
+             but with a coarser stencil its error grows (docs/stability, case h_0.8_paper)",
+            spec.kernel.h_over_dx,
+            2.0 * spec.kernel.h_over_dx
+        ));
+    }
+    // The load's time function must be resolved by the step: at least 10 steps per period
+    // of the dominant frequency. A smooth operator (large h/dx) allows a step that is not.
+    if let Some(f) = f.filter(|&f| dt * f > 0.1) {
+        warnings.push(format!(
+            "time step dt = {dt:.4e} resolves the load's dominant period 1/f = {:.4e} by {:.1} \
+             steps (fewer than 10): the load is under-sampled in time; set time.dt or \
+             time.safety smaller",
+            1.0 / f,
+            1.0 / (f * dt)
         ));
     }
     Ok(PreRun {
@@ -705,6 +732,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
 
     let mut terms = Vec::with_capacity(k);
     let mut cases: Vec<CaseRun> = Vec::with_capacity(k);
+    let mut eq38_gain = 0.0f64;
     for (q, (name, cs)) in cases_specs.into_iter().enumerate() {
         let dir = if name.is_empty() {
             out.clone()
@@ -745,6 +773,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                     .interpolation_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>())?,
             ),
         };
+        if cs.deconvolution.method == DeconvolutionMethod::Eq38 {
+            if let Some(d) = &deconvolution {
+                eq38_gain = eq38_gain.max(row_gain(d, snapped.iter().map(|r| r.particle)));
+            }
+        }
         std::fs::create_dir_all(&dir).map_err(|e| RunError::io(&dir, e))?;
         let mut rec = recorder::Recorder::new(
             &dir.join("receivers"),
@@ -836,7 +869,16 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         );
     }
 
-    let pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
+    let mut pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
+    if eq38_gain > EQ38_GAIN_WARNING {
+        pre.warnings.push(format!(
+            "deconvolution.method = \"eq38\" at h/dx = {}: a receiver's row of eq. (38) has \
+             absolute sum {eq38_gain:.1} (the particle's own weight W(0)V is a small part of \
+             its Shepard sum), so it amplifies the smoothed field's errors up to that factor; \
+             the smoothed series is in receivers/NAME.smoothed.csv",
+            spec.kernel.h_over_dx
+        ));
+    }
     if !opts.quiet {
         eprintln!(
             "  resolution: {}; {}",
@@ -1015,9 +1057,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                     position: r.position,
                     distance: r.distance,
                     component: reference.as_ref().map(|x| ["x", "y", "z"][x.component]),
-                    metrics: exact.map(|e| metrics(&s.main, e, comp, window, reflected)),
+                    metrics: exact.and_then(|e| metrics(&s.main, e, comp, window, reflected)),
                     smoothed: match (exact, &s.smoothed) {
-                        (Some(e), Some(sm)) => Some(metrics(sm, e, comp, window, reflected)),
+                        (Some(e), Some(sm)) => metrics(sm, e, comp, window, reflected),
                         _ => None,
                     },
                 },
@@ -1122,17 +1164,44 @@ fn progress_bar(steps: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// The eq. (38) row sum Σ_b |D_ab| above which a run warns: 10, where the de-convolution
+/// may multiply the smoothed field's error tenfold. With Shepard weights the row sum is
+/// 2/(W(0)V) − 1, for the cubic spline on a regular lattice 2π(h/dx)³ − 1: 5.3 at the
+/// paper's h/dx = 1, 9.9 at 1.2, 169 at 3 (measured at the Lamb receivers, 9³: 18.7 at 1.5,
+/// 42.9 at 2, 173 at 3).
+const EQ38_GAIN_WARNING: f64 = 10.0;
+
+/// The largest absolute row sum Σ_b |D_ab| of `d` over `rows` (any component).
+fn row_gain(d: &spm_core::ComponentOperator, rows: impl Iterator<Item = usize>) -> f64 {
+    rows.map(|a| {
+        (0..3)
+            .map(|c| d.row(a).iter().map(|(_, v)| v[c].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    })
+    .fold(0.0, f64::max)
+}
+
 /// Error metrics of `rows` (t, u, v) against the reference samples `exact` = (t, u_c, v_c)
 /// of component `c` at the same times; `reflected` = (arrival, duration) of a reflection
 /// from the far face, for plane waves.
+///
+/// `None` when the reference is identically zero up to `window_end` (a load of zero
+/// amplitude): a relative error is undefined there, and reporting it as NaN would pass a
+/// silent NaN to every reader of summary.json.
 pub fn metrics(
     rows: &[recorder::Row],
     exact: &[[f64; 3]],
     c: usize,
     window_end: f64,
     reflected: Option<(f64, f64)>,
-) -> Metrics {
+) -> Option<Metrics> {
     let m = rows.len().min(exact.len());
+    if exact[..m]
+        .iter()
+        .all(|r| r[0] > window_end + 1e-12 || r[2] == 0.0)
+    {
+        return None;
+    }
     let l2 = |upto: f64| {
         let (mut num, mut den) = (0.0, 0.0);
         for i in 0..m {
@@ -1174,13 +1243,13 @@ pub fn metrics(
         );
         p / pe
     });
-    Metrics {
+    Some(Metrics {
         vz_rel_l2_0_6: l2(window_end),
         vz_rel_l2_all: l2(f64::INFINITY),
         vz_peak_ratio: pn / pe,
         vz_peak_time_error: tn - te,
         reflection_coefficient,
-    }
+    })
 }
 
 mod energy;

@@ -1,0 +1,721 @@
+//! Stability at the extremes: the cases of `spm stability` (docs/stability/README.md) and of
+//! the tests `unit::stability`, one definition for both.
+//!
+//! Every case is a small variation of the embedded Lamb scene. It either runs bounded, or
+//! stops with an error that names the cause; a silent NaN is a failed case. Each case states
+//! what it expects ([`Expect`]), and [`run_case`] checks it.
+
+use crate::{obtain_operators, run, RunError, RunOptions, StorePolicy, Summary};
+use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use std::path::Path;
+
+/// What a case must do.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Expect {
+    /// Complete with finite receivers; with `energy_tol`, the energy after the load stays
+    /// within that relative spread (free faces) or never grows (transmitting faces).
+    Bounded { energy_tol: Option<f64> },
+    /// Stop with [`RunError::Diverged`] (named step, particle and value).
+    Diverges,
+    /// Be refused before stepping with an error naming `key`.
+    Refused { key: &'static str },
+    /// Complete with every receiver exactly zero at every step.
+    Zero,
+}
+
+/// How a case is run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mode {
+    /// The scene as given.
+    Plain,
+    /// `steps` steps at `safety` · Δt_c (Δt_c measured first, as a run measures it).
+    Steps { steps: u64, safety: f64 },
+    /// The scene with every length and time scaled by `scale`: the receivers (t/s, u/s, v)
+    /// must equal the unscaled run's to `tol` relative.
+    Scaled { scale: f64, tol: f64 },
+}
+
+/// One extreme.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: &'static str,
+    /// What is extreme about it, for the report.
+    pub what: &'static str,
+    /// Overrides of the embedded scene (after `formulation.variant`).
+    pub sets: Vec<String>,
+    pub mode: Mode,
+    pub expect: Expect,
+}
+
+/// What a case did.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Outcome {
+    pub name: String,
+    pub what: String,
+    pub sets: Vec<String>,
+    /// `completed`, `diverged` or `refused`.
+    pub status: String,
+    /// The error's message, when the run stopped.
+    pub message: String,
+    pub particles: usize,
+    pub steps: u64,
+    pub dt: f64,
+    pub dt_over_critical: f64,
+    /// Δt_c c_p / dx: how the automatic step follows the P speed.
+    pub dt_c_cp_over_dx: f64,
+    /// max |v| over every receiver and step.
+    pub max_abs_v: f64,
+    /// Relative spread (max − min)/max of the energy after the load, or its largest
+    /// relative increase between samples with dashpots.
+    pub energy_drift: Option<f64>,
+    /// v_z error at `centre` against the reference, when there is one.
+    pub centre_error: Option<f64>,
+    /// The same for the smoothed (not de-convolved) series, with eq. (38) de-convolution.
+    pub centre_error_smoothed: Option<f64>,
+    /// The largest relative deviation of the scaled run's dimensionless receivers.
+    pub scale_deviation: Option<f64>,
+    pub warnings: Vec<String>,
+    /// Whether the case did what it expects, and if not, why.
+    pub as_expected: bool,
+    pub verdict: String,
+}
+
+/// The energy spread allowed over 10⁵ undamped steps. The scheme's energy is invariant in
+/// exact arithmetic (constant to 1.6e-14 over a Lamb run, `unit::galerkin`); over 10⁵ steps
+/// rounding moves it by 2.2e-9 at 0.5 Δt_c and 8.2e-9 at 0.99 Δt_c (measured, 7³ free
+/// cube), where the invariant's norm nearly degenerates. 1e-7 leaves ten times that; an
+/// unstable mode at 1.01 Δt_c grows it without bound.
+pub const LONG_ENERGY_TOL: f64 = 1e-7;
+
+const QUIET_OUTPUTS: [&str; 2] = ["output.plots=false", "output.record_every=1"];
+
+fn s(x: &str) -> String {
+    x.to_string()
+}
+
+/// A free cube (no dashpot, no filter) of `n`³ particles with the Lamb load, no reference.
+fn free_cube(variant: &str, n: usize) -> Vec<String> {
+    vec![
+        format!("formulation.variant={variant}"),
+        format!("lattice.n={n}"),
+        s("boundary={}"),
+        s("filter.alpha=0"),
+        s("reference.kind=none"),
+        s("output.energy_every=100"),
+    ]
+}
+
+/// The cases of the report, cheap enough for the default test suite (about a minute in all
+/// on 2 cores).
+pub fn cases() -> Vec<Case> {
+    let lamb = |variant: &str, extra: &[&str]| -> Vec<String> {
+        let mut v = vec![format!("formulation.variant={variant}")];
+        v.extend(extra.iter().map(|x| x.to_string()));
+        v
+    };
+    let long = 100_000;
+    vec![
+        Case {
+            name: "dt_0.99",
+            what: "Δt = 0.99 Δt_c, 10⁵ steps, free cube 7³ (galerkin, no filter)",
+            sets: free_cube("galerkin", 7),
+            mode: Mode::Steps {
+                steps: long,
+                safety: 0.99,
+            },
+            expect: Expect::Bounded {
+                energy_tol: Some(LONG_ENERGY_TOL),
+            },
+        },
+        Case {
+            name: "dt_1.01",
+            what: "Δt = 1.01 Δt_c (time.allow_unstable), free cube 7³ (galerkin)",
+            sets: [free_cube("galerkin", 7), vec![s("time.allow_unstable=true")]].concat(),
+            mode: Mode::Steps {
+                steps: long,
+                safety: 1.01,
+            },
+            expect: Expect::Diverges,
+        },
+        Case {
+            name: "dt_1.01_refused",
+            what: "Δt = 1.01 Δt_c without time.allow_unstable",
+            sets: free_cube("galerkin", 7),
+            mode: Mode::Steps {
+                steps: 100,
+                safety: 1.01,
+            },
+            expect: Expect::Refused { key: "time.dt" },
+        },
+        Case {
+            name: "lambda_mu_1",
+            what: "λ/μ = 1 (the reference for the two below), Lamb 11³ (galerkin)",
+            sets: lamb("galerkin", &["lattice.n=11", "output.energy_every=10"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "lambda_mu_100",
+            what: "nearly incompressible, λ/μ = 100, Lamb 11³ (galerkin)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "lattice.n=11",
+                    "material={ lambda = 100.0, mu = 1.0, rho = 1.0 }",
+                    "reference.kind=none",
+                    "output.energy_every=10",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "lambda_mu_1000",
+            what: "nearly incompressible, λ/μ = 1000, Lamb 11³ (galerkin)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "lattice.n=11",
+                    "material={ lambda = 1000.0, mu = 1.0, rho = 1.0 }",
+                    "reference.kind=none",
+                    "output.energy_every=10",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "lambda_mu_100_paper",
+            what: "λ/μ = 100, Lamb 11³ (paper, filter 0.1)",
+            sets: lamb(
+                "paper",
+                &[
+                    "lattice.n=11",
+                    "material={ lambda = 100.0, mu = 1.0, rho = 1.0 }",
+                    "reference.kind=none",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "h_0.8_paper",
+            what: "h/dx = 0.8: the support reaches face and edge neighbours only (paper, 15³)",
+            sets: lamb("paper", &["kernel.h_over_dx=0.8"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "h_0.8_galerkin",
+            what: "h/dx = 0.8 (galerkin, 15³)",
+            sets: lamb("galerkin", &["kernel.h_over_dx=0.8"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "h_3.0_paper",
+            what: "h/dx = 3: a stencil of radius 6 dx (paper, 9³: nearly every pair coupled; \
+                   0.05 Δt_c, as the smooth operator's Δt_c under-samples the load)",
+            sets: lamb(
+                "paper",
+                &["kernel.h_over_dx=3.0", "lattice.n=9", "time.safety=0.05"],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "h_3.0_galerkin",
+            what: "h/dx = 3 (galerkin, 7³, 0.05 Δt_c)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "kernel.h_over_dx=3.0",
+                    "lattice.n=7",
+                    "time.safety=0.05",
+                    "output.energy_every=10",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "jitter_0.1_paper",
+            what: "jitter 10 % of dx (paper, 15³)",
+            sets: lamb("paper", &["lattice.jitter=0.1", "lattice.seed=1"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "jitter_0.3_paper",
+            what: "jitter 30 % of dx (paper, 15³)",
+            sets: lamb("paper", &["lattice.jitter=0.3", "lattice.seed=1"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "jitter_0.1_galerkin",
+            what: "jitter 10 % of dx (galerkin, 15³)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "lattice.jitter=0.1",
+                    "lattice.seed=1",
+                    "output.energy_every=10",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "jitter_0.3_galerkin",
+            what: "jitter 30 % of dx (galerkin, h/dx 1.0, 15³)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "lattice.jitter=0.3",
+                    "lattice.seed=1",
+                    "kernel.h_over_dx=1.0",
+                    "output.energy_every=10",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded {
+                energy_tol: Some(1e-12),
+            },
+        },
+        Case {
+            name: "jitter_0.3_galerkin_h0.7",
+            what: "jitter 30 % at galerkin's default h/dx 0.7 (support too small somewhere)",
+            sets: lamb("galerkin", &["lattice.jitter=0.3", "lattice.seed=1"]),
+            mode: Mode::Plain,
+            expect: Expect::Refused {
+                key: "kernel.h_over_dx",
+            },
+        },
+        Case {
+            name: "long_galerkin",
+            what: "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (galerkin)",
+            sets: free_cube("galerkin", 7),
+            mode: Mode::Steps {
+                steps: long,
+                safety: 0.5,
+            },
+            expect: Expect::Bounded {
+                energy_tol: Some(LONG_ENERGY_TOL),
+            },
+        },
+        Case {
+            name: "long_paper",
+            what: "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (paper)",
+            sets: free_cube("paper", 7),
+            mode: Mode::Steps {
+                steps: long,
+                safety: 0.5,
+            },
+            expect: Expect::Diverges,
+        },
+        Case {
+            name: "scale_1e-3",
+            what: "lengths and times × 10⁻³ (galerkin, 9³)",
+            sets: lamb("galerkin", &["lattice.n=9", "reference.kind=none"]),
+            mode: Mode::Scaled {
+                scale: 1e-3,
+                tol: 1e-10,
+            },
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "scale_1e3",
+            what: "lengths and times × 10³ (galerkin, 9³)",
+            sets: lamb("galerkin", &["lattice.n=9", "reference.kind=none"]),
+            mode: Mode::Scaled {
+                scale: 1e3,
+                tol: 1e-10,
+            },
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "scale_1e3_paper",
+            what: "lengths and times × 10³ (paper, 9³)",
+            sets: lamb("paper", &["lattice.n=9", "reference.kind=none"]),
+            mode: Mode::Scaled {
+                scale: 1e3,
+                tol: 1e-10,
+            },
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "n_3",
+            what: "n = 3 per side: every particle on the boundary (galerkin)",
+            sets: lamb("galerkin", &["lattice.n=3"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "n_3_paper",
+            what: "n = 3 per side (paper)",
+            sets: lamb("paper", &["lattice.n=3"]),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "thin_plate",
+            what: "a thin plate, 40 × 40 × 3 particles (galerkin)",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "lattice.n=[40,40,3]",
+                    "domain.max=[7.8,7.8,0.4]",
+                    "reference.kind=none",
+                    "time.duration=4",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Bounded { energy_tol: None },
+        },
+        Case {
+            name: "all_transmitting_no_load",
+            what: "every face transmitting, no load (galerkin): stays at zero",
+            sets: lamb(
+                "galerkin",
+                &[
+                    "boundary.z_min=transmitting",
+                    "loads=[]",
+                    "reference.kind=none",
+                ],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Zero,
+        },
+        Case {
+            name: "zero_amplitude",
+            what: "a load of zero amplitude, Lamb reference on (galerkin)",
+            sets: lamb(
+                "galerkin",
+                &["loads=[{ type = \"traction\", face = \"z_min\", min = [3.0, 3.0, 0.0], \
+                   max = [4.0, 4.0, 0.0], traction = [0.0, 0.0, 0.0] }]"],
+            ),
+            mode: Mode::Plain,
+            expect: Expect::Zero,
+        },
+    ]
+}
+
+/// The case called `name`.
+pub fn case(name: &str) -> Option<Case> {
+    cases().into_iter().find(|c| c.name == name)
+}
+
+fn parse(sets: &[String]) -> Result<SceneSpec, RunError> {
+    let all: Vec<String> = sets
+        .iter()
+        .cloned()
+        .chain(QUIET_OUTPUTS.iter().map(|x| x.to_string()))
+        .collect();
+    Ok(SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &all)?)
+}
+
+fn read_csv(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .map(|t| {
+            t.lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// max |u|, |v| component over every receiver file of a run directory (NaN if any is not
+/// finite), and the rows of each receiver.
+fn receivers(dir: &Path, names: &[String]) -> (f64, Vec<Vec<Vec<f64>>>) {
+    let mut m = 0.0f64;
+    let mut all = Vec::new();
+    for n in names {
+        let rows = read_csv(&dir.join(format!("receivers/{n}.csv")));
+        for r in &rows {
+            for &x in &r[4..] {
+                m = if x.is_finite() { m.max(x.abs()) } else { f64::NAN };
+            }
+        }
+        all.push(rows);
+    }
+    (m, all)
+}
+
+/// The energy after the load: the relative spread (max − min)/max without dashpots, or the
+/// largest relative increase between samples with them.
+fn energy_drift(dir: &Path, t_after: f64, damped: bool) -> Option<f64> {
+    let rows = read_csv(&dir.join("energy.csv"));
+    let e: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[0] > t_after)
+        .map(|r| r[3])
+        .collect();
+    if e.len() < 2 {
+        return None;
+    }
+    let max = e.iter().cloned().fold(f64::MIN, f64::max);
+    if damped {
+        Some(
+            e.windows(2)
+                .map(|w| (w[1] - w[0]) / max)
+                .fold(f64::MIN, f64::max)
+                .max(0.0),
+        )
+    } else {
+        let min = e.iter().cloned().fold(f64::MAX, f64::min);
+        Some((max - min) / max)
+    }
+}
+
+/// When the loads of `spec` end (the triangle's 2 t₁; a step or a Ricker never ends: the
+/// run's duration).
+fn load_end(spec: &SceneSpec) -> f64 {
+    use spm_scene::spec::{LoadSpec, TimeFunctionSpec};
+    spec.loads
+        .iter()
+        .map(|l| {
+            let LoadSpec::Traction { time, .. } = l;
+            match time {
+                TimeFunctionSpec::Triangle { peak_time } => 2.0 * peak_time,
+                _ => spec.time.duration,
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Runs one case in `dir` (created) and checks it.
+pub fn run_case(case: &Case, dir: &Path) -> Outcome {
+    let mut o = Outcome {
+        name: case.name.into(),
+        what: case.what.into(),
+        sets: case.sets.clone(),
+        ..Default::default()
+    };
+    match run_mode(case, dir, &mut o) {
+        Ok(summary) => {
+            o.status = "completed".into();
+            fill(&mut o, &summary, dir);
+        }
+        Err(e) => {
+            o.status = match e {
+                RunError::Diverged { step, .. } => {
+                    o.steps = step;
+                    "diverged".into()
+                }
+                _ => "refused".into(),
+            };
+            o.message = e.to_string();
+        }
+    }
+    check(case, &mut o);
+    o
+}
+
+fn fill(o: &mut Outcome, s: &Summary, dir: &Path) {
+    o.particles = s.particles;
+    o.steps = s.steps;
+    o.dt = s.dt;
+    o.dt_over_critical = s.dt_over_critical;
+    o.warnings = s.pre_run.warnings.clone();
+    o.centre_error = s
+        .receivers
+        .get("centre")
+        .and_then(|r| r.metrics.as_ref())
+        .map(|m| m.vz_rel_l2_0_6);
+    o.centre_error_smoothed = s
+        .receivers
+        .get("centre")
+        .and_then(|r| r.smoothed.as_ref())
+        .map(|m| m.vz_rel_l2_0_6);
+    let names: Vec<String> = s.receivers.keys().cloned().collect();
+    o.max_abs_v = receivers(dir, &names).0;
+}
+
+fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunError> {
+    let opts = |d: &Path| {
+        let mut r = RunOptions::new(d);
+        r.quiet = true;
+        r
+    };
+    let spec = parse(&case.sets)?;
+    let m = spec.material()?;
+    let p = spec.particles()?;
+    match case.mode {
+        Mode::Plain => {
+            let s = run(&spec, &opts(dir));
+            if let Ok(s) = &s {
+                o.dt_c_cp_over_dx = s.dt_critical * m.c_p() / p.dx();
+                if spec.output.energy_every > 0 {
+                    let damped = spec
+                        .boundary
+                        .any(spm_scene::spec::FaceType::Transmitting);
+                    o.energy_drift = energy_drift(dir, load_end(&spec), damped);
+                }
+            }
+            s
+        }
+        Mode::Steps { steps, safety } => {
+            // Δt_c as the run measures it, then the duration of `steps` steps.
+            let (_, ops, _) =
+                obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
+            let crit = crate::critical::critical_step(
+                &ops.system,
+                m.rho,
+                1e-4,
+                400,
+                spm_core::Par::Rayon,
+            );
+            drop(ops);
+            let dt = safety * crit.dt_critical;
+            o.dt_c_cp_over_dx = crit.dt_critical * m.c_p() / p.dx();
+            // Known before the run, so a diverged run reports them too.
+            o.dt = dt;
+            o.dt_over_critical = safety;
+            let every = (steps / 1000).max(1);
+            let sets = [
+                case.sets.clone(),
+                vec![
+                    format!("time.dt={dt:e}"),
+                    // A run takes ⌈duration/Δt⌉ + 2 steps (the last two close the
+                    // staggered velocity and the receivers' last row).
+                    format!("time.duration={:e}", dt * ((steps - 2) as f64 - 0.5)),
+                    format!("output.record_every={every}"),
+                    format!(
+                        "output.energy_every={}",
+                        if spec.output.energy_every > 0 { every } else { 0 }
+                    ),
+                ],
+            ]
+            .concat();
+            let spec = parse(&sets)?;
+            let s = run(&spec, &opts(dir));
+            if s.is_ok() && spec.output.energy_every > 0 {
+                o.energy_drift = energy_drift(dir, load_end(&spec), false);
+            }
+            s
+        }
+        Mode::Scaled { scale, .. } => {
+            let base = run(&spec, &opts(&dir.join("unscaled")))?;
+            let s = run(&scaled(&spec, scale), &opts(dir))?;
+            o.dt_c_cp_over_dx = s.dt_critical * m.c_p() / (p.dx() * scale);
+            let names: Vec<String> = base.receivers.keys().cloned().collect();
+            let (_, a) = receivers(&dir.join("unscaled"), &names);
+            let (_, b) = receivers(dir, &names);
+            let mut dev = 0.0f64;
+            for (ra, rb) in a.iter().zip(&b) {
+                if ra.len() != rb.len() {
+                    dev = f64::INFINITY;
+                    continue;
+                }
+                // Columns t, u (3), v (3): dimensionless t/s, u/s, v, each relative to the
+                // receiver's peak of its kind (|t|, max |u_i|, max |v_i|): a component that
+                // vanishes by symmetry holds rounding noise only.
+                let factor = |c: usize| if c < 4 { scale } else { 1.0 };
+                let kind = |c: usize| match c {
+                    0 => 0..1,
+                    1..=3 => 1..4,
+                    _ => 4..7,
+                };
+                for c in 0..7 {
+                    let peak = ra
+                        .iter()
+                        .flat_map(|r| r[kind(c)].iter().map(|x| x.abs()))
+                        .fold(0.0, f64::max);
+                    for (x, y) in ra.iter().zip(rb) {
+                        let d = (y[c] / factor(c) - x[c]).abs() / peak.max(f64::MIN_POSITIVE);
+                        dev = dev.max(if d.is_finite() { d } else { f64::INFINITY });
+                    }
+                }
+            }
+            o.scale_deviation = Some(dev);
+            Ok(s)
+        }
+    }
+}
+
+/// The scene with its lengths and times scaled by `s` (domain, loads, receivers, duration,
+/// peak time); the material stays, so the wave speeds stay and u scales with s.
+fn scaled(spec: &SceneSpec, s: f64) -> SceneSpec {
+    use spm_scene::spec::{LoadSpec, TimeFunctionSpec};
+    let v = |x: [f64; 3]| x.map(|c| c * s);
+    let mut out = spec.clone();
+    out.domain.min = v(spec.domain.min);
+    out.domain.max = v(spec.domain.max);
+    out.time.duration = spec.time.duration * s;
+    for r in &mut out.receivers {
+        r.position = v(r.position);
+    }
+    for l in &mut out.loads {
+        let LoadSpec::Traction { min, max, time, .. } = l;
+        *min = v(*min);
+        *max = v(*max);
+        if let TimeFunctionSpec::Triangle { peak_time } = time {
+            *peak_time *= s;
+        }
+    }
+    out
+}
+
+fn check(case: &Case, o: &mut Outcome) {
+    let fail = |why: String| (false, why);
+    let (ok, why) = match case.expect {
+        Expect::Bounded { energy_tol } => {
+            if o.status != "completed" {
+                fail(format!("expected a bounded run, got {}", o.status))
+            } else if !o.max_abs_v.is_finite() {
+                fail("a receiver is not finite".into())
+            } else if let (Some(tol), Some(d)) = (energy_tol, o.energy_drift) {
+                if d <= tol {
+                    (true, format!("bounded; energy drift {d:.1e} ≤ {tol:.0e}"))
+                } else {
+                    fail(format!("energy drift {d:.1e} above {tol:.0e}"))
+                }
+            } else if let (Some(d), Mode::Scaled { tol, .. }) = (o.scale_deviation, case.mode) {
+                if d <= tol {
+                    (true, format!("bounded; scaled receivers within {d:.1e} ≤ {tol:.0e}"))
+                } else {
+                    fail(format!("scaled receivers deviate by {d:.1e} > {tol:.0e}"))
+                }
+            } else if energy_tol.is_some() {
+                fail("no energy samples after the load".into())
+            } else {
+                (true, "bounded".into())
+            }
+        }
+        Expect::Diverges => {
+            if o.status == "diverged" && o.message.contains("diverged at step") {
+                (true, format!("stopped at step {} with the cause named", o.steps))
+            } else {
+                fail(format!("expected divergence, got {}", o.status))
+            }
+        }
+        Expect::Refused { key } => {
+            if o.status == "refused" && o.message.contains(key) {
+                (true, format!("refused, naming {key}"))
+            } else {
+                fail(format!("expected a refusal naming {key}, got {}", o.status))
+            }
+        }
+        Expect::Zero => {
+            if o.status == "completed" && o.max_abs_v == 0.0 {
+                (true, "every receiver exactly zero".into())
+            } else {
+                fail(format!("{}, max |v| = {:e}", o.status, o.max_abs_v))
+            }
+        }
+    };
+    o.as_expected = ok;
+    o.verdict = why;
+}
