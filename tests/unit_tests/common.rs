@@ -36,6 +36,11 @@ pub fn scratch(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// The path of scratch directory `name` (not cleared).
+pub fn scratch_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
+}
+
 /// [`SceneSpec::parse_with_overrides`] of the embedded Lamb scene with the paper's
 /// formulation first, then `overrides`.
 pub fn parse_paper<S: AsRef<str>>(overrides: &[S]) -> Result<SceneSpec, spm::scene::SceneError> {

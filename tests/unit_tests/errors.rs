@@ -27,6 +27,9 @@ fn each_bad_parameter_is_named() {
         ("material.rho=nan", "material.rho"),
         ("lattice.jitter=0.5", "lattice.jitter"),
         ("lattice.spacing=0.5", "lattice"),
+        ("deconvolution.iterations=0", "deconvolution.iterations"),
+        ("deconvolution.iterations=17", "deconvolution.iterations"),
+        ("operators.precision=\"f16\"", "operators.precision"),
     ] {
         let e = err(o);
         assert!(e.contains(key), "{o}: `{e}` does not name {key}");
@@ -69,4 +72,29 @@ fn too_large_lattices_are_refused_with_the_estimate_before_allocating() {
     )
     .unwrap_err();
     assert!(matches!(e, AssemblyError::TooLarge { .. }), "{e}");
+}
+
+#[test]
+fn de_convolution_options_that_would_do_nothing_are_refused() {
+    let e = |o: &[&str]| {
+        super::common::parse_paper(o)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    // Iterations of a method that does not iterate.
+    let m = e(&["deconvolution.method=none", "deconvolution.iterations=2"]);
+    assert!(m.contains("deconvolution.iterations") && m.contains("none"), "{m}");
+    // Van Cittert de-convolves the paper's smoothed field, not galerkin's coefficients.
+    let m = e(&["formulation.variant=galerkin", "deconvolution.method=van_cittert"]);
+    assert!(m.contains("deconvolution.method") && m.contains("van_cittert"), "{m}");
+    // Both iterations parse where they apply.
+    for method in ["eq38", "van_cittert"] {
+        let spec = super::common::parse_paper(&[
+            format!("deconvolution.method={method}"),
+            "deconvolution.iterations=4".to_string(),
+        ])
+        .unwrap();
+        assert_eq!(spec.deconvolution.iterations, 4);
+    }
 }

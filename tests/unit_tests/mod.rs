@@ -1,5 +1,6 @@
 mod cases;
 mod common;
+mod determinism;
 mod errors;
 mod export;
 mod galerkin;

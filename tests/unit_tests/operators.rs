@@ -235,3 +235,113 @@ fn very_weak_form_identity_holds_in_the_continuum_limit() {
         "second-order quadrature convergence: {residuals:?}"
     );
 }
+
+/// The receiver rows of k sweeps (eq. 38 as Jacobi, and Van Cittert), built from the rows
+/// of D near the receivers only, equal k sweeps of the full N × N operator D of the operator
+/// set applied to a field: to 1e-13 of the field's size (the constant: k sums of at most
+/// ~300 terms each, against a rounding of 1e-16 per term; measured 1e-15).
+#[test]
+fn iterated_deconvolution_rows_equal_sweeps_of_the_full_operator() {
+    use spm::assembly::{assemble_run, AssemblyParams, LocalContext};
+    use spm::scene::spec::DeconvolutionMethod as M;
+    let over = ["lattice.n=9", "kernel.h_over_dx=1.2"];
+    let (spec, p, set) = assembled(&over, Par::Seq);
+    let d = set.deconvolution.expect("the paper's default de-convolves");
+    let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+    let local = LocalContext::new(&spec, &p, &ops, Par::Seq).unwrap();
+    let n = p.len();
+    let mut rng = spm::core::SplitMix64::new(7);
+    let ubar: Vec<f64> = (0..3 * n).map(|_| rng.next_symmetric()).collect();
+    let mul = |x: &[f64]| {
+        let mut y = vec![0.0; 3 * n];
+        d.mul_vec3(x, &mut y, Par::Seq);
+        y
+    };
+    let diag: Vec<f64> = (0..n)
+        .map(|a| d.row(a).iter().find(|(b, _)| *b == a).unwrap().1[0])
+        .collect();
+    // Receivers: the centre of the free face, an edge point, an interior point.
+    let rows = [4 * 81 + 4 * 9, 8, 4 * 81 + 4 * 9 + 4];
+    for (method, k) in [(M::Eq38, 2), (M::Eq38, 4), (M::VanCittert, 1), (M::VanCittert, 3)] {
+        // k full sweeps.
+        let mut u = ubar.clone();
+        for _ in 0..k {
+            u = match method {
+                // u ← D_d ū + (D − D_d) u.
+                M::Eq38 => {
+                    let du = mul(&u);
+                    (0..3 * n)
+                        .map(|i| diag[i / 3] * ubar[i] + du[i] - diag[i / 3] * u[i])
+                        .collect()
+                }
+                // u ← u + ū − S u, with S = D_d⁻¹ (I + D_d − D) (S_aa = 1/D_aa,
+                // S_ab = −D_ab/D_aa).
+                _ => {
+                    let du = mul(&u);
+                    (0..3 * n)
+                        .map(|i| {
+                            let su = (u[i] + diag[i / 3] * u[i] - du[i]) / diag[i / 3];
+                            u[i] + ubar[i] - su
+                        })
+                        .collect()
+                }
+            };
+        }
+        let r = local.iterated_deconvolution_rows(&rows, method, k);
+        let mut y = vec![0.0; 3 * n];
+        r.mul_vec3(&ubar, &mut y, Par::Seq);
+        let scale = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for &a in &rows {
+            for c in 0..3 {
+                let (got, want) = (y[3 * a + c], u[3 * a + c]);
+                assert!(
+                    (got - want).abs() <= 1e-13 * scale,
+                    "{method:?} k = {k}, row {a}.{c}: {got} against {want}"
+                );
+            }
+        }
+    }
+}
+
+/// `operators.precision = "f32"`: the f32 block matrix multiplies exactly as the f64 matrix
+/// of its rounded values (same order, same operations: bit for bit), and differs from the
+/// f64 product by the rounding of the values, at most 2⁻²⁴ Σ_b |L_ab| |x_b| per entry.
+#[test]
+fn f32_operator_values_multiply_as_the_rounded_matrix() {
+    use spm::core::{BlockCsr, BlockCsrF32, BlockCsrParts};
+    let (_, _, ops) = assembled(&["lattice.n=7", "kernel.h_over_dx=1.2"], Par::Rayon);
+    let m = &ops.system;
+    let m32 = BlockCsrF32::from_f64(m);
+    let mut parts = BlockCsrParts::from(m.clone());
+    let abs_parts = BlockCsrParts {
+        blocks: parts.blocks.iter().map(|b| b.map(f64::abs)).collect(),
+        ..parts.clone()
+    };
+    parts.blocks = parts
+        .blocks
+        .iter()
+        .map(|b| b.map(|v| v as f32 as f64))
+        .collect();
+    let rounded = BlockCsr::try_from(parts).unwrap();
+    let abs = BlockCsr::try_from(abs_parts).unwrap();
+    let n = 3 * m.nrows();
+    let mut rng = spm::core::SplitMix64::new(3);
+    let x: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
+    let xa: Vec<f64> = x.iter().map(|v| v.abs()).collect();
+    let (mut y32, mut yr, mut y64, mut bound) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for par in [Par::Seq, Par::Rayon] {
+        m32.mul_multi(&x, &mut y32, 1, par);
+        rounded.mul_vec(&x, &mut yr, Par::Seq);
+        assert_eq!(y32, yr, "{par:?}");
+    }
+    m.mul_vec(&x, &mut y64, Par::Seq);
+    abs.mul_vec(&xa, &mut bound, Par::Seq);
+    for i in 0..n {
+        assert!(
+            (y32[i] - y64[i]).abs() <= 2f64.powi(-24) * bound[i] * (1.0 + 1e-12),
+            "entry {i}"
+        );
+    }
+    assert!(m32.bytes() < m.bytes() * 55 / 100, "{} of {}", m32.bytes(), m.bytes());
+}

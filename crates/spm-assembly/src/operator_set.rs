@@ -375,7 +375,11 @@ fn assemble_raw(
         (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
     let deconvolution = match spec.deconvolution.method {
         DeconvolutionMethod::None | DeconvolutionMethod::Interpolate => None,
-        DeconvolutionMethod::Eq38 => Some(deconvolution::deconvolution(&d, &weights, None, par)),
+        // One sweep of eq. (38); S (and so any number of sweeps of either iteration) follows
+        // from it: S_aa = 1/D_aa, S_ab = −D_ab/D_aa.
+        DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert => {
+            Some(deconvolution::deconvolution(&d, &weights, None, par))
+        }
     };
     let dashpot = faces.any(FaceType::Transmitting).then(|| {
         let lumped = bc::lumped_boundary_weight(&d, &weights, par);

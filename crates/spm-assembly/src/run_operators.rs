@@ -449,6 +449,125 @@ impl LocalContext {
         }
     }
 
+    /// The receiver rows of `iterations` sweeps of eq. (38) (Jacobi for S u = ū) or of
+    /// Van Cittert's iteration, N × N with rows `rows` only.
+    ///
+    /// With D the rows of eq. (38), S_aa = 1/D_aa and S_ab = −D_ab/D_aa (b ≠ a). Jacobi from
+    /// u⁰ = ū, u^{j+1} = D_d ū + J u^j (D_d = diag D, J = D − D_d), gives
+    /// u^k = (Σ_{j<k} J^j D_d + J^k) ū; Van Cittert gives u^k = Σ_{j≤k} (I − S)^j ū. A
+    /// receiver's row is built as row vectors e_rᵀJ^j (or e_rᵀ(I − S)^j), which need the rows
+    /// of D of the particles within k − 1 supports of the receiver only. Row vectors are
+    /// ordered maps, so every sum runs in a fixed order (bit-identical for any thread count).
+    /// One sweep of eq. (38) is exactly [`Self::deconvolution_rows`].
+    pub fn iterated_deconvolution_rows(
+        &self,
+        rows: &[usize],
+        method: spm_scene::spec::DeconvolutionMethod,
+        iterations: usize,
+    ) -> ComponentOperator {
+        use spm_scene::spec::DeconvolutionMethod as M;
+        use std::collections::{BTreeMap, BTreeSet};
+        if method == M::Eq38 && iterations == 1 {
+            return self.deconvolution_rows(rows);
+        }
+        // The rows of D needed: particles within iterations − 1 supports of the receivers.
+        let mut needed: BTreeSet<usize> = rows.iter().copied().collect();
+        let mut d = self.deconvolution_rows(&needed.iter().copied().collect::<Vec<_>>());
+        for _ in 1..iterations {
+            let grown: BTreeSet<usize> = needed
+                .iter()
+                .flat_map(|&a| d.row(a).into_iter().map(|(b, _)| b))
+                .chain(needed.iter().copied())
+                .collect();
+            if grown.len() == needed.len() {
+                break;
+            }
+            needed = grown;
+            d = self.deconvolution_rows(&needed.iter().copied().collect::<Vec<_>>());
+        }
+        let n = d.nrows();
+        let d_rows: BTreeMap<usize, Vec<(usize, [f64; 3])>> =
+            needed.iter().map(|&a| (a, d.row(a))).collect();
+        let diag = |a: usize, c: usize| -> f64 {
+            d_rows[&a]
+                .iter()
+                .find(|(b, _)| *b == a)
+                .map(|(_, v)| v[c])
+                .expect("every row of D holds its diagonal")
+        };
+        let row_of = |r: usize, c: usize| -> BTreeMap<usize, f64> {
+            let mut acc: BTreeMap<usize, f64> = BTreeMap::new();
+            let add = |acc: &mut BTreeMap<usize, f64>, b: usize, x: f64| {
+                *acc.entry(b).or_insert(0.0) += x;
+            };
+            // q = e_rᵀ (times J^j or (I − S)^j as j goes).
+            let mut q: BTreeMap<usize, f64> = BTreeMap::from([(r, 1.0)]);
+            match method {
+                M::Eq38 => {
+                    for _ in 0..iterations {
+                        let mut next = BTreeMap::new();
+                        for (&a, &x) in &q {
+                            add(&mut acc, a, x * diag(a, c));
+                            for &(b, v) in &d_rows[&a] {
+                                if b != a {
+                                    add(&mut next, b, x * v[c]);
+                                }
+                            }
+                        }
+                        q = next;
+                    }
+                }
+                _ => {
+                    for _ in 0..iterations {
+                        let mut next = BTreeMap::new();
+                        for (&a, &x) in &q {
+                            add(&mut acc, a, x);
+                            let daa = diag(a, c);
+                            // (q (I − S))_b = q_b − Σ_a q_a S_ab.
+                            add(&mut next, a, x);
+                            for &(b, v) in &d_rows[&a] {
+                                let s_ab = if b == a { 1.0 / daa } else { -v[c] / daa };
+                                add(&mut next, b, -x * s_ab);
+                            }
+                        }
+                        q = next;
+                    }
+                }
+            }
+            for (b, x) in q {
+                add(&mut acc, b, x);
+            }
+            acc
+        };
+        match &d {
+            ComponentOperator::Scalar(_) => {
+                let mut out = vec![Vec::new(); n];
+                for &r in rows {
+                    out[r] = row_of(r, 0)
+                        .into_iter()
+                        .map(|(b, x)| (b as u32, x))
+                        .collect();
+                }
+                ComponentOperator::Scalar(spm_core::ScalarCsr::from_rows(d.ncols(), out))
+            }
+            ComponentOperator::Diagonal(_) => {
+                let mut out = vec![Vec::new(); n];
+                for &r in rows {
+                    let per: Vec<BTreeMap<usize, f64>> = (0..3).map(|c| row_of(r, c)).collect();
+                    let cols: BTreeSet<usize> = per.iter().flat_map(|m| m.keys().copied()).collect();
+                    out[r] = cols
+                        .into_iter()
+                        .map(|b| {
+                            let v = [0, 1, 2].map(|c| per[c].get(&b).copied().unwrap_or(0.0));
+                            (b as u32, v)
+                        })
+                        .collect();
+                }
+                ComponentOperator::Diagonal(spm_core::DiagCsr::from_rows(d.ncols(), out))
+            }
+        }
+    }
+
     /// Eq. (30) factors of the prescribed `points` for a displacement of `face`.
     pub fn eq30_factors(&self, points: &[usize], face: Face) -> Vec<f64> {
         let nb = self.neighbors(points);

@@ -10,6 +10,7 @@ mod compare;
 mod lamb_table;
 mod spectrum_cmd;
 mod stability_cmd;
+mod study_cmd;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -232,6 +233,43 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
     },
+    /// The speed/accuracy trade: a sweep over lattice, h/dx, formulation, filter,
+    /// de-convolution and operator precision on a scene with an analytic reference, as
+    /// study.csv, pareto.png and study.md (the front and the settings for three budgets).
+    Study {
+        /// Scene file (TOML) with an analytic reference; the embedded Lamb scene when omitted.
+        scene: Option<PathBuf>,
+        /// Override a scene key for every point (the grid's keys are set after these).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Directory of study.csv, pareto.png and study.md.
+        #[arg(long, default_value = "docs/study")]
+        out: PathBuf,
+        /// Directory of the individual runs.
+        #[arg(long, default_value = "out/study")]
+        runs: PathBuf,
+        /// Every combination of the axes for both formulations (hours), instead of the
+        /// default grid (about 10 minutes on 2 cores).
+        #[arg(long)]
+        full: bool,
+        /// Points run at once (each in its own process; bounds memory to that many runs).
+        /// Default 1, so that the measured times are those of an otherwise idle machine.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Replace the grid's lattices (points per side).
+        #[arg(long, value_delimiter = ',')]
+        n: Vec<usize>,
+        /// Only the points whose names contain one of these.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Operator store directory of the runs (default: the project's).
+        #[arg(long, value_name = "DIR")]
+        store: Option<PathBuf>,
+        /// Run nothing: rebuild study.csv, pareto.png and study.md from the runs already in
+        /// --runs (a point without a summary.json is reported as failed).
+        #[arg(long)]
+        report_only: bool,
+    },
     /// Benchmarks reported as tables and CSV.
     Bench {
         #[command(subcommand)]
@@ -372,6 +410,30 @@ where
         }
         Command::Dispersion { out, h_over_dx } => spectrum_cmd::dispersion(&out, &h_over_dx),
         Command::Stability { out, runs, only } => stability_cmd::stability(&out, &runs, &only),
+        Command::Study {
+            scene,
+            set,
+            out,
+            runs,
+            full,
+            jobs,
+            n,
+            only,
+            store,
+            report_only,
+        } => study_cmd::study(&study_cmd::StudyArgs {
+            scene: scene.as_deref(),
+            sets: &set,
+            out: &out,
+            runs: &runs,
+            full,
+            jobs,
+            threads: cli.threads,
+            n: &n,
+            only: &only,
+            store: store.as_deref(),
+            report_only,
+        }),
         Command::SpectraReport { out, n, h_over_dx } => {
             spectrum_cmd::spectra_report(&out, n, &h_over_dx)
         }

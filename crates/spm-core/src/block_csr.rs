@@ -425,3 +425,106 @@ mod tests {
         assert!(BlockCsr::try_from(bad).is_err());
     }
 }
+
+/// A [`BlockCsr`] whose block values are stored in `f32` and multiplied in `f64`: fewer
+/// bytes per mat-vec (40 instead of 76 per block with its column index, 47 % fewer), at a relative
+/// rounding of the coefficients of 2⁻²⁴ ≈ 6e-8. The structure (row pointers, columns) is the
+/// source's; products accumulate in `f64` in the source's order, so the result is
+/// deterministic and, for coefficients exact in `f32`, equal to the source's bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockCsrF32 {
+    nrows: usize,
+    ncols: usize,
+    row_ptr: Vec<usize>,
+    cols: Vec<u32>,
+    blocks: Vec<[f32; 9]>,
+}
+
+impl BlockCsrF32 {
+    /// The matrix `a` with its values rounded to the nearest `f32`.
+    pub fn from_f64(a: &BlockCsr) -> Self {
+        Self {
+            nrows: a.nrows,
+            ncols: a.ncols,
+            row_ptr: a.row_ptr.clone(),
+            cols: a.cols.clone(),
+            blocks: a.blocks.iter().map(|b| b.map(|v| v as f32)).collect(),
+        }
+    }
+    /// Number of block rows.
+    pub fn nrows(&self) -> usize {
+        self.nrows
+    }
+    /// Bytes held by the arrays (values, column indices, row pointers).
+    pub fn bytes(&self) -> usize {
+        self.blocks.len() * std::mem::size_of::<[f32; 9]>()
+            + self.cols.len() * std::mem::size_of::<u32>()
+            + self.row_ptr.len() * std::mem::size_of::<usize>()
+    }
+
+    /// `Y = A X` for `k` vectors stored dof-major, as [`BlockCsr::mul_multi`] (k = 1: as
+    /// [`BlockCsr::mul_vec`]).
+    pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        assert!(k >= 1, "BlockCsrF32::mul_multi: k must be >= 1");
+        assert_eq!(x.len(), 3 * k * self.ncols, "BlockCsrF32::mul_multi: x length");
+        assert_eq!(y.len(), 3 * k * self.nrows, "BlockCsrF32::mul_multi: y length");
+        if k == 1 {
+            return match par {
+                Par::Seq => self.rows_into(0, y, x),
+                Par::Rayon => y
+                    .par_chunks_mut(3 * ROWS_PER_TASK)
+                    .enumerate()
+                    .for_each(|(t, chunk)| self.rows_into(t * ROWS_PER_TASK, chunk, x)),
+            };
+        }
+        match par {
+            Par::Seq => self.rows_multi(0, y, x, k),
+            Par::Rayon => y
+                .par_chunks_mut(3 * k * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, chunk)| self.rows_multi(t * ROWS_PER_TASK, chunk, x, k)),
+        }
+    }
+
+    /// One load case: the loop of [`BlockCsr::rows_into`] on widened values.
+    #[inline]
+    fn rows_into(&self, first: usize, y: &mut [Real], x: &[Real]) {
+        for (r, out) in y.chunks_exact_mut(3).enumerate() {
+            let a = first + r;
+            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
+            let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
+            for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
+                let c = 3 * c as usize;
+                let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
+                let w = |i: usize| Real::from(m[i]);
+                y0 += w(0) * x0 + w(1) * x1 + w(2) * x2;
+                y1 += w(3) * x0 + w(4) * x1 + w(5) * x2;
+                y2 += w(6) * x0 + w(7) * x1 + w(8) * x2;
+            }
+            out[0] = y0;
+            out[1] = y1;
+            out[2] = y2;
+        }
+    }
+
+    fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
+        for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
+            let a = first + r;
+            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
+            out.iter_mut().for_each(|v| *v = 0.0);
+            let (y0, rest) = out.split_at_mut(k);
+            let (y1, y2) = rest.split_at_mut(k);
+            for (&c, b) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
+                let m = b.map(Real::from);
+                let base = 3 * k * c as usize;
+                let (x0, rest) = x[base..base + 3 * k].split_at(k);
+                let (x1, x2) = rest.split_at(k);
+                for q in 0..k {
+                    y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
+                    y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
+                    y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
+                }
+            }
+        }
+    }
+}

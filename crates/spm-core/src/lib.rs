@@ -23,7 +23,7 @@ mod par;
 mod rng;
 mod scalar_csr;
 
-pub use block_csr::{BlockCsr, BlockCsrError, BlockCsrParts};
+pub use block_csr::{BlockCsr, BlockCsrError, BlockCsrF32, BlockCsrParts};
 pub use component::ComponentOperator;
 pub use diag_csr::{DiagCsr, DiagCsrParts};
 pub use material::{Material, MaterialError};

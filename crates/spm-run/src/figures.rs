@@ -44,6 +44,10 @@ fn receiver_figure(
                 "spm, interpolated field",
                 "spm, particle coefficients (not interpolated)",
             ),
+            (true, DeconvolutionMethod::VanCittert) => (
+                "spm, de-convolved (Van Cittert)",
+                "spm, smoothed (no de-convolution)",
+            ),
             (true, _) => (
                 "spm, de-convolved (eq. 38)",
                 "spm, smoothed (no de-convolution)",
@@ -100,6 +104,7 @@ pub fn receiver_figures(
             &out.join(format!("v{}_deconvolution.png", AXES[c])),
             match method {
                 DeconvolutionMethod::Interpolate => "with and without interpolation (galerkin)",
+                DeconvolutionMethod::VanCittert => "with and without de-convolution (Van Cittert)",
                 _ => "with and without de-convolution (eq. 38)",
             },
             rec,

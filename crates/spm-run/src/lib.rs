@@ -537,6 +537,13 @@ pub struct Summary {
     pub nnz_blocks: usize,
     /// Bytes of all operators the run holds.
     pub operator_bytes: usize,
+    /// `operators.precision` of the stepping operator L.
+    pub precision: spm_scene::spec::Precision,
+    /// Bytes one step reads and writes at the least: L as the step reads it, the filter Φ
+    /// when there is one, and five passes over the 3N·k state (read uⁿ and uⁿ⁻¹, write and
+    /// read L u, write uⁿ⁺¹; the filter adds two). Divided by the time per step it is the
+    /// bandwidth the step achieves.
+    pub bytes_per_step: usize,
     pub dt: f64,
     pub dt_critical: f64,
     pub dt_over_critical: f64,
@@ -765,15 +772,22 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         let snapped = snap_receivers(&particles, &cs.receivers);
         let deconvolution = match cs.deconvolution.method {
             DeconvolutionMethod::None => None,
-            DeconvolutionMethod::Eq38 => Some(
-                local.deconvolution_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>()),
-            ),
+            m @ (DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert) => {
+                Some(local.iterated_deconvolution_rows(
+                    &snapped.iter().map(|r| r.particle).collect::<Vec<_>>(),
+                    m,
+                    cs.deconvolution.iterations,
+                ))
+            }
             DeconvolutionMethod::Interpolate => Some(
                 local
                     .interpolation_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>())?,
             ),
         };
-        if cs.deconvolution.method == DeconvolutionMethod::Eq38 {
+        if matches!(
+            cs.deconvolution.method,
+            DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
+        ) {
             if let Some(d) = &deconvolution {
                 eq38_gain = eq38_gain.max(row_gain(d, snapped.iter().map(|r| r.particle)));
             }
@@ -872,10 +886,14 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
     if eq38_gain > EQ38_GAIN_WARNING {
         pre.warnings.push(format!(
-            "deconvolution.method = \"eq38\" at h/dx = {}: a receiver's row of eq. (38) has \
-             absolute sum {eq38_gain:.1} (the particle's own weight W(0)V is a small part of \
-             its Shepard sum), so it amplifies the smoothed field's errors up to that factor; \
-             the smoothed series is in receivers/NAME.smoothed.csv",
+            "deconvolution.method = \"{}\" ({} sweep{}) at h/dx = {}: a receiver's row of the \
+             de-convolution has absolute sum {eq38_gain:.1} (eq. (38) divides by the particle's \
+             own weight W(0)V, a small part of its Shepard sum), so it amplifies the smoothed \
+             field's errors up to that factor; the smoothed series is in \
+             receivers/NAME.smoothed.csv",
+            spec.deconvolution.method.name(),
+            spec.deconvolution.iterations,
+            if spec.deconvolution.iterations == 1 { "" } else { "s" },
             spec.kernel.h_over_dx
         ));
     }
@@ -902,7 +920,13 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             eprintln!("  warning: {w}");
         }
     }
-    let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par);
+    let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par)
+        .with_precision(spec.operators.precision);
+    let bytes_per_step = {
+        let state = 8 * sys.dofs();
+        let filter = ops.filter.as_ref().map_or(0, |f| f.bytes() + 2 * state);
+        sys.system_bytes() + filter + 5 * state
+    };
     let n = sys.dofs();
     let t2 = Instant::now();
     let bar = progress_bar(steps, opts.quiet);
@@ -1105,6 +1129,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         nnz: ops.system.nnz(),
         nnz_blocks: ops.system.nnz_blocks(),
         operator_bytes,
+        precision: spec.operators.precision,
+        bytes_per_step,
         dt,
         dt_critical: crit.dt_critical,
         dt_over_critical: dt / crit.dt_critical,

@@ -27,7 +27,15 @@ fn dense_of(l: &BlockCsr, scale: f64) -> Mat<f64> {
     m
 }
 
+/// faer's dense eigensolvers split their work by the global parallelism, which defaults to
+/// every thread of rayon's pool, and the split changes the rounding: sequential, the
+/// spectra are the same bit for bit at any thread count (tested, `unit::determinism`).
+fn sequential_dense() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}
+
 fn eigvals(m: &Mat<f64>) -> Vec<Eig> {
+    sequential_dense();
     let e = m.eigenvalues().expect("the dense eigensolver converges");
     let mut v: Vec<Eig> = e.iter().map(|z| (z.re, z.im)).collect();
     sort(&mut v);
@@ -249,6 +257,7 @@ pub fn stats(v: &[Eig], tol: Tolerances) -> SpectrumStats {
 /// parts of the eigenvector, 3N each, normalised to unit Euclidean norm).
 pub fn dense_eigenpairs(l: &BlockCsr, rho: f64) -> Vec<(Eig, Vec<f64>, Vec<f64>)> {
     let m = dense_of(l, 1.0 / rho);
+    sequential_dense();
     let e = m.eigen().expect("the dense eigensolver converges");
     let (u, s) = (e.U(), e.S());
     let n = m.nrows();

@@ -40,6 +40,9 @@ pub struct OperatorSystem<'a> {
     pub dashpot: Option<Vec<f64>>,
     pub filter: Option<(&'a ComponentOperator, FilterLevels)>,
     pub par: Par,
+    /// L with `f32` values, when the scene asks for them (`operators.precision`); `apply`
+    /// then reads it instead of `system`.
+    pub system_f32: Option<spm_core::BlockCsrF32>,
 }
 
 impl<'a> OperatorSystem<'a> {
@@ -63,7 +66,24 @@ impl<'a> OperatorSystem<'a> {
                 .map(|c| c.iter().flat_map(|&x| std::iter::repeat_n(x, k)).collect()),
             filter: ops.filter.as_ref().map(|f| (f, filter_levels)),
             par,
+            system_f32: None,
         }
+    }
+
+    /// The same system stepping with L's values in `precision`.
+    pub fn with_precision(mut self, precision: spm_scene::spec::Precision) -> Self {
+        self.system_f32 = match precision {
+            spm_scene::spec::Precision::F64 => None,
+            spm_scene::spec::Precision::F32 => Some(spm_core::BlockCsrF32::from_f64(self.system)),
+        };
+        self
+    }
+
+    /// Bytes of the stepping operator L as `apply` reads it.
+    pub fn system_bytes(&self) -> usize {
+        self.system_f32
+            .as_ref()
+            .map_or(self.system.bytes(), |m| m.bytes())
     }
 }
 
@@ -73,7 +93,10 @@ impl SecondOrderSystem for OperatorSystem<'_> {
     }
 
     fn apply(&self, u: &[Real], out: &mut [Real]) {
-        self.system.mul_multi(u, out, self.k, self.par);
+        match &self.system_f32 {
+            Some(m) => m.mul_multi(u, out, self.k, self.par),
+            None => self.system.mul_multi(u, out, self.k, self.par),
+        }
         if self.inv_rho != 1.0 {
             out.iter_mut().for_each(|x| *x *= self.inv_rho);
         }

@@ -28,6 +28,8 @@ pub struct SceneSpec {
     pub filter: FilterSection,
     #[serde(default)]
     pub deconvolution: DeconvolutionSection,
+    #[serde(default)]
+    pub operators: OperatorsSection,
     /// Tractions on face rectangles.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub loads: Vec<LoadSpec>,
@@ -494,19 +496,78 @@ pub enum DeconvolutionMethod {
     /// No de-convolution, no D operator.
     #[default]
     None,
-    /// Eq. (38): one Jacobi step.
+    /// Eq. (38): one Jacobi step for S u = ū (S the Shepard-normalised smoothing,
+    /// S_ab = α̃_a W_ab V_b), from u⁰ = ū; `iterations = k` takes k sweeps (k = 1: the paper).
+    /// Off-diagonal weights dominate S's rows (the own weight W(0)V is 1/(2π(h/dx)³) of the
+    /// row at h/dx = 1), so the sweeps amplify smooth errors; see `van_cittert`.
     Eq38,
+    /// Van Cittert's iteration u^{j+1} = u^j + (ū − S u^j) from u⁰ = ū, `iterations = k`
+    /// times: u = Σ_{j=0}^{k} (I − S)^j ū, which converges for the smooth part of the field
+    /// (S's eigenvalues lie in (0, 1] there); k = 1 is 2ū − Sū.
+    VanCittert,
     /// `galerkin` only: the field at the receiver, Σ_I ψ_I(x) u_I (the particle values of
     /// that formulation are coefficients of the reproducing-kernel shape functions ψ_I).
     Interpolate,
 }
 
-/// `[deconvolution]`.
+/// The value type of the system operator L while stepping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// `f64` values (the assembled operator as it is).
+    #[default]
+    F64,
+    /// L's block values rounded to `f32` at the start of the run, products accumulated in
+    /// `f64` (state, forcing and every other operator stay `f64`): 40 bytes per block
+    /// instead of 76, at a relative coefficient rounding of 6e-8. The store keeps `f64`.
+    F32,
+}
+
+/// `[operators]`: how the stepping reads the operators.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OperatorsSection {
+    /// Default `f64`: the accuracy the assembly delivers; `f32` trades it for bytes moved
+    /// per step (its cost in accuracy is measured by `spm study`).
+    #[serde(default)]
+    pub precision: Precision,
+}
+
+impl DeconvolutionMethod {
+    /// The name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Eq38 => "eq38",
+            Self::VanCittert => "van_cittert",
+            Self::Interpolate => "interpolate",
+        }
+    }
+}
+
+/// `[deconvolution]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeconvolutionSection {
     #[serde(default)]
     pub method: DeconvolutionMethod,
+    /// Sweeps of `eq38` or `van_cittert`, in [1, 16]. Default 1: the paper's single step
+    /// (eq. 38). Receivers need the rows of S within k supports of them only.
+    #[serde(default = "default_iterations")]
+    pub iterations: usize,
+}
+
+fn default_iterations() -> usize {
+    1
+}
+
+impl Default for DeconvolutionSection {
+    fn default() -> Self {
+        Self {
+            method: DeconvolutionMethod::default(),
+            iterations: default_iterations(),
+        }
+    }
 }
 
 impl SceneSpec {
@@ -568,6 +629,30 @@ impl SceneSpec {
         if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
             return Err(SceneError::invalid("filter.alpha", a, "a number in [0, 1]"));
         }
+        let d = &self.deconvolution;
+        if !(1..=16).contains(&d.iterations) {
+            return Err(SceneError::invalid(
+                "deconvolution.iterations",
+                d.iterations,
+                "an integer in [1, 16] (sweeps of eq38 or van_cittert)",
+            ));
+        }
+        if d.iterations != 1
+            && !matches!(
+                d.method,
+                DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
+            )
+        {
+            return Err(SceneError::invalid(
+                "deconvolution.iterations",
+                d.iterations,
+                format!(
+                    "1 or no value: deconvolution.method = \"{}\" does not iterate (only \
+                     eq38 and van_cittert do)",
+                    d.method.name()
+                ),
+            ));
+        }
         self.validate_formulation()?;
         self.validate_case()
     }
@@ -604,12 +689,15 @@ impl SceneSpec {
                     ));
                 }
             }
-            if method == DeconvolutionMethod::Eq38 {
+            if matches!(
+                method,
+                DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
+            ) {
                 return Err(SceneError::invalid(
                     "deconvolution.method",
-                    "eq38",
-                    "interpolate or none: eq. (38) de-convolves the paper's smoothed field; \
-                     galerkin's receivers are its field Σ ψ_I u_I (interpolate)",
+                    method.name(),
+                    "interpolate or none: eq. (38) and Van Cittert de-convolve the paper's \
+                     smoothed field; galerkin's receivers are its field Σ ψ_I u_I (interpolate)",
                 ));
             }
             for face in Face::ALL {
