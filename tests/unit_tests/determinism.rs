@@ -75,7 +75,7 @@ fn without_timing_columns(csv: &[u8]) -> Vec<u8> {
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let keep: Vec<bool> = header
         .iter()
-        .map(|h| !(h.ends_with("_s") || *h == "peak_memory_mb" || *h == "pareto"))
+        .map(|h| !(h.ends_with("_s") || ["peak_memory_mb", "pareto"].contains(h)))
         .collect();
     text.lines()
         .map(|l| {

@@ -181,6 +181,9 @@ pub struct Row {
     pub critical_s: f64,
     pub stepping_s: f64,
     pub peak_memory_mb: f64,
+    /// Where the run's operators came from: `assembled_and_saved` (its peak memory includes
+    /// the assembly) or `store`.
+    pub operators: String,
     /// vz relative L2 over [0, window] per receiver.
     pub errors: BTreeMap<String, f64>,
 }
@@ -233,6 +236,7 @@ fn read_row(dir: &Path) -> Result<Row> {
         critical_s: f(&s, &["wall_seconds", "critical_step"]),
         stepping_s: f(&s, &["wall_seconds", "stepping"]),
         peak_memory_mb: f(&s, &["peak_memory_bytes"]) / 1e6,
+        operators: s["operators"]["source"].as_str().unwrap_or("").into(),
         errors,
     })
 }
@@ -432,7 +436,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     let mut csv = String::from(
         "name,variant,n,h_over_dx,reciprocal_mass,filter_alpha,deconvolution,iterations,\
          precision,status,particles,nnz_blocks,bytes_per_step,steps,assembly_s,load_s,\
-         critical_s,stepping_s,cost_s,peak_memory_mb",
+         critical_s,stepping_s,cost_s,peak_memory_mb,operators",
     );
     for r in &receivers {
         write!(csv, ",error_{r}")?;
@@ -441,7 +445,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     for (i, (p, r)) in rows.iter().enumerate() {
         write!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.1}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.1},{}",
             p.name,
             p.variant,
             p.n,
@@ -461,7 +465,8 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             r.critical_s,
             r.stepping_s,
             r.cost(),
-            r.peak_memory_mb
+            r.peak_memory_mb,
+            r.operators
         )?;
         for name in &receivers {
             write!(
