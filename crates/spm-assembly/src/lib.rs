@@ -106,6 +106,9 @@ mod tests {
             let spec = SceneSpec::parse_with_overrides(
                 spm_scene::spec::DEFAULT_SCENE_TOML,
                 &[
+                    // The paper's operator (the embedded scene's default is galerkin, whose
+                    // rows sum to zero: it passes the constant patch test).
+                    "formulation.variant=paper".into(),
                     format!("kernel.h_over_dx={hdx}"),
                     "lattice.n=17".into(),
                     "domain.max=[8,8,8]".into(),

@@ -916,6 +916,8 @@ mod tests {
         let s = SceneSpec::parse_with_overrides(
             DEFAULT_SCENE_TOML,
             &[
+                // `shepard` is an option of the paper's operator (refused with galerkin).
+                "formulation.variant=paper".into(),
                 "lattice.n=9".into(),
                 "kernel.h_over_dx=1.5".into(),
                 "formulation.shepard=all".into(),
