@@ -267,44 +267,13 @@ impl BlockCsr {
     }
 
     fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
-        // Each row accumulates in place in its own slice of y (no scratch per call).
-        for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
-            let a = first + r;
-            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-            out.iter_mut().for_each(|v| *v = 0.0);
-            let (y0, rest) = out.split_at_mut(k);
-            let (y1, y2) = rest.split_at_mut(k);
-            for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
-                let base = 3 * k * c as usize;
-                let (x0, rest) = x[base..base + 3 * k].split_at(k);
-                let (x1, x2) = rest.split_at(k);
-                for q in 0..k {
-                    y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
-                    y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
-                    y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
-                }
-            }
-        }
+        kernel_multi(&self.row_ptr, &self.cols, &self.blocks, first, y, x, k);
     }
 
     /// Rows `first..first + y.len()/3` of `A x` into `y`.
     #[inline]
     fn rows_into(&self, first: usize, y: &mut [Real], x: &[Real]) {
-        for (r, out) in y.chunks_exact_mut(3).enumerate() {
-            let a = first + r;
-            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-            let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
-            for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
-                let c = 3 * c as usize;
-                let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
-                y0 += m[0] * x0 + m[1] * x1 + m[2] * x2;
-                y1 += m[3] * x0 + m[4] * x1 + m[5] * x2;
-                y2 += m[6] * x0 + m[7] * x1 + m[8] * x2;
-            }
-            out[0] = y0;
-            out[1] = y1;
-            out[2] = y2;
-        }
+        kernel_one(&self.row_ptr, &self.cols, &self.blocks, first, y, x);
     }
 
     /// Scalar `(row, col, value)` entries in row-major order (block by block).
@@ -486,44 +455,71 @@ impl BlockCsrF32 {
         }
     }
 
-    /// One load case: the loop of [`BlockCsr::rows_into`] on widened values.
-    #[inline]
     fn rows_into(&self, first: usize, y: &mut [Real], x: &[Real]) {
-        for (r, out) in y.chunks_exact_mut(3).enumerate() {
-            let a = first + r;
-            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-            let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
-            for (&c, m) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
-                let c = 3 * c as usize;
-                let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
-                let w = |i: usize| Real::from(m[i]);
-                y0 += w(0) * x0 + w(1) * x1 + w(2) * x2;
-                y1 += w(3) * x0 + w(4) * x1 + w(5) * x2;
-                y2 += w(6) * x0 + w(7) * x1 + w(8) * x2;
-            }
-            out[0] = y0;
-            out[1] = y1;
-            out[2] = y2;
-        }
+        kernel_one(&self.row_ptr, &self.cols, &self.blocks, first, y, x);
     }
 
     fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
-        for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
-            let a = first + r;
-            let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-            out.iter_mut().for_each(|v| *v = 0.0);
-            let (y0, rest) = out.split_at_mut(k);
-            let (y1, y2) = rest.split_at_mut(k);
-            for (&c, b) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
-                let m = b.map(Real::from);
-                let base = 3 * k * c as usize;
-                let (x0, rest) = x[base..base + 3 * k].split_at(k);
-                let (x1, x2) = rest.split_at(k);
-                for q in 0..k {
-                    y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
-                    y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
-                    y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
-                }
+        kernel_multi(&self.row_ptr, &self.cols, &self.blocks, first, y, x, k);
+    }
+}
+
+/// Rows `first..first + y.len()/3` of `A x` into `y` for block values of type `T`, widened
+/// to `Real` (exactly) before each product: one kernel, so the f64 and f32 matrices sum in
+/// the same order.
+#[inline]
+fn kernel_one<T: Copy + Into<Real>>(
+    row_ptr: &[usize],
+    cols: &[u32],
+    blocks: &[[T; 9]],
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+) {
+    for (r, out) in y.chunks_exact_mut(3).enumerate() {
+        let a = first + r;
+        let (s, e) = (row_ptr[a], row_ptr[a + 1]);
+        let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
+        for (&c, m) in cols[s..e].iter().zip(&blocks[s..e]) {
+            let c = 3 * c as usize;
+            let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
+            let w = |i: usize| -> Real { m[i].into() };
+            y0 += w(0) * x0 + w(1) * x1 + w(2) * x2;
+            y1 += w(3) * x0 + w(4) * x1 + w(5) * x2;
+            y2 += w(6) * x0 + w(7) * x1 + w(8) * x2;
+        }
+        out[0] = y0;
+        out[1] = y1;
+        out[2] = y2;
+    }
+}
+
+/// [`kernel_one`] for `k` cases stored dof-major; each row accumulates in place in its own
+/// slice of y (no scratch per call), and case q is summed exactly as [`kernel_one`] sums it.
+fn kernel_multi<T: Copy + Into<Real>>(
+    row_ptr: &[usize],
+    cols: &[u32],
+    blocks: &[[T; 9]],
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    k: usize,
+) {
+    for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
+        let a = first + r;
+        let (s, e) = (row_ptr[a], row_ptr[a + 1]);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let (y0, rest) = out.split_at_mut(k);
+        let (y1, y2) = rest.split_at_mut(k);
+        for (&c, b) in cols[s..e].iter().zip(&blocks[s..e]) {
+            let m: [Real; 9] = b.map(Into::into);
+            let base = 3 * k * c as usize;
+            let (x0, rest) = x[base..base + 3 * k].split_at(k);
+            let (x1, x2) = rest.split_at(k);
+            for q in 0..k {
+                y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
+                y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
+                y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
             }
         }
     }
