@@ -167,11 +167,21 @@ fn a_paper_run_with_filter_and_eq38_is_bit_identical_at_1_and_2_threads() {
 
 #[test]
 fn a_spectrum_is_bit_identical_at_1_and_2_threads() {
-    for (name, variant) in [("spectrum_paper", "paper"), ("spectrum_galerkin", "galerkin")] {
+    for (name, variant) in [
+        ("spectrum_paper", "paper"),
+        ("spectrum_galerkin", "galerkin"),
+    ] {
         let v = format!("formulation.variant={variant}");
         same_at_1_and_2_threads(
             name,
-            &["spectrum", "--no-store", "--set", &v, "--set", "lattice.n=5"],
+            &[
+                "spectrum",
+                "--no-store",
+                "--set",
+                &v,
+                "--set",
+                "lattice.n=5",
+            ],
         );
     }
 }
@@ -196,14 +206,26 @@ fn a_study_is_bit_identical_at_1_and_2_threads() {
         m.retain(|k, _| !k.starts_with("store"));
         m
     };
-    let (a, b) = (strip_store("determinism_study_1"), strip_store("determinism_study_2"));
+    let (a, b) = (
+        strip_store("determinism_study_1"),
+        strip_store("determinism_study_2"),
+    );
     assert!(a.keys().any(|k| k.ends_with("study.csv")), "{:?}", a.keys());
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     for (k, v) in &a {
         assert!(v == &b[k], "study: {k} differs between 1 and 2 threads");
     }
-    let csv = String::from_utf8(a.iter().find(|(k, _)| k.ends_with("study.csv")).unwrap().1.clone())
-        .unwrap();
+    let csv = String::from_utf8(
+        a.iter()
+            .find(|(k, _)| k.ends_with("study.csv"))
+            .unwrap()
+            .1
+            .clone(),
+    )
+    .unwrap();
     assert_eq!(csv.lines().count(), 4, "{csv}");
-    assert!(csv.lines().skip(1).all(|l| l.contains(",completed,")), "{csv}");
+    assert!(
+        csv.lines().skip(1).all(|l| l.contains(",completed,")),
+        "{csv}"
+    );
 }

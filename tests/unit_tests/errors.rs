@@ -84,10 +84,19 @@ fn de_convolution_options_that_would_do_nothing_are_refused() {
     };
     // Iterations of a method that does not iterate.
     let m = e(&["deconvolution.method=none", "deconvolution.iterations=2"]);
-    assert!(m.contains("deconvolution.iterations") && m.contains("none"), "{m}");
+    assert!(
+        m.contains("deconvolution.iterations") && m.contains("none"),
+        "{m}"
+    );
     // Van Cittert de-convolves the paper's smoothed field, not galerkin's coefficients.
-    let m = e(&["formulation.variant=galerkin", "deconvolution.method=van_cittert"]);
-    assert!(m.contains("deconvolution.method") && m.contains("van_cittert"), "{m}");
+    let m = e(&[
+        "formulation.variant=galerkin",
+        "deconvolution.method=van_cittert",
+    ]);
+    assert!(
+        m.contains("deconvolution.method") && m.contains("van_cittert"),
+        "{m}"
+    );
     // Both iterations parse where they apply.
     for method in ["eq38", "van_cittert"] {
         let spec = super::common::parse_paper(&[

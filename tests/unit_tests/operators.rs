@@ -262,7 +262,12 @@ fn iterated_deconvolution_rows_equal_sweeps_of_the_full_operator() {
         .collect();
     // Receivers: the centre of the free face, an edge point, an interior point.
     let rows = [4 * 81 + 4 * 9, 8, 4 * 81 + 4 * 9 + 4];
-    for (method, k) in [(M::Eq38, 2), (M::Eq38, 4), (M::VanCittert, 1), (M::VanCittert, 3)] {
+    for (method, k) in [
+        (M::Eq38, 2),
+        (M::Eq38, 4),
+        (M::VanCittert, 1),
+        (M::VanCittert, 3),
+    ] {
         // k full sweeps.
         let mut u = ubar.clone();
         for _ in 0..k {
@@ -343,5 +348,10 @@ fn f32_operator_values_multiply_as_the_rounded_matrix() {
             "entry {i}"
         );
     }
-    assert!(m32.bytes() < m.bytes() * 55 / 100, "{} of {}", m32.bytes(), m.bytes());
+    assert!(
+        m32.bytes() < m.bytes() * 55 / 100,
+        "{} of {}",
+        m32.bytes(),
+        m.bytes()
+    );
 }

@@ -12,7 +12,12 @@ const GROUPS: [&[&str]; 7] = [
         "lambda_mu_1000",
         "lambda_mu_100_paper",
     ],
-    &["h_0.8_paper", "h_0.8_galerkin", "h_3.0_paper", "h_3.0_galerkin"],
+    &[
+        "h_0.8_paper",
+        "h_0.8_galerkin",
+        "h_3.0_paper",
+        "h_3.0_galerkin",
+    ],
     &[
         "jitter_0.1_paper",
         "jitter_0.3_paper",
@@ -103,7 +108,10 @@ fn smoothing_lengths_of_0_8_and_3_dx_run_bounded() {
         "{:?}",
         o[2].warnings
     );
-    let (e, sm) = (o[2].centre_error.unwrap(), o[2].centre_error_smoothed.unwrap());
+    let (e, sm) = (
+        o[2].centre_error.unwrap(),
+        o[2].centre_error_smoothed.unwrap(),
+    );
     assert!(sm < 1.0 && e > 10.0 * sm, "{e} {sm}");
 }
 

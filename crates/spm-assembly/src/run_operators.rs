@@ -554,7 +554,8 @@ impl LocalContext {
                 let mut out = vec![Vec::new(); n];
                 for &r in rows {
                     let per: Vec<BTreeMap<usize, f64>> = (0..3).map(|c| row_of(r, c)).collect();
-                    let cols: BTreeSet<usize> = per.iter().flat_map(|m| m.keys().copied()).collect();
+                    let cols: BTreeSet<usize> =
+                        per.iter().flat_map(|m| m.keys().copied()).collect();
                     out[r] = cols
                         .into_iter()
                         .map(|b| {

@@ -135,12 +135,39 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
         for h in [1.0, 1.2, 1.5, 2.0] {
             v.push(point("paper", n, h, None, 0.1, "eq38", 1, "f64"));
         }
-        v.push(point("galerkin", n, 0.7, Some(0.13), 0.0, "interpolate", 1, "f64"));
+        v.push(point(
+            "galerkin",
+            n,
+            0.7,
+            Some(0.13),
+            0.0,
+            "interpolate",
+            1,
+            "f64",
+        ));
     }
     let small = pick(&[15, 22, 29]);
     for &n in &small {
-        v.push(point("galerkin", n, 0.7, Some(0.0), 0.0, "interpolate", 1, "f64"));
-        v.push(point("galerkin", n, 1.0, Some(0.13), 0.0, "interpolate", 1, "f64"));
+        v.push(point(
+            "galerkin",
+            n,
+            0.7,
+            Some(0.0),
+            0.0,
+            "interpolate",
+            1,
+            "f64",
+        ));
+        v.push(point(
+            "galerkin",
+            n,
+            1.0,
+            Some(0.13),
+            0.0,
+            "interpolate",
+            1,
+            "f64",
+        ));
     }
     // The paper's filter and de-convolution knobs at h/dx 1 and 1.2.
     let knobs = pick(&[15, 29]);
@@ -159,7 +186,16 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
     }
     // Operator precision.
     for &n in &all_n {
-        v.push(point("galerkin", n, 0.7, Some(0.13), 0.0, "interpolate", 1, "f32"));
+        v.push(point(
+            "galerkin",
+            n,
+            0.7,
+            Some(0.13),
+            0.0,
+            "interpolate",
+            1,
+            "f32",
+        ));
     }
     for &n in &knobs {
         v.push(point("paper", n, 1.0, None, 0.1, "eq38", 1, "f32"));
@@ -267,7 +303,10 @@ pub fn study(a: &StudyArgs) -> Result<()> {
         .into_iter()
         .filter(|p| a.only.is_empty() || a.only.iter().any(|o| p.name.contains(o.as_str())))
         .collect();
-    anyhow::ensure!(!points.is_empty(), "spm study: no point of the grid is selected");
+    anyhow::ensure!(
+        !points.is_empty(),
+        "spm study: no point of the grid is selected"
+    );
     // Every point parses (a bad --set fails here, before any run), has a reference, and
     // belongs to the group of its geometry.
     let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
@@ -472,7 +511,9 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             write!(
                 csv,
                 ",{}",
-                r.errors.get(name).map_or(String::new(), |e| format!("{e:.5}"))
+                r.errors
+                    .get(name)
+                    .map_or(String::new(), |e| format!("{e:.5}"))
             )?;
         }
         writeln!(
@@ -551,7 +592,10 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         write!(
             cmd,
             " --n {}",
-            a.n.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+            a.n.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
         )?;
     }
     if !a.only.is_empty() {
@@ -578,7 +622,11 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         "| point | cost s | error (mean) | {} | steps | blocks of L | MB per step | peak MB |",
         receivers.join(" | ")
     )?;
-    writeln!(md, "|---|---|---|{}---|---|---|---|", "---|".repeat(receivers.len()))?;
+    writeln!(
+        md,
+        "|---|---|---|{}---|---|---|---|",
+        "---|".repeat(receivers.len())
+    )?;
     for &i in &front {
         let (p, r) = &rows[i];
         write!(md, "| `{}` | {:.2} | {:.3} |", p.name, r.cost(), r.error())?;
@@ -608,8 +656,15 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             .filter(|c| c.is_finite())
             .fold(0.0, f64::max)
     )?;
-    writeln!(md, "| budget | point | cost s | error (mean) | overrides |\n|---|---|---|---|---|")?;
-    for (label, budget) in [("seconds (≤ 5 s)", 5.0), ("a minute", 60.0), ("ten minutes", 600.0)] {
+    writeln!(
+        md,
+        "| budget | point | cost s | error (mean) | overrides |\n|---|---|---|---|---|"
+    )?;
+    for (label, budget) in [
+        ("seconds (≤ 5 s)", 5.0),
+        ("a minute", 60.0),
+        ("ten minutes", 600.0),
+    ] {
         let best = front
             .iter()
             .filter(|&&i| rows[i].1.cost() <= budget)
@@ -633,7 +688,10 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             None => writeln!(md, "| {label} | none of the grid fits | | | |")?,
         }
     }
-    let failed: Vec<&(&Point, Row)> = rows.iter().filter(|(_, r)| r.status != "completed").collect();
+    let failed: Vec<&(&Point, Row)> = rows
+        .iter()
+        .filter(|(_, r)| r.status != "completed")
+        .collect();
     if !failed.is_empty() {
         writeln!(md, "\n## Points that did not complete\n")?;
         for (p, r) in failed {

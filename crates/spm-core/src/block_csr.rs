@@ -435,8 +435,16 @@ impl BlockCsrF32 {
     /// [`BlockCsr::mul_vec`]).
     pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
         assert!(k >= 1, "BlockCsrF32::mul_multi: k must be >= 1");
-        assert_eq!(x.len(), 3 * k * self.ncols, "BlockCsrF32::mul_multi: x length");
-        assert_eq!(y.len(), 3 * k * self.nrows, "BlockCsrF32::mul_multi: y length");
+        assert_eq!(
+            x.len(),
+            3 * k * self.ncols,
+            "BlockCsrF32::mul_multi: x length"
+        );
+        assert_eq!(
+            y.len(),
+            3 * k * self.nrows,
+            "BlockCsrF32::mul_multi: y length"
+        );
         if k == 1 {
             return match par {
                 Par::Seq => self.rows_into(0, y, x),

@@ -893,7 +893,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
              receivers/NAME.smoothed.csv",
             spec.deconvolution.method.name(),
             spec.deconvolution.iterations,
-            if spec.deconvolution.iterations == 1 { "" } else { "s" },
+            if spec.deconvolution.iterations == 1 {
+                ""
+            } else {
+                "s"
+            },
             spec.kernel.h_over_dx
         ));
     }

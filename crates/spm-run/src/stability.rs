@@ -105,134 +105,162 @@ fn free_cube(variant: &str, n: usize) -> Vec<String> {
     ]
 }
 
+/// The Lamb scene with `variant` and `extra` overrides.
+fn lamb(variant: &str, extra: &[&str]) -> Vec<String> {
+    std::iter::once(format!("formulation.variant={variant}"))
+        .chain(extra.iter().map(|x| x.to_string()))
+        .collect()
+}
+
+impl Case {
+    /// The scene as given, expecting `expect`.
+    fn plain(name: &'static str, what: &'static str, sets: Vec<String>, expect: Expect) -> Self {
+        Self {
+            name,
+            what,
+            sets,
+            mode: Mode::Plain,
+            expect,
+        }
+    }
+    /// `steps` steps at `safety` Δt_c.
+    fn steps(
+        name: &'static str,
+        what: &'static str,
+        sets: Vec<String>,
+        (steps, safety): (u64, f64),
+        expect: Expect,
+    ) -> Self {
+        Self {
+            mode: Mode::Steps { steps, safety },
+            ..Self::plain(name, what, sets, expect)
+        }
+    }
+    /// Lengths and times scaled by `scale`, receivers compared to 1e-10.
+    fn scaled(name: &'static str, what: &'static str, variant: &str, scale: f64) -> Self {
+        Self {
+            mode: Mode::Scaled { scale, tol: 1e-10 },
+            ..Self::plain(
+                name,
+                what,
+                lamb(variant, &["lattice.n=9", "reference.kind=none"]),
+                BOUNDED,
+            )
+        }
+    }
+}
+
+/// Bounded, with no energy check.
+const BOUNDED: Expect = Expect::Bounded { energy_tol: None };
+/// Bounded, with an energy that never grows after the load (dashpots) to rounding.
+const NEVER_GROWS: Expect = Expect::Bounded {
+    energy_tol: Some(1e-12),
+};
+/// Bounded over 10⁵ undamped steps.
+const CONSERVED_LONG: Expect = Expect::Bounded {
+    energy_tol: Some(LONG_ENERGY_TOL),
+};
+
 /// The cases of the report, cheap enough for the default test suite (about a minute in all
 /// on 2 cores).
 pub fn cases() -> Vec<Case> {
-    let lamb = |variant: &str, extra: &[&str]| -> Vec<String> {
-        let mut v = vec![format!("formulation.variant={variant}")];
-        v.extend(extra.iter().map(|x| x.to_string()));
-        v
-    };
-    let long = 100_000;
+    let long = (100_000, 0.5);
+    let incompressible = |l: &str| format!("material={{ lambda = {l}, mu = 1.0, rho = 1.0 }}");
+    let (l100, l1000) = (incompressible("100.0"), incompressible("1000.0"));
+    let zero_load = "loads=[{ type = \"traction\", face = \"z_min\", min = [3.0, 3.0, 0.0], \
+                     max = [4.0, 4.0, 0.0], traction = [0.0, 0.0, 0.0] }]";
     vec![
-        Case {
-            name: "dt_0.99",
-            what: "Δt = 0.99 Δt_c, 10⁵ steps, free cube 7³ (galerkin, no filter)",
-            sets: free_cube("galerkin", 7),
-            mode: Mode::Steps {
-                steps: long,
-                safety: 0.99,
-            },
-            expect: Expect::Bounded {
-                energy_tol: Some(LONG_ENERGY_TOL),
-            },
-        },
-        Case {
-            name: "dt_1.01",
-            what: "Δt = 1.01 Δt_c (time.allow_unstable), free cube 7³ (galerkin)",
-            sets: [free_cube("galerkin", 7), vec![s("time.allow_unstable=true")]].concat(),
-            mode: Mode::Steps {
-                steps: long,
-                safety: 1.01,
-            },
-            expect: Expect::Diverges,
-        },
-        Case {
-            name: "dt_1.01_refused",
-            what: "Δt = 1.01 Δt_c without time.allow_unstable",
-            sets: free_cube("galerkin", 7),
-            mode: Mode::Steps {
-                steps: 100,
-                safety: 1.01,
-            },
-            expect: Expect::Refused { key: "time.dt" },
-        },
-        Case {
-            name: "lambda_mu_1",
-            what: "λ/μ = 1 (the reference for the two below), Lamb 11³ (galerkin)",
-            sets: lamb("galerkin", &["lattice.n=11", "output.energy_every=10"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "lambda_mu_100",
-            what: "nearly incompressible, λ/μ = 100, Lamb 11³ (galerkin)",
-            sets: lamb(
+        Case::steps(
+            "dt_0.99",
+            "Δt = 0.99 Δt_c, 10⁵ steps, free cube 7³ (galerkin, no filter)",
+            free_cube("galerkin", 7),
+            (100_000, 0.99),
+            CONSERVED_LONG,
+        ),
+        Case::steps(
+            "dt_1.01",
+            "Δt = 1.01 Δt_c (time.allow_unstable), free cube 7³ (galerkin)",
+            [
+                free_cube("galerkin", 7),
+                vec![s("time.allow_unstable=true")],
+            ]
+            .concat(),
+            (100_000, 1.01),
+            Expect::Diverges,
+        ),
+        Case::steps(
+            "dt_1.01_refused",
+            "Δt = 1.01 Δt_c without time.allow_unstable",
+            free_cube("galerkin", 7),
+            (100, 1.01),
+            Expect::Refused { key: "time.dt" },
+        ),
+        Case::plain(
+            "lambda_mu_1",
+            "λ/μ = 1 (the reference for the two below), Lamb 11³ (galerkin)",
+            lamb("galerkin", &["lattice.n=11", "output.energy_every=10"]),
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "lambda_mu_100",
+            "nearly incompressible, λ/μ = 100, Lamb 11³ (galerkin)",
+            lamb(
                 "galerkin",
                 &[
                     "lattice.n=11",
-                    "material={ lambda = 100.0, mu = 1.0, rho = 1.0 }",
+                    &l100,
                     "reference.kind=none",
                     "output.energy_every=10",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "lambda_mu_1000",
-            what: "nearly incompressible, λ/μ = 1000, Lamb 11³ (galerkin)",
-            sets: lamb(
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "lambda_mu_1000",
+            "nearly incompressible, λ/μ = 1000, Lamb 11³ (galerkin)",
+            lamb(
                 "galerkin",
                 &[
                     "lattice.n=11",
-                    "material={ lambda = 1000.0, mu = 1.0, rho = 1.0 }",
+                    &l1000,
                     "reference.kind=none",
                     "output.energy_every=10",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "lambda_mu_100_paper",
-            what: "λ/μ = 100, Lamb 11³ (paper, filter 0.1)",
-            sets: lamb(
-                "paper",
-                &[
-                    "lattice.n=11",
-                    "material={ lambda = 100.0, mu = 1.0, rho = 1.0 }",
-                    "reference.kind=none",
-                ],
-            ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "h_0.8_paper",
-            what: "h/dx = 0.8: the support reaches face and edge neighbours only (paper, 15³)",
-            sets: lamb("paper", &["kernel.h_over_dx=0.8"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "h_0.8_galerkin",
-            what: "h/dx = 0.8 (galerkin, 15³)",
-            sets: lamb("galerkin", &["kernel.h_over_dx=0.8"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "h_3.0_paper",
-            what: "h/dx = 3: a stencil of radius 6 dx (paper, 9³: nearly every pair coupled; \
-                   0.05 Δt_c, as the smooth operator's Δt_c under-samples the load)",
-            sets: lamb(
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "lambda_mu_100_paper",
+            "λ/μ = 100, Lamb 11³ (paper, filter 0.1)",
+            lamb("paper", &["lattice.n=11", &l100, "reference.kind=none"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "h_0.8_paper",
+            "h/dx = 0.8: the support reaches face and edge neighbours only (paper, 15³)",
+            lamb("paper", &["kernel.h_over_dx=0.8"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "h_0.8_galerkin",
+            "h/dx = 0.8 (galerkin, 15³)",
+            lamb("galerkin", &["kernel.h_over_dx=0.8"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "h_3.0_paper",
+            "h/dx = 3: a stencil of radius 6 dx (paper, 9³: nearly every pair coupled; \
+             0.05 Δt_c, as the smooth operator's Δt_c under-samples the load)",
+            lamb(
                 "paper",
                 &["kernel.h_over_dx=3.0", "lattice.n=9", "time.safety=0.05"],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "h_3.0_galerkin",
-            what: "h/dx = 3 (galerkin, 7³, 0.05 Δt_c)",
-            sets: lamb(
+            BOUNDED,
+        ),
+        Case::plain(
+            "h_3.0_galerkin",
+            "h/dx = 3 (galerkin, 7³, 0.05 Δt_c)",
+            lamb(
                 "galerkin",
                 &[
                     "kernel.h_over_dx=3.0",
@@ -241,29 +269,24 @@ pub fn cases() -> Vec<Case> {
                     "output.energy_every=10",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "jitter_0.1_paper",
-            what: "jitter 10 % of dx (paper, 15³)",
-            sets: lamb("paper", &["lattice.jitter=0.1", "lattice.seed=1"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "jitter_0.3_paper",
-            what: "jitter 30 % of dx (paper, 15³)",
-            sets: lamb("paper", &["lattice.jitter=0.3", "lattice.seed=1"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "jitter_0.1_galerkin",
-            what: "jitter 10 % of dx (galerkin, 15³)",
-            sets: lamb(
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "jitter_0.1_paper",
+            "jitter 10 % of dx (paper, 15³)",
+            lamb("paper", &["lattice.jitter=0.1", "lattice.seed=1"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "jitter_0.3_paper",
+            "jitter 30 % of dx (paper, 15³)",
+            lamb("paper", &["lattice.jitter=0.3", "lattice.seed=1"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "jitter_0.1_galerkin",
+            "jitter 10 % of dx (galerkin, 15³)",
+            lamb(
                 "galerkin",
                 &[
                     "lattice.jitter=0.1",
@@ -271,15 +294,12 @@ pub fn cases() -> Vec<Case> {
                     "output.energy_every=10",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "jitter_0.3_galerkin",
-            what: "jitter 30 % of dx (galerkin, h/dx 1.0, 15³)",
-            sets: lamb(
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "jitter_0.3_galerkin",
+            "jitter 30 % of dx (galerkin, h/dx 1.0, 15³)",
+            lamb(
                 "galerkin",
                 &[
                     "lattice.jitter=0.3",
@@ -288,90 +308,64 @@ pub fn cases() -> Vec<Case> {
                     "output.energy_every=10",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded {
-                energy_tol: Some(1e-12),
-            },
-        },
-        Case {
-            name: "jitter_0.3_galerkin_h0.7",
-            what: "jitter 30 % at galerkin's default h/dx 0.7 (support too small somewhere)",
-            sets: lamb("galerkin", &["lattice.jitter=0.3", "lattice.seed=1"]),
-            mode: Mode::Plain,
-            expect: Expect::Refused {
+            NEVER_GROWS,
+        ),
+        Case::plain(
+            "jitter_0.3_galerkin_h0.7",
+            "jitter 30 % at galerkin's default h/dx 0.7 (support too small somewhere)",
+            lamb("galerkin", &["lattice.jitter=0.3", "lattice.seed=1"]),
+            Expect::Refused {
                 key: "kernel.h_over_dx",
             },
-        },
-        Case {
-            name: "long_galerkin",
-            what: "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (galerkin)",
-            sets: free_cube("galerkin", 7),
-            mode: Mode::Steps {
-                steps: long,
-                safety: 0.5,
-            },
-            expect: Expect::Bounded {
-                energy_tol: Some(LONG_ENERGY_TOL),
-            },
-        },
-        Case {
-            name: "long_paper",
-            what: "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (paper)",
-            sets: free_cube("paper", 7),
-            mode: Mode::Steps {
-                steps: long,
-                safety: 0.5,
-            },
-            expect: Expect::Diverges,
-        },
-        Case {
-            name: "scale_1e-3",
-            what: "lengths and times × 10⁻³ (galerkin, 9³)",
-            sets: lamb("galerkin", &["lattice.n=9", "reference.kind=none"]),
-            mode: Mode::Scaled {
-                scale: 1e-3,
-                tol: 1e-10,
-            },
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "scale_1e3",
-            what: "lengths and times × 10³ (galerkin, 9³)",
-            sets: lamb("galerkin", &["lattice.n=9", "reference.kind=none"]),
-            mode: Mode::Scaled {
-                scale: 1e3,
-                tol: 1e-10,
-            },
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "scale_1e3_paper",
-            what: "lengths and times × 10³ (paper, 9³)",
-            sets: lamb("paper", &["lattice.n=9", "reference.kind=none"]),
-            mode: Mode::Scaled {
-                scale: 1e3,
-                tol: 1e-10,
-            },
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "n_3",
-            what: "n = 3 per side: every particle on the boundary (galerkin)",
-            sets: lamb("galerkin", &["lattice.n=3"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "n_3_paper",
-            what: "n = 3 per side (paper)",
-            sets: lamb("paper", &["lattice.n=3"]),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "thin_plate",
-            what: "a thin plate, 40 × 40 × 3 particles (galerkin)",
-            sets: lamb(
+        ),
+        Case::steps(
+            "long_galerkin",
+            "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (galerkin)",
+            free_cube("galerkin", 7),
+            long,
+            CONSERVED_LONG,
+        ),
+        Case::steps(
+            "long_paper",
+            "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (paper)",
+            free_cube("paper", 7),
+            long,
+            Expect::Diverges,
+        ),
+        Case::scaled(
+            "scale_1e-3",
+            "lengths and times × 10⁻³ (galerkin, 9³)",
+            "galerkin",
+            1e-3,
+        ),
+        Case::scaled(
+            "scale_1e3",
+            "lengths and times × 10³ (galerkin, 9³)",
+            "galerkin",
+            1e3,
+        ),
+        Case::scaled(
+            "scale_1e3_paper",
+            "lengths and times × 10³ (paper, 9³)",
+            "paper",
+            1e3,
+        ),
+        Case::plain(
+            "n_3",
+            "n = 3 per side: every particle on the boundary (galerkin)",
+            lamb("galerkin", &["lattice.n=3"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "n_3_paper",
+            "n = 3 per side (paper)",
+            lamb("paper", &["lattice.n=3"]),
+            BOUNDED,
+        ),
+        Case::plain(
+            "thin_plate",
+            "a thin plate, 40 × 40 × 3 particles (galerkin)",
+            lamb(
                 "galerkin",
                 &[
                     "lattice.n=[40,40,3]",
@@ -380,13 +374,12 @@ pub fn cases() -> Vec<Case> {
                     "time.duration=4",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Bounded { energy_tol: None },
-        },
-        Case {
-            name: "all_transmitting_no_load",
-            what: "every face transmitting, no load (galerkin): stays at zero",
-            sets: lamb(
+            BOUNDED,
+        ),
+        Case::plain(
+            "all_transmitting_no_load",
+            "every face transmitting, no load (galerkin): stays at zero",
+            lamb(
                 "galerkin",
                 &[
                     "boundary.z_min=transmitting",
@@ -394,20 +387,14 @@ pub fn cases() -> Vec<Case> {
                     "reference.kind=none",
                 ],
             ),
-            mode: Mode::Plain,
-            expect: Expect::Zero,
-        },
-        Case {
-            name: "zero_amplitude",
-            what: "a load of zero amplitude, Lamb reference on (galerkin)",
-            sets: lamb(
-                "galerkin",
-                &["loads=[{ type = \"traction\", face = \"z_min\", min = [3.0, 3.0, 0.0], \
-                   max = [4.0, 4.0, 0.0], traction = [0.0, 0.0, 0.0] }]"],
-            ),
-            mode: Mode::Plain,
-            expect: Expect::Zero,
-        },
+            Expect::Zero,
+        ),
+        Case::plain(
+            "zero_amplitude",
+            "a load of zero amplitude, Lamb reference on (galerkin)",
+            lamb("galerkin", &[zero_load]),
+            Expect::Zero,
+        ),
     ]
 }
 
@@ -430,7 +417,11 @@ fn read_csv(path: &Path) -> Vec<Vec<f64>> {
         .map(|t| {
             t.lines()
                 .skip(1)
-                .map(|l| l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect())
+                .map(|l| {
+                    l.split(',')
+                        .map(|x| x.parse().unwrap_or(f64::NAN))
+                        .collect()
+                })
                 .collect()
         })
         .unwrap_or_default()
@@ -445,7 +436,11 @@ fn receivers(dir: &Path, names: &[String]) -> (f64, Vec<Vec<Vec<f64>>>) {
         let rows = read_csv(&dir.join(format!("receivers/{n}.csv")));
         for r in &rows {
             for &x in &r[4..] {
-                m = if x.is_finite() { m.max(x.abs()) } else { f64::NAN };
+                m = if x.is_finite() {
+                    m.max(x.abs())
+                } else {
+                    f64::NAN
+                };
             }
         }
         all.push(rows);
@@ -558,9 +553,7 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
             if let Ok(s) = &s {
                 o.dt_c_cp_over_dx = s.dt_critical * m.c_p() / p.dx();
                 if spec.output.energy_every > 0 {
-                    let damped = spec
-                        .boundary
-                        .any(spm_scene::spec::FaceType::Transmitting);
+                    let damped = spec.boundary.any(spm_scene::spec::FaceType::Transmitting);
                     o.energy_drift = energy_drift(dir, load_end(&spec), damped);
                 }
             }
@@ -568,15 +561,9 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
         }
         Mode::Steps { steps, safety } => {
             // Δt_c as the run measures it, then the duration of `steps` steps.
-            let (_, ops, _) =
-                obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
-            let crit = crate::critical::critical_step(
-                &ops.system,
-                m.rho,
-                1e-4,
-                400,
-                spm_core::Par::Rayon,
-            );
+            let (_, ops, _) = obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
+            let crit =
+                crate::critical::critical_step(&ops.system, m.rho, 1e-4, 400, spm_core::Par::Rayon);
             drop(ops);
             let dt = safety * crit.dt_critical;
             o.dt_c_cp_over_dx = crit.dt_critical * m.c_p() / p.dx();
@@ -594,7 +581,11 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
                     format!("output.record_every={every}"),
                     format!(
                         "output.energy_every={}",
-                        if spec.output.energy_every > 0 { every } else { 0 }
+                        if spec.output.energy_every > 0 {
+                            every
+                        } else {
+                            0
+                        }
                     ),
                 ],
             ]
@@ -684,7 +675,10 @@ fn check(case: &Case, o: &mut Outcome) {
                 }
             } else if let (Some(d), Mode::Scaled { tol, .. }) = (o.scale_deviation, case.mode) {
                 if d <= tol {
-                    (true, format!("bounded; scaled receivers within {d:.1e} ≤ {tol:.0e}"))
+                    (
+                        true,
+                        format!("bounded; scaled receivers within {d:.1e} ≤ {tol:.0e}"),
+                    )
                 } else {
                     fail(format!("scaled receivers deviate by {d:.1e} > {tol:.0e}"))
                 }
@@ -696,7 +690,10 @@ fn check(case: &Case, o: &mut Outcome) {
         }
         Expect::Diverges => {
             if o.status == "diverged" && o.message.contains("diverged at step") {
-                (true, format!("stopped at step {} with the cause named", o.steps))
+                (
+                    true,
+                    format!("stopped at step {} with the cause named", o.steps),
+                )
             } else {
                 fail(format!("expected divergence, got {}", o.status))
             }
