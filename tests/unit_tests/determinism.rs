@@ -187,9 +187,10 @@ fn a_spectrum_is_bit_identical_at_1_and_2_threads() {
 }
 
 #[test]
-fn a_study_is_bit_identical_at_1_and_2_threads() {
+fn a_study_is_bit_identical_at_1_and_2_threads_and_jobs() {
     // Two geometries, three points: the paper at h/dx 1 with and without eq. (38) (the second
-    // loads the first's operators), galerkin with f32 operator values. The runs and the store
+    // loads the first's operators), galerkin with f32 operator values; 1 thread and 1 job
+    // against 2 threads and 2 jobs. The runs and the store
     // are inside the compared directory (so both thread counts assemble for themselves).
     for t in [1, 2] {
         let d = super::common::scratch(&format!("determinism_study_{t}"));
@@ -199,6 +200,8 @@ fn a_study_is_bit_identical_at_1_and_2_threads() {
             "--threads", &ts, "study", "--n", "9", "--only",
             "paper_h1_n9_a0.1_eq38_f64,paper_h1_n9_a0.1_none_f64,galerkin_h0.7_n9_g0.13_a0_interpolate_f32",
             "--out", &format!("{ds}/out"), "--runs", &runs, "--store", &store,
+            // At 2 threads also 2 jobs: the two geometries run at once.
+            "--jobs", &ts,
         ]);
     }
     let strip_store = |d: &str| {

@@ -702,3 +702,67 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     println!("{md}");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(cost: f64, error: f64) -> Row {
+        Row {
+            stepping_s: cost,
+            errors: BTreeMap::from([("r".to_string(), error)]),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_front_keeps_each_point_cheaper_than_every_more_accurate_one() {
+        let p = point("paper", 9, 1.0, None, 0.1, "eq38", 1, "f64");
+        let rows: Vec<(&Point, Row)> = [
+            (1.0, 0.9),
+            (2.0, 0.5),
+            (3.0, 0.6),                // dearer and worse than the point at 2 s: off
+            (4.0, 0.5 * (1.0 - 1e-4)), // better only in the fourth digit: off
+            (5.0, 0.2),
+            (0.5, f64::NAN), // failed: off
+        ]
+        .iter()
+        .map(|&(c, e)| (&p, row(c, e)))
+        .collect();
+        assert_eq!(pareto(&rows), vec![0, 1, 4]);
+    }
+
+    #[test]
+    fn point_names_and_overrides_say_every_axis() {
+        let p = point("paper", 29, 1.2, None, 0.5, "van_cittert", 4, "f32");
+        assert_eq!(p.name, "paper_h1.2_n29_a0.5_van_cittert_k4_f32");
+        let g = point(
+            "galerkin",
+            15,
+            0.7,
+            Some(0.13),
+            0.0,
+            "interpolate",
+            1,
+            "f64",
+        );
+        assert_eq!(g.name, "galerkin_h0.7_n15_g0.13_a0_interpolate_f64");
+        for q in [&p, &g] {
+            SceneSpec::parse_with_overrides(spm_scene::spec::DEFAULT_SCENE_TOML, &q.sets())
+                .unwrap_or_else(|e| panic!("{}: {e}", q.name));
+        }
+        // The default and the full grid: every point parses, names are unique.
+        for (full, size) in [(false, 102), (true, 704)] {
+            let grid = grid(full, &[]);
+            assert_eq!(grid.len(), size);
+            let mut names: Vec<&str> = grid.iter().map(|p| p.name.as_str()).collect();
+            names.sort();
+            names.dedup();
+            assert_eq!(names.len(), grid.len());
+            for q in &grid {
+                SceneSpec::parse_with_overrides(spm_scene::spec::DEFAULT_SCENE_TOML, &q.sets())
+                    .unwrap_or_else(|e| panic!("{}: {e}", q.name));
+            }
+        }
+    }
+}
