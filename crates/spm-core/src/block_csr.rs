@@ -219,23 +219,7 @@ impl BlockCsr {
     /// Each row is summed over its blocks in storage order by one writer, so the result is
     /// bit-identical for [`Par::Seq`] and [`Par::Rayon`] at any thread count.
     pub fn mul_vec(&self, x: &[Real], y: &mut [Real], par: Par) {
-        assert_eq!(
-            x.len(),
-            3 * self.ncols,
-            "BlockCsr::mul_vec: x has the wrong length"
-        );
-        assert_eq!(
-            y.len(),
-            3 * self.nrows,
-            "BlockCsr::mul_vec: y has the wrong length"
-        );
-        match par {
-            Par::Seq => self.rows_into(0, y, x),
-            Par::Rayon => y
-                .par_chunks_mut(3 * ROWS_PER_TASK)
-                .enumerate()
-                .for_each(|(t, chunk)| self.rows_into(t * ROWS_PER_TASK, chunk, x)),
-        }
+        self.mul_multi(x, y, 1, par);
     }
 
     /// `Y = A X` for `k` vectors at once, stored dof-major: entry `(3c + j, case)` of X at
@@ -243,37 +227,15 @@ impl BlockCsr {
     /// exactly as [`BlockCsr::mul_vec`] sums it (same order, same operations), so case `q` of
     /// the result equals `mul_vec` of case `q` bit for bit.
     pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
-        assert!(k >= 1, "BlockCsr::mul_multi: k must be >= 1");
-        if k == 1 {
-            return self.mul_vec(x, y, par);
-        }
-        assert_eq!(
-            x.len(),
-            3 * k * self.ncols,
-            "BlockCsr::mul_multi: x has the wrong length"
+        product(
+            "BlockCsr",
+            (self.nrows, self.ncols),
+            (&self.row_ptr, &self.cols, &self.blocks),
+            x,
+            y,
+            k,
+            par,
         );
-        assert_eq!(
-            y.len(),
-            3 * k * self.nrows,
-            "BlockCsr::mul_multi: y has the wrong length"
-        );
-        match par {
-            Par::Seq => self.rows_multi(0, y, x, k),
-            Par::Rayon => y
-                .par_chunks_mut(3 * k * ROWS_PER_TASK)
-                .enumerate()
-                .for_each(|(t, chunk)| self.rows_multi(t * ROWS_PER_TASK, chunk, x, k)),
-        }
-    }
-
-    fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
-        kernel_multi(&self.row_ptr, &self.cols, &self.blocks, first, y, x, k);
-    }
-
-    /// Rows `first..first + y.len()/3` of `A x` into `y`.
-    #[inline]
-    fn rows_into(&self, first: usize, y: &mut [Real], x: &[Real]) {
-        kernel_one(&self.row_ptr, &self.cols, &self.blocks, first, y, x);
     }
 
     /// Scalar `(row, col, value)` entries in row-major order (block by block).
@@ -434,41 +396,43 @@ impl BlockCsrF32 {
     /// `Y = A X` for `k` vectors stored dof-major, as [`BlockCsr::mul_multi`] (k = 1: as
     /// [`BlockCsr::mul_vec`]).
     pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
-        assert!(k >= 1, "BlockCsrF32::mul_multi: k must be >= 1");
-        assert_eq!(
-            x.len(),
-            3 * k * self.ncols,
-            "BlockCsrF32::mul_multi: x length"
+        product(
+            "BlockCsrF32",
+            (self.nrows, self.ncols),
+            (&self.row_ptr, &self.cols, &self.blocks),
+            x,
+            y,
+            k,
+            par,
         );
-        assert_eq!(
-            y.len(),
-            3 * k * self.nrows,
-            "BlockCsrF32::mul_multi: y length"
-        );
-        if k == 1 {
-            return match par {
-                Par::Seq => self.rows_into(0, y, x),
-                Par::Rayon => y
-                    .par_chunks_mut(3 * ROWS_PER_TASK)
-                    .enumerate()
-                    .for_each(|(t, chunk)| self.rows_into(t * ROWS_PER_TASK, chunk, x)),
-            };
-        }
-        match par {
-            Par::Seq => self.rows_multi(0, y, x, k),
-            Par::Rayon => y
-                .par_chunks_mut(3 * k * ROWS_PER_TASK)
-                .enumerate()
-                .for_each(|(t, chunk)| self.rows_multi(t * ROWS_PER_TASK, chunk, x, k)),
-        }
     }
+}
 
-    fn rows_into(&self, first: usize, y: &mut [Real], x: &[Real]) {
-        kernel_one(&self.row_ptr, &self.cols, &self.blocks, first, y, x);
-    }
-
-    fn rows_multi(&self, first: usize, y: &mut [Real], x: &[Real], k: usize) {
-        kernel_multi(&self.row_ptr, &self.cols, &self.blocks, first, y, x, k);
+/// `Y = A X` for `k` cases stored dof-major (k = 1: interleaved 3-vectors) with the arrays
+/// of a block matrix of `T` values: the lengths checked, rows split over rayon tasks of
+/// [`ROWS_PER_TASK`] rows, one writer per row (so any thread count gives the same bits).
+fn product<T: Copy + Into<Real> + Sync>(
+    what: &str,
+    (nrows, ncols): (usize, usize),
+    (row_ptr, cols, blocks): (&[usize], &[u32], &[[T; 9]]),
+    x: &[Real],
+    y: &mut [Real],
+    k: usize,
+    par: Par,
+) {
+    assert!(k >= 1, "{what}::mul_multi: k must be >= 1");
+    assert_eq!(x.len(), 3 * k * ncols, "{what}: x has the wrong length");
+    assert_eq!(y.len(), 3 * k * nrows, "{what}: y has the wrong length");
+    let rows = |first: usize, chunk: &mut [Real]| match k {
+        1 => kernel_one(row_ptr, cols, blocks, first, chunk, x),
+        _ => kernel_multi(row_ptr, cols, blocks, first, chunk, x, k),
+    };
+    match par {
+        Par::Seq => rows(0, y),
+        Par::Rayon => y
+            .par_chunks_mut(3 * k * ROWS_PER_TASK)
+            .enumerate()
+            .for_each(|(t, chunk)| rows(t * ROWS_PER_TASK, chunk)),
     }
 }
 
