@@ -114,6 +114,17 @@ impl From<BlockCsr> for BlockCsrParts {
 }
 
 impl BlockCsr {
+    /// The n × n matrix without blocks.
+    pub fn empty(n: usize) -> Self {
+        Self {
+            nrows: n,
+            ncols: n,
+            row_ptr: vec![0; n + 1],
+            cols: Vec::new(),
+            blocks: Vec::new(),
+        }
+    }
+
     /// Validates and wraps raw arrays (see the type's invariants).
     pub fn try_from_parts(
         nrows: usize,

@@ -676,7 +676,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut wall = WallTimes::default();
 
     let t0 = Instant::now();
-    let (particles, ops, source) = obtain_operators(
+    let (particles, mut ops, source) = obtain_operators(
         spec,
         &opts.store,
         AssemblyParams {
@@ -924,8 +924,16 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             eprintln!("  warning: {w}");
         }
     }
+    let (nnz, nnz_blocks) = (ops.system.nnz(), ops.system.nnz_blocks());
+    // With f32 values the f64 L is not read again (Δt_c is measured): free it, so the run
+    // holds L once, in the precision it steps with.
+    let system_f32 = (spec.operators.precision == spm_scene::spec::Precision::F32).then(|| {
+        let m = spm_core::BlockCsrF32::from_f64(&ops.system);
+        ops.system = spm_core::BlockCsr::empty(ops.system.nrows());
+        m
+    });
     let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par)
-        .with_precision(spec.operators.precision);
+        .with_system_f32(system_f32);
     let bytes_per_step = {
         let state = 8 * sys.dofs();
         let filter = ops.filter.as_ref().map_or(0, |f| f.bytes() + 2 * state);
@@ -1130,8 +1138,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         boundary_particles: particles.boundary.len(),
         dx: particles.dx(),
         h: ops.h,
-        nnz: ops.system.nnz(),
-        nnz_blocks: ops.system.nnz_blocks(),
+        nnz,
+        nnz_blocks,
         operator_bytes,
         precision: spec.operators.precision,
         bytes_per_step,

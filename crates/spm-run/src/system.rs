@@ -70,12 +70,13 @@ impl<'a> OperatorSystem<'a> {
         }
     }
 
-    /// The same system stepping with L's values in `precision`.
-    pub fn with_precision(mut self, precision: spm_scene::spec::Precision) -> Self {
-        self.system_f32 = match precision {
-            spm_scene::spec::Precision::F64 => None,
-            spm_scene::spec::Precision::F32 => Some(spm_core::BlockCsrF32::from_f64(self.system)),
-        };
+    /// The same system stepping with `l`, L's values in f32 (`operators.precision`), when
+    /// given; `system` then only gives the size (the run frees its values).
+    pub fn with_system_f32(mut self, l: Option<spm_core::BlockCsrF32>) -> Self {
+        if let Some(m) = &l {
+            assert_eq!(m.nrows(), self.system.nrows(), "f32 L of another size");
+        }
+        self.system_f32 = l;
         self
     }
 
