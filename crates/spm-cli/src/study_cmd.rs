@@ -96,6 +96,8 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
             ns.to_vec()
         }
     };
+    // galerkin has no filter; γ, h/dx, receivers and precision vary.
+    let galerkin = |n, h, gamma, d, p| point("galerkin", n, h, Some(gamma), 0.0, d, 1, p);
     let all_n = pick(&[15, 22, 29, 43]);
     let mut v = Vec::new();
     // Paper: de-convolution none, eq. (38) with 1, 2, 4 sweeps, Van Cittert with 2, 4.
@@ -122,7 +124,7 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
                 for g in [0.0, 0.13] {
                     for d in ["none", "interpolate"] {
                         for p in ["f64", "f32"] {
-                            v.push(point("galerkin", n, h, Some(g), 0.0, d, 1, p));
+                            v.push(galerkin(n, h, g, d, p));
                         }
                     }
                 }
@@ -135,39 +137,12 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
         for h in [1.0, 1.2, 1.5, 2.0] {
             v.push(point("paper", n, h, None, 0.1, "eq38", 1, "f64"));
         }
-        v.push(point(
-            "galerkin",
-            n,
-            0.7,
-            Some(0.13),
-            0.0,
-            "interpolate",
-            1,
-            "f64",
-        ));
+        v.push(galerkin(n, 0.7, 0.13, "interpolate", "f64"));
     }
     let small = pick(&[15, 22, 29]);
     for &n in &small {
-        v.push(point(
-            "galerkin",
-            n,
-            0.7,
-            Some(0.0),
-            0.0,
-            "interpolate",
-            1,
-            "f64",
-        ));
-        v.push(point(
-            "galerkin",
-            n,
-            1.0,
-            Some(0.13),
-            0.0,
-            "interpolate",
-            1,
-            "f64",
-        ));
+        v.push(galerkin(n, 0.7, 0.0, "interpolate", "f64"));
+        v.push(galerkin(n, 1.0, 0.13, "interpolate", "f64"));
     }
     // The paper's filter and de-convolution knobs at h/dx 1 and 1.2.
     let knobs = pick(&[15, 29]);
@@ -182,20 +157,11 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
             }
         }
         // galerkin's raw particle values against its interpolated field.
-        v.push(point("galerkin", n, 0.7, Some(0.13), 0.0, "none", 1, "f64"));
+        v.push(galerkin(n, 0.7, 0.13, "none", "f64"));
     }
     // Operator precision.
     for &n in &all_n {
-        v.push(point(
-            "galerkin",
-            n,
-            0.7,
-            Some(0.13),
-            0.0,
-            "interpolate",
-            1,
-            "f32",
-        ));
+        v.push(galerkin(n, 0.7, 0.13, "interpolate", "f32"));
     }
     for &n in &knobs {
         v.push(point("paper", n, 1.0, None, 0.1, "eq38", 1, "f32"));

@@ -478,7 +478,7 @@ fn pre_run(
         }
         warnings.push(format!(
             "kernel.h_over_dx = {} < 1: the support 2h = {:.2} dx holds {n} of a lattice \
-             particle's 26 nearest neighbours; the scheme still runs (the filter bounds it), \
+             particle's 26 nearest neighbours; the scheme still runs (bounded by its filter), \
              but with a coarser stencil its error grows (docs/stability, case h_0.8_paper)",
             spec.kernel.h_over_dx,
             2.0 * spec.kernel.h_over_dx
@@ -739,7 +739,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
 
     let mut terms = Vec::with_capacity(k);
     let mut cases: Vec<CaseRun> = Vec::with_capacity(k);
-    let mut eq38_gain = 0.0f64;
+    let mut deconvolution_gain = 0.0f64;
     for (q, (name, cs)) in cases_specs.into_iter().enumerate() {
         let dir = if name.is_empty() {
             out.clone()
@@ -789,7 +789,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
         ) {
             if let Some(d) = &deconvolution {
-                eq38_gain = eq38_gain.max(row_gain(d, snapped.iter().map(|r| r.particle)));
+                deconvolution_gain =
+                    deconvolution_gain.max(row_gain(d, snapped.iter().map(|r| r.particle)));
             }
         }
         std::fs::create_dir_all(&dir).map_err(|e| RunError::io(&dir, e))?;
@@ -884,10 +885,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     }
 
     let mut pre = pre_run(spec, &particles, &ops, operator_bytes, crit.dt_critical, dt)?;
-    if eq38_gain > EQ38_GAIN_WARNING {
+    if deconvolution_gain > DECONVOLUTION_GAIN_WARNING {
         pre.warnings.push(format!(
             "deconvolution.method = \"{}\" ({} sweep{}) at h/dx = {}: a receiver's row of the \
-             de-convolution has absolute sum {eq38_gain:.1} (eq. (38) divides by the particle's \
+             de-convolution has absolute sum {deconvolution_gain:.1} (eq. (38) divides by the particle's \
              own weight W(0)V, a small part of its Shepard sum), so it amplifies the smoothed \
              field's errors up to that factor; the smoothed series is in \
              receivers/NAME.smoothed.csv",
@@ -1202,12 +1203,12 @@ fn progress_bar(steps: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
-/// The eq. (38) row sum Σ_b |D_ab| above which a run warns: 10, where the de-convolution
+/// The de-convolution row sum Σ_b |D_ab| (eq. 38 or Van Cittert) above which a run warns: 10, where the de-convolution
 /// may multiply the smoothed field's error tenfold. With Shepard weights the row sum is
 /// 2/(W(0)V) − 1, for the cubic spline on a regular lattice 2π(h/dx)³ − 1: 5.3 at the
 /// paper's h/dx = 1, 9.9 at 1.2, 169 at 3 (measured at the Lamb receivers, 9³: 18.7 at 1.5,
 /// 42.9 at 2, 173 at 3).
-const EQ38_GAIN_WARNING: f64 = 10.0;
+const DECONVOLUTION_GAIN_WARNING: f64 = 10.0;
 
 /// The largest absolute row sum Σ_b |D_ab| of `d` over `rows` (any component).
 fn row_gain(d: &spm_core::ComponentOperator, rows: impl Iterator<Item = usize>) -> f64 {
