@@ -10,6 +10,7 @@ mod python;
 mod run;
 mod spectrum;
 mod stability;
+mod storage;
 mod store;
 mod symmetry;
 mod weights;

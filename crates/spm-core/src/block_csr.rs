@@ -1,10 +1,6 @@
+use crate::kernels::{product_rows, BlockValue, RowBlocks};
 use crate::{Mat3, Par, Real};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Rows per rayon task in the mat-vec: large enough to amortise scheduling, small enough to
-/// balance two to a few dozen threads. Results do not depend on it (one writer per row).
-const ROWS_PER_TASK: usize = 256;
 
 /// A sparse matrix of 3×3 blocks in compressed-row form: the canonical operator type of spm.
 ///
@@ -238,13 +234,18 @@ impl BlockCsr {
     /// exactly as [`BlockCsr::mul_vec`] sums it (same order, same operations), so case `q` of
     /// the result equals `mul_vec` of case `q` bit for bit.
     pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        self.mul_multi_scaled(x, y, k, 1.0, par);
+    }
+
+    /// `Y = s · A X`: [`BlockCsr::mul_multi`] with each row sum multiplied by `s` as it is
+    /// stored (the result equals `mul_multi` followed by `y *= s` bit for bit, in one pass).
+    pub fn mul_multi_scaled(&self, x: &[Real], y: &mut [Real], k: usize, s: Real, par: Par) {
         product(
             "BlockCsr",
             (self.nrows, self.ncols),
             (&self.row_ptr, &self.cols, &self.blocks),
-            x,
-            y,
-            k,
+            (x, y),
+            (k, s),
             par,
         );
     }
@@ -397,6 +398,10 @@ impl BlockCsrF32 {
     pub fn nrows(&self) -> usize {
         self.nrows
     }
+    /// Number of stored 3×3 blocks.
+    pub fn nnz_blocks(&self) -> usize {
+        self.cols.len()
+    }
     /// Bytes held by the arrays (values, column indices, row pointers).
     pub fn bytes(&self) -> usize {
         self.blocks.len() * std::mem::size_of::<[f32; 9]>()
@@ -407,103 +412,52 @@ impl BlockCsrF32 {
     /// `Y = A X` for `k` vectors stored dof-major, as [`BlockCsr::mul_multi`] (k = 1: as
     /// [`BlockCsr::mul_vec`]).
     pub fn mul_multi(&self, x: &[Real], y: &mut [Real], k: usize, par: Par) {
+        self.mul_multi_scaled(x, y, k, 1.0, par);
+    }
+
+    /// `Y = s · A X`, as [`BlockCsr::mul_multi_scaled`].
+    pub fn mul_multi_scaled(&self, x: &[Real], y: &mut [Real], k: usize, s: Real, par: Par) {
         product(
             "BlockCsrF32",
             (self.nrows, self.ncols),
             (&self.row_ptr, &self.cols, &self.blocks),
-            x,
-            y,
-            k,
+            (x, y),
+            (k, s),
             par,
         );
     }
 }
 
-/// `Y = A X` for `k` cases stored dof-major (k = 1: interleaved 3-vectors) with the arrays
-/// of a block matrix of `T` values: the lengths checked, rows split over rayon tasks of
-/// [`ROWS_PER_TASK`] rows, one writer per row (so any thread count gives the same bits).
-fn product<T: Copy + Into<Real> + Sync>(
+/// The arrays of a block matrix of `T` values, as the generic kernels read them.
+struct Plain<'a, T> {
+    row_ptr: &'a [usize],
+    cols: &'a [u32],
+    blocks: &'a [[T; 9]],
+}
+
+impl<T: BlockValue> RowBlocks for Plain<'_, T> {
+    #[inline(always)]
+    fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
+        let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
+        for (&c, b) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
+            f(c as usize, b.map(Into::into));
+        }
+    }
+}
+
+/// `Y = A X` for `k` cases stored dof-major with the arrays of a block matrix of `T` values.
+fn product<T: BlockValue>(
     what: &str,
-    (nrows, ncols): (usize, usize),
+    dims: (usize, usize),
     (row_ptr, cols, blocks): (&[usize], &[u32], &[[T; 9]]),
-    x: &[Real],
-    y: &mut [Real],
-    k: usize,
+    (x, y): (&[Real], &mut [Real]),
+    (k, s): (usize, Real),
     par: Par,
 ) {
-    assert!(k >= 1, "{what}::mul_multi: k must be >= 1");
-    assert_eq!(x.len(), 3 * k * ncols, "{what}: x has the wrong length");
-    assert_eq!(y.len(), 3 * k * nrows, "{what}: y has the wrong length");
-    let rows = |first: usize, chunk: &mut [Real]| match k {
-        1 => kernel_one(row_ptr, cols, blocks, first, chunk, x),
-        _ => kernel_multi(row_ptr, cols, blocks, first, chunk, x, k),
+    let a = Plain {
+        row_ptr,
+        cols,
+        blocks,
     };
-    match par {
-        Par::Seq => rows(0, y),
-        Par::Rayon => y
-            .par_chunks_mut(3 * k * ROWS_PER_TASK)
-            .enumerate()
-            .for_each(|(t, chunk)| rows(t * ROWS_PER_TASK, chunk)),
-    }
-}
-
-/// Rows `first..first + y.len()/3` of `A x` into `y` for block values of type `T`, widened
-/// to `Real` (exactly) before each product: one kernel, so the f64 and f32 matrices sum in
-/// the same order.
-#[inline]
-fn kernel_one<T: Copy + Into<Real>>(
-    row_ptr: &[usize],
-    cols: &[u32],
-    blocks: &[[T; 9]],
-    first: usize,
-    y: &mut [Real],
-    x: &[Real],
-) {
-    for (r, out) in y.chunks_exact_mut(3).enumerate() {
-        let a = first + r;
-        let (s, e) = (row_ptr[a], row_ptr[a + 1]);
-        let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
-        for (&c, m) in cols[s..e].iter().zip(&blocks[s..e]) {
-            let c = 3 * c as usize;
-            let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
-            let w = |i: usize| -> Real { m[i].into() };
-            y0 += w(0) * x0 + w(1) * x1 + w(2) * x2;
-            y1 += w(3) * x0 + w(4) * x1 + w(5) * x2;
-            y2 += w(6) * x0 + w(7) * x1 + w(8) * x2;
-        }
-        out[0] = y0;
-        out[1] = y1;
-        out[2] = y2;
-    }
-}
-
-/// [`kernel_one`] for `k` cases stored dof-major; each row accumulates in place in its own
-/// slice of y (no scratch per call), and case q is summed exactly as [`kernel_one`] sums it.
-fn kernel_multi<T: Copy + Into<Real>>(
-    row_ptr: &[usize],
-    cols: &[u32],
-    blocks: &[[T; 9]],
-    first: usize,
-    y: &mut [Real],
-    x: &[Real],
-    k: usize,
-) {
-    for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
-        let a = first + r;
-        let (s, e) = (row_ptr[a], row_ptr[a + 1]);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        let (y0, rest) = out.split_at_mut(k);
-        let (y1, y2) = rest.split_at_mut(k);
-        for (&c, b) in cols[s..e].iter().zip(&blocks[s..e]) {
-            let m: [Real; 9] = b.map(Into::into);
-            let base = 3 * k * c as usize;
-            let (x0, rest) = x[base..base + 3 * k].split_at(k);
-            let (x1, x2) = rest.split_at(k);
-            for q in 0..k {
-                y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
-                y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
-                y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
-            }
-        }
-    }
+    product_rows(what, dims, &a, x, y, k, s, par);
 }

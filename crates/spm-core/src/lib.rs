@@ -18,18 +18,22 @@ pub mod blob;
 mod block_csr;
 mod component;
 mod diag_csr;
+mod kernels;
 mod material;
 mod par;
 mod rng;
 mod scalar_csr;
+mod step_matrix;
 
 pub use block_csr::{BlockCsr, BlockCsrError, BlockCsrF32, BlockCsrParts};
 pub use component::ComponentOperator;
 pub use diag_csr::{DiagCsr, DiagCsrParts};
+pub use kernels::BlockValue;
 pub use material::{Material, MaterialError};
 pub use par::Par;
 pub use rng::SplitMix64;
 pub use scalar_csr::{ScalarCsr, ScalarCsrParts};
+pub use step_matrix::{StencilBlockCsr, StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE};
 
 /// The floating-point type of every computation in spm.
 pub type Real = f64;

@@ -539,6 +539,8 @@ pub struct Summary {
     pub operator_bytes: usize,
     /// `operators.precision` of the stepping operator L.
     pub precision: spm_scene::spec::Precision,
+    /// `operators.storage` of the stepping operator L.
+    pub storage: spm_core::Storage,
     /// Bytes one step reads and writes at the least: L as the step reads it, the filter Φ
     /// when there is one, and five passes over the 3N·k state (read uⁿ and uⁿ⁻¹, write and
     /// read L u, write uⁿ⁺¹; the filter adds two). Divided by the time per step it is the
@@ -926,15 +928,25 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         }
     }
     let (nnz, nnz_blocks) = (ops.system.nnz(), ops.system.nnz_blocks());
-    // With f32 values the f64 L is not read again (Δt_c is measured): free it, so the run
-    // holds L once, in the precision it steps with.
-    let system_f32 = (spec.operators.precision == spm_scene::spec::Precision::F32).then(|| {
-        let m = spm_core::BlockCsrF32::from_f64(&ops.system);
+    // In another storage or precision the f64 L is not read again (Δt_c is measured): free
+    // it, so the run holds L once, as it steps with it.
+    let f32 = spec.operators.precision == spm_scene::spec::Precision::F32;
+    let storage = spec.operators.storage;
+    let stepping = (f32 || storage != spm_core::Storage::Blocks).then(|| {
+        let m = spm_core::StepMatrix::build(&ops.system, storage, f32, opts.par);
         ops.system = spm_core::BlockCsr::empty(ops.system.nrows());
+        if !opts.quiet {
+            eprintln!(
+                "  stepping L: {} ({}), {:.1} MB",
+                m.describe(),
+                m.summary(),
+                m.bytes() as f64 / 1e6
+            );
+        }
         m
     });
     let sys = OperatorSystem::new(&ops, material.rho, &terms, spec.filter.levels, opts.par)
-        .with_system_f32(system_f32);
+        .with_stepping(stepping);
     let bytes_per_step = {
         let state = 8 * sys.dofs();
         let filter = ops.filter.as_ref().map_or(0, |f| f.bytes() + 2 * state);
@@ -1143,6 +1155,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         nnz_blocks,
         operator_bytes,
         precision: spec.operators.precision,
+        storage: spec.operators.storage,
         bytes_per_step,
         dt,
         dt_critical: crit.dt_critical,

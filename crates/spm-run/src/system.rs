@@ -10,7 +10,7 @@
 use crate::forcing::ForcingTerm;
 use crate::time_function::TimeFunction;
 use spm_assembly::RunOperators;
-use spm_core::{BlockCsr, ComponentOperator, Par, Real};
+use spm_core::{BlockCsr, ComponentOperator, Par, Real, StepMatrix};
 use spm_scene::spec::FilterLevels;
 use spm_time::SecondOrderSystem;
 
@@ -40,9 +40,9 @@ pub struct OperatorSystem<'a> {
     pub dashpot: Option<Vec<f64>>,
     pub filter: Option<(&'a ComponentOperator, FilterLevels)>,
     pub par: Par,
-    /// L with `f32` values, when the scene asks for them (`operators.precision`); `apply`
-    /// then reads it instead of `system`.
-    pub system_f32: Option<spm_core::BlockCsrF32>,
+    /// L in another storage or precision, when the scene asks for one (`operators.storage`,
+    /// `operators.precision`); `apply` then reads it instead of `system`.
+    pub stepping: Option<StepMatrix>,
 }
 
 impl<'a> OperatorSystem<'a> {
@@ -66,23 +66,23 @@ impl<'a> OperatorSystem<'a> {
                 .map(|c| c.iter().flat_map(|&x| std::iter::repeat_n(x, k)).collect()),
             filter: ops.filter.as_ref().map(|f| (f, filter_levels)),
             par,
-            system_f32: None,
+            stepping: None,
         }
     }
 
-    /// The same system stepping with `l`, L's values in f32 (`operators.precision`), when
-    /// given; `system` then only gives the size (the run frees its values).
-    pub fn with_system_f32(mut self, l: Option<spm_core::BlockCsrF32>) -> Self {
+    /// The same system stepping with `l`, L in another storage or precision, when given;
+    /// `system` then only gives the size (the run frees its values).
+    pub fn with_stepping(mut self, l: Option<StepMatrix>) -> Self {
         if let Some(m) = &l {
-            assert_eq!(m.nrows(), self.system.nrows(), "f32 L of another size");
+            assert_eq!(m.nrows(), self.system.nrows(), "stepping L of another size");
         }
-        self.system_f32 = l;
+        self.stepping = l;
         self
     }
 
     /// Bytes of the stepping operator L as `apply` reads it.
     pub fn system_bytes(&self) -> usize {
-        self.system_f32
+        self.stepping
             .as_ref()
             .map_or(self.system.bytes(), |m| m.bytes())
     }
@@ -94,12 +94,12 @@ impl SecondOrderSystem for OperatorSystem<'_> {
     }
 
     fn apply(&self, u: &[Real], out: &mut [Real]) {
-        match &self.system_f32 {
-            Some(m) => m.mul_multi(u, out, self.k, self.par),
-            None => self.system.mul_multi(u, out, self.k, self.par),
-        }
-        if self.inv_rho != 1.0 {
-            out.iter_mut().for_each(|x| *x *= self.inv_rho);
+        // 1/ρ multiplies each row sum as it is stored (one pass over `out`, not two).
+        match &self.stepping {
+            Some(m) => m.mul_multi_scaled(u, out, self.k, self.inv_rho, self.par),
+            None => self
+                .system
+                .mul_multi_scaled(u, out, self.k, self.inv_rho, self.par),
         }
     }
 

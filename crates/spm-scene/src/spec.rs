@@ -531,6 +531,12 @@ pub struct OperatorsSection {
     /// per step (its cost in accuracy is measured by `spm study`).
     #[serde(default)]
     pub precision: Precision,
+    /// Default `blocks` (9 values per 3×3 block, as assembled); `symmetric` stores exactly
+    /// symmetric blocks as 6 values (the same products bit for bit); `stencil` stores the
+    /// rows that repeat one interior stencil (to 1e-13 of max|L|) once. Bytes per step and
+    /// speed: `spm bench`; accuracy: `spm study`.
+    #[serde(default)]
+    pub storage: spm_core::Storage,
 }
 
 impl DeconvolutionMethod {

@@ -1,0 +1,146 @@
+//! The one block mat-vec kernel every storage of a 3×3-block operator goes through.
+//!
+//! A storage ([`crate::BlockCsr`], [`crate::BlockCsrF32`], [`crate::SymBlockCsr`],
+//! [`crate::StencilBlockCsr`]) only says which blocks a row has, in which order
+//! ([`RowBlocks`]); the arithmetic is here, once. So two storages that hand the same block
+//! values in the same order give the same bits, and any storage gives the same bits at any
+//! thread count (rows are split into fixed tasks, one writer per row).
+
+use crate::{Par, Real};
+use rayon::prelude::*;
+
+/// Rows per rayon task in the mat-vec: large enough to amortise scheduling, small enough to
+/// balance two to a few dozen threads. Results do not depend on it (one writer per row).
+pub(crate) const ROWS_PER_TASK: usize = 256;
+
+/// A value type of stored blocks: `f64`, or `f32` widened exactly to `f64` before each
+/// product.
+pub trait BlockValue: Copy + Into<Real> + Send + Sync + PartialEq + 'static {
+    /// The nearest value of this type (`f32`: round to nearest).
+    fn from_real(v: Real) -> Self;
+}
+
+impl BlockValue for f64 {
+    #[inline]
+    fn from_real(v: Real) -> Self {
+        v
+    }
+}
+
+impl BlockValue for f32 {
+    #[inline]
+    fn from_real(v: Real) -> Self {
+        v as f32
+    }
+}
+
+/// The blocks of each row of a block matrix, in storage order.
+pub(crate) trait RowBlocks: Sync {
+    /// Calls `f(column, block)` for the blocks of row `a` (row-major blocks, as `f64`).
+    fn for_each_block(&self, a: usize, f: impl FnMut(usize, [Real; 9]));
+}
+
+/// `Y = s · A X` for `k` cases stored dof-major (k = 1: interleaved 3-vectors): the lengths
+/// checked, rows split over rayon tasks of [`ROWS_PER_TASK`] rows, one writer per row. The
+/// factor `s` multiplies each finished row sum (`s = 1` leaves it exact).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn product_rows<A: RowBlocks>(
+    what: &str,
+    (nrows, ncols): (usize, usize),
+    a: &A,
+    x: &[Real],
+    y: &mut [Real],
+    k: usize,
+    s: Real,
+    par: Par,
+) {
+    assert!(k >= 1, "{what}::mul_multi: k must be >= 1");
+    assert_eq!(x.len(), 3 * k * ncols, "{what}: x has the wrong length");
+    assert_eq!(y.len(), 3 * k * nrows, "{what}: y has the wrong length");
+    let rows = |first: usize, chunk: &mut [Real]| match k {
+        1 => kernel_one(a, first, chunk, x, s),
+        2 => kernel_fixed::<A, 2>(a, first, chunk, x, s),
+        4 => kernel_fixed::<A, 4>(a, first, chunk, x, s),
+        8 => kernel_fixed::<A, 8>(a, first, chunk, x, s),
+        16 => kernel_fixed::<A, 16>(a, first, chunk, x, s),
+        _ => kernel_multi(a, first, chunk, x, k, s),
+    };
+    match par {
+        Par::Seq => rows(0, y),
+        Par::Rayon => y
+            .par_chunks_mut(3 * k * ROWS_PER_TASK)
+            .enumerate()
+            .for_each(|(t, chunk)| rows(t * ROWS_PER_TASK, chunk)),
+    }
+}
+
+/// Rows `first..first + y.len()/3` of `s · A x` into `y`.
+#[inline]
+fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: Real) {
+    for (r, out) in y.chunks_exact_mut(3).enumerate() {
+        let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
+        a.for_each_block(first + r, |c, m| {
+            let c = 3 * c;
+            let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
+            y0 += m[0] * x0 + m[1] * x1 + m[2] * x2;
+            y1 += m[3] * x0 + m[4] * x1 + m[5] * x2;
+            y2 += m[6] * x0 + m[7] * x1 + m[8] * x2;
+        });
+        out[0] = y0 * s;
+        out[1] = y1 * s;
+        out[2] = y2 * s;
+    }
+}
+
+/// [`kernel_one`] for `K` cases stored dof-major, the row's sums in registers (arrays of
+/// compile-time length, which the compiler keeps in vector registers); case q is summed
+/// exactly as [`kernel_one`] sums it.
+#[inline]
+fn kernel_fixed<A: RowBlocks, const K: usize>(
+    a: &A,
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    s: Real,
+) {
+    for (r, out) in y.chunks_exact_mut(3 * K).enumerate() {
+        let mut acc = [[0.0; K]; 3];
+        a.for_each_block(first + r, |c, m| {
+            let base = 3 * K * c;
+            let xs = &x[base..base + 3 * K];
+            for q in 0..K {
+                let (x0, x1, x2) = (xs[q], xs[K + q], xs[2 * K + q]);
+                acc[0][q] += m[0] * x0 + m[1] * x1 + m[2] * x2;
+                acc[1][q] += m[3] * x0 + m[4] * x1 + m[5] * x2;
+                acc[2][q] += m[6] * x0 + m[7] * x1 + m[8] * x2;
+            }
+        });
+        for i in 0..3 {
+            for q in 0..K {
+                out[i * K + q] = acc[i][q] * s;
+            }
+        }
+    }
+}
+
+/// [`kernel_one`] for any `k` cases stored dof-major; each row accumulates in place in its
+/// own slice of y (no scratch per call), and case q is summed exactly as [`kernel_one`]
+/// sums it.
+fn kernel_multi<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], k: usize, s: Real) {
+    for (r, out) in y.chunks_exact_mut(3 * k).enumerate() {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let (y0, rest) = out.split_at_mut(k);
+        let (y1, y2) = rest.split_at_mut(k);
+        a.for_each_block(first + r, |c, m| {
+            let base = 3 * k * c;
+            let (x0, rest) = x[base..base + 3 * k].split_at(k);
+            let (x1, x2) = rest.split_at(k);
+            for q in 0..k {
+                y0[q] += m[0] * x0[q] + m[1] * x1[q] + m[2] * x2[q];
+                y1[q] += m[3] * x0[q] + m[4] * x1[q] + m[5] * x2[q];
+                y2[q] += m[6] * x0[q] + m[7] * x1[q] + m[8] * x2[q];
+            }
+        });
+        out.iter_mut().for_each(|v| *v *= s);
+    }
+}

@@ -1,0 +1,204 @@
+//! `operators.storage` and `operators.precision`: every storage of L multiplies as the
+//! blocks it holds, at any thread count and for any number of load cases.
+//!
+//! - `symmetric` rebuilds each 6-value block into the same 9 values, so its product equals
+//!   the 9-value product bit for bit (`f64`, and `f32` against the `f32` blocks);
+//! - `stencil` replaces a row by the shared stencil when every value is within
+//!   τ = [`STENCIL_TOLERANCE`] × max|L| of it, so each entry moves by at most
+//!   τ Σ_b (|x_b0| + |x_b1| + |x_b2|) over the row's blocks (plus the rounding of the sums:
+//!   the bound carries a factor 1 + 1e-10 and an absolute 64 ε max|L| Σ|x|);
+//! - case q of a k-case product equals the one-case product of case q bit for bit.
+
+use spm::assembly::{assemble_run, AssemblyParams};
+use spm::core::{BlockCsr, Par, SplitMix64, StepMatrix, Storage, STENCIL_TOLERANCE};
+use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+
+fn system(overrides: &[&str]) -> BlockCsr {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).expect("valid scene");
+    assemble_run(&spec, AssemblyParams::default())
+        .expect("assembles")
+        .1
+        .system
+}
+
+fn product(m: &StepMatrix, x: &[f64], k: usize, par: Par) -> Vec<f64> {
+    let mut y = vec![0.0; x.len()];
+    m.mul_multi_scaled(x, &mut y, k, 1.0, par);
+    y
+}
+
+/// The three operators: the paper's at h/dx 1 and 1.5, galerkin's default, at 13³; and the
+/// number of rows at least `depth` lattice steps from every face, which the stencil must
+/// hold (the rows whose blocks see no boundary).
+const CASES: [(&[&str], usize); 3] = [
+    (
+        &[
+            "formulation.variant=paper",
+            "lattice.n=13",
+            "kernel.h_over_dx=1.0",
+        ],
+        2,
+    ),
+    (
+        &[
+            "formulation.variant=paper",
+            "lattice.n=13",
+            "kernel.h_over_dx=1.5",
+        ],
+        4,
+    ),
+    (&["lattice.n=13"], 4),
+];
+
+#[test]
+fn every_storage_multiplies_as_the_blocks_it_holds() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for (overrides, depth) in CASES {
+        let l = system(overrides);
+        let n = 3 * l.nrows();
+        let max_l = l
+            .blocks()
+            .iter()
+            .flat_map(|b| b.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut rng = SplitMix64::new(11);
+        let x: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
+        // τ Σ|x| over each row's blocks.
+        let row_abs: Vec<f64> = (0..l.nrows())
+            .flat_map(|a| {
+                let s: f64 = l
+                    .row(a)
+                    .map(|(b, _)| x[3 * b].abs() + x[3 * b + 1].abs() + x[3 * b + 2].abs())
+                    .sum();
+                [s; 3]
+            })
+            .collect();
+        for f32 in [false, true] {
+            let reference = product(
+                &StepMatrix::build(&l, Storage::Blocks, f32, Par::Seq),
+                &x,
+                1,
+                Par::Seq,
+            );
+            for storage in [Storage::Blocks, Storage::Symmetric, Storage::Stencil] {
+                let m = StepMatrix::build(&l, storage, f32, Par::Rayon);
+                let what = format!("{overrides:?} {}", m.describe());
+                let y = product(&m, &x, 1, Par::Seq);
+                match storage {
+                    Storage::Stencil => {
+                        for i in 0..n {
+                            let bound = STENCIL_TOLERANCE * max_l * row_abs[i] * (1.0 + 1e-10)
+                                + 64.0 * f64::EPSILON * max_l * row_abs[i];
+                            assert!(
+                                (y[i] - reference[i]).abs() <= bound,
+                                "{what}: entry {i} {} vs {} (bound {bound:e})",
+                                y[i],
+                                reference[i]
+                            );
+                        }
+                    }
+                    _ => assert!(y == reference, "{what}: not bit-identical to blocks"),
+                }
+                // Threads: the rayon product at 2 threads equals the serial one.
+                let y2 = pool.install(|| product(&m, &x, 1, Par::Rayon));
+                assert!(y2 == y, "{what}: 2 threads differ from 1");
+                // k cases: case q of the k-case product is the one-case product of case q.
+                for k in [2, 3, 4, 8, 16] {
+                    let xs: Vec<Vec<f64>> = (0..k)
+                        .map(|q| x.iter().map(|v| v * (1.0 + q as f64 / 7.0)).collect())
+                        .collect();
+                    let xk: Vec<f64> = (0..n).flat_map(|i| xs.iter().map(move |c| c[i])).collect();
+                    let yk = pool.install(|| product(&m, &xk, k, Par::Rayon));
+                    for (q, xq) in xs.iter().enumerate() {
+                        let y1 = product(&m, xq, 1, Par::Seq);
+                        assert!(
+                            (0..n).all(|i| yk[i * k + q] == y1[i]),
+                            "{what}: case {q} of {k} differs from its one-case product"
+                        );
+                    }
+                }
+            }
+            // The symmetric storage holds every block in 6 values (the assembled blocks are
+            // exactly symmetric), and the stencil every row that sees no face.
+            if let StepMatrix::Sym64(s) = StepMatrix::build(&l, Storage::Symmetric, false, Par::Seq)
+            {
+                assert_eq!(
+                    s.blocks().0,
+                    s.blocks().1,
+                    "{overrides:?}: a non-symmetric block"
+                );
+            }
+            let side = 13 - 2 * depth;
+            let st =
+                spm::core::StencilBlockCsr::<f64>::from_blocks(&l, STENCIL_TOLERANCE, Par::Seq);
+            assert_eq!(
+                st.stencil_rows(),
+                side * side * side,
+                "{overrides:?}: stencil rows (deviation {:e})",
+                st.deviation()
+            );
+        }
+    }
+}
+
+/// Tolerance 0 drops only zero blocks: the stencil product is then the blocks' bit for bit.
+#[test]
+fn the_exact_stencil_is_bit_identical() {
+    let l = system(&[
+        "formulation.variant=paper",
+        "lattice.n=11",
+        "kernel.h_over_dx=1.0",
+    ]);
+    let st = spm::core::StencilBlockCsr::<f64>::from_blocks(&l, 0.0, Par::Rayon);
+    assert!(st.stencil_rows() > 0, "no exact stencil row");
+    assert_eq!(st.deviation(), 0.0);
+    let m = StepMatrix::Stencil64(st);
+    let mut rng = SplitMix64::new(5);
+    let x: Vec<f64> = (0..3 * l.nrows()).map(|_| rng.next_symmetric()).collect();
+    let mut y = vec![0.0; x.len()];
+    l.mul_vec(&x, &mut y, Par::Seq);
+    assert!(product(&m, &x, 1, Par::Rayon) == y);
+}
+
+/// A run with `storage = "symmetric"` writes the same receivers as with `blocks`, byte for
+/// byte; `stencil` within 1e-12 of the peak.
+#[test]
+fn runs_in_every_storage_record_the_same_receivers() {
+    use spm::run::{run, RunOptions};
+    let mut traces = Vec::new();
+    for storage in ["blocks", "symmetric", "stencil"] {
+        let o = vec![
+            "lattice.n=9".to_string(),
+            "time.duration=2".to_string(),
+            format!("operators.storage=\"{storage}\""),
+        ];
+        let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+        let out = super::common::scratch(&format!("storage-{storage}"));
+        let mut opts = RunOptions::new(&out);
+        opts.quiet = true;
+        let s = run(&spec, &opts).unwrap();
+        assert_eq!(s.storage.name(), storage);
+        traces.push(std::fs::read_to_string(out.join("receivers").join("centre.csv")).unwrap());
+    }
+    assert_eq!(
+        traces[0], traces[1],
+        "symmetric storage changed the receivers"
+    );
+    let numbers = |t: &str| -> Vec<f64> {
+        t.lines()
+            .skip(1)
+            .flat_map(|l| {
+                l.split(',')
+                    .map(|v| v.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let (a, c) = (numbers(&traces[0]), numbers(&traces[2]));
+    let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(a.iter().zip(&c).all(|(p, q)| (p - q).abs() <= 1e-12 * peak));
+}
