@@ -133,33 +133,74 @@ pub fn available_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// Validates the scene and refuses it when its estimated operator bytes exceed the limit;
-/// returns the kernel and h.
-pub(crate) fn check_memory(
-    spec: &SceneSpec,
-    params: &AssemblyParams,
-) -> Result<(Box<dyn Kernel>, f64), AssemblyError> {
+/// What assembling a scene is expected to need, computed before anything is allocated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MemoryEstimate {
+    /// Bytes ([`estimate_bytes`]).
+    pub bytes: u64,
+    pub particles: u64,
+    /// Blocks per row of L assumed: the lattice points within `radius`.
+    pub pairs_per_particle: f64,
+    /// Coupling radius of L: the kernel's support for the paper's formulation; twice it for
+    /// galerkin (two shape functions meet in a sub-cell), plus one spacing with the
+    /// reciprocal mass (its Laplacian couples face neighbours).
+    pub radius: f64,
+}
+
+/// The memory estimate of `spec` (validated first).
+pub fn memory_estimate(spec: &SceneSpec) -> Result<MemoryEstimate, AssemblyError> {
     spec.validate()?;
     let domain = spec.domain()?;
     let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
     let size = domain.size();
     let spacing: [f64; 3] = std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64);
     let dx = spacing.iter().cloned().fold(0.0, f64::max);
-    let kernel = kernel_of(spec.kernel.kind);
-    let h = spec.kernel.h_over_dx * dx;
-    let (estimate, ball) = estimate_bytes(dims, spacing, kernel.support() * h);
+    let support = kernel_of(spec.kernel.kind).support() * spec.kernel.h_over_dx * dx;
+    let radius = match spec.formulation.variant {
+        spm_scene::spec::Variant::Galerkin => {
+            2.0 * support
+                + if spec.formulation.reciprocal_mass > 0.0 {
+                    dx
+                } else {
+                    0.0
+                }
+        }
+        _ => support,
+    };
+    let (bytes, ball) = estimate_bytes(dims, spacing, radius);
+    Ok(MemoryEstimate {
+        bytes,
+        particles: dims.iter().map(|&d| d as u64).product(),
+        pairs_per_particle: ball,
+        radius,
+    })
+}
+
+/// Validates the scene and refuses it when its estimated operator bytes exceed the limit;
+/// returns the kernel and h.
+pub(crate) fn check_memory(
+    spec: &SceneSpec,
+    params: &AssemblyParams,
+) -> Result<(Box<dyn Kernel>, f64), AssemblyError> {
+    let est = memory_estimate(spec)?;
     let limit = params.memory_limit.or_else(available_memory);
     if let Some(limit) = limit {
-        if estimate > limit {
+        if est.bytes > limit {
             return Err(AssemblyError::TooLarge {
-                estimate,
+                estimate: est.bytes,
                 limit,
-                particles: dims.iter().map(|&d| d as u64).product(),
-                pairs_per_particle: ball,
+                particles: est.particles,
+                pairs_per_particle: est.pairs_per_particle,
             });
         }
     }
-    Ok((kernel, h))
+    let domain = spec.domain()?;
+    let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
+    let size = domain.size();
+    let dx = (0..3)
+        .map(|i| size[i] / (dims[i] - 1) as f64)
+        .fold(0.0, f64::max);
+    Ok((kernel_of(spec.kernel.kind), spec.kernel.h_over_dx * dx))
 }
 
 /// Builds the scene's particles and assembles every operator the scene needs (the filter

@@ -270,10 +270,15 @@ enum Command {
         #[arg(long)]
         report_only: bool,
     },
-    /// Benchmarks reported as tables and CSV.
+    /// Benchmarks reported as tables and CSV. Without a subcommand: the memory-bandwidth
+    /// bench (STREAM triad, the mat-vec of every storage of L against the triad and sprs, a
+    /// full step, k load cases, the assembly) into out/bench.
+    #[command(args_conflicts_with_subcommands = true)]
     Bench {
         #[command(subcommand)]
-        what: BenchWhat,
+        what: Option<BenchWhat>,
+        #[command(flatten)]
+        bandwidth: BandwidthArgs,
     },
     /// Print the embedded default scene.
     Scene {
@@ -281,6 +286,36 @@ enum Command {
         #[arg(long)]
         print_default: bool,
     },
+}
+
+/// Options of `spm bench` (the bandwidth bench).
+#[derive(clap::Args, Debug)]
+struct BandwidthArgs {
+    /// Lattices (points per side) of the bench scene (the embedded scene with the paper's
+    /// formulation, filter off); a lattice that would not fit in memory is skipped.
+    #[arg(long, value_delimiter = ',', default_value = "15,31,63,95")]
+    sizes: Vec<usize>,
+    /// Values of h/dx.
+    #[arg(long, value_delimiter = ',', default_value = "1.0,1.5")]
+    h_over_dx: Vec<f64>,
+    /// Thread counts of the mat-vec and step timings (and the triad).
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    bench_threads: Vec<usize>,
+    /// Numbers of load cases stepped together.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8,16")]
+    cases: Vec<usize>,
+    /// Repeats of each mat-vec timing (the best is kept).
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Steps per step timing (the best of three such runs is kept).
+    #[arg(long, default_value_t = 5)]
+    steps: usize,
+    /// Elements of each triad array (default 2^26: 512 MiB each).
+    #[arg(long, default_value_t = spm_run::bandwidth::TRIAD_LEN)]
+    triad_len: usize,
+    /// CSV and Markdown files are written here.
+    #[arg(long, default_value = "out/bench")]
+    out: PathBuf,
 }
 
 #[derive(Subcommand, Debug)]
@@ -439,15 +474,20 @@ where
         }
         Command::Bench {
             what:
-                BenchWhat::Store {
+                Some(BenchWhat::Store {
                     sizes,
                     h_over_dx,
                     cases,
                     steps,
                     store,
                     out,
-                },
+                }),
+            ..
         } => cmd_bench_store(&sizes, &h_over_dx, &cases, steps, &store, &out),
+        Command::Bench {
+            what: None,
+            bandwidth,
+        } => cmd_bench_bandwidth(&bandwidth),
         Command::Scene { print_default } => {
             if !print_default {
                 anyhow::bail!("spm scene: nothing to do; use --print-default");
@@ -592,6 +632,42 @@ fn cmd_run(
             }
         }
     }
+    Ok(())
+}
+
+fn cmd_bench_bandwidth(a: &BandwidthArgs) -> Result<()> {
+    use spm_run::bandwidth::{bandwidth, csv, markdown, BandwidthPlan};
+    if a.bench_threads.contains(&0) {
+        anyhow::bail!("--bench-threads: thread counts must be >= 1");
+    }
+    if a.sizes.iter().any(|&n| n < 3) {
+        anyhow::bail!("--sizes: lattices need at least 3 points per side");
+    }
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let plan = BandwidthPlan {
+        sizes: a.sizes.clone(),
+        h_over_dx: a.h_over_dx.clone(),
+        threads: a.bench_threads.clone(),
+        cases: a.cases.clone(),
+        repeats: a.repeats,
+        steps: a.steps,
+        triad_len: a.triad_len,
+        ..BandwidthPlan::default()
+    };
+    let r = bandwidth(&plan, |line| eprintln!("{line}"))?;
+    let write = |name: &str, text: String| -> Result<()> {
+        let path = a.out.join(name);
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+        Ok(())
+    };
+    write("triad.csv", csv(&r.triad))?;
+    write("kernels.csv", csv(&r.kernels))?;
+    write("cases.csv", csv(&r.cases))?;
+    write("assembly.csv", csv(&r.assembly))?;
+    let md = markdown(&r);
+    write("bench.md", md.clone())?;
+    println!("{md}");
     Ok(())
 }
 

@@ -435,7 +435,8 @@ struct Plain<'a, T> {
     blocks: &'a [[T; 9]],
 }
 
-impl<T: BlockValue> RowBlocks for Plain<'_, T> {
+// SAFETY: the columns are validated (< ncols) when the storage is built.
+unsafe impl<T: BlockValue> RowBlocks for Plain<'_, T> {
     #[inline(always)]
     fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);

@@ -35,9 +35,25 @@ impl BlockValue for f32 {
 }
 
 /// The blocks of each row of a block matrix, in storage order.
-pub(crate) trait RowBlocks: Sync {
+///
+/// # Safety
+/// Implementors guarantee that every column handed to `f` is below the matrix's `ncols`
+/// (checked when the storage is built): the kernels read `x` without bounds checks.
+pub(crate) unsafe trait RowBlocks: Sync {
     /// Calls `f(column, block)` for the blocks of row `a` (row-major blocks, as `f64`).
     fn for_each_block(&self, a: usize, f: impl FnMut(usize, [Real; 9]));
+}
+
+/// `x[i]` without a bounds check.
+///
+/// # Safety
+/// `i < x.len()`: the kernels pass `3 c + j` (`j < 3`, or `3 k c + j` with `j < 3k`) for a
+/// column `c < ncols` of a [`RowBlocks`] storage, and [`product_rows`] asserts
+/// `x.len() == 3 k ncols`.
+#[inline(always)]
+unsafe fn at(x: &[Real], i: usize) -> Real {
+    debug_assert!(i < x.len());
+    *x.get_unchecked(i)
 }
 
 /// `Y = s · A X` for `k` cases stored dof-major (k = 1: interleaved 3-vectors): the lengths
@@ -81,7 +97,8 @@ fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: 
         let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
         a.for_each_block(first + r, |c, m| {
             let c = 3 * c;
-            let (x0, x1, x2) = (x[c], x[c + 1], x[c + 2]);
+            // SAFETY: c / 3 < ncols (RowBlocks) and x.len() == 3 ncols (asserted).
+            let (x0, x1, x2) = unsafe { (at(x, c), at(x, c + 1), at(x, c + 2)) };
             y0 += m[0] * x0 + m[1] * x1 + m[2] * x2;
             y1 += m[3] * x0 + m[4] * x1 + m[5] * x2;
             y2 += m[6] * x0 + m[7] * x1 + m[8] * x2;
@@ -107,7 +124,8 @@ fn kernel_fixed<A: RowBlocks, const K: usize>(
         let mut acc = [[0.0; K]; 3];
         a.for_each_block(first + r, |c, m| {
             let base = 3 * K * c;
-            let xs = &x[base..base + 3 * K];
+            // SAFETY: c < ncols (RowBlocks) and x.len() == 3 K ncols (asserted).
+            let xs: &[Real] = unsafe { x.get_unchecked(base..base + 3 * K) };
             for q in 0..K {
                 let (x0, x1, x2) = (xs[q], xs[K + q], xs[2 * K + q]);
                 acc[0][q] += m[0] * x0 + m[1] * x1 + m[2] * x2;

@@ -128,7 +128,8 @@ impl<T: BlockValue> SymBlockCsr<T> {
     }
 }
 
-impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
+// SAFETY: the columns are validated (< ncols) when the storage is built.
+unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
     #[inline(always)]
     fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
@@ -318,7 +319,8 @@ impl<T: BlockValue> StencilBlockCsr<T> {
     }
 }
 
-impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
+// SAFETY: the columns are validated (< ncols) when the storage is built.
+unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
     #[inline(always)]
     fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
         let e = self.row_map[a];

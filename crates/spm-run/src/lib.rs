@@ -16,6 +16,7 @@
 //! | `OUT/summary.json` | sizes, Δt, wall times, peak memory, load resultants, errors |
 //! | `OUT/vz.png`, `OUT/vz_deconvolution.png` | v_z against the reference (paper Figs. 2–4) |
 
+pub mod bandwidth;
 pub mod bench;
 pub mod critical;
 pub mod dispersion;
@@ -144,6 +145,18 @@ pub fn obtain_operators(
         }
     };
     let assemble = || -> Result<_, RunError> {
+        if let Ok(e) = spm_assembly::memory_estimate(spec) {
+            let limit = params.memory_limit.or_else(spm_assembly::available_memory);
+            say(format!(
+                "operators: assembling {} particles, about {:.0} blocks per interior row of L (radius {:.3}); \
+                 estimated {:.2} GB{}",
+                e.particles,
+                e.pairs_per_particle,
+                e.radius,
+                e.bytes as f64 / 1e9,
+                limit.map_or(String::new(), |l| format!(" of {:.1} GB allowed", l as f64 / 1e9))
+            ));
+        }
         let t = Instant::now();
         let (p, ops) = assemble_run(spec, params)?;
         Ok((p, ops, t.elapsed().as_secs_f64()))
