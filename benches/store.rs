@@ -1,5 +1,5 @@
 //! What the operator store buys: loading a geometry's run operators against assembling them,
-//! for 15³, 31³, 63³ particles at h/dx = 1.0 and 1.5; and stepping k = 1, 2, 4, 8 load cases
+//! for 15³, 31³, 63³ particles at h/dx = 1.0 and 1.5; and stepping k = 1, 2, 4, 8, 16 load cases
 //! together (one read of L per step for all k). `spm bench store` reports the same as tables.
 
 #[path = "common.rs"]
@@ -47,7 +47,7 @@ fn cases(c: &mut Criterion) {
         let (terms, _) =
             spm::run::forcing::forcing(&spec, &p, &ops, &local, std::path::Path::new(".")).unwrap();
         let mut g = c.benchmark_group(format!("step k cases n={n}^3 h/dx=1"));
-        for k in [1usize, 2, 4, 8] {
+        for k in [1usize, 2, 4, 8, 16] {
             let cs: Vec<CaseTerms> = (0..k)
                 .map(|_| CaseTerms {
                     forcing: terms.clone(),

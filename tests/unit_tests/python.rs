@@ -124,3 +124,34 @@ fn exports_agree(variant: &str) {
     let step = python("docs/examples/step_exported.py", &[&ex]);
     assert!(step.contains("finite: True"), "{step}");
 }
+
+/// `OUT/receivers.npz` opens with `numpy.load` and holds the CSV's values (the CSV prints
+/// them with Rust's shortest round-trip format, so they agree exactly); the receivers'
+/// metadata comes from summary.json.
+#[test]
+fn numpy_reads_the_receivers() {
+    let out = std::env::temp_dir().join(format!("spm-python-npz-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    spm::cli::run([
+        "spm",
+        "run",
+        "--no-store",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "lattice.n=9",
+        "--set",
+        "time.duration=2",
+        "--set",
+        "output.plots=false",
+    ])
+    .unwrap();
+    let text = python("docs/examples/read_receivers.py", &[&out]);
+    for name in ["centre", "x5", "x6"] {
+        assert!(text.contains(&format!("{name}: particle")), "{text}");
+    }
+    assert!(
+        text.contains("largest npz - csv difference: 0.000e+00"),
+        "{text}"
+    );
+}

@@ -202,3 +202,44 @@ fn runs_in_every_storage_record_the_same_receivers() {
     let peak = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(a.iter().zip(&c).all(|(p, q)| (p - q).abs() <= 1e-12 * peak));
 }
+
+/// A time step allocates nothing, in every storage, with the load, the dashpots and k = 1
+/// or 4 cases (the calling thread's allocations, `Par::Seq`).
+#[test]
+fn a_step_allocates_nothing() {
+    use spm::assembly::LocalContext;
+    use spm::run::system::{CaseTerms, OperatorSystem};
+    use spm::time::{CentralDifference, SecondOrderSystem};
+    let o = vec!["lattice.n=9".to_string(), "filter.alpha=0".to_string()];
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let (p, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+    let local = LocalContext::new(&spec, &p, &ops, Par::Seq).unwrap();
+    let (terms, _) =
+        spm::run::forcing::forcing(&spec, &p, &ops, &local, std::path::Path::new(".")).unwrap();
+    for (storage, f32) in spm::run::bandwidth::STORAGES {
+        for k in [1, 4] {
+            let cases: Vec<CaseTerms> = (0..k)
+                .map(|_| CaseTerms {
+                    forcing: terms.clone(),
+                    prescribed: None,
+                })
+                .collect();
+            let m = StepMatrix::build(&ops.system, storage, f32, Par::Seq);
+            let sys = OperatorSystem::new(&ops, 1.0, &cases, spec.filter.levels, Par::Seq)
+                .with_stepping(Some(m));
+            let mut cd = CentralDifference::new(0.01, sys.dofs());
+            let mut s = cd.start(&sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);
+            cd.step(&sys, &mut s).unwrap();
+            let before = crate::counting::allocations();
+            for _ in 0..10 {
+                cd.step(&sys, &mut s).unwrap();
+            }
+            let made = crate::counting::allocations() - before;
+            assert_eq!(
+                made, 0,
+                "{storage:?} f32 {f32}, k = {k}: {made} allocations in 10 steps"
+            );
+            assert!(s.u.iter().any(|&v| v != 0.0), "the load moved nothing");
+        }
+    }
+}

@@ -665,7 +665,19 @@ fn cmd_bench_bandwidth(a: &BandwidthArgs) -> Result<()> {
     write("kernels.csv", csv(&r.kernels))?;
     write("cases.csv", csv(&r.cases))?;
     write("assembly.csv", csv(&r.assembly))?;
-    let md = markdown(&r);
+    let cmd: Vec<String> = std::env::args().skip(1).collect();
+    let md = format!(
+        "# spm bench\n\nMachine: {}. Command: `spm {}`. Bench scene: the embedded Lamb scene \
+         with the paper's formulation at n³ and h/dx, filter off. Bytes moved by a mat-vec: \
+         the stored arrays of L, x once and y once; GB/s = those bytes over the best of the \
+         repeats; \"of triad\": over the STREAM triad at the same threads; \"× sprs\": \
+         sprs's serial CSR mat-vec time over this one; step: one central-difference step \
+         (mat-vec, 1/ρ, load, dashpots, update, blow-up check); max rel. diff: against the \
+         blocks-f64 product. CSV: triad.csv, kernels.csv, cases.csv, assembly.csv.\n\n{}",
+        spm_run::bandwidth::machine(),
+        cmd.join(" "),
+        markdown(&r)
+    );
     write("bench.md", md.clone())?;
     println!("{md}");
     Ok(())

@@ -32,9 +32,35 @@ pub struct Point {
     pub deconvolution: &'static str,
     pub iterations: usize,
     pub precision: &'static str,
+    /// `operators.storage` (`blocks`, `symmetric`, `stencil`).
+    pub storage: &'static str,
 }
 
 impl Point {
+    /// The same point with L stored as `storage` (named with a `_storage` suffix).
+    fn with_storage(mut self, storage: &'static str) -> Self {
+        self.storage = storage;
+        self.name += &format!("_{storage}");
+        self
+    }
+
+    /// The point this one's storage and precision are compared with: blocks, f64.
+    fn baseline_name(&self) -> Option<String> {
+        if self.storage == "blocks" && self.precision == "f64" {
+            return None;
+        }
+        let mut name = self.name.clone();
+        if self.storage != "blocks" {
+            name = name
+                .trim_end_matches(&format!("_{}", self.storage))
+                .to_string();
+        }
+        Some(format!(
+            "{}_f64",
+            name.trim_end_matches(&format!("_{}", self.precision))
+        ))
+    }
+
     fn sets(&self) -> Vec<String> {
         let mut s = vec![
             format!("formulation.variant={}", self.variant),
@@ -44,6 +70,7 @@ impl Point {
             format!("deconvolution.method={}", self.deconvolution),
             format!("deconvolution.iterations={}", self.iterations),
             format!("operators.precision={}", self.precision),
+            format!("operators.storage={}", self.storage),
             "output.plots=false".into(),
         ];
         if let Some(g) = self.gamma {
@@ -83,6 +110,7 @@ fn point(
         deconvolution,
         iterations,
         precision,
+        storage: "blocks",
     }
 }
 
@@ -165,6 +193,18 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
     }
     for &n in &knobs {
         v.push(point("paper", n, 1.0, None, 0.1, "eq38", 1, "f32"));
+    }
+    // Storage of L (the same operator in fewer bytes: symmetric 3×3 blocks as 6 values, one
+    // shared interior stencil), at each formulation's defaults.
+    for &n in &all_n {
+        for st in ["symmetric", "stencil"] {
+            v.push(galerkin(n, 0.7, 0.13, "interpolate", "f64").with_storage(st));
+        }
+    }
+    for &n in &knobs {
+        for st in ["symmetric", "stencil"] {
+            v.push(point("paper", n, 1.0, None, 0.1, "eq38", 1, "f64").with_storage(st));
+        }
     }
     v
 }
@@ -440,7 +480,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     let on_front = |i: usize| front.contains(&i);
     let mut csv = String::from(
         "name,variant,n,h_over_dx,reciprocal_mass,filter_alpha,deconvolution,iterations,\
-         precision,status,particles,nnz_blocks,bytes_per_step,steps,assembly_s,load_s,\
+         precision,storage,status,particles,nnz_blocks,bytes_per_step,steps,assembly_s,load_s,\
          critical_s,stepping_s,cost_s,peak_memory_mb,operators",
     );
     for r in &receivers {
@@ -450,7 +490,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     for (i, (p, r)) in rows.iter().enumerate() {
         write!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.1},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.1},{}",
             p.name,
             p.variant,
             p.n,
@@ -460,6 +500,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             p.deconvolution,
             p.iterations,
             p.precision,
+            p.storage,
             r.status,
             r.particles,
             r.nnz_blocks,
@@ -654,6 +695,47 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             None => writeln!(md, "| {label} | none of the grid fits | | | |")?,
         }
     }
+    // What storage and precision cost: each point against its blocks-f64 twin.
+    let twins: Vec<(&Point, &Row, &Row)> = rows
+        .iter()
+        .filter_map(|(p, r)| {
+            let base = p.baseline_name()?;
+            let (_, b) = rows.iter().find(|(q, _)| q.name == base)?;
+            Some((*p, r, b))
+        })
+        .collect();
+    if !twins.is_empty() {
+        writeln!(md, "\n## Storage and precision of L\n")?;
+        writeln!(
+            md,
+            "Each point against the same point with L as assembled (9 `f64` values per block): \
+             the largest change of a receiver's error, the bytes per step and the stepping \
+             time (one process each, so the times carry the machine's noise).\n"
+        )?;
+        writeln!(
+            md,
+            "| point | storage | precision | max Δ error | MB per step | of blocks f64 | stepping s | of blocks f64 |\n|---|---|---|---|---|---|---|---|"
+        )?;
+        for (p, r, b) in twins {
+            let d = r
+                .errors
+                .iter()
+                .filter_map(|(k, e)| b.errors.get(k).map(|f| (e - f).abs()))
+                .fold(0.0f64, f64::max);
+            writeln!(
+                md,
+                "| `{}` | {} | {} | {:.1e} | {:.1} | {:.2} | {:.2} | {:.2} |",
+                p.name,
+                p.storage,
+                p.precision,
+                d,
+                r.bytes_per_step as f64 / 1e6,
+                r.bytes_per_step as f64 / b.bytes_per_step as f64,
+                r.stepping_s,
+                r.stepping_s / b.stepping_s
+            )?;
+        }
+    }
     let failed: Vec<&(&Point, Row)> = rows
         .iter()
         .filter(|(_, r)| r.status != "completed")
@@ -718,7 +800,7 @@ mod tests {
                 .unwrap_or_else(|e| panic!("{}: {e}", q.name));
         }
         // The default and the full grid: every point parses, names are unique.
-        for (full, size) in [(false, 102), (true, 704)] {
+        for (full, size) in [(false, 114), (true, 704)] {
             let grid = grid(full, &[]);
             assert_eq!(grid.len(), size);
             let mut names: Vec<&str> = grid.iter().map(|p| p.name.as_str()).collect();
@@ -728,6 +810,10 @@ mod tests {
             for q in &grid {
                 SceneSpec::parse_with_overrides(spm_scene::spec::DEFAULT_SCENE_TOML, &q.sets())
                     .unwrap_or_else(|e| panic!("{}: {e}", q.name));
+                // A storage or precision point has its blocks-f64 twin in the grid.
+                if let Some(b) = q.baseline_name() {
+                    assert!(names.contains(&b.as_str()), "{}: no twin {b}", q.name);
+                }
             }
         }
     }

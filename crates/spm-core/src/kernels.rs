@@ -42,7 +42,18 @@ impl BlockValue for f32 {
 pub(crate) unsafe trait RowBlocks: Sync {
     /// Calls `f(column, block)` for the blocks of row `a` (row-major blocks, as `f64`).
     fn for_each_block(&self, a: usize, f: impl FnMut(usize, [Real; 9]));
+
+    /// The column offsets and blocks that rows `a..a + ROWS` all share, when they do (a
+    /// stencil storage): the kernel then reads each block once for the ROWS rows. The blocks
+    /// and their order must be those `for_each_block` hands for each of the rows.
+    #[inline(always)]
+    fn shared_rows(&self, _a: usize) -> Option<(&[i64], &[[Real; 9]])> {
+        None
+    }
 }
+
+/// Rows that [`kernel_one`] multiplies together when they share a stencil.
+pub(crate) const ROWS: usize = 4;
 
 /// `x[i]` without a bounds check.
 ///
@@ -93,7 +104,37 @@ pub(crate) fn product_rows<A: RowBlocks>(
 /// Rows `first..first + y.len()/3` of `s · A x` into `y`.
 #[inline]
 fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: Real) {
-    for (r, out) in y.chunks_exact_mut(3).enumerate() {
+    let rows = y.len() / 3;
+    let mut r = 0;
+    while r < rows {
+        if r + ROWS <= rows {
+            if let Some((offsets, blocks)) = a.shared_rows(first + r) {
+                // ROWS rows at once, each summed in the order of its own blocks (the same
+                // bits as row by row), each shared block loaded once.
+                let mut acc = [[0.0; 3]; ROWS];
+                let a0 = (first + r) as i64;
+                for (&o, m) in offsets.iter().zip(blocks) {
+                    let base = 3 * (a0 + o) as usize;
+                    // SAFETY: the columns a0 + o + j (j < ROWS) are those of the rows' own
+                    // blocks, < ncols (RowBlocks), and x.len() == 3 ncols (asserted).
+                    let xs: &[Real] = unsafe { x.get_unchecked(base..base + 3 * ROWS) };
+                    for j in 0..ROWS {
+                        let (x0, x1, x2) = (xs[3 * j], xs[3 * j + 1], xs[3 * j + 2]);
+                        acc[j][0] += m[0] * x0 + m[1] * x1 + m[2] * x2;
+                        acc[j][1] += m[3] * x0 + m[4] * x1 + m[5] * x2;
+                        acc[j][2] += m[6] * x0 + m[7] * x1 + m[8] * x2;
+                    }
+                }
+                for j in 0..ROWS {
+                    for i in 0..3 {
+                        y[3 * (r + j) + i] = acc[j][i] * s;
+                    }
+                }
+                r += ROWS;
+                continue;
+            }
+        }
+        let out = &mut y[3 * r..3 * r + 3];
         let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
         a.for_each_block(first + r, |c, m| {
             let c = 3 * c;
@@ -106,6 +147,7 @@ fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: 
         out[0] = y0 * s;
         out[1] = y1 * s;
         out[2] = y2 * s;
+        r += 1;
     }
 }
 

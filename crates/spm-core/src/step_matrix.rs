@@ -71,6 +71,8 @@ pub struct SymBlockCsr<T> {
     val_ptr: Vec<usize>,
     /// Row-major 9 values, or the upper triangle `(0,0) (0,1) (0,2) (1,1) (1,2) (2,2)`.
     values: Vec<T>,
+    /// Every block is symmetric: block j's values are `values[6j..6j + 6]` (no flag test).
+    uniform: bool,
 }
 
 impl<T: BlockValue> SymBlockCsr<T> {
@@ -101,6 +103,10 @@ impl<T: BlockValue> SymBlockCsr<T> {
             }
             val_ptr.push(values.len());
         }
+        let uniform = cols.iter().all(|&c| c & SYM != 0);
+        if uniform {
+            cols.iter_mut().for_each(|c| *c &= !SYM);
+        }
         Self {
             nrows: a.nrows(),
             ncols: a.ncols(),
@@ -108,6 +114,7 @@ impl<T: BlockValue> SymBlockCsr<T> {
             cols,
             val_ptr,
             values,
+            uniform,
         }
     }
 
@@ -117,7 +124,11 @@ impl<T: BlockValue> SymBlockCsr<T> {
     }
     /// Stored blocks, and how many of them are symmetric (6 values).
     pub fn blocks(&self) -> (usize, usize) {
-        let sym = self.cols.iter().filter(|&&c| c & SYM != 0).count();
+        let sym = if self.uniform {
+            self.cols.len()
+        } else {
+            self.cols.iter().filter(|&&c| c & SYM != 0).count()
+        };
         (self.cols.len(), sym)
     }
     /// Bytes held by the arrays.
@@ -133,8 +144,19 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
     #[inline(always)]
     fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-        let mut p = self.val_ptr[a];
         let v = &self.values;
+        if self.uniform {
+            let vals = &v[6 * s..6 * e];
+            for (&c, u) in self.cols[s..e].iter().zip(vals.chunks_exact(6)) {
+                let u: [Real; 6] = std::array::from_fn(|i| u[i].into());
+                f(
+                    c as usize,
+                    [u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5]],
+                );
+            }
+            return;
+        }
+        let mut p = self.val_ptr[a];
         for &c in &self.cols[s..e] {
             if c & SYM != 0 {
                 let u: [Real; 6] = std::array::from_fn(|i| v[p + i].into());
@@ -159,7 +181,9 @@ pub struct StencilBlockCsr<T> {
     ncols: usize,
     /// Column offsets of the stencil relative to its row, increasing.
     offsets: Vec<i64>,
-    stencil: Vec<[T; 9]>,
+    /// The stencil's blocks, rounded to `T` and held widened to `f64` (exactly): it is small
+    /// and read for every stencil row, so it is kept in the form the kernel multiplies.
+    stencil: Vec<[Real; 9]>,
     /// [`STENCIL_ROW`], or the row's index among the explicit rows.
     row_map: Vec<u32>,
     /// The explicit rows (`explicit_rows + 1` pointers).
@@ -218,7 +242,7 @@ impl<T: BlockValue> StencilBlockCsr<T> {
             .values()
             .max_by(|x, y| x.0.cmp(&y.0).then(y.1.cmp(&x.1)))
             .copied();
-        let (offsets, stencil): (Vec<i64>, Vec<[T; 9]>) = match best {
+        let (offsets, stencil): (Vec<i64>, Vec<[Real; 9]>) = match best {
             Some((count, first)) => {
                 let h = hashes[first];
                 let middle = (first..n)
@@ -226,7 +250,7 @@ impl<T: BlockValue> StencilBlockCsr<T> {
                     .nth(count / 2)
                     .expect("the group has count members");
                 significant(middle)
-                    .map(|(o, b)| (o, b.map(T::from_real)))
+                    .map(|(o, b)| (o, b.map(|v| T::from_real(v).into())))
                     .unzip()
             }
             None => (Vec::new(), Vec::new()),
@@ -244,7 +268,7 @@ impl<T: BlockValue> StencilBlockCsr<T> {
                 let t = b.map(T::from_real);
                 if j < offsets.len() && offsets[j] == o {
                     for (v, w) in t.iter().zip(&stencil[j]) {
-                        dev = dev.max(((*v).into() - (*w).into()).abs());
+                        dev = dev.max(((*v).into() - *w).abs());
                     }
                     j += 1;
                 } else {
@@ -312,7 +336,8 @@ impl<T: BlockValue> StencilBlockCsr<T> {
     /// Bytes held by the arrays.
     pub fn bytes(&self) -> usize {
         self.offsets.len() * 8
-            + (self.stencil.len() + self.blocks.len()) * std::mem::size_of::<[T; 9]>()
+            + self.stencil.len() * std::mem::size_of::<[Real; 9]>()
+            + self.blocks.len() * std::mem::size_of::<[T; 9]>()
             + self.row_map.len() * 4
             + self.row_ptr.len() * std::mem::size_of::<usize>()
             + self.cols.len() * 4
@@ -326,7 +351,7 @@ unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
         let e = self.row_map[a];
         if e == STENCIL_ROW {
             for (&o, b) in self.offsets.iter().zip(&self.stencil) {
-                f((a as i64 + o) as usize, b.map(Into::into));
+                f((a as i64 + o) as usize, *b);
             }
         } else {
             let e = e as usize;
@@ -335,6 +360,14 @@ unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
                 f(c as usize, b.map(Into::into));
             }
         }
+    }
+
+    #[inline(always)]
+    fn shared_rows(&self, a: usize) -> Option<(&[i64], &[[Real; 9]])> {
+        self.row_map[a..a + crate::kernels::ROWS]
+            .iter()
+            .all(|&m| m == STENCIL_ROW)
+            .then_some((&self.offsets[..], &self.stencil[..]))
     }
 }
 

@@ -1101,6 +1101,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     wall.reference = t3.elapsed().as_secs_f64();
 
     let t4 = Instant::now();
+    for c in &cases {
+        recorder::write_npz(&c.dir.join("receivers.npz"), &c.snapped, &c.rec.series)?;
+    }
     let window = spec.reference.window_end.unwrap_or(6.0);
     let mut case_summaries = BTreeMap::new();
     for (c, reference) in cases.iter().zip(&references) {

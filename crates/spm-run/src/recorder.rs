@@ -306,3 +306,43 @@ impl Recorder {
         Ok(())
     }
 }
+
+/// `receivers.npz` (`numpy.load` reads it): the time vector `t` (T,), and per receiver an
+/// array `NAME` (T × 6: ux, uy, uz, vx, vy, vz, the columns of `NAME.csv`) and, with
+/// de-convolution on, `NAME.smoothed` (the raw particle values). Every receiver records
+/// the same levels, so one `t` serves all; rows recorded before a failure are kept.
+pub fn write_npz(
+    path: &Path,
+    receivers: &[SnappedReceiver],
+    series: &[Series],
+) -> Result<(), RunError> {
+    use spm_assembly::npz::{npy_bytes, zip_bytes};
+    let le =
+        |v: &mut dyn Iterator<Item = f64>| -> Vec<u8> { v.flat_map(|x| x.to_le_bytes()).collect() };
+    let t: Vec<f64> = series
+        .first()
+        .map_or(Vec::new(), |s| s.main.iter().map(|r| r[0]).collect());
+    let mut members: Vec<(String, Vec<u8>)> = vec![(
+        "t.npy".into(),
+        npy_bytes("<f8", &[t.len()], &le(&mut t.iter().copied())),
+    )];
+    let table = |rows: &[Row]| {
+        npy_bytes(
+            "<f8",
+            &[rows.len(), 6],
+            &le(&mut rows.iter().flat_map(|r| r[1..].iter().copied())),
+        )
+    };
+    for (r, s) in receivers.iter().zip(series) {
+        members.push((format!("{}.npy", r.name), table(&s.main)));
+        if let Some(sm) = &s.smoothed {
+            members.push((format!("{}.smoothed.npy", r.name), table(sm)));
+        }
+    }
+    let refs: Vec<(&str, Vec<u8>)> = members
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.clone()))
+        .collect();
+    let bytes = zip_bytes(&refs).map_err(|e| RunError::io(path, e))?;
+    std::fs::write(path, bytes).map_err(|e| RunError::io(path, e))
+}

@@ -121,6 +121,10 @@ impl SecondOrderSystem for OperatorSystem<'_> {
         self.dashpot.as_deref()
     }
 
+    fn has_filter(&self) -> bool {
+        self.filter.is_some()
+    }
+
     fn filter(&self, u_next: &mut [Real], u: &mut [Real], scratch: &mut [Real]) {
         let Some((phi, levels)) = self.filter else {
             return;

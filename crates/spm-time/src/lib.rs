@@ -32,6 +32,11 @@ pub trait SecondOrderSystem: Sync {
     /// `u` (= uⁿ), after a step; `scratch` is a work vector of `dofs()` values. Default:
     /// nothing.
     fn filter(&self, _u_next: &mut [Real], _u: &mut [Real], _scratch: &mut [Real]) {}
+    /// Whether [`SecondOrderSystem::filter`] changes anything (then the blow-up check runs
+    /// after it, in a pass of its own; otherwise the update checks each value it writes).
+    fn has_filter(&self) -> bool {
+        true
+    }
     /// Overwrites the prescribed unknowns of `u` with their values at time `t` (displacement
     /// boundary conditions). Default: none.
     fn prescribe(&self, _t: f64, _u: &mut [Real]) {}
@@ -127,33 +132,43 @@ impl CentralDifference {
         sys.apply(&s.u, &mut self.work);
         sys.add_forcing(s.t, &mut self.work);
         let c = sys.damping();
-        // u_prev is overwritten by u_next in place, then the two levels swap.
+        let bound = self.blow_up;
+        // u_prev is overwritten by u_next in place, then the two levels swap; without a
+        // filter the same pass checks every new value against the blow-up bound (a NaN fails
+        // `<=`), so a step reads the state once after the mat-vec.
+        let (u, up, w) = (&s.u[..], &mut s.u_prev[..], &self.work[..]);
+        let mut ok = true;
         match c {
             Some(c) => {
-                for i in 0..s.u.len() {
-                    let rhs = 2.0 * s.u[i] - s.u_prev[i] + dt * dt * self.work[i];
+                for i in 0..u.len() {
+                    let rhs = 2.0 * u[i] - up[i] + dt * dt * w[i];
                     let k = 0.5 * dt * c[i];
-                    s.u_prev[i] = (rhs + k * s.u_prev[i]) / (1.0 + k);
+                    up[i] = (rhs + k * up[i]) / (1.0 + k);
+                    ok &= up[i].abs() <= bound;
                 }
             }
             None => {
-                for i in 0..s.u.len() {
-                    s.u_prev[i] = 2.0 * s.u[i] - s.u_prev[i] + dt * dt * self.work[i];
+                for i in 0..u.len() {
+                    up[i] = 2.0 * u[i] - up[i] + dt * dt * w[i];
+                    ok &= up[i].abs() <= bound;
                 }
             }
         }
         std::mem::swap(&mut s.u, &mut s.u_prev);
         s.step += 1;
         s.t = s.step as f64 * dt;
+        let filtered = sys.has_filter();
         sys.filter(&mut s.u, &mut s.u_prev, &mut self.scratch);
         sys.prescribe(s.t, &mut s.u);
-        let bound = self.blow_up;
-        if s.u.iter().any(|v| !(v.abs() <= bound)) {
-            let (dof, &value) =
-                s.u.iter()
-                    .enumerate()
-                    .find(|(_, v)| !(v.abs() <= bound))
-                    .expect("just found");
+        if filtered {
+            ok = s.u.iter().all(|v| v.abs() <= bound);
+        }
+        if !ok {
+            // (A value overwritten by a prescribed one since is no blow-up.)
+            let Some((dof, &value)) = s.u.iter().enumerate().find(|(_, v)| !(v.abs() <= bound))
+            else {
+                return Ok(());
+            };
             return Err(StepError::Diverged {
                 step: s.step,
                 dof,
