@@ -8,6 +8,7 @@ mod operators;
 mod patch_tests;
 mod python;
 mod run;
+mod snapshots;
 mod spectrum;
 mod stability;
 mod storage;

@@ -24,6 +24,7 @@ pub mod figures;
 pub mod forcing;
 pub mod recorder;
 pub mod reference;
+pub mod snapshots;
 pub mod spectrum;
 pub mod stability;
 pub mod system;
@@ -572,6 +573,9 @@ pub struct Summary {
     /// The checkpoint step a resumed run continued from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub resumed_from_step: Option<u64>,
+    /// Snapshot files written and what they cost (`output.snapshot_every`/`snapshot_times`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshots: Option<snapshots::SnapshotReport>,
     pub wall_seconds: WallTimes,
     pub peak_memory_bytes: Option<u64>,
     /// Where the operators came from.
@@ -997,6 +1001,17 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         }
     };
     let resumed_from_step = (first > 1).then_some(first - 1);
+    let mut snaps = snapshots::Snapshots::new(
+        spec,
+        &particles,
+        cases.first().map_or(&[][..], |c| &c.snapped[..]),
+        dt,
+        steps.saturating_sub(1),
+        cases.iter().map(|c| c.dir.clone()).collect(),
+    )?;
+    if let Some(sn) = snaps.as_mut() {
+        sn.after_step(first - 1, &state.u, &state.u_prev)?;
+    }
     let mut work = vec![
         0.0;
         if cases.iter().any(|c| c.energy.is_some()) {
@@ -1028,6 +1043,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         }
         for c in &mut cases {
             c.rec.push(step_no as i64 - 1, &state.u_prev)?;
+        }
+        if let Some(sn) = snaps.as_mut() {
+            sn.after_step(step_no, &state.u, &state.u_prev)?;
         }
         if cases
             .iter()
@@ -1084,6 +1102,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     }
     bar.finish_and_clear();
     wall.stepping = t2.elapsed().as_secs_f64();
+    let snapshot_report = snaps.as_mut().map(|s| s.finish()).transpose()?;
 
     let t3 = Instant::now();
     let mut references = Vec::with_capacity(k);
@@ -1182,6 +1201,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         load_cases: k,
         pre_run: pre.clone(),
         resumed_from_step,
+        snapshots: snapshot_report.clone(),
         wall_seconds: wall.clone(),
         peak_memory_bytes: peak_memory(),
         operators: source.clone(),

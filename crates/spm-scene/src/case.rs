@@ -206,6 +206,25 @@ pub struct OutputSection {
     /// never, the default).
     #[serde(default)]
     pub checkpoint_minutes: f64,
+    /// Write a wavefield snapshot (`OUT/snapshots/step_NNNNNN.vtp`, listed with its time in
+    /// `OUT/snapshots.pvd`) every this many steps (0: never, the default: snapshots cost
+    /// disk and a copy of the fields).
+    #[serde(default)]
+    pub snapshot_every: u64,
+    /// Snapshots at these times too (each at the nearest step), in [0, time.duration].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub snapshot_times: Vec<f64>,
+    /// The point fields of a snapshot, from `u`, `v`, `speed` (|v|); default all three. The
+    /// particle tags (faces, load patch, receivers) are always written.
+    #[serde(default = "all_snapshot_fields")]
+    pub snapshot_fields: Vec<String>,
+}
+
+/// The fields a snapshot can hold.
+pub const SNAPSHOT_FIELDS: [&str; 3] = ["u", "v", "speed"];
+
+fn all_snapshot_fields() -> Vec<String> {
+    SNAPSHOT_FIELDS.iter().map(|s| s.to_string()).collect()
 }
 
 fn one_u64() -> u64 {
@@ -223,6 +242,9 @@ impl Default for OutputSection {
             energy_every: 0,
             checkpoint_every: 0,
             checkpoint_minutes: 0.0,
+            snapshot_every: 0,
+            snapshot_times: Vec::new(),
+            snapshot_fields: all_snapshot_fields(),
         }
     }
 }
@@ -573,6 +595,24 @@ impl SceneSpec {
                 m,
                 "a finite number >= 0 (0: no timed checkpoints)",
             ));
+        }
+        for (i, &st) in self.output.snapshot_times.iter().enumerate() {
+            if !(st.is_finite() && st >= 0.0 && st <= t.duration) {
+                return Err(SceneError::invalid(
+                    format!("output.snapshot_times[{i}]"),
+                    st,
+                    format!("a time in [0, time.duration = {}]", t.duration),
+                ));
+            }
+        }
+        for (i, f) in self.output.snapshot_fields.iter().enumerate() {
+            if !SNAPSHOT_FIELDS.contains(&f.as_str()) {
+                return Err(SceneError::invalid(
+                    format!("output.snapshot_fields[{i}]"),
+                    f,
+                    "one of \"u\", \"v\", \"speed\"",
+                ));
+            }
         }
         if self.output.record_every == 0 {
             return Err(SceneError::invalid(

@@ -1,0 +1,358 @@
+//! Wavefield snapshots for ParaView: `OUT/snapshots/step_NNNNNN.vtp` (VTK XML PolyData, a
+//! point cloud with one vertex cell per particle) and `OUT/snapshots.pvd`, the collection
+//! that lists each file with its time, so ParaView plays them as a movie.
+//!
+//! Each file holds the point data the scene asks for (`output.snapshot_fields`: `u`, `v`,
+//! `speed` = |v|) and the particle tags: `face_x_min` … `face_z_max` (0 when the particle is
+//! not on that face, else 1 + the face's type: 1 free, 2 transmitting, 3 fixed, 4 symmetry,
+//! 5 antisymmetry), `load` (1 + the index of the traction load whose patch holds the
+//! particle, 0 none) and `receiver` (1 + the index of the receiver snapped to it, 0 none).
+//! Arrays are inline base64 binary (`format="binary"`, a UInt64 byte count first), the
+//! compact form every VTK reader accepts without an appended section.
+//!
+//! The velocity of level n is the recorder's, (uⁿ⁺¹ − uⁿ⁻¹)/(2Δt): uⁿ⁻¹ is copied when
+//! level n is due, and the file is written once uⁿ⁺¹ is known. Encoding and writing run on
+//! a thread of their own; the stepping thread only copies the case's fields (and waits only
+//! when two snapshots are already queued), and the run reports both times.
+
+use crate::RunError;
+use spm_scene::spec::{LoadSpec, SceneSpec, SnappedReceiver};
+use spm_scene::{Face, Particles};
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::mpsc::{sync_channel, SyncSender};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+/// The static per-particle data of every snapshot file.
+struct Static {
+    positions: Vec<[f64; 3]>,
+    /// (name, values) of the UInt8 / Int32 tag arrays.
+    tags: Vec<(String, Vec<u8>)>,
+    load: Vec<i32>,
+    receiver: Vec<i32>,
+    fields: Fields,
+}
+
+/// Which point fields the files hold.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fields {
+    pub u: bool,
+    pub v: bool,
+    pub speed: bool,
+}
+
+struct Job {
+    dir: PathBuf,
+    level: u64,
+    u: Vec<[f64; 3]>,
+    v: Vec<[f64; 3]>,
+}
+
+/// Times spent on snapshots.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct SnapshotReport {
+    pub files: usize,
+    /// Seconds the stepping thread spent copying fields and handing them over.
+    pub stepping_thread_s: f64,
+    /// Seconds the writer thread spent encoding and writing.
+    pub writer_s: f64,
+    pub bytes: u64,
+}
+
+/// The snapshots of a run (all its load cases).
+pub struct Snapshots {
+    levels: BTreeSet<u64>,
+    dt: f64,
+    k: usize,
+    /// Case output directories.
+    dirs: Vec<PathBuf>,
+    /// uⁿ⁻¹ of the level n due, per case.
+    held: Option<(u64, Vec<f64>)>,
+    tx: Option<SyncSender<Job>>,
+    writer: Option<JoinHandle<Result<(u64, f64, Vec<(PathBuf, u64)>), RunError>>>,
+    stall: f64,
+    written: Vec<(PathBuf, u64)>,
+}
+
+impl Snapshots {
+    /// The snapshots `spec` asks for (`None`: none), over levels 0..=`last_level`, for the
+    /// case directories `dirs` (k cases stored dof-major).
+    pub fn new(
+        spec: &SceneSpec,
+        p: &Particles,
+        receivers: &[SnappedReceiver],
+        dt: f64,
+        last_level: u64,
+        dirs: Vec<PathBuf>,
+    ) -> Result<Option<Self>, RunError> {
+        let o = &spec.output;
+        let mut levels = BTreeSet::new();
+        if o.snapshot_every > 0 {
+            levels.extend((0..=last_level).step_by(o.snapshot_every as usize));
+        }
+        for &t in &o.snapshot_times {
+            levels.insert(((t / dt).round() as u64).min(last_level));
+        }
+        if levels.is_empty() {
+            return Ok(None);
+        }
+        let fields = Fields {
+            u: o.snapshot_fields.iter().any(|f| f == "u"),
+            v: o.snapshot_fields.iter().any(|f| f == "v"),
+            speed: o.snapshot_fields.iter().any(|f| f == "speed"),
+        };
+        for d in &dirs {
+            let s = d.join("snapshots");
+            std::fs::create_dir_all(&s).map_err(|e| RunError::io(&s, e))?;
+        }
+        let st = Arc::new(statics(spec, p, receivers, fields));
+        let (tx, rx) = sync_channel::<Job>(2);
+        let writer = std::thread::spawn(move || {
+            let (mut bytes, mut secs, mut files) = (0u64, 0.0, Vec::new());
+            for job in rx {
+                let t = Instant::now();
+                let text = vtp(&st, &job);
+                let path = job.dir.join("snapshots").join(file_name(job.level));
+                std::fs::write(&path, &text).map_err(|e| RunError::io(&path, e))?;
+                bytes += text.len() as u64;
+                secs += t.elapsed().as_secs_f64();
+                files.push((job.dir.clone(), job.level));
+            }
+            Ok((bytes, secs, files))
+        });
+        Ok(Some(Self {
+            levels,
+            dt,
+            k: dirs.len().max(1),
+            dirs,
+            held: None,
+            tx: Some(tx),
+            writer: Some(writer),
+            stall: 0.0,
+            written: Vec::new(),
+        }))
+    }
+
+    /// After the step that made level `j` (`u` = uʲ, `u_prev` = uʲ⁻¹; j = 0 at the start,
+    /// `u_prev` = u⁻¹): hands level j − 1 to the writer when it is due, and keeps uʲ⁻¹ when
+    /// level j is.
+    pub fn after_step(&mut self, j: u64, u: &[f64], u_prev: &[f64]) -> Result<(), RunError> {
+        let t = Instant::now();
+        if j >= 1 && self.levels.contains(&(j - 1)) {
+            if let Some((level, older)) = self.held.take() {
+                debug_assert_eq!(level, j - 1);
+                let k = self.k;
+                let n = u.len() / (3 * k);
+                for (q, dir) in self.dirs.iter().enumerate() {
+                    let at = |x: &[f64], a: usize, i: usize| x[(3 * a + i) * k + q];
+                    let uu: Vec<[f64; 3]> = (0..n)
+                        .map(|a| std::array::from_fn(|i| at(u_prev, a, i)))
+                        .collect();
+                    let vv: Vec<[f64; 3]> = (0..n)
+                        .map(|a| {
+                            std::array::from_fn(|i| {
+                                (at(u, a, i) - at(&older, a, i)) / (2.0 * self.dt)
+                            })
+                        })
+                        .collect();
+                    let job = Job {
+                        dir: dir.clone(),
+                        level,
+                        u: uu,
+                        v: vv,
+                    };
+                    if let Some(tx) = &self.tx {
+                        if tx.send(job).is_err() {
+                            // The writer stopped on an error: collect it.
+                            self.tx = None;
+                            return self.finish().map(|_| ());
+                        }
+                    }
+                }
+            }
+        }
+        if self.levels.contains(&j) {
+            self.held = Some((j, u_prev.to_vec()));
+        }
+        self.stall += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Waits for the writer, writes `snapshots.pvd` in each case directory, and reports.
+    pub fn finish(&mut self) -> Result<SnapshotReport, RunError> {
+        self.tx = None;
+        let Some(w) = self.writer.take() else {
+            return Ok(SnapshotReport::default());
+        };
+        let (bytes, writer_s, files) = w.join().map_err(|_| RunError::Input {
+            key: "output.snapshot_every".into(),
+            message: "the snapshot writer panicked".into(),
+        })??;
+        self.written = files;
+        for dir in &self.dirs {
+            // Every snapshot file in the directory (a resumed run's earlier ones too).
+            let mut levels: Vec<u64> = std::fs::read_dir(dir.join("snapshots"))
+                .map_err(|e| RunError::io(&dir.join("snapshots"), e))?
+                .filter_map(|e| {
+                    let name = e.ok()?.file_name().into_string().ok()?;
+                    name.strip_prefix("step_")?
+                        .strip_suffix(".vtp")?
+                        .parse()
+                        .ok()
+                })
+                .collect();
+            levels.sort_unstable();
+            let mut pvd = String::from(
+                "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+            );
+            for level in levels {
+                let _ = writeln!(
+                    pvd,
+                    "    <DataSet timestep=\"{:e}\" group=\"\" part=\"0\" file=\"snapshots/{}\"/>",
+                    level as f64 * self.dt,
+                    file_name(level)
+                );
+            }
+            pvd += "  </Collection>\n</VTKFile>\n";
+            let path = dir.join("snapshots.pvd");
+            std::fs::write(&path, pvd).map_err(|e| RunError::io(&path, e))?;
+        }
+        Ok(SnapshotReport {
+            files: self.written.len(),
+            stepping_thread_s: self.stall,
+            writer_s,
+            bytes,
+        })
+    }
+}
+
+/// `step_NNNNNN.vtp`.
+pub fn file_name(level: u64) -> String {
+    format!("step_{level:06}.vtp")
+}
+
+fn statics(
+    spec: &SceneSpec,
+    p: &Particles,
+    receivers: &[SnappedReceiver],
+    fields: Fields,
+) -> Static {
+    let n = p.positions.len();
+    let mut tags = Vec::new();
+    for face in Face::ALL {
+        let code = 1 + spec.boundary.of(face) as u8;
+        let mut v = vec![0u8; n];
+        for (bi, &a) in p.boundary.iter().enumerate() {
+            if p.facets[bi].iter().any(|f| f.face == face) {
+                v[a] = code;
+            }
+        }
+        tags.push((format!("face_{}", face.name()), v));
+    }
+    let mut load = vec![0i32; n];
+    for (li, l) in spec.loads.iter().enumerate() {
+        let LoadSpec::Traction { face, min, max, .. } = l;
+        for (bi, &a) in p.boundary.iter().enumerate() {
+            let x = p.positions[a];
+            let inside = (0..3).all(|i| x[i] >= min[i] - 1e-9 && x[i] <= max[i] + 1e-9);
+            if inside && p.facets[bi].iter().any(|f| f.face == *face) {
+                load[a] = li as i32 + 1;
+            }
+        }
+    }
+    let mut receiver = vec![0i32; n];
+    for (ri, r) in receivers.iter().enumerate() {
+        receiver[r.particle] = ri as i32 + 1;
+    }
+    Static {
+        positions: p.positions.iter().map(|x| [x.x, x.y, x.z]).collect(),
+        tags,
+        load,
+        receiver,
+        fields,
+    }
+}
+
+const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/// Standard base64 (RFC 4648, padded).
+fn base64(bytes: &[u8], out: &mut String) {
+    for c in bytes.chunks(3) {
+        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
+        let v = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for i in 0..4 {
+            if i <= c.len() {
+                out.push(B64[((v >> (18 - 6 * i)) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+}
+
+/// A `<DataArray>` of raw little-endian bytes, base64 with its UInt64 byte-count header.
+fn array(out: &mut String, ty: &str, name: &str, comps: usize, raw: &[u8]) {
+    let _ = write!(
+        out,
+        "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"binary\">"
+    );
+    let mut data = (raw.len() as u64).to_le_bytes().to_vec();
+    data.extend_from_slice(raw);
+    base64(&data, out);
+    out.push_str("</DataArray>\n");
+}
+
+fn f64s<'a>(v: impl Iterator<Item = &'a f64>) -> Vec<u8> {
+    v.flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The `.vtp` text of one snapshot.
+fn vtp(st: &Static, job: &Job) -> String {
+    let n = st.positions.len();
+    let mut s = String::with_capacity(64 * n);
+    s.push_str("<?xml version=\"1.0\"?>\n<!-- spm snapshot; face_* tags: 0 not on the face, 1 free, 2 transmitting, 3 fixed, 4 symmetry, 5 antisymmetry -->\n");
+    s.push_str("<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n");
+    let _ = writeln!(
+        s,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    );
+    s.push_str("      <PointData>\n");
+    if st.fields.u {
+        array(&mut s, "Float64", "u", 3, &f64s(job.u.iter().flatten()));
+    }
+    if st.fields.v {
+        array(&mut s, "Float64", "v", 3, &f64s(job.v.iter().flatten()));
+    }
+    if st.fields.speed {
+        let sp: Vec<f64> = job
+            .v
+            .iter()
+            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            .collect();
+        array(&mut s, "Float64", "speed", 1, &f64s(sp.iter()));
+    }
+    for (name, v) in &st.tags {
+        array(&mut s, "UInt8", name, 1, v);
+    }
+    let i32s = |v: &[i32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    array(&mut s, "Int32", "load", 1, &i32s(&st.load));
+    array(&mut s, "Int32", "receiver", 1, &i32s(&st.receiver));
+    s.push_str("      </PointData>\n      <Points>\n");
+    array(
+        &mut s,
+        "Float64",
+        "Points",
+        3,
+        &f64s(st.positions.iter().flatten()),
+    );
+    s.push_str("      </Points>\n      <Verts>\n");
+    let conn: Vec<u8> = (0..n as i64).flat_map(|i| i.to_le_bytes()).collect();
+    let offs: Vec<u8> = (1..=n as i64).flat_map(|i| i.to_le_bytes()).collect();
+    array(&mut s, "Int64", "connectivity", 1, &conn);
+    array(&mut s, "Int64", "offsets", 1, &offs);
+    s.push_str("      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n");
+    s
+}
