@@ -17,11 +17,7 @@ fn arrays(path: &std::path::Path) -> (usize, Vec<(String, usize, Vec<f64>)>) {
     };
     let points = piece.points.cast_into::<f64>().unwrap();
     let verts = piece.verts.expect("vertex cells");
-    assert_eq!(
-        verts.num_cells() as usize,
-        points.len() / 3,
-        "one vertex per point"
-    );
+    assert_eq!(verts.num_cells(), points.len() / 3, "one vertex per point");
     let out = piece
         .data
         .point

@@ -44,6 +44,9 @@ pub struct Fields {
     pub speed: bool,
 }
 
+/// What the writer thread returns: bytes written, seconds spent, (case dir, level) written.
+type WriterResult = Result<(u64, f64, Vec<(PathBuf, u64)>), RunError>;
+
 struct Job {
     dir: PathBuf,
     level: u64,
@@ -72,7 +75,7 @@ pub struct Snapshots {
     /// uⁿ⁻¹ of the level n due, per case.
     held: Option<(u64, Vec<f64>)>,
     tx: Option<SyncSender<Job>>,
-    writer: Option<JoinHandle<Result<(u64, f64, Vec<(PathBuf, u64)>), RunError>>>,
+    writer: Option<JoinHandle<WriterResult>>,
     stall: f64,
     written: Vec<(PathBuf, u64)>,
 }
