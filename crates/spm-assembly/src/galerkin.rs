@@ -686,12 +686,25 @@ pub fn interpolation_rows(
     rows: &[usize],
     rk: Rk,
 ) -> Result<ScalarCsr, AssemblyError> {
+    let at: Vec<(usize, Vec3)> = rows.iter().map(|&a| (a, p.positions[a])).collect();
+    interpolation_rows_at(p, kernel, h, &at, rk)
+}
+
+/// The interpolation rows at given points: row a holds ψ_I(x) for each (a, x) of `rows`
+/// (the Galerkin field at x, kept in the row of particle a), other rows are empty. N × N.
+pub fn interpolation_rows_at(
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    rows: &[(usize, Vec3)],
+    rk: Rk,
+) -> Result<ScalarCsr, AssemblyError> {
     let volume = Cells::of(p, rk.split).volumes();
     let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
     let mut out: Vec<Vec<(u32, f64)>> = vec![Vec::new(); p.len()];
     let mut buf = Vec::new();
-    for &a in rows {
-        sf.eval(&p.positions[a], &mut buf)
+    for &(a, x) in rows {
+        sf.eval(&x, &mut buf)
             .map_err(|m| shape_error(h / p.dx(), m))?;
         out[a] = buf.clone();
     }

@@ -406,6 +406,21 @@ impl LocalContext {
         .map(ComponentOperator::Scalar)
     }
 
+    /// The receiver rows of `galerkin` at given points: ψ_I(x) in row a for each (a, x).
+    pub fn interpolation_rows_at(
+        &self,
+        rows: &[(usize, spm_core::Vec3)],
+    ) -> Result<ComponentOperator, AssemblyError> {
+        crate::galerkin::interpolation_rows_at(
+            &self.set,
+            self.kernel.as_ref(),
+            self.h,
+            rows,
+            crate::galerkin::Rk::of(&self.spec.formulation),
+        )
+        .map(ComponentOperator::Scalar)
+    }
+
     /// `galerkin`: the reciprocal-mass factor R applied to a forcing (3N; the identity when
     /// `formulation.reciprocal_mass = 0`).
     pub fn galerkin_reciprocal(&self, y: Vec<f64>) -> Vec<f64> {

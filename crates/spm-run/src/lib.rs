@@ -799,10 +799,27 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 ))
             }
             DeconvolutionMethod::Interpolate => Some(
-                local
-                    .interpolation_rows(&snapped.iter().map(|r| r.particle).collect::<Vec<_>>())?,
+                local.interpolation_rows_at(
+                    &snapped
+                        .iter()
+                        .map(|r| (r.particle, spm_core::Vec3::from(r.position)))
+                        .collect::<Vec<_>>(),
+                )?,
             ),
         };
+        if cs.receivers.iter().any(|r| r.snap == spm_scene::spec::Snap::Exact) {
+            let mut particles: Vec<usize> = snapped.iter().map(|r| r.particle).collect();
+            particles.sort_unstable();
+            let shared = particles.windows(2).any(|w| w[0] == w[1]);
+            if cs.deconvolution.method != DeconvolutionMethod::Interpolate || shared {
+                return Err(RunError::Input {
+                    key: "receivers[].snap".into(),
+                    message: "snap = \"exact\" needs deconvolution.method = \"interpolate\" \
+                              and receivers whose nearest particles differ"
+                        .into(),
+                });
+            }
+        }
         if matches!(
             cs.deconvolution.method,
             DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert

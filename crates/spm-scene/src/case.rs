@@ -111,6 +111,10 @@ pub enum Snap {
     /// The nearest particle (ties: the lowest index); the distance is reported.
     #[default]
     Nearest,
+    /// `galerkin` with `deconvolution.method = "interpolate"` only: the field Σ_I ψ_I(x) u_I
+    /// at the requested position itself (kept in the row of the nearest particle, whose raw
+    /// value is the smoothed series); the reference is evaluated there too.
+    Exact,
 }
 
 /// A named receiver.
@@ -769,7 +773,11 @@ pub fn snap_receivers(p: &crate::Particles, receivers: &[ReceiverSpec]) -> Vec<S
                         best
                     }
                 });
-            let y = p.positions[particle];
+            let y = match r.snap {
+                Snap::Nearest => p.positions[particle],
+                Snap::Exact => x,
+            };
+            let d2 = if r.snap == Snap::Exact { 0.0 } else { d2 };
             SnappedReceiver {
                 name: r.name.clone(),
                 requested: r.position,
