@@ -94,6 +94,18 @@ fn receivers_snap_to_the_nearest_particle_and_say_how_far() {
 }
 
 #[test]
+fn exact_receivers_keep_the_requested_position_and_the_nearest_particle_row() {
+    let s = parse(&["lattice.n=22", "receivers=[{name=\"c\",position=[3.5,3.5,0],snap=\"exact\"},{name=\"n\",position=[3.5,3.5,0]}]", "reference.kind=\"none\""]).unwrap();
+    let p = s.particles().unwrap();
+    let r = snap_receivers(&p, &s.receivers);
+    // 3.5 is no lattice plane at 22^3: the exact receiver stays there, the nearest one moves.
+    assert_eq!(r[0].position, [3.5, 3.5, 0.0]);
+    assert_eq!(r[0].distance, 0.0);
+    assert_eq!(r[0].particle, r[1].particle);
+    assert!(r[1].distance > 0.2, "{}", r[1].distance);
+}
+
+#[test]
 fn sampled_load_resultant_equals_the_integral_of_the_traction() {
     // Aligned (the paper's patch), misaligned, clipped at the box edge, on several faces, on
     // regular and jittered lattices: Σ_j T_j |cell_j| = T |patch ∩ face| to rounding.
