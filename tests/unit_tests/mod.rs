@@ -1,4 +1,5 @@
 mod cases;
+mod check;
 mod common;
 mod determinism;
 mod errors;

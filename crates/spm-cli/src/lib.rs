@@ -6,6 +6,7 @@
 //! (the patch-test table of a scene at several h/dx) and `scene` (print the embedded default
 //! scene). [`run`] takes the arguments, so tests call it in-process.
 
+mod check_cmd;
 mod compare;
 mod lamb_table;
 mod spectrum_cmd;
@@ -280,6 +281,16 @@ enum Command {
         #[command(flatten)]
         bandwidth: BandwidthArgs,
     },
+    /// Validate a scene without running it: every problem at once (unknown keys, wrong
+    /// types, out-of-range values, receivers and loads off the box, the memory estimate
+    /// against the machine, a fixed time.dt against the critical step), each with its key
+    /// path; exit status 1 when there is any.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+        #[command(flatten)]
+        store: StoreArgs,
+    },
     /// Print the embedded default scene.
     Scene {
         /// Print the default scene as a TOML file to start from.
@@ -488,6 +499,7 @@ where
             what: None,
             bandwidth,
         } => cmd_bench_bandwidth(&bandwidth),
+        Command::Check { scene, store } => check_cmd::check(&scene, &store),
         Command::Scene { print_default } => {
             if !print_default {
                 anyhow::bail!("spm scene: nothing to do; use --print-default");

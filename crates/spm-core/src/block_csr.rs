@@ -440,7 +440,8 @@ unsafe impl<T: BlockValue> RowBlocks for Plain<'_, T> {
     #[inline(always)]
     fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
-        for (&c, b) in self.cols[s..e].iter().zip(&self.blocks[s..e]) {
+        for (j, (&c, b)) in self.cols[s..e].iter().zip(&self.blocks[s..e]).enumerate() {
+            crate::kernels::prefetch(self.blocks, s + j + crate::kernels::PREFETCH_AHEAD);
             f(c as usize, b.map(Into::into));
         }
     }

@@ -55,6 +55,26 @@ pub(crate) unsafe trait RowBlocks: Sync {
 /// Rows that [`kernel_one`] multiplies together when they share a stencil.
 pub(crate) const ROWS: usize = 4;
 
+/// Blocks ahead of the one being multiplied whose cache line is requested: the block
+/// stream is read once, and the hardware prefetcher alone leaves the core waiting (the
+/// paper's L at 63³, h/dx 1, one thread: 7.8 GB/s without, 9.2 / 10.1 / 12.2 / 12.0 GB/s
+/// with 8 / 16 / 32 / 64–256 blocks ahead).
+pub(crate) const PREFETCH_AHEAD: usize = 32;
+
+/// Asks for the cache line of `v[i]` (a hint: it never faults, also past the end).
+#[inline(always)]
+pub(crate) fn prefetch<T>(v: &[T], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching is a hint that never faults, whatever the address; SSE is part
+    // of the x86_64 baseline.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(v.as_ptr().wrapping_add(i) as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, i);
+}
+
 /// `x[i]` without a bounds check.
 ///
 /// # Safety

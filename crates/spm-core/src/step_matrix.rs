@@ -147,7 +147,8 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
         let v = &self.values;
         if self.uniform {
             let vals = &v[6 * s..6 * e];
-            for (&c, u) in self.cols[s..e].iter().zip(vals.chunks_exact(6)) {
+            for (j, (&c, u)) in self.cols[s..e].iter().zip(vals.chunks_exact(6)).enumerate() {
+                crate::kernels::prefetch(v, 6 * (s + j + crate::kernels::PREFETCH_AHEAD));
                 let u: [Real; 6] = std::array::from_fn(|i| u[i].into());
                 f(
                     c as usize,
@@ -356,7 +357,8 @@ unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
         } else {
             let e = e as usize;
             let (s, t) = (self.row_ptr[e], self.row_ptr[e + 1]);
-            for (&c, b) in self.cols[s..t].iter().zip(&self.blocks[s..t]) {
+            for (j, (&c, b)) in self.cols[s..t].iter().zip(&self.blocks[s..t]).enumerate() {
+                crate::kernels::prefetch(&self.blocks, s + j + crate::kernels::PREFETCH_AHEAD);
                 f(c as usize, b.map(Into::into));
             }
         }

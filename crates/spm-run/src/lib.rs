@@ -807,7 +807,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 )?,
             ),
         };
-        if cs.receivers.iter().any(|r| r.snap == spm_scene::spec::Snap::Exact) {
+        if cs
+            .receivers
+            .iter()
+            .any(|r| r.snap == spm_scene::spec::Snap::Exact)
+        {
             let mut particles: Vec<usize> = snapped.iter().map(|r| r.particle).collect();
             particles.sort_unstable();
             let shared = particles.windows(2).any(|w| w[0] == w[1]);

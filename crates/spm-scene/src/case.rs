@@ -108,7 +108,10 @@ pub struct CaseSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Snap {
-    /// The nearest particle (ties: the lowest index); the distance is reported.
+    /// The nearest particle (ties in the computed distance: the lowest index; points
+    /// equidistant in exact arithmetic are separated by the rounding of the distances, so
+    /// the choice between them is deterministic but not the lowest index); the distance is
+    /// reported.
     #[default]
     Nearest,
     /// `galerkin` with `deconvolution.method = "interpolate"` only: the field Σ_I ψ_I(x) u_I

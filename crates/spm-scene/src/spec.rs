@@ -613,6 +613,49 @@ impl SceneSpec {
         Ok(spec)
     }
 
+    /// Every problem of a scene file with overrides, not only the first (`spm check`): the
+    /// TOML syntax (alone: nothing else can be read), each override, each key the types
+    /// refuse (unknown keys, wrong types, out-of-range enum words: the key is dropped and the
+    /// file read again, so one bad key does not hide the next), then each independent group
+    /// of value checks ([`SceneSpec::problems`]). Returns the scene when it parses.
+    pub fn check_text(text: &str, overrides: &[String]) -> (Option<SceneSpec>, Vec<SceneError>) {
+        let mut problems = Vec::new();
+        let mut table: toml::Table = match text.parse() {
+            Ok(t) => t,
+            Err(e) => {
+                let e: toml::de::Error = e;
+                return (None, vec![SceneError::Parse(e.to_string())]);
+            }
+        };
+        for o in overrides {
+            if let Err(e) = apply_override(&mut table, o) {
+                problems.push(e);
+            }
+        }
+        fill_variant_defaults(&mut table);
+        for _ in 0..64 {
+            match serde_path_to_error::deserialize::<_, SceneSpec>(table.clone()) {
+                Ok(spec) => {
+                    problems.extend(spec.problems());
+                    return (Some(spec), problems);
+                }
+                Err(e) => {
+                    let path = e.path().to_string();
+                    let message = e.into_inner().to_string();
+                    let removed = path != "." && remove_path(&mut table, &path);
+                    problems.push(SceneError::Parse(format!(
+                        "{}: {message}",
+                        if path == "." { "(top level)" } else { &path }
+                    )));
+                    if !removed {
+                        break;
+                    }
+                }
+            }
+        }
+        (None, problems)
+    }
+
     /// The scene as a TOML file (parses back to an equal scene).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a SceneSpec serialises")
@@ -620,17 +663,48 @@ impl SceneSpec {
 
     /// Checks every value range that the types do not (the first problem found).
     pub fn validate(&self) -> Result<(), SceneError> {
-        self.domain()?;
-        Particles::lattice_dims(&self.domain()?, self.lattice_spec()?, self.lattice.jitter)?;
-        let h = self.kernel.h_over_dx;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(SceneError::invalid(
-                "kernel.h_over_dx",
-                h,
-                "a finite number > 0",
-            ));
+        match self.problems().into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
-        self.material()?;
+    }
+
+    /// Every group of value checks that fails, each with its first problem, in the order
+    /// [`SceneSpec::validate`] reports them: the geometry (box and lattice), the kernel,
+    /// the material, the filter and de-convolution, the formulation, the load cases.
+    pub fn problems(&self) -> Vec<SceneError> {
+        let groups: [&dyn Fn() -> Result<(), SceneError>; 5] = [
+            &|| {
+                Particles::lattice_dims(&self.domain()?, self.lattice_spec()?, self.lattice.jitter)
+                    .map(|_| ())
+            },
+            &|| {
+                let h = self.kernel.h_over_dx;
+                if !(h.is_finite() && h > 0.0) {
+                    return Err(SceneError::invalid(
+                        "kernel.h_over_dx",
+                        h,
+                        "a finite number > 0",
+                    ));
+                }
+                Ok(())
+            },
+            &|| self.material().map(|_| ()),
+            &|| self.validate_smoothing(),
+            &|| self.validate_formulation(),
+        ];
+        let mut v: Vec<SceneError> = groups.iter().filter_map(|g| g().err()).collect();
+        // The cases need a valid box and lattice.
+        if groups[0]().is_ok() {
+            if let Err(e) = self.validate_case() {
+                v.push(e);
+            }
+        }
+        v
+    }
+
+    /// `[filter]` and `[deconvolution]`.
+    fn validate_smoothing(&self) -> Result<(), SceneError> {
         let a = self.filter.alpha;
         if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
             return Err(SceneError::invalid("filter.alpha", a, "a number in [0, 1]"));
@@ -659,8 +733,7 @@ impl SceneSpec {
                 ),
             ));
         }
-        self.validate_formulation()?;
-        self.validate_case()
+        Ok(())
     }
 
     /// The options that only one formulation reads, refused where they would do nothing.
@@ -858,6 +931,50 @@ fn fill_variant_defaults(table: &mut toml::Table) {
 
 /// Sets `key.path = value` in a TOML table; the value is parsed as TOML, falling back to a
 /// string for bare words (`--set formulation.variant=paper`).
+/// Removes the value at a serde path (`loads[0].min`, `lattice.n`) from a TOML table;
+/// false when the path does not lead to a value.
+fn remove_path(table: &mut toml::Table, path: &str) -> bool {
+    enum Seg {
+        Key(String),
+        Index(usize),
+    }
+    let mut segs = Vec::new();
+    for part in path.split('.') {
+        let (key, rest) = part.split_once('[').map_or((part, ""), |(k, r)| (k, r));
+        if !key.is_empty() {
+            segs.push(Seg::Key(key.to_string()));
+        }
+        for idx in rest.split('[').filter(|s| !s.is_empty()) {
+            match idx.trim_end_matches(']').parse() {
+                Ok(i) => segs.push(Seg::Index(i)),
+                Err(_) => return false,
+            }
+        }
+    }
+    fn remove_in(v: &mut toml::Value, segs: &[Seg]) -> bool {
+        match (segs, v) {
+            ([Seg::Key(k)], toml::Value::Table(t)) => t.remove(k).is_some(),
+            ([Seg::Index(i)], toml::Value::Array(a)) if *i < a.len() => {
+                a.remove(*i);
+                true
+            }
+            ([Seg::Key(k), rest @ ..], toml::Value::Table(t)) if !rest.is_empty() => {
+                t.get_mut(k).is_some_and(|c| remove_in(c, rest))
+            }
+            ([Seg::Index(i), rest @ ..], toml::Value::Array(a)) if !rest.is_empty() => {
+                a.get_mut(*i).is_some_and(|c| remove_in(c, rest))
+            }
+            _ => false,
+        }
+    }
+    let mut root = toml::Value::Table(std::mem::take(table));
+    let ok = remove_in(&mut root, &segs);
+    if let toml::Value::Table(t) = root {
+        *table = t;
+    }
+    ok
+}
+
 fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
     let Some((key, raw)) = assignment.split_once('=') else {
         return Err(SceneError::invalid(

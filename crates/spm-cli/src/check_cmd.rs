@@ -1,0 +1,138 @@
+//! `spm check SCENE`: every problem of a scene at once, without running it.
+
+use crate::{SceneArgs, StoreArgs};
+use anyhow::Result;
+use spm_scene::spec::{DtSpec, DEFAULT_SCENE_TOML};
+use spm_scene::SceneSpec;
+
+/// Operators up to this estimate are assembled (or loaded) to compare `time.dt` with the
+/// critical step; above it the check says it skipped that comparison.
+const ASSEMBLE_FOR_DT_BYTES: u64 = 2_000_000_000;
+
+/// Reports every problem of the scene on stderr, one per line with its key path; fails
+/// (non-zero exit) when there is any.
+pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
+    let (text, origin) = match &args.scene {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| anyhow::anyhow!("reading {}: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SCENE_TOML.to_string(),
+            "the embedded default scene".into(),
+        ),
+    };
+    let (spec, scene_problems) = SceneSpec::check_text(&text, &args.set);
+    let mut problems: Vec<String> = scene_problems.iter().map(|e| e.to_string()).collect();
+    let mut notes: Vec<String> = Vec::new();
+    if let (Some(spec), true) = (&spec, problems.is_empty()) {
+        machine_checks(spec, args, store, &mut problems, &mut notes);
+    }
+    for n in &notes {
+        eprintln!("  {n}");
+    }
+    if problems.is_empty() {
+        eprintln!("spm check: {origin}: no problems");
+        return Ok(());
+    }
+    for p in &problems {
+        eprintln!("  problem: {p}");
+    }
+    anyhow::bail!(
+        "spm check: {origin}: {} problem{}",
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" }
+    )
+}
+
+/// What a valid scene asks of the machine: the memory estimate against the limit, and a
+/// fixed `time.dt` against the critical step.
+fn machine_checks(
+    spec: &SceneSpec,
+    args: &SceneArgs,
+    store: &StoreArgs,
+    problems: &mut Vec<String>,
+    notes: &mut Vec<String>,
+) {
+    let est = match spm_assembly::memory_estimate(spec) {
+        Ok(e) => e,
+        Err(e) => {
+            problems.push(e.to_string());
+            return;
+        }
+    };
+    let limit = args
+        .memory_limit_gb
+        .map(|g| (g * 1e9) as u64)
+        .or_else(spm_assembly::available_memory);
+    notes.push(format!(
+        "memory: {} particles, about {:.0} blocks per interior row of L; estimated {:.2} GB{}",
+        est.particles,
+        est.pairs_per_particle,
+        est.bytes as f64 / 1e9,
+        limit.map_or(String::new(), |l| format!(
+            " of {:.1} GB allowed",
+            l as f64 / 1e9
+        ))
+    ));
+    if let Some(l) = limit {
+        if est.bytes > l {
+            problems.push(format!(
+                "lattice.n / kernel.h_over_dx: the operators need about {:.2} GB, more than \
+                 the {:.2} GB {} (--memory-limit-gb)",
+                est.bytes as f64 / 1e9,
+                l as f64 / 1e9,
+                if args.memory_limit_gb.is_some() {
+                    "allowed"
+                } else {
+                    "available"
+                }
+            ));
+            return;
+        }
+    }
+    let DtSpec::Fixed(dt) = spec.time.dt else {
+        return;
+    };
+    if est.bytes > ASSEMBLE_FOR_DT_BYTES {
+        notes.push(format!(
+            "time.dt = {dt} not compared with the critical step: the operators (about {:.1} \
+             GB) are assembled only by `spm assemble` or `spm run`",
+            est.bytes as f64 / 1e9
+        ));
+        return;
+    }
+    let params = spm_assembly::AssemblyParams {
+        par: spm_core::Par::Rayon,
+        memory_limit: limit,
+    };
+    match spm_run::obtain_operators(spec, &store.policy(), params, true) {
+        Ok((_, ops, src)) => {
+            let rho = match spec.material() {
+                Ok(m) => m.rho,
+                Err(e) => {
+                    problems.push(e.to_string());
+                    return;
+                }
+            };
+            let crit =
+                spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon);
+            notes.push(format!(
+                "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
+                crit.dt_critical,
+                src.source,
+                dt / crit.dt_critical
+            ));
+            if dt > crit.dt_critical && !spec.time.allow_unstable {
+                problems.push(format!(
+                    "time.dt = {dt}: above the critical step {:.4e} of this scene's operators \
+                     (central differences diverge; use a smaller dt, \"auto\", or \
+                     time.allow_unstable = true to study the divergence)",
+                    crit.dt_critical
+                ));
+            }
+        }
+        Err(e) => problems.push(e.to_string()),
+    }
+}
