@@ -188,8 +188,9 @@ fn a_spectrum_is_bit_identical_at_1_and_2_threads() {
 
 #[test]
 fn a_study_is_bit_identical_at_1_and_2_threads_and_jobs() {
-    // Two geometries, three points: the paper at h/dx 1 with and without eq. (38) (the second
-    // loads the first's operators), galerkin with f32 operator values; 1 thread and 1 job
+    // Two geometries, five points: the paper at h/dx 1 with and without eq. (38) (the others
+    // load the first's operators), the first also with L stored `symmetric` and `stencil`
+    // (the names contain it), galerkin with f32 operator values; 1 thread and 1 job
     // against 2 threads and 2 jobs. The runs and the store
     // are inside the compared directory (so both thread counts assemble for themselves).
     for t in [1, 2] {
@@ -226,7 +227,7 @@ fn a_study_is_bit_identical_at_1_and_2_threads_and_jobs() {
             .clone(),
     )
     .unwrap();
-    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert_eq!(csv.lines().count(), 6, "{csv}");
     assert!(
         csv.lines().skip(1).all(|l| l.contains(",completed,")),
         "{csv}"

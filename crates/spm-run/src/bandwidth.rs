@@ -558,7 +558,11 @@ pub fn markdown(r: &BandwidthReport) -> String {
             k.of_triad,
             k.vs_sprs,
             k.step_over_matvec,
-            if k.threads == 1 { "".into() } else { format!("{:.2}", k.speedup) },
+            if k.threads == 1 || !k.speedup.is_finite() {
+                "".into()
+            } else {
+                format!("{:.2}", k.speedup)
+            },
             k.max_rel_diff
         );
     }

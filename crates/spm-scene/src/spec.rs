@@ -642,12 +642,34 @@ impl SceneSpec {
                 Err(e) => {
                     let path = e.path().to_string();
                     let message = e.into_inner().to_string();
-                    let removed = path != "." && remove_path(&mut table, &path);
-                    problems.push(SceneError::Parse(format!(
+                    // Read on with the embedded default's value for the key (so a required
+                    // key of the wrong type, or missing, does not cascade), else without it.
+                    let missing = message
+                        .strip_prefix("missing field `")
+                        .and_then(|m| m.split('`').next())
+                        .map(|f| {
+                            if path == "." {
+                                f.to_string()
+                            } else {
+                                format!("{path}.{f}")
+                            }
+                        });
+                    let target = missing.clone().unwrap_or_else(|| path.clone());
+                    let removed = if let Some(v) = default_value(&target) {
+                        set_path(&mut table, &target, v)
+                    } else {
+                        path != "." && missing.is_none() && remove_path(&mut table, &path)
+                    };
+                    let problem = SceneError::Parse(format!(
                         "{}: {message}",
                         if path == "." { "(top level)" } else { &path }
-                    )));
-                    if !removed {
+                    ));
+                    // The same problem again: the repair did not take; stop.
+                    let again = problems.contains(&problem);
+                    if !again {
+                        problems.push(problem);
+                    }
+                    if !removed || again {
                         break;
                     }
                 }
@@ -931,6 +953,42 @@ fn fill_variant_defaults(table: &mut toml::Table) {
 
 /// Sets `key.path = value` in a TOML table; the value is parsed as TOML, falling back to a
 /// string for bare words (`--set formulation.variant=paper`).
+/// The embedded default scene's value (defaults filled in) at a dotted key without indices
+/// (`kernel.h_over_dx`).
+fn default_value(path: &str) -> Option<toml::Value> {
+    if path.contains('[') {
+        return None;
+    }
+    // Every key, the defaults filled in: the embedded scene as parsed, serialised.
+    let spec = SceneSpec::parse(DEFAULT_SCENE_TOML).ok()?;
+    let mut cur = toml::Value::try_from(&spec).ok()?;
+    for k in path.split('.') {
+        cur = cur.as_table()?.get(k)?.clone();
+    }
+    Some(cur)
+}
+
+/// Sets the value at a dotted key without indices (tables created as needed); false for a
+/// path through a non-table.
+fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> bool {
+    let parts: Vec<&str> = path.split('.').collect();
+    let mut cur = table;
+    for (i, p) in parts.iter().enumerate() {
+        if i + 1 == parts.len() {
+            cur.insert((*p).to_string(), value);
+            return true;
+        }
+        let entry = cur
+            .entry((*p).to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        match entry.as_table_mut() {
+            Some(t) => cur = t,
+            None => return false,
+        }
+    }
+    false
+}
+
 /// Removes the value at a serde path (`loads[0].min`, `lattice.n`) from a TOML table;
 /// false when the path does not lead to a value.
 fn remove_path(table: &mut toml::Table, path: &str) -> bool {
