@@ -150,11 +150,7 @@ pub struct MemoryEstimate {
 /// The memory estimate of `spec` (validated first).
 pub fn memory_estimate(spec: &SceneSpec) -> Result<MemoryEstimate, AssemblyError> {
     spec.validate()?;
-    let domain = spec.domain()?;
-    let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
-    let size = domain.size();
-    let spacing: [f64; 3] = std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64);
-    let dx = spacing.iter().cloned().fold(0.0, f64::max);
+    let (dims, spacing, dx) = spec.lattice_geometry()?;
     let support = kernel_of(spec.kernel.kind).support() * spec.kernel.h_over_dx * dx;
     let radius = match spec.formulation.variant {
         spm_scene::spec::Variant::Galerkin => {
@@ -194,12 +190,7 @@ pub(crate) fn check_memory(
             });
         }
     }
-    let domain = spec.domain()?;
-    let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
-    let size = domain.size();
-    let dx = (0..3)
-        .map(|i| size[i] / (dims[i] - 1) as f64)
-        .fold(0.0, f64::max);
+    let (_, _, dx) = spec.lattice_geometry()?;
     Ok((kernel_of(spec.kernel.kind), spec.kernel.h_over_dx * dx))
 }
 

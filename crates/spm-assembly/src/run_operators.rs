@@ -396,14 +396,9 @@ impl LocalContext {
 
     /// The receiver rows of `galerkin`: ψ_I(x_a) for a in `rows` (other rows empty), N × N.
     pub fn interpolation_rows(&self, rows: &[usize]) -> Result<ComponentOperator, AssemblyError> {
-        crate::galerkin::interpolation_rows(
-            &self.set,
-            self.kernel.as_ref(),
-            self.h,
-            rows,
-            crate::galerkin::Rk::of(&self.spec.formulation),
-        )
-        .map(ComponentOperator::Scalar)
+        let at: Vec<(usize, spm_core::Vec3)> =
+            rows.iter().map(|&a| (a, self.set.positions[a])).collect();
+        self.interpolation_rows_at(&at)
     }
 
     /// The receiver rows of `galerkin` at given points: ψ_I(x) in row a for each (a, x).

@@ -613,6 +613,17 @@ impl SceneSpec {
         Ok(spec)
     }
 
+    /// The lattice's points per axis, spacing per axis and largest spacing dx, from the box
+    /// and `[lattice]` alone (nothing allocated).
+    pub fn lattice_geometry(&self) -> Result<([usize; 3], [f64; 3], f64), SceneError> {
+        let domain = self.domain()?;
+        let dims = Particles::lattice_dims(&domain, self.lattice_spec()?, self.lattice.jitter)?;
+        let size = domain.size();
+        let spacing: [f64; 3] = std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64);
+        let dx = spacing.iter().cloned().fold(0.0, f64::max);
+        Ok((dims, spacing, dx))
+    }
+
     /// Every problem of a scene file with overrides, not only the first (`spm check`): the
     /// TOML syntax (alone: nothing else can be read), each override, each key the types
     /// refuse (unknown keys, wrong types, out-of-range enum words: the key is dropped and the

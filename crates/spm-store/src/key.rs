@@ -4,7 +4,7 @@ use serde::Serialize;
 use spm_scene::spec::{
     Basis, BoundarySection, KernelType, SceneSpec, Shepard, Variant, VolumeFactor,
 };
-use spm_scene::{Particles, SceneError};
+use spm_scene::SceneError;
 
 /// 32 bytes of BLAKE3 over the canonical encoding of [`KeyInputs`].
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
@@ -82,11 +82,7 @@ impl KeyInputs {
     pub fn of(spec: &SceneSpec) -> Result<Self, SceneError> {
         spec.validate()?;
         let domain = spec.domain()?;
-        let dims = Particles::lattice_dims(&domain, spec.lattice_spec()?, spec.lattice.jitter)?;
-        let size = domain.size();
-        let dx = (0..3)
-            .map(|i| size[i] / (dims[i] - 1) as f64)
-            .fold(0.0, f64::max);
+        let (dims, _, dx) = spec.lattice_geometry()?;
         let m = spec.material()?;
         let jitter = spec.lattice.jitter;
         Ok(Self {
