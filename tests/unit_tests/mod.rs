@@ -7,6 +7,7 @@ mod export;
 mod galerkin;
 mod operators;
 mod patch_tests;
+mod properties;
 mod python;
 mod run;
 mod snapshots;
