@@ -205,6 +205,13 @@ pub fn decode_as<T: DeserializeOwned>(
             expected: expected.hex(),
         });
     }
+    Ok((header, decode_payload(payload)?))
+}
+
+/// Decodes a payload whose header and checksum were checked: the whole of it, or an error
+/// (the fuzz target `store` feeds it arbitrary bytes, as a corrupt entry whose checksum
+/// happened to match would).
+pub fn decode_payload<T: DeserializeOwned>(payload: &[u8]) -> Result<T, FormatError> {
     let (value, used) = bincode::serde::borrow_decode_from_slice(payload, config())
         .map_err(|e| FormatError::Decode(e.to_string()))?;
     if used != payload.len() {
@@ -213,5 +220,5 @@ pub fn decode_as<T: DeserializeOwned>(
             payload.len() - used
         )));
     }
-    Ok((header, value))
+    Ok(value)
 }
