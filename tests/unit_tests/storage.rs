@@ -243,3 +243,58 @@ fn a_step_allocates_nothing() {
         }
     }
 }
+
+/// `spm bench` on a tiny lattice: every storage at 1 and 2 threads reaches kernels.csv, the
+/// bit-identical storages report a difference of exactly 0 and the others one below their
+/// bound (stencil 1e-12, f32 1e-6 of max|y|), and every CSV has its rows.
+#[test]
+fn the_bench_reports_every_storage_and_its_difference() {
+    let out = super::common::scratch("bench-tiny");
+    spm::cli::run([
+        "spm",
+        "bench",
+        "--sizes",
+        "5",
+        "--h-over-dx",
+        "1.0",
+        "--cases",
+        "1,2",
+        "--triad-len",
+        "100000",
+        "--repeats",
+        "1",
+        "--steps",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
+    let csv = std::fs::read_to_string(out.join("kernels.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 12, "6 storages x 2 thread counts:\n{csv}");
+    for r in &rows {
+        let (storage, diff) = (
+            r[col("storage")],
+            r[col("max_rel_diff")].parse::<f64>().unwrap(),
+        );
+        let bound = match storage {
+            "blocks f64" | "symmetric f64" => 0.0,
+            "stencil f64" => 1e-12,
+            _ => 1e-6,
+        };
+        assert!(diff <= bound, "{storage}: {diff:e}");
+    }
+    for f in ["triad.csv", "cases.csv", "assembly.csv", "bench.md"] {
+        assert!(
+            std::fs::read_to_string(out.join(f))
+                .unwrap()
+                .lines()
+                .count()
+                > 2,
+            "{f}"
+        );
+    }
+}

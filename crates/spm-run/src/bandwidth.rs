@@ -21,7 +21,7 @@ use crate::system::{CaseTerms, OperatorSystem};
 use crate::RunError;
 use rayon::prelude::*;
 use serde::Serialize;
-use spm_assembly::{assemble_run, available_memory, estimate_bytes, AssemblyParams, LocalContext};
+use spm_assembly::{assemble_run, available_memory, AssemblyParams, LocalContext};
 use spm_core::{Par, Real, StepMatrix, Storage};
 use spm_scene::spec::SceneSpec;
 use spm_time::{CentralDifference, SecondOrderSystem};
@@ -236,11 +236,10 @@ fn scene(n: usize, h_over_dx: f64) -> SceneSpec {
 }
 
 /// The estimate (bytes) of assembling the bench scene at n³ and h/dx, the pairs per
-/// particle it assumes, and the number of particles.
-pub fn estimate(n: usize, h_over_dx: f64) -> (u64, f64, usize) {
-    let dx = 7.0 / (n - 1) as f64;
-    let (bytes, ball) = estimate_bytes([n; 3], [dx; 3], 2.0 * h_over_dx * dx);
-    (bytes, ball, n * n * n)
+/// particle it assumes, and the number of particles (the assembly's own estimate).
+pub fn estimate(n: usize, h_over_dx: f64) -> Result<(u64, f64, usize), RunError> {
+    let e = spm_assembly::memory_estimate(&scene(n, h_over_dx))?;
+    Ok((e.bytes, e.pairs_per_particle, e.particles as usize))
 }
 
 /// Runs the plan; `progress` receives one line per measurement.
@@ -269,7 +268,7 @@ pub fn bandwidth(
     let max_threads = plan.threads.iter().copied().max().unwrap_or(1);
     for &n in &plan.sizes {
         for &hdx in &plan.h_over_dx {
-            let (est, ball, particles) = estimate(n, hdx);
+            let (est, ball, particles) = estimate(n, hdx)?;
             // The sprs copy: 9 values and 9 usize indices per block.
             let need = est as f64 + particles as f64 * ball * 9.0 * 16.0;
             let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
