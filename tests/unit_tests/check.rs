@@ -30,6 +30,16 @@ fn every_problem_is_reported_with_its_key() {
         assert!(text.contains(key), "{key} not reported:\n{text}");
     }
     assert!(found.len() >= 5, "{text}");
+    // Two bad receivers and a bad load: each is reported.
+    let found = keys_of(&[
+        "receivers=[{name=\"a\",position=[3,3,9]},{name=\"b\",position=[-1,3,0]}]",
+        "reference.kind=\"none\"",
+    ]);
+    let text = found.join("\n");
+    assert!(
+        text.contains("receivers[0].position[2]") && text.contains("receivers[1].position[0]"),
+        "{text}"
+    );
     // A valid scene has none; check_text's first problem is what parsing reports.
     assert!(keys_of(&[]).is_empty());
     let one = ["filter.alpha=2".to_string()];

@@ -433,238 +433,275 @@ impl SceneSpec {
         Ok(())
     }
 
-    fn validate_one_case(&self) -> Result<(), SceneError> {
-        let domain = self.domain()?;
-        let tol = 1e-9 * domain.size().norm();
-        let planes = crate::symmetry::planes(&domain, &self.boundary)?;
-        if !planes.is_empty() && !self.displacements.is_empty() {
-            return Err(SceneError::invalid(
-                "displacements",
-                format!("{} entries", self.displacements.len()),
-                "no prescribed displacement in a scene with symmetry planes (not supported \
-                 yet: fixed faces there are fixed at zero)",
-            ));
-        }
-        for (i, l) in self.loads.iter().enumerate() {
-            let LoadSpec::Traction {
-                face,
-                min,
-                max,
-                traction,
-                time,
-            } = l;
-            let key = format!("loads[{i}]");
-            finite3(&format!("{key}.min"), min)?;
-            finite3(&format!("{key}.max"), max)?;
-            finite3(&format!("{key}.traction"), traction)?;
-            time.validate(&format!("{key}.time"))?;
-            let k = face.axis();
-            let c = domain.face_coordinate(*face);
-            for (name, p) in [("min", min), ("max", max)] {
-                if (p[k] - c).abs() > tol {
-                    return Err(SceneError::invalid(
-                        format!("{key}.{name}[{k}]"),
-                        p[k],
-                        format!(
-                            "{c}: the face {} is the plane x{} = {c}",
-                            face.name(),
-                            k + 1
-                        ),
-                    ));
-                }
-            }
-            for a in (0..3).filter(|&a| a != k) {
-                if !(max[a] > min[a]) {
-                    return Err(SceneError::invalid(
-                        format!("{key}.max[{a}]"),
-                        max[a],
-                        format!("a number > {key}.min[{a}] = {}", min[a]),
-                    ));
-                }
-                if max[a] <= domain.min[a] || min[a] >= domain.max[a] {
-                    return Err(SceneError::invalid(
-                        key.to_string(),
-                        format!("[{}, {}] along x{}", min[a], max[a], a + 1),
-                        format!(
-                            "a rectangle overlapping the face, whose x{} range is [{}, {}]",
-                            a + 1,
-                            domain.min[a],
-                            domain.max[a]
-                        ),
-                    ));
-                }
-            }
-            if self.boundary.of(*face) != FaceType::Free {
+    /// Every problem of one load case: each load, body force, displacement and receiver on
+    /// its own, then the time, output and reference settings (first problem of those).
+    pub(crate) fn one_case_problems(&self) -> Vec<SceneError> {
+        let mut problems: Vec<SceneError> = Vec::new();
+        let first = (|| -> Result<_, SceneError> {
+            let domain = self.domain()?;
+            let tol = 1e-9 * domain.size().norm();
+            let planes = crate::symmetry::planes(&domain, &self.boundary)?;
+            if !planes.is_empty() && !self.displacements.is_empty() {
                 return Err(SceneError::invalid(
-                    format!("{key}.face"),
-                    face.name(),
-                    format!(
-                        "a free face (boundary.{} is {:?}); tractions act on free faces",
-                        face.name(),
-                        self.boundary.of(*face)
-                    ),
+                    "displacements",
+                    format!("{} entries", self.displacements.len()),
+                    "no prescribed displacement in a scene with symmetry planes (not supported \
+                     yet: fixed faces there are fixed at zero)",
                 ));
             }
+            Ok((domain, tol))
+        })();
+        let (domain, tol) = match first {
+            Ok(v) => v,
+            Err(e) => return vec![e],
+        };
+        for (i, l) in self.loads.iter().enumerate() {
+            let r = (|| -> Result<(), SceneError> {
+                let LoadSpec::Traction {
+                    face,
+                    min,
+                    max,
+                    traction,
+                    time,
+                } = l;
+                let key = format!("loads[{i}]");
+                finite3(&format!("{key}.min"), min)?;
+                finite3(&format!("{key}.max"), max)?;
+                finite3(&format!("{key}.traction"), traction)?;
+                time.validate(&format!("{key}.time"))?;
+                let k = face.axis();
+                let c = domain.face_coordinate(*face);
+                for (name, p) in [("min", min), ("max", max)] {
+                    if (p[k] - c).abs() > tol {
+                        return Err(SceneError::invalid(
+                            format!("{key}.{name}[{k}]"),
+                            p[k],
+                            format!(
+                                "{c}: the face {} is the plane x{} = {c}",
+                                face.name(),
+                                k + 1
+                            ),
+                        ));
+                    }
+                }
+                for a in (0..3).filter(|&a| a != k) {
+                    if !(max[a] > min[a]) {
+                        return Err(SceneError::invalid(
+                            format!("{key}.max[{a}]"),
+                            max[a],
+                            format!("a number > {key}.min[{a}] = {}", min[a]),
+                        ));
+                    }
+                    if max[a] <= domain.min[a] || min[a] >= domain.max[a] {
+                        return Err(SceneError::invalid(
+                            key.to_string(),
+                            format!("[{}, {}] along x{}", min[a], max[a], a + 1),
+                            format!(
+                                "a rectangle overlapping the face, whose x{} range is [{}, {}]",
+                                a + 1,
+                                domain.min[a],
+                                domain.max[a]
+                            ),
+                        ));
+                    }
+                }
+                if self.boundary.of(*face) != FaceType::Free {
+                    return Err(SceneError::invalid(
+                        format!("{key}.face"),
+                        face.name(),
+                        format!(
+                            "a free face (boundary.{} is {:?}); tractions act on free faces",
+                            face.name(),
+                            self.boundary.of(*face)
+                        ),
+                    ));
+                }
+                Ok(())
+            })();
+            problems.extend(r.err());
         }
         for (i, b) in self.body_forces.iter().enumerate() {
-            let key = format!("body_forces[{i}]");
-            finite3(&format!("{key}.force"), &b.force)?;
-            for (name, p) in [("min", &b.min), ("max", &b.max)] {
-                if let Some(p) = p {
-                    finite3(&format!("{key}.{name}"), p)?;
+            let r = (|| -> Result<(), SceneError> {
+                let key = format!("body_forces[{i}]");
+                finite3(&format!("{key}.force"), &b.force)?;
+                for (name, p) in [("min", &b.min), ("max", &b.max)] {
+                    if let Some(p) = p {
+                        finite3(&format!("{key}.{name}"), p)?;
+                    }
                 }
-            }
-            b.time.validate(&format!("{key}.time"))?;
+                b.time.validate(&format!("{key}.time"))?;
+                Ok(())
+            })();
+            problems.extend(r.err());
         }
         for (i, d) in self.displacements.iter().enumerate() {
-            let key = format!("displacements[{i}]");
-            finite3(&format!("{key}.displacement"), &d.displacement)?;
-            d.time.validate(&format!("{key}.time"))?;
-            if self.boundary.of(d.face) != FaceType::Fixed {
-                return Err(SceneError::invalid(
-                    format!("{key}.face"),
-                    d.face.name(),
-                    format!("a fixed face (boundary.{} is not fixed)", d.face.name()),
-                ));
-            }
-            if self.displacements[..i].iter().any(|e| e.face == d.face) {
-                return Err(SceneError::invalid(
-                    format!("{key}.face"),
-                    d.face.name(),
-                    "one displacement per face",
-                ));
-            }
-        }
-        for (i, r) in self.receivers.iter().enumerate() {
-            let key = format!("receivers[{i}]");
-            let ok = !r.name.is_empty()
-                && r.name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-                && !r.name.starts_with('.');
-            if !ok {
-                return Err(SceneError::invalid(
-                    format!("{key}.name"),
-                    format!("{:?}", r.name),
-                    "a file-name safe name: letters, digits, _, -, . (not leading)",
-                ));
-            }
-            if self.receivers[..i].iter().any(|o| o.name == r.name) {
-                return Err(SceneError::invalid(
-                    format!("{key}.name"),
-                    &r.name,
-                    "a name no other receiver has",
-                ));
-            }
-            finite3(&format!("{key}.position"), &r.position)?;
-            for a in 0..3 {
-                let x = r.position[a];
-                if x < domain.min[a] - tol || x > domain.max[a] + tol {
+            let r = (|| -> Result<(), SceneError> {
+                let key = format!("displacements[{i}]");
+                finite3(&format!("{key}.displacement"), &d.displacement)?;
+                d.time.validate(&format!("{key}.time"))?;
+                if self.boundary.of(d.face) != FaceType::Fixed {
                     return Err(SceneError::invalid(
-                        format!("{key}.position[{a}]"),
-                        x,
-                        format!(
-                            "a coordinate inside the box, [{}, {}]",
-                            domain.min[a], domain.max[a]
-                        ),
+                        format!("{key}.face"),
+                        d.face.name(),
+                        format!("a fixed face (boundary.{} is not fixed)", d.face.name()),
                     ));
                 }
-            }
+                if self.displacements[..i].iter().any(|e| e.face == d.face) {
+                    return Err(SceneError::invalid(
+                        format!("{key}.face"),
+                        d.face.name(),
+                        "one displacement per face",
+                    ));
+                }
+                Ok(())
+            })();
+            problems.extend(r.err());
         }
-        let t = &self.time;
-        if !(t.duration.is_finite() && t.duration > 0.0) {
-            return Err(SceneError::invalid(
-                "time.duration",
-                t.duration,
-                "a finite number > 0",
-            ));
+        for (i, r) in self.receivers.iter().enumerate() {
+            let r = (|| -> Result<(), SceneError> {
+                let key = format!("receivers[{i}]");
+                let ok = !r.name.is_empty()
+                    && r.name
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+                    && !r.name.starts_with('.');
+                if !ok {
+                    return Err(SceneError::invalid(
+                        format!("{key}.name"),
+                        format!("{:?}", r.name),
+                        "a file-name safe name: letters, digits, _, -, . (not leading)",
+                    ));
+                }
+                if self.receivers[..i].iter().any(|o| o.name == r.name) {
+                    return Err(SceneError::invalid(
+                        format!("{key}.name"),
+                        &r.name,
+                        "a name no other receiver has",
+                    ));
+                }
+                finite3(&format!("{key}.position"), &r.position)?;
+                for a in 0..3 {
+                    let x = r.position[a];
+                    if x < domain.min[a] - tol || x > domain.max[a] + tol {
+                        return Err(SceneError::invalid(
+                            format!("{key}.position[{a}]"),
+                            x,
+                            format!(
+                                "a coordinate inside the box, [{}, {}]",
+                                domain.min[a], domain.max[a]
+                            ),
+                        ));
+                    }
+                }
+                Ok(())
+            })();
+            problems.extend(r.err());
         }
-        if let DtSpec::Fixed(dt) = t.dt {
-            if !(dt.is_finite() && dt > 0.0) {
+        let rest = (|| -> Result<(), SceneError> {
+            let t = &self.time;
+            if !(t.duration.is_finite() && t.duration > 0.0) {
                 return Err(SceneError::invalid(
-                    "time.dt",
-                    dt,
-                    "\"auto\" or a finite number > 0",
-                ));
-            }
-        }
-        if !(t.safety.is_finite() && t.safety > 0.0) {
-            return Err(SceneError::invalid(
-                "time.safety",
-                t.safety,
-                "a finite number > 0 (fraction of the critical step)",
-            ));
-        }
-        let m = self.output.checkpoint_minutes;
-        if !(m.is_finite() && m >= 0.0) {
-            return Err(SceneError::invalid(
-                "output.checkpoint_minutes",
-                m,
-                "a finite number >= 0 (0: no timed checkpoints)",
-            ));
-        }
-        for (i, &st) in self.output.snapshot_times.iter().enumerate() {
-            if !(st.is_finite() && st >= 0.0 && st <= t.duration) {
-                return Err(SceneError::invalid(
-                    format!("output.snapshot_times[{i}]"),
-                    st,
-                    format!("a time in [0, time.duration = {}]", t.duration),
-                ));
-            }
-        }
-        for (i, f) in self.output.snapshot_fields.iter().enumerate() {
-            if !SNAPSHOT_FIELDS.contains(&f.as_str()) {
-                return Err(SceneError::invalid(
-                    format!("output.snapshot_fields[{i}]"),
-                    f,
-                    "one of \"u\", \"v\", \"speed\"",
-                ));
-            }
-        }
-        if self.output.record_every == 0 {
-            return Err(SceneError::invalid(
-                "output.record_every",
-                0,
-                "an integer >= 1",
-            ));
-        }
-        if let Some(w) = self.reference.window_end {
-            if !(w.is_finite() && w > 0.0) {
-                return Err(SceneError::invalid(
-                    "reference.window_end",
-                    w,
+                    "time.duration",
+                    t.duration,
                     "a finite number > 0",
                 ));
             }
-        }
-        if self.reference.kind == ReferenceKind::Lamb {
-            self.lamb_reference()?;
-        }
-        if self.reference.kind == ReferenceKind::PlaneWave {
-            let Some(LoadSpec::Traction { face, .. }) = self.loads.first() else {
-                return Err(SceneError::invalid(
-                    "loads",
-                    "none",
-                    "reference.kind = \"plane_wave\" needs one traction load",
-                ));
-            };
-            for f in Face::ALL {
-                if f.axis() != face.axis()
-                    && !matches!(
-                        self.boundary.of(f),
-                        FaceType::Symmetry | FaceType::Antisymmetry
-                    )
-                {
+            if let DtSpec::Fixed(dt) = t.dt {
+                if !(dt.is_finite() && dt > 0.0) {
                     return Err(SceneError::invalid(
-                        format!("boundary.{}", f.name()),
-                        format!("{:?}", self.boundary.of(f)).to_lowercase(),
-                        "symmetry or antisymmetry: a plane-wave reference needs a column \
-                         whose side faces are mirror faces",
+                        "time.dt",
+                        dt,
+                        "\"auto\" or a finite number > 0",
                     ));
                 }
             }
+            if !(t.safety.is_finite() && t.safety > 0.0) {
+                return Err(SceneError::invalid(
+                    "time.safety",
+                    t.safety,
+                    "a finite number > 0 (fraction of the critical step)",
+                ));
+            }
+            let m = self.output.checkpoint_minutes;
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(SceneError::invalid(
+                    "output.checkpoint_minutes",
+                    m,
+                    "a finite number >= 0 (0: no timed checkpoints)",
+                ));
+            }
+            for (i, &st) in self.output.snapshot_times.iter().enumerate() {
+                if !(st.is_finite() && st >= 0.0 && st <= t.duration) {
+                    return Err(SceneError::invalid(
+                        format!("output.snapshot_times[{i}]"),
+                        st,
+                        format!("a time in [0, time.duration = {}]", t.duration),
+                    ));
+                }
+            }
+            for (i, f) in self.output.snapshot_fields.iter().enumerate() {
+                if !SNAPSHOT_FIELDS.contains(&f.as_str()) {
+                    return Err(SceneError::invalid(
+                        format!("output.snapshot_fields[{i}]"),
+                        f,
+                        "one of \"u\", \"v\", \"speed\"",
+                    ));
+                }
+            }
+            if self.output.record_every == 0 {
+                return Err(SceneError::invalid(
+                    "output.record_every",
+                    0,
+                    "an integer >= 1",
+                ));
+            }
+            if let Some(w) = self.reference.window_end {
+                if !(w.is_finite() && w > 0.0) {
+                    return Err(SceneError::invalid(
+                        "reference.window_end",
+                        w,
+                        "a finite number > 0",
+                    ));
+                }
+            }
+            if self.reference.kind == ReferenceKind::Lamb {
+                self.lamb_reference()?;
+            }
+            if self.reference.kind == ReferenceKind::PlaneWave {
+                let Some(LoadSpec::Traction { face, .. }) = self.loads.first() else {
+                    return Err(SceneError::invalid(
+                        "loads",
+                        "none",
+                        "reference.kind = \"plane_wave\" needs one traction load",
+                    ));
+                };
+                for f in Face::ALL {
+                    if f.axis() != face.axis()
+                        && !matches!(
+                            self.boundary.of(f),
+                            FaceType::Symmetry | FaceType::Antisymmetry
+                        )
+                    {
+                        return Err(SceneError::invalid(
+                            format!("boundary.{}", f.name()),
+                            format!("{:?}", self.boundary.of(f)).to_lowercase(),
+                            "symmetry or antisymmetry: a plane-wave reference needs a column \
+                             whose side faces are mirror faces",
+                        ));
+                    }
+                }
+            }
+            Ok(())
+        })();
+        problems.extend(rest.err());
+        problems
+    }
+
+    fn validate_one_case(&self) -> Result<(), SceneError> {
+        match self.one_case_problems().into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// The single traction load of a `lamb` reference, checked: normal to its free face,
