@@ -65,9 +65,10 @@ pub struct SymBlockCsr<T> {
     ncols: usize,
     /// Blocks of each row (`nrows + 1`).
     row_ptr: Vec<usize>,
-    /// Column of each block, with [`SYM`] set for a 6-value block.
+    /// Column of each block, with [`SYM`] set for a 6-value block (not set when `uniform`).
     cols: Vec<u32>,
-    /// First value of each row (`nrows + 1`).
+    /// First value of each row (`nrows + 1`); empty when `uniform` (row r starts at
+    /// `6 row_ptr[r]`).
     val_ptr: Vec<usize>,
     /// Row-major 9 values, or the upper triangle `(0,0) (0,1) (0,2) (1,1) (1,2) (2,2)`.
     values: Vec<T>,
@@ -106,6 +107,7 @@ impl<T: BlockValue> SymBlockCsr<T> {
         let uniform = cols.iter().all(|&c| c & SYM != 0);
         if uniform {
             cols.iter_mut().for_each(|c| *c &= !SYM);
+            val_ptr = Vec::new();
         }
         Self {
             nrows: a.nrows(),

@@ -322,10 +322,8 @@ pub fn write_npz(
     let t: Vec<f64> = series
         .first()
         .map_or(Vec::new(), |s| s.main.iter().map(|r| r[0]).collect());
-    let mut members: Vec<(String, Vec<u8>)> = vec![(
-        "t.npy".into(),
-        npy_bytes("<f8", &[t.len()], &le(&mut t.iter().copied())),
-    )];
+    let mut names: Vec<String> = vec!["t.npy".into()];
+    let mut arrays: Vec<Vec<u8>> = vec![npy_bytes("<f8", &[t.len()], &le(&mut t.iter().copied()))];
     let table = |rows: &[Row]| {
         npy_bytes(
             "<f8",
@@ -334,15 +332,14 @@ pub fn write_npz(
         )
     };
     for (r, s) in receivers.iter().zip(series) {
-        members.push((format!("{}.npy", r.name), table(&s.main)));
+        names.push(format!("{}.npy", r.name));
+        arrays.push(table(&s.main));
         if let Some(sm) = &s.smoothed {
-            members.push((format!("{}.smoothed.npy", r.name), table(sm)));
+            names.push(format!("{}.smoothed.npy", r.name));
+            arrays.push(table(sm));
         }
     }
-    let refs: Vec<(&str, Vec<u8>)> = members
-        .iter()
-        .map(|(n, b)| (n.as_str(), b.clone()))
-        .collect();
+    let refs: Vec<(&str, Vec<u8>)> = names.iter().map(String::as_str).zip(arrays).collect();
     let bytes = zip_bytes(&refs).map_err(|e| RunError::io(path, e))?;
     std::fs::write(path, bytes).map_err(|e| RunError::io(path, e))
 }

@@ -44,8 +44,8 @@ pub struct Fields {
     pub speed: bool,
 }
 
-/// What the writer thread returns: bytes written, seconds spent, (case dir, level) written.
-type WriterResult = Result<(u64, f64, Vec<(PathBuf, u64)>), RunError>;
+/// What the writer thread returns: bytes written, seconds spent, files written.
+type WriterResult = Result<(u64, f64, usize), RunError>;
 
 struct Job {
     dir: PathBuf,
@@ -77,7 +77,6 @@ pub struct Snapshots {
     tx: Option<SyncSender<Job>>,
     writer: Option<JoinHandle<WriterResult>>,
     stall: f64,
-    written: Vec<(PathBuf, u64)>,
 }
 
 impl Snapshots {
@@ -114,7 +113,7 @@ impl Snapshots {
         let st = Arc::new(statics(spec, p, receivers, fields));
         let (tx, rx) = sync_channel::<Job>(2);
         let writer = std::thread::spawn(move || {
-            let (mut bytes, mut secs, mut files) = (0u64, 0.0, Vec::new());
+            let (mut bytes, mut secs, mut files) = (0u64, 0.0, 0usize);
             for job in rx {
                 let t = Instant::now();
                 let text = vtp(&st, &job);
@@ -122,7 +121,7 @@ impl Snapshots {
                 std::fs::write(&path, &text).map_err(|e| RunError::io(&path, e))?;
                 bytes += text.len() as u64;
                 secs += t.elapsed().as_secs_f64();
-                files.push((job.dir.clone(), job.level));
+                files += 1;
             }
             Ok((bytes, secs, files))
         });
@@ -135,7 +134,6 @@ impl Snapshots {
             tx: Some(tx),
             writer: Some(writer),
             stall: 0.0,
-            written: Vec::new(),
         }))
     }
 
@@ -194,7 +192,6 @@ impl Snapshots {
             key: "output.snapshot_every".into(),
             message: "the snapshot writer panicked".into(),
         })??;
-        self.written = files;
         for dir in &self.dirs {
             // Every snapshot file in the directory (a resumed run's earlier ones too).
             let mut levels: Vec<u64> = std::fs::read_dir(dir.join("snapshots"))
@@ -224,7 +221,7 @@ impl Snapshots {
             std::fs::write(&path, pvd).map_err(|e| RunError::io(&path, e))?;
         }
         Ok(SnapshotReport {
-            files: self.written.len(),
+            files,
             stepping_thread_s: self.stall,
             writer_s,
             bytes,
