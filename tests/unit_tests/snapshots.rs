@@ -169,3 +169,81 @@ fn only_the_fields_asked_for_are_written() {
     let msg = bad.unwrap_err().to_string();
     assert!(msg.contains("output.snapshot_fields[0]"), "{msg}");
 }
+
+#[test]
+fn each_case_tags_its_own_loads_and_receivers() {
+    let o: Vec<String> = [
+        "lattice.n=7",
+        "domain.max=[3,3,3]",
+        "boundary={}",
+        "time.duration=0.3",
+        "output.plots=false",
+        "output.snapshot_every=1000",
+        "output.snapshot_fields=[\"u\"]",
+        "reference.kind=\"none\"",
+        "loads=[]",
+        "receivers=[]",
+        r#"cases=[
+  {name="a", loads=[{type="traction",face="z_min",min=[1,1,0],max=[2,2,0],traction=[0,0,1]}],
+   receivers=[{name="c",position=[1.5,1.5,0]}]},
+  {name="b", loads=[{type="traction",face="z_min",min=[0,0,0],max=[0.7,0.7,0],traction=[0,0,1]},
+                    {type="traction",face="x_max",min=[3,1,1],max=[3,2,2],traction=[1,0,0]}],
+   receivers=[{name="p",position=[3,3,3]},{name="q",position=[0,0,0]}]}
+]"#,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let out = super::common::scratch("snapshots-cases");
+    let mut opts = RunOptions::new(&out);
+    opts.quiet = true;
+    let s = run(&spec, &opts).unwrap();
+    let p = spec.particles().unwrap();
+    // dx = 0.5: the lattice index of a position.
+    let at = |x: [f64; 3]| {
+        (0..p.len())
+            .find(|&a| (0..3).all(|i| (p.positions[a][i] - x[i]).abs() < 1e-9))
+            .unwrap()
+    };
+    for (case, loads, receivers) in [
+        (
+            "a",
+            vec![(at([1.5, 1.5, 0.0]), 1.0), (at([0.0, 0.0, 0.0]), 0.0)],
+            vec![(at([1.5, 1.5, 0.0]), 1.0)],
+        ),
+        (
+            "b",
+            vec![
+                (at([1.5, 1.5, 0.0]), 0.0),
+                (at([0.5, 0.5, 0.0]), 1.0),
+                (at([3.0, 1.5, 1.5]), 2.0),
+            ],
+            vec![
+                (at([3.0, 3.0, 3.0]), 1.0),
+                (at([0.0, 0.0, 0.0]), 2.0),
+                (at([1.5, 1.5, 0.0]), 0.0),
+            ],
+        ),
+    ] {
+        let (_, arrays) = arrays(&out.join(case).join("snapshots").join("step_000000.vtp"));
+        let get = |name: &str| &arrays.iter().find(|a| a.0 == name).unwrap().2;
+        for (a, want) in loads {
+            assert_eq!(
+                get("load")[a],
+                want,
+                "case {case}: load tag of particle {a}"
+            );
+        }
+        for (a, want) in receivers {
+            assert_eq!(
+                get("receiver")[a],
+                want,
+                "case {case}: receiver tag of particle {a}"
+            );
+        }
+        // Per case, as many receiver-tagged particles as the case has receivers.
+        let tagged = get("receiver").iter().filter(|&&r| r > 0.0).count();
+        assert_eq!(tagged, s.cases[case].receivers.len(), "case {case}");
+    }
+}

@@ -1022,14 +1022,22 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         }
     };
     let resumed_from_step = (first > 1).then_some(first - 1);
+    let snapshot_cases: Vec<snapshots::SnapshotCase<'_>> = cases
+        .iter()
+        .map(|c| snapshots::SnapshotCase {
+            dir: c.dir.clone(),
+            loads: &c.spec.loads,
+            receivers: &c.snapped,
+        })
+        .collect();
     let mut snaps = snapshots::Snapshots::new(
         spec,
         &particles,
-        cases.first().map_or(&[][..], |c| &c.snapped[..]),
+        &snapshot_cases,
         dt,
         steps.saturating_sub(1),
-        cases.iter().map(|c| c.dir.clone()).collect(),
     )?;
+    drop(snapshot_cases);
     if let Some(sn) = snaps.as_mut() {
         sn.after_step(first - 1, &state.u, &state.u_prev)?;
     }

@@ -29,11 +29,18 @@ use std::time::Instant;
 /// The static per-particle data of every snapshot file.
 struct Static {
     positions: Vec<[f64; 3]>,
-    /// (name, values) of the UInt8 / Int32 tag arrays.
+    /// (name, values) of the UInt8 face tag arrays.
     tags: Vec<(String, Vec<u8>)>,
-    load: Vec<i32>,
-    receiver: Vec<i32>,
+    /// Per case: the `load` and `receiver` tags (each case has its own loads and receivers).
+    case_tags: Vec<(Vec<i32>, Vec<i32>)>,
     fields: Fields,
+}
+
+/// One load case of the snapshots: its output directory, loads and snapped receivers.
+pub struct SnapshotCase<'a> {
+    pub dir: PathBuf,
+    pub loads: &'a [LoadSpec],
+    pub receivers: &'a [SnappedReceiver],
 }
 
 /// Which point fields the files hold.
@@ -48,6 +55,7 @@ pub struct Fields {
 type WriterResult = Result<(u64, f64, usize), RunError>;
 
 struct Job {
+    case: usize,
     dir: PathBuf,
     level: u64,
     u: Vec<[f64; 3]>,
@@ -81,15 +89,15 @@ pub struct Snapshots {
 
 impl Snapshots {
     /// The snapshots `spec` asks for (`None`: none), over levels 0..=`last_level`, for the
-    /// case directories `dirs` (k cases stored dof-major).
+    /// load cases `cases` (k cases stored dof-major).
     pub fn new(
         spec: &SceneSpec,
         p: &Particles,
-        receivers: &[SnappedReceiver],
+        cases: &[SnapshotCase<'_>],
         dt: f64,
         last_level: u64,
-        dirs: Vec<PathBuf>,
     ) -> Result<Option<Self>, RunError> {
+        let dirs: Vec<PathBuf> = cases.iter().map(|c| c.dir.clone()).collect();
         let o = &spec.output;
         let mut levels = BTreeSet::new();
         if o.snapshot_every > 0 {
@@ -110,7 +118,7 @@ impl Snapshots {
             let s = d.join("snapshots");
             std::fs::create_dir_all(&s).map_err(|e| RunError::io(&s, e))?;
         }
-        let st = Arc::new(statics(spec, p, receivers, fields));
+        let st = Arc::new(statics(spec, p, cases, fields));
         let (tx, rx) = sync_channel::<Job>(2);
         let writer = std::thread::spawn(move || {
             let (mut bytes, mut secs, mut files) = (0u64, 0.0, 0usize);
@@ -160,6 +168,7 @@ impl Snapshots {
                         })
                         .collect();
                     let job = Job {
+                        case: q,
                         dir: dir.clone(),
                         level,
                         u: uu,
@@ -234,12 +243,7 @@ pub fn file_name(level: u64) -> String {
     format!("step_{level:06}.vtp")
 }
 
-fn statics(
-    spec: &SceneSpec,
-    p: &Particles,
-    receivers: &[SnappedReceiver],
-    fields: Fields,
-) -> Static {
+fn statics(spec: &SceneSpec, p: &Particles, cases: &[SnapshotCase<'_>], fields: Fields) -> Static {
     let n = p.positions.len();
     let mut tags = Vec::new();
     for face in Face::ALL {
@@ -252,26 +256,31 @@ fn statics(
         }
         tags.push((format!("face_{}", face.name()), v));
     }
-    let mut load = vec![0i32; n];
-    for (li, l) in spec.loads.iter().enumerate() {
-        let LoadSpec::Traction { face, min, max, .. } = l;
-        for (bi, &a) in p.boundary.iter().enumerate() {
-            let x = p.positions[a];
-            let inside = (0..3).all(|i| x[i] >= min[i] - 1e-9 && x[i] <= max[i] + 1e-9);
-            if inside && p.facets[bi].iter().any(|f| f.face == *face) {
-                load[a] = li as i32 + 1;
+    let case_tags = cases
+        .iter()
+        .map(|c| {
+            let mut load = vec![0i32; n];
+            for (li, l) in c.loads.iter().enumerate() {
+                let LoadSpec::Traction { face, min, max, .. } = l;
+                for (bi, &a) in p.boundary.iter().enumerate() {
+                    let x = p.positions[a];
+                    let inside = (0..3).all(|i| x[i] >= min[i] - 1e-9 && x[i] <= max[i] + 1e-9);
+                    if inside && p.facets[bi].iter().any(|f| f.face == *face) {
+                        load[a] = li as i32 + 1;
+                    }
+                }
             }
-        }
-    }
-    let mut receiver = vec![0i32; n];
-    for (ri, r) in receivers.iter().enumerate() {
-        receiver[r.particle] = ri as i32 + 1;
-    }
+            let mut receiver = vec![0i32; n];
+            for (ri, r) in c.receivers.iter().enumerate() {
+                receiver[r.particle] = ri as i32 + 1;
+            }
+            (load, receiver)
+        })
+        .collect();
     Static {
         positions: p.positions.iter().map(|x| [x.x, x.y, x.z]).collect(),
         tags,
-        load,
-        receiver,
+        case_tags,
         fields,
     }
 }
@@ -338,8 +347,9 @@ fn vtp(st: &Static, job: &Job) -> String {
         array(&mut s, "UInt8", name, 1, v);
     }
     let i32s = |v: &[i32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-    array(&mut s, "Int32", "load", 1, &i32s(&st.load));
-    array(&mut s, "Int32", "receiver", 1, &i32s(&st.receiver));
+    let (load, receiver) = &st.case_tags[job.case];
+    array(&mut s, "Int32", "load", 1, &i32s(load));
+    array(&mut s, "Int32", "receiver", 1, &i32s(receiver));
     s.push_str("      </PointData>\n      <Points>\n");
     array(
         &mut s,
