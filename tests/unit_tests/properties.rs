@@ -1,7 +1,9 @@
 //! Property tests (proptest) on random boxes, lattices, h/dx and jitter: what must hold for
 //! every scene, not only the ones the other tests chose.
 //!
-//! - galerkin's cells tile the box: Σ V_I = |Ω| to 1e-12 relative, jitter or not;
+//! - galerkin's cells tile the box: Σ V_I = |Ω| to 1e-12 relative, jitter or not, and their
+//!   faces tile each face of the box: Σ A_If over the particles of face f = |f| to 1e-12, so
+//!   Σ A_I (the stored weights, summed over each particle's faces) = |∂Ω|;
 //! - galerkin's stiffness is symmetric: V_a L_ab = (V_b L_ba)ᵀ with the lumped mass (γ = 0), to
 //!   rounding (1e-12 of max |V L|);
 //! - the block mat-vec equals sprs's CSR mat-vec of the same matrix: two summation orders of
@@ -69,6 +71,30 @@ proptest! {
         let v: f64 = spm::assembly::galerkin::Cells::of(&p, 2).volumes().iter().sum();
         let exact = p.domain.volume();
         prop_assert!((v / exact - 1.0).abs() < 1e-12, "Σ V = {v}, |Ω| = {exact}");
+    }
+
+    #[test]
+    fn galerkin_cell_faces_tile_the_faces(b in boxes()) {
+        let spec = scene((b.0, b.1, b.2, b.3, b.4, true));
+        let p = spec.particles().unwrap();
+        let cells = spm::assembly::galerkin::Cells::of(&p, 2);
+        let size = p.domain.size();
+        for face in spm::scene::Face::ALL {
+            let k = face.axis();
+            let exact: f64 = (0..3).filter(|&a| a != k).map(|a| size[a]).product();
+            let sum: f64 = p
+                .boundary
+                .iter()
+                .enumerate()
+                .filter(|(bi, _)| p.facets[*bi].iter().any(|f| f.face == face))
+                .map(|(_, &a)| cells.face_area(p.lattice_index(a), face))
+                .sum();
+            prop_assert!((sum / exact - 1.0).abs() < 1e-12, "{face:?}: Σ A = {sum}, |f| = {exact}");
+        }
+        let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
+        let total: f64 = ops.weights.area.iter().sum();
+        let surface = 2.0 * (size[0] * size[1] + size[1] * size[2] + size[2] * size[0]);
+        prop_assert!((total / surface - 1.0).abs() < 1e-12, "Σ A = {total}, |∂Ω| = {surface}");
     }
 
     #[test]

@@ -27,6 +27,7 @@ pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     let mut problems: Vec<String> = scene_problems.iter().map(|e| e.to_string()).collect();
     let mut notes: Vec<String> = Vec::new();
     if let (Some(spec), true) = (&spec, problems.is_empty()) {
+        notes.extend(spec.notes().into_iter().map(|n| format!("note: {n}")));
         machine_checks(spec, args, store, &mut problems, &mut notes);
     }
     for n in &notes {

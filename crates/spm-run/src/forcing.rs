@@ -32,6 +32,9 @@ pub struct LoadReport {
     /// Σ_a V_a (B T)_a: the force the discrete traction term applies, whose ratio to the
     /// exact resultant measures how well eq. (19) integrates a patch load.
     pub resultant_applied: [f64; 3],
+    /// The part of `resultant_applied` on prescribed particles (on a `fixed` face), whose
+    /// displacement the load cannot move: zero unless the patch reaches a fixed face.
+    pub resultant_on_prescribed: [f64; 3],
     /// Boundary points loaded.
     pub points: usize,
 }
@@ -112,6 +115,12 @@ pub fn forcing(
                 applied[i] += ops.weights.volume[a] * y[3 * a + i];
             }
         }
+        let mut on_prescribed = [0.0; 3];
+        for &a in ops.prescribed.iter().flatten() {
+            for i in 0..3 {
+                on_prescribed[i] += ops.weights.volume[a] * y[3 * a + i];
+            }
+        }
         let entries = y
             .iter()
             .enumerate()
@@ -123,6 +132,7 @@ pub fn forcing(
             resultant_exact: exact,
             resultant_sampled: sampled,
             resultant_applied: applied,
+            resultant_on_prescribed: on_prescribed,
             points,
         });
     }

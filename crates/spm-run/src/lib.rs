@@ -509,6 +509,7 @@ fn pre_run(
             1.0 / (f * dt)
         ));
     }
+    warnings.extend(spec.notes());
     Ok(PreRun {
         particles: particles.len(),
         nnz: ops.system.nnz(),

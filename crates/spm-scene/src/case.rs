@@ -375,62 +375,93 @@ impl SceneSpec {
             .collect()
     }
 
-    /// Validates the load-case sections against the geometry (called by `validate`).
-    pub(crate) fn validate_case(&self) -> Result<(), SceneError> {
+    /// Every problem of the load-case sections against the geometry (called by
+    /// `problems`): of the scene itself when it has no `[[cases]]`, else the layout of the
+    /// cases (names, nothing at the top level) and every problem of each case, its keys
+    /// prefixed with `cases[i].` (or suffixed with `(in case cases[i])` for settings of the
+    /// scene that a case's entries make invalid).
+    pub(crate) fn case_problems(&self) -> Vec<SceneError> {
         if self.cases.is_empty() {
-            return self.validate_one_case();
+            return self.one_case_problems();
         }
         if !(self.loads.is_empty()
             && self.body_forces.is_empty()
             && self.displacements.is_empty()
             && self.receivers.is_empty())
         {
-            return Err(SceneError::invalid(
+            return vec![SceneError::invalid(
                 "cases",
                 format!("{} cases", self.cases.len()),
                 "loads, body_forces, displacements and receivers either at the top level or \
                  in every [[cases]] entry, not both",
-            ));
+            )];
         }
+        let mut problems = Vec::new();
         for (i, c) in self.cases.iter().enumerate() {
             if !file_name_safe(&c.name) {
-                return Err(SceneError::invalid(
+                problems.push(SceneError::invalid(
                     format!("cases[{i}].name"),
                     format!("{:?}", c.name),
                     "a file-name safe name: letters, digits, _, -, . (not leading)",
                 ));
-            }
-            if self.cases[..i].iter().any(|o| o.name == c.name) {
-                return Err(SceneError::invalid(
+            } else if self.cases[..i].iter().any(|o| o.name == c.name) {
+                problems.push(SceneError::invalid(
                     format!("cases[{i}].name"),
                     &c.name,
                     "a name no other case has",
                 ));
             }
         }
+        // Problems of the scene's own settings (time, output, reference) that several cases
+        // share are reported once, with the cases they occur in.
+        let mut shared: Vec<(SceneError, Vec<usize>)> = Vec::new();
         for (i, (_, s)) in self.load_cases().into_iter().enumerate() {
-            s.validate_one_case().map_err(|e| match e {
+            for e in s.one_case_problems() {
+                match e {
+                    SceneError::Invalid {
+                        key,
+                        value,
+                        expected,
+                    } if ["loads", "receivers", "body_forces", "displacements"]
+                        .iter()
+                        .any(|k| key.starts_with(k)) =>
+                    {
+                        problems.push(SceneError::Invalid {
+                            key: format!("cases[{i}].{key}"),
+                            value,
+                            expected,
+                        })
+                    }
+                    e => match shared.iter_mut().find(|(o, _)| *o == e) {
+                        Some((_, in_cases)) => in_cases.push(i),
+                        None => shared.push((e, vec![i])),
+                    },
+                }
+            }
+        }
+        let n_cases = self.cases.len();
+        for (e, in_cases) in shared {
+            problems.push(match e {
                 SceneError::Invalid {
                     key,
                     value,
                     expected,
-                } => SceneError::Invalid {
-                    key: if key.starts_with("loads")
-                        || key.starts_with("receivers")
-                        || key.starts_with("body_forces")
-                        || key.starts_with("displacements")
-                    {
-                        format!("cases[{i}].{key}")
-                    } else {
-                        format!("{key} (in case cases[{i}])")
-                    },
+                } if in_cases.len() < n_cases => SceneError::Invalid {
+                    key: format!(
+                        "{key} (in case {})",
+                        in_cases
+                            .iter()
+                            .map(|i| format!("cases[{i}]"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                     value,
                     expected,
                 },
                 e => e,
-            })?;
+            });
         }
-        Ok(())
+        problems
     }
 
     /// Every problem of one load case: each load, body force, displacement and receiver on
@@ -557,6 +588,7 @@ impl SceneSpec {
             })();
             problems.extend(r.err());
         }
+        problems.extend(self.edge_problems());
         for (i, r) in self.receivers.iter().enumerate() {
             let r = (|| -> Result<(), SceneError> {
                 let key = format!("receivers[{i}]");
@@ -697,11 +729,128 @@ impl SceneSpec {
         problems
     }
 
-    fn validate_one_case(&self) -> Result<(), SceneError> {
-        match self.one_case_problems().into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
+    /// Boundary types that contradict each other on an edge two faces share: two `fixed`
+    /// faces whose prescribed displacements differ (a face without a `[[displacements]]`
+    /// entry is fixed at zero). Their edge's particles cannot take both values; eq. (30)
+    /// would give them a blend of the two that neither face asked for. The other pairs are
+    /// compatible: a mirror face next to a fixed (zero), transmitting or free face holds
+    /// both conditions (the images of a fixed or transmitting face are fixed or
+    /// transmitting), and the precedence of [`crate::spec::BoundarySection`] decides only
+    /// which constraint an edge particle is assembled with. (A prescribed displacement
+    /// with a mirror face anywhere is refused on its own.)
+    fn edge_problems(&self) -> Vec<SceneError> {
+        let mut problems = Vec::new();
+        let entry = |f: Face| self.displacements.iter().position(|d| d.face == f);
+        let is_zero = |i: Option<usize>| {
+            i.is_none_or(|i| self.displacements[i].displacement.iter().all(|&x| x == 0.0))
+        };
+        for (n, &f) in Face::ALL.iter().enumerate() {
+            for &g in &Face::ALL[n + 1..] {
+                if f.axis() == g.axis()
+                    || self.boundary.of(f) != FaceType::Fixed
+                    || self.boundary.of(g) != FaceType::Fixed
+                {
+                    continue;
+                }
+                let (df, dg) = (entry(f), entry(g));
+                let same = match (df, dg) {
+                    (Some(a), Some(b)) => {
+                        let (a, b) = (&self.displacements[a], &self.displacements[b]);
+                        (a.displacement == b.displacement && a.time == b.time)
+                            || (is_zero(df) && is_zero(dg))
+                    }
+                    _ => is_zero(df) && is_zero(dg),
+                };
+                if same {
+                    continue;
+                }
+                let describe = |face: Face, d: Option<usize>| match d {
+                    Some(i) => format!(
+                        "boundary.{} by displacements[{i}] = {:?}",
+                        face.name(),
+                        self.displacements[i].displacement
+                    ),
+                    None => format!("boundary.{} at zero", face.name()),
+                };
+                // The later entry: the one that disagrees with what came before.
+                let i = df.max(dg).expect("one face has an entry");
+                problems.push(SceneError::invalid(
+                    format!("displacements[{i}].face"),
+                    self.displacements[i].face.name(),
+                    format!(
+                        "a prescribed displacement that agrees with the fixed face it shares an \
+                         edge with: {} and {} meet there (give both the same displacement and \
+                         time function, or make one free or transmitting)",
+                        describe(f, df),
+                        describe(g, dg)
+                    ),
+                ));
+            }
         }
+        problems
+    }
+
+    /// What a valid scene does that its author may not expect, for `spm check` and `spm run`
+    /// to print (not refused): a traction load whose patch reaches the edge of a `fixed`
+    /// face loads the edge's prescribed particles, whose displacement the load cannot move,
+    /// so that part of the resultant is not applied.
+    pub fn notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        let (Ok(domain), Ok((_, spacing, _))) = (self.domain(), self.lattice_geometry()) else {
+            return notes;
+        };
+        for (case, (name, s)) in self.load_cases().into_iter().enumerate() {
+            let prefix = if name.is_empty() {
+                String::new()
+            } else {
+                format!("cases[{case}].")
+            };
+            for (i, l) in s.loads.iter().enumerate() {
+                let LoadSpec::Traction { face, min, max, .. } = l;
+                let k = face.axis();
+                // The patch clipped to the face.
+                let lo: [f64; 3] = std::array::from_fn(|a| min[a].max(domain.min[a]));
+                let hi: [f64; 3] = std::array::from_fn(|a| max[a].min(domain.max[a]));
+                let area = |lo: &[f64; 3], hi: &[f64; 3]| -> f64 {
+                    (0..3)
+                        .filter(|&a| a != k)
+                        .map(|a| (hi[a] - lo[a]).max(0.0))
+                        .product()
+                };
+                let total = area(&lo, &hi);
+                if !(total > 0.0) {
+                    continue;
+                }
+                for g in Face::ALL {
+                    let a = g.axis();
+                    if a == k || self.boundary.of(g) != FaceType::Fixed {
+                        continue;
+                    }
+                    // The edge particles' share of the face: within dx_a / 2 of g.
+                    let c = domain.face_coordinate(g);
+                    let (mut slo, mut shi) = (lo, hi);
+                    if g.is_max() {
+                        slo[a] = slo[a].max(c - 0.5 * spacing[a]);
+                    } else {
+                        shi[a] = shi[a].min(c + 0.5 * spacing[a]);
+                    }
+                    let lost = area(&slo, &shi);
+                    if lost > 0.0 {
+                        notes.push(format!(
+                            "{prefix}loads[{i}]: its patch reaches the edge with the fixed face \
+                             {} (boundary.{} = \"fixed\"); about {:.1} % of its area lies on \
+                             that edge's prescribed particles, so the load does not act there (summary.json: \
+                             loads[{i}].resultant_on_prescribed, what the traction operator \
+                             puts on them)",
+                            g.name(),
+                            g.name(),
+                            100.0 * lost / total,
+                        ));
+                    }
+                }
+            }
+        }
+        notes
     }
 
     /// The single traction load of a `lamb` reference, checked: normal to its free face,

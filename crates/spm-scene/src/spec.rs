@@ -729,12 +729,8 @@ impl SceneSpec {
         let mut v: Vec<SceneError> = groups.iter().filter_map(|g| g().err()).collect();
         // The cases need a valid box and lattice.
         if groups[0]().is_ok() {
-            if self.cases.is_empty() {
-                // Each load, body force, displacement and receiver on its own.
-                v.extend(self.one_case_problems());
-            } else if let Err(e) = self.validate_case() {
-                v.push(e);
-            }
+            // Each load, body force, displacement and receiver of each case on its own.
+            v.extend(self.case_problems());
         }
         v
     }
