@@ -339,3 +339,25 @@ fn an_entry_holds_only_what_the_scene_uses_and_says_why() {
     let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
     assert!(ops.dashpot.is_some() && ops.filter.is_some() && ops.prescribed.is_some());
 }
+
+/// What the `store` fuzz target found, kept (tests/fuzz/regressions/store/): each input goes
+/// through the target's own calls and must be refused, not panic.
+#[test]
+fn fuzz_regressions_are_refused() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz/regressions/store");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        let data = std::fs::read(&path).unwrap();
+        let key = spm::store::Key([0; 32]);
+        assert!(format::decode::<spm::assembly::RunOperators>(&data, &key, 1 << 28).is_err());
+        let payload = format::decode_payload::<spm::assembly::RunOperators>(&data);
+        assert!(
+            payload.map_or(true, |ops| ops.check(ops.particles).is_err()),
+            "{}: accepted",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 1, "no regression inputs in {}", dir.display());
+}

@@ -64,10 +64,12 @@ pub(crate) fn validate_pattern(
     if ncols > u32::MAX as usize {
         return Err(BlockCsrError::TooLarge { dim: ncols });
     }
-    if row_ptr.len() != nrows + 1 {
+    // (nrows comes from a file too: usize::MAX + 1 must not wrap to 0 and accept an empty
+    // row_ptr, which a fuzzed store entry did.)
+    if nrows.checked_add(1) != Some(row_ptr.len()) {
         return Err(BlockCsrError::RowPtrLength {
             len: row_ptr.len(),
-            expected: nrows + 1,
+            expected: nrows.saturating_add(1),
         });
     }
     let nnz = cols.len();
@@ -366,6 +368,19 @@ mod tests {
         let mut bad = p;
         bad.blocks.pop();
         assert!(BlockCsr::try_from(bad).is_err());
+        // Found by the `store` fuzz target: nrows = usize::MAX with an empty row_ptr (nrows +
+        // 1 wrapped to 0 and row_ptr[0] panicked).
+        let huge = BlockCsrParts {
+            nrows: usize::MAX,
+            ncols: 3,
+            row_ptr: vec![],
+            cols: vec![],
+            blocks: vec![],
+        };
+        assert!(matches!(
+            BlockCsr::try_from(huge),
+            Err(BlockCsrError::RowPtrLength { len: 0, .. })
+        ));
     }
 }
 
