@@ -1,4 +1,4 @@
-use crate::kernels::{product_rows, BlockValue, RowBlocks};
+use crate::kernels::{product_rows, BlockSink, BlockValue, RowBlocks};
 use crate::{Mat3, Par, Real};
 use serde::{Deserialize, Serialize};
 
@@ -453,11 +453,11 @@ struct Plain<'a, T> {
 // SAFETY: the columns are validated (< ncols) when the storage is built.
 unsafe impl<T: BlockValue> RowBlocks for Plain<'_, T> {
     #[inline(always)]
-    fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
+    fn for_each_block(&self, a: usize, f: &mut impl BlockSink) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
         for (j, (&c, b)) in self.cols[s..e].iter().zip(&self.blocks[s..e]).enumerate() {
             crate::kernels::prefetch(self.blocks, s + j + crate::kernels::PREFETCH_AHEAD);
-            f(c as usize, b.map(Into::into));
+            f.block(c as usize, b.map(Into::into));
         }
     }
 }

@@ -40,8 +40,9 @@ impl BlockValue for f32 {
 /// Implementors guarantee that every column handed to `f` is below the matrix's `ncols`
 /// (checked when the storage is built): the kernels read `x` without bounds checks.
 pub(crate) unsafe trait RowBlocks: Sync {
-    /// Calls `f(column, block)` for the blocks of row `a` (row-major blocks, as `f64`).
-    fn for_each_block(&self, a: usize, f: impl FnMut(usize, [Real; 9]));
+    /// Calls `f.block(column, block)` for the blocks of row `a` (row-major blocks, as
+    /// `f64`).
+    fn for_each_block(&self, a: usize, f: &mut impl BlockSink);
 
     /// The column offsets and blocks that rows `a..a + ROWS` all share, when they do (a
     /// stencil storage): the kernel then reads each block once for the ROWS rows. The blocks
@@ -49,6 +50,21 @@ pub(crate) unsafe trait RowBlocks: Sync {
     #[inline(always)]
     fn shared_rows(&self, _a: usize) -> Option<(&[i64], &[[Real; 9]])> {
         None
+    }
+}
+
+/// What receives the blocks of a row: a closure `FnMut(column, block)`, or a kernel's own
+/// accumulator whose `block` is always inlined into the storage's loop (a closure is inlined
+/// only when LLVM judges it small: the 8-case closure was not, and the 8-case mat-vec ran
+/// 3× slower than with its sums inlined).
+pub(crate) trait BlockSink {
+    fn block(&mut self, c: usize, m: [Real; 9]);
+}
+
+impl<F: FnMut(usize, [Real; 9])> BlockSink for F {
+    #[inline(always)]
+    fn block(&mut self, c: usize, m: [Real; 9]) {
+        self(c, m)
     }
 }
 
@@ -104,13 +120,14 @@ pub(crate) fn product_rows<A: RowBlocks>(
     assert!(k >= 1, "{what}::mul_multi: k must be >= 1");
     assert_eq!(x.len(), 3 * k * ncols, "{what}: x has the wrong length");
     assert_eq!(y.len(), 3 * k * nrows, "{what}: y has the wrong length");
+    let avx2 = has_avx2();
     let rows = |first: usize, chunk: &mut [Real]| match k {
         1 => kernel_one(a, first, chunk, x, s),
-        2 => kernel_fixed::<A, 2>(a, first, chunk, x, s),
-        4 => kernel_fixed::<A, 4>(a, first, chunk, x, s),
-        8 => kernel_fixed::<A, 8>(a, first, chunk, x, s),
+        2 => fixed::<A, 2>(avx2, a, first, chunk, x, s),
+        4 => fixed::<A, 4>(avx2, a, first, chunk, x, s),
+        8 => fixed::<A, 8>(avx2, a, first, chunk, x, s),
         // (Groups of 8 cases per pass over a row were measured 1.5-2x slower at k = 16.)
-        16 => kernel_fixed::<A, 16>(a, first, chunk, x, s),
+        16 => fixed::<A, 16>(avx2, a, first, chunk, x, s),
         _ => kernel_multi(a, first, chunk, x, k, s),
     };
     match par {
@@ -120,6 +137,70 @@ pub(crate) fn product_rows<A: RowBlocks>(
             .enumerate()
             .for_each(|(t, chunk)| rows(t * ROWS_PER_TASK, chunk)),
     }
+}
+
+/// Whether the kernels of several cases run their AVX2 copy: the CPU has AVX2 and
+/// `SPM_NO_AVX2` is not set (to time or test the baseline code). Checked once.
+pub(crate) fn has_avx2() -> bool {
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2") && std::env::var_os("SPM_NO_AVX2").is_none()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    })
+}
+
+/// [`kernel_fixed`], in its AVX2 copy when `avx2` (16 registers of 4 values instead of
+/// SSE2's 16 of 2, so that the 3K sums stay in registers; the paper's L at 63³, h/dx 1.5,
+/// two threads: k = 8 in 0.22–0.26 s with SSE2, 0.15 s with AVX2; k = 16 0.42–0.47 s and
+/// 0.26–0.29 s). AVX2 without FMA: each lane
+/// multiplies and adds as SSE2 does, in the same order, so the bits are the same (tested).
+#[inline(always)]
+fn fixed<A: RowBlocks, const K: usize>(
+    avx2: bool,
+    a: &A,
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    s: Real,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the CPU has AVX2 (has_avx2).
+        unsafe { kernel_fixed_avx2::<A, K>(a, first, y, x, s) };
+        return;
+    }
+    let _ = avx2;
+    kernel_fixed_baseline::<A, K>(a, first, y, x, s)
+}
+
+/// [`kernel_fixed`] for the x86_64 baseline (a function of its own per K).
+#[inline(never)]
+fn kernel_fixed_baseline<A: RowBlocks, const K: usize>(
+    a: &A,
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    s: Real,
+) {
+    kernel_fixed::<A, K>(a, first, y, x, s)
+}
+
+/// [`kernel_fixed`] compiled for AVX2 (a function of its own per K).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn kernel_fixed_avx2<A: RowBlocks, const K: usize>(
+    a: &A,
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    s: Real,
+) {
+    kernel_fixed::<A, K>(a, first, y, x, s)
 }
 
 /// Rows `first..first + y.len()/3` of `s · A x` into `y`.
@@ -157,7 +238,7 @@ fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: 
         }
         let out = &mut y[3 * r..3 * r + 3];
         let (mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0);
-        a.for_each_block(first + r, |c, m| {
+        a.for_each_block(first + r, &mut |c: usize, m: [Real; 9]| {
             let c = 3 * c;
             // SAFETY: c / 3 < ncols (RowBlocks) and x.len() == 3 ncols (asserted).
             let (x0, x1, x2) = unsafe { (at(x, c), at(x, c + 1), at(x, c + 2)) };
@@ -174,8 +255,9 @@ fn kernel_one<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], s: 
 
 /// [`kernel_one`] for `K` cases stored dof-major, the row's sums in registers (arrays of
 /// compile-time length, which the compiler keeps in vector registers); case q is summed
-/// exactly as [`kernel_one`] sums it.
-#[inline]
+/// exactly as [`kernel_one`] sums it. (Always inlined, so that [`kernel_fixed_avx2`]
+/// compiles it for AVX2.)
+#[inline(always)]
 fn kernel_fixed<A: RowBlocks, const K: usize>(
     a: &A,
     first: usize,
@@ -184,22 +266,37 @@ fn kernel_fixed<A: RowBlocks, const K: usize>(
     s: Real,
 ) {
     for (r, out) in y.chunks_exact_mut(3 * K).enumerate() {
-        let mut acc = [[0.0; K]; 3];
-        a.for_each_block(first + r, |c, m| {
-            let base = 3 * K * c;
-            // SAFETY: c < ncols (RowBlocks) and x.len() == 3 K ncols (asserted).
-            let xs: &[Real] = unsafe { x.get_unchecked(base..base + 3 * K) };
-            for q in 0..K {
-                let (x0, x1, x2) = (xs[q], xs[K + q], xs[2 * K + q]);
-                acc[0][q] += m[0] * x0 + m[1] * x1 + m[2] * x2;
-                acc[1][q] += m[3] * x0 + m[4] * x1 + m[5] * x2;
-                acc[2][q] += m[6] * x0 + m[7] * x1 + m[8] * x2;
-            }
-        });
+        let mut sums = FixedSums::<K> {
+            acc: [[0.0; K]; 3],
+            x,
+        };
+        a.for_each_block(first + r, &mut sums);
         for i in 0..3 {
             for q in 0..K {
-                out[i * K + q] = acc[i][q] * s;
+                out[i * K + q] = sums.acc[i][q] * s;
             }
+        }
+    }
+}
+
+/// The K × 3 sums of one row of [`kernel_fixed`].
+struct FixedSums<'a, const K: usize> {
+    acc: [[Real; K]; 3],
+    x: &'a [Real],
+}
+
+impl<const K: usize> BlockSink for FixedSums<'_, K> {
+    #[inline(always)]
+    fn block(&mut self, c: usize, m: [Real; 9]) {
+        let base = 3 * K * c;
+        // SAFETY: c < ncols (RowBlocks) and x.len() == 3 K ncols (asserted).
+        let xs: &[Real] = unsafe { self.x.get_unchecked(base..base + 3 * K) };
+        let acc = &mut self.acc;
+        for q in 0..K {
+            let (x0, x1, x2) = (xs[q], xs[K + q], xs[2 * K + q]);
+            acc[0][q] += m[0] * x0 + m[1] * x1 + m[2] * x2;
+            acc[1][q] += m[3] * x0 + m[4] * x1 + m[5] * x2;
+            acc[2][q] += m[6] * x0 + m[7] * x1 + m[8] * x2;
         }
     }
 }
@@ -212,7 +309,7 @@ fn kernel_multi<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], k
         out.iter_mut().for_each(|v| *v = 0.0);
         let (y0, rest) = out.split_at_mut(k);
         let (y1, y2) = rest.split_at_mut(k);
-        a.for_each_block(first + r, |c, m| {
+        a.for_each_block(first + r, &mut |c: usize, m: [Real; 9]| {
             let base = 3 * k * c;
             let (x0, rest) = x[base..base + 3 * k].split_at(k);
             let (x1, x2) = rest.split_at(k);
@@ -223,5 +320,65 @@ fn kernel_multi<A: RowBlocks>(a: &A, first: usize, y: &mut [Real], x: &[Real], k
             }
         });
         out.iter_mut().for_each(|v| *v *= s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A banded test matrix: rows share one stencil of offsets −1, 0, 1 (interior rows),
+    /// the first and last rows lose the column outside.
+    struct Band {
+        n: usize,
+        offsets: Vec<i64>,
+        blocks: Vec<[Real; 9]>,
+    }
+
+    // SAFETY: every column handed out is in 0..n.
+    unsafe impl RowBlocks for Band {
+        fn for_each_block(&self, a: usize, f: &mut impl BlockSink) {
+            for (&o, m) in self.offsets.iter().zip(&self.blocks) {
+                let c = a as i64 + o;
+                if (0..self.n as i64).contains(&c) {
+                    f.block(c as usize, *m);
+                }
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_copy_gives_the_baseline_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = crate::SplitMix64::new(7);
+        let n = 37;
+        let band = Band {
+            n,
+            offsets: vec![-1, 0, 1],
+            blocks: (0..3)
+                .map(|_| std::array::from_fn(|_| rng.next_symmetric()))
+                .collect(),
+        };
+        macro_rules! both {
+            ($k:literal) => {{
+                let k = $k;
+                let x: Vec<Real> = (0..3 * k * n).map(|_| rng.next_symmetric()).collect();
+                let (mut y0, mut y1) = (vec![0.0; 3 * k * n], vec![0.0; 3 * k * n]);
+                let s = 1.0 / 3.0;
+                fixed::<Band, $k>(false, &band, 0, &mut y0, &x, s);
+                fixed::<Band, $k>(true, &band, 0, &mut y1, &x, s);
+                assert!(y0.iter().all(|&v| v != 0.0));
+                for (i, (a, b)) in y0.iter().zip(&y1).enumerate() {
+                    assert_eq!(a.to_bits(), b.to_bits(), "k = {k}, entry {i}");
+                }
+            }};
+        }
+        both!(2);
+        both!(4);
+        both!(8);
+        both!(16);
     }
 }

@@ -15,7 +15,7 @@
 //! [`StepMatrix`] is the one type the time stepping reads, whatever the storage.
 
 use crate::block_csr::BlockCsrF32;
-use crate::kernels::{product_rows, BlockValue, RowBlocks};
+use crate::kernels::{product_rows, BlockSink, BlockValue, RowBlocks};
 use crate::{BlockCsr, Par, Real};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -144,7 +144,7 @@ impl<T: BlockValue> SymBlockCsr<T> {
 // SAFETY: the columns are validated (< ncols) when the storage is built.
 unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
     #[inline(always)]
-    fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
+    fn for_each_block(&self, a: usize, f: &mut impl BlockSink) {
         let (s, e) = (self.row_ptr[a], self.row_ptr[a + 1]);
         let v = &self.values;
         if self.uniform {
@@ -152,7 +152,7 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
             for (j, (&c, u)) in self.cols[s..e].iter().zip(vals.chunks_exact(6)).enumerate() {
                 crate::kernels::prefetch(v, 6 * (s + j + crate::kernels::PREFETCH_AHEAD));
                 let u: [Real; 6] = std::array::from_fn(|i| u[i].into());
-                f(
+                f.block(
                     c as usize,
                     [u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5]],
                 );
@@ -163,13 +163,13 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
         for &c in &self.cols[s..e] {
             if c & SYM != 0 {
                 let u: [Real; 6] = std::array::from_fn(|i| v[p + i].into());
-                f(
+                f.block(
                     (c & !SYM) as usize,
                     [u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5]],
                 );
                 p += 6;
             } else {
-                f(c as usize, std::array::from_fn(|i| v[p + i].into()));
+                f.block(c as usize, std::array::from_fn(|i| v[p + i].into()));
                 p += 9;
             }
         }
@@ -350,18 +350,18 @@ impl<T: BlockValue> StencilBlockCsr<T> {
 // SAFETY: the columns are validated (< ncols) when the storage is built.
 unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
     #[inline(always)]
-    fn for_each_block(&self, a: usize, mut f: impl FnMut(usize, [Real; 9])) {
+    fn for_each_block(&self, a: usize, f: &mut impl BlockSink) {
         let e = self.row_map[a];
         if e == STENCIL_ROW {
             for (&o, b) in self.offsets.iter().zip(&self.stencil) {
-                f((a as i64 + o) as usize, *b);
+                f.block((a as i64 + o) as usize, *b);
             }
         } else {
             let e = e as usize;
             let (s, t) = (self.row_ptr[e], self.row_ptr[e + 1]);
             for (j, (&c, b)) in self.cols[s..t].iter().zip(&self.blocks[s..t]).enumerate() {
                 crate::kernels::prefetch(&self.blocks, s + j + crate::kernels::PREFETCH_AHEAD);
-                f(c as usize, b.map(Into::into));
+                f.block(c as usize, b.map(Into::into));
             }
         }
     }
