@@ -318,7 +318,7 @@ struct BandwidthArgs {
     /// Repeats of each mat-vec timing (the best is kept).
     #[arg(long, default_value_t = 5)]
     repeats: usize,
-    /// Steps per step timing (the best of three such runs is kept).
+    /// Steps per step timing, three times over; the fastest single step is kept (as the fastest mat-vec is).
     #[arg(long, default_value_t = 5)]
     steps: usize,
     /// Elements of each triad array (default 2^26: 512 MiB each).
@@ -684,7 +684,8 @@ fn cmd_bench_bandwidth(a: &BandwidthArgs) -> Result<()> {
          the stored arrays of L, x once and y once; GB/s = those bytes over the best of the \
          repeats; \"of triad\": over the STREAM triad at the same threads; \"× sprs\": \
          sprs's serial CSR mat-vec time over this one; step: one central-difference step \
-         (mat-vec, 1/ρ, load, dashpots, update, blow-up check); max rel. diff: against the \
+         (mat-vec, 1/ρ, load, dashpots, update, blow-up check), the fastest of the steps \
+         timed (as the mat-vec is the fastest of its repeats); max rel. diff: against the \
          blocks-f64 product. CSV: triad.csv, kernels.csv, cases.csv, assembly.csv.\n\n{}",
         spm_run::bandwidth::machine(),
         cmd.join(" "),

@@ -194,7 +194,7 @@ pub struct BandwidthPlan {
     pub cases: Vec<usize>,
     /// Repeats of each mat-vec timing (best kept).
     pub repeats: usize,
-    /// Steps per step timing (the best of three such runs kept).
+    /// Steps per step timing, three times over; the fastest single step is kept.
     pub steps: usize,
     /// Elements of each triad array.
     pub triad_len: usize,
@@ -478,17 +478,20 @@ fn measure_lattice(
     Ok((rows, case_rows))
 }
 
-/// Seconds per central-difference step of `sys` (best of three runs of `steps` steps).
+/// Seconds per central-difference step of `sys`: the fastest of 3·`steps` steps, each timed
+/// on its own — the statistic of the mat-vec's timing (the fastest of its repeats), so that
+/// step / mat-vec compares like with like on a machine whose bandwidth varies from one
+/// moment to the next.
 fn step_time(sys: &OperatorSystem, dt: f64, steps: usize) -> f64 {
     let mut cd = CentralDifference::new(dt, sys.dofs());
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let mut s = cd.start(sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);
-        let t = Instant::now();
         for _ in 0..steps.max(1) {
+            let t = Instant::now();
             cd.step(sys, &mut s).expect("a stable bench step");
+            best = best.min(t.elapsed().as_secs_f64());
         }
-        best = best.min(t.elapsed().as_secs_f64() / steps.max(1) as f64);
     }
     best
 }
