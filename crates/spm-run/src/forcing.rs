@@ -109,18 +109,18 @@ pub fn forcing(
             }
             Variant::Paper | Variant::Difference => local.traction_forcing(p, &t),
         };
-        let mut applied = [0.0; 3];
-        for a in 0..n {
-            for i in 0..3 {
-                applied[i] += ops.weights.volume[a] * y[3 * a + i];
+        // Σ_a V_a y_a over some particles.
+        let resultant = |points: &mut dyn Iterator<Item = usize>| {
+            let mut r = [0.0; 3];
+            for a in points {
+                for i in 0..3 {
+                    r[i] += ops.weights.volume[a] * y[3 * a + i];
+                }
             }
-        }
-        let mut on_prescribed = [0.0; 3];
-        for &a in ops.prescribed.iter().flatten() {
-            for i in 0..3 {
-                on_prescribed[i] += ops.weights.volume[a] * y[3 * a + i];
-            }
-        }
+            r
+        };
+        let applied = resultant(&mut (0..n));
+        let on_prescribed = resultant(&mut ops.prescribed.iter().flatten().copied());
         let entries = y
             .iter()
             .enumerate()
