@@ -753,15 +753,11 @@ impl SceneSpec {
                     continue;
                 }
                 let (df, dg) = (entry(f), entry(g));
-                let same = match (df, dg) {
-                    (Some(a), Some(b)) => {
-                        let (a, b) = (&self.displacements[a], &self.displacements[b]);
-                        (a.displacement == b.displacement && a.time == b.time)
-                            || (is_zero(df) && is_zero(dg))
-                    }
-                    _ => is_zero(df) && is_zero(dg),
+                let equal = |(a, b): (usize, usize)| {
+                    let (a, b) = (&self.displacements[a], &self.displacements[b]);
+                    a.displacement == b.displacement && a.time == b.time
                 };
-                if same {
+                if (is_zero(df) && is_zero(dg)) || df.zip(dg).is_some_and(equal) {
                     continue;
                 }
                 let describe = |face: Face, d: Option<usize>| match d {
