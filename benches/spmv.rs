@@ -14,7 +14,7 @@ use spm::core::{Par, StepMatrix};
 use spm::run::bandwidth::STORAGES;
 use spm::run::bench::bench_scene;
 use spm::run::system::{CaseTerms, OperatorSystem};
-use spm::time::{CentralDifference, SecondOrderSystem};
+use spm::time::{Integrator, SecondOrderSystem};
 use std::hint::black_box;
 
 fn spmv(c: &mut Criterion) {
@@ -72,7 +72,7 @@ fn spmv(c: &mut Criterion) {
                 prescribed: None,
             }];
             let sys = OperatorSystem::new(&ops, 1.0, &cs, spec.filter.levels, Par::Rayon);
-            let mut cd = CentralDifference::new(0.02, sys.dofs());
+            let mut cd = Integrator::central_difference(0.02, sys.dofs());
             let mut st = cd.start(&sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);
             g.throughput(Throughput::Bytes((l.bytes() + 16 * dofs) as u64));
             g.bench_function(BenchmarkId::new("step blocks f64", "rayon"), |b| {

@@ -12,7 +12,7 @@ use spm::core::Par;
 use spm::run::bench::bench_scene;
 use spm::run::system::{CaseTerms, OperatorSystem};
 use spm::store::{key_of, Store};
-use spm::time::{CentralDifference, SecondOrderSystem};
+use spm::time::{Integrator, SecondOrderSystem};
 use std::hint::black_box;
 
 fn store(c: &mut Criterion) {
@@ -55,7 +55,7 @@ fn cases(c: &mut Criterion) {
                 })
                 .collect();
             let sys = OperatorSystem::new(&ops, 1.0, &cs, spec.filter.levels, Par::Rayon);
-            let mut cd = CentralDifference::new(0.05, sys.dofs());
+            let mut cd = Integrator::central_difference(0.05, sys.dofs());
             let mut st = cd.start(&sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);
             // Elements = cases, so criterion reports cases per second.
             g.throughput(Throughput::Elements(k as u64));

@@ -148,6 +148,24 @@ fn a_galerkin_run_is_bit_identical_at_1_and_2_threads() {
 }
 
 #[test]
+fn a_generalized_alpha_run_is_bit_identical_at_1_and_2_threads() {
+    same_at_1_and_2_threads(
+        "run_generalized_alpha",
+        &[
+            "run",
+            "--no-store",
+            "--quiet",
+            "--set",
+            "lattice.n=11",
+            "--set",
+            "time.integrator=generalized_alpha",
+            "--set",
+            "output.energy_every=5",
+        ],
+    );
+}
+
+#[test]
 fn a_paper_run_with_filter_and_eq38_is_bit_identical_at_1_and_2_threads() {
     same_at_1_and_2_threads(
         "run_paper",

@@ -7,7 +7,7 @@ use spm::assembly::galerkin::{self, Rk};
 use spm::assembly::patch::{galerkin_strain_forcing, patch_residuals, RowClass};
 use spm::assembly::{assemble_run, assemble_scene, AssemblyParams, CubicSpline};
 use spm::core::{BlockCsr, Mat3, Material, Par, Vec3};
-use spm::scene::spec::Variant;
+use spm::scene::spec::{IntegratorKind, Variant};
 use spm::scene::surface::FaceRect;
 use spm::scene::{Face, Particles, SceneSpec};
 
@@ -122,6 +122,7 @@ fn the_stiffness_is_bit_symmetric_and_identical_for_any_thread_count() {
     let spec = galerkin_scene(&[
         "lattice.n=9",
         "lattice.jitter=0.2",
+        "kernel.h_over_dx=0.7",
         "formulation.reciprocal_mass=0",
     ]);
     let p = spec.particles().unwrap();
@@ -230,11 +231,13 @@ fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes()
 
 /// The energy of a galerkin run with transmitting faces, t ∈ [0, 12] at 11³: (t, E) rows.
 fn energy_with_dashpots(extra: &[&str], name: &str) -> Vec<(f64, f64)> {
+    // Central differences, whose energy is the invariant (generalized-α's: unit::integrator).
     let mut o = vec![
         "lattice.n=11",
         "output.energy_every=1",
         "output.plots=false",
         "time.duration=12",
+        "time.integrator=central_difference",
     ];
     o.extend_from_slice(extra);
     let spec = galerkin_scene(&o);
@@ -362,10 +365,14 @@ fn galerkin_refuses_what_it_does_not_implement_and_the_paper_refuses_its_options
     // Switching the variant alone switches the defaults that follow it.
     let g = galerkin_scene(&[]);
     assert_eq!(g.filter.alpha, 0.0);
-    assert_eq!(g.kernel.h_over_dx, 0.7);
+    assert_eq!(g.kernel.h_over_dx, 0.65);
+    assert_eq!(g.time.integrator, IntegratorKind::GeneralizedAlpha);
+    assert_eq!((g.time.rho_b, g.time.safety), (Some(0.0), 0.65));
     let p = super::common::scene(&[]);
     assert_eq!((p.filter.alpha, p.kernel.h_over_dx), (0.1, 1.0));
     assert_eq!(p.formulation.variant, Variant::Paper);
+    assert_eq!(p.time.integrator, IntegratorKind::CentralDifference);
+    assert_eq!((p.time.rho_b, p.time.safety), (None, 0.5));
 }
 
 /// The manufactured solution u(x, t) = a(x) cos(ωt) on the free box [0,1]³, a a sum of two
@@ -419,20 +426,47 @@ impl Manufactured {
     }
 }
 
-/// Steps ü = L u/ρ + f cos(ωt)/ρ with central differences from the exact u⁰, u⁻¹ to t = 1;
-/// `filter` is applied to each new level. Returns the relative L2 error of the nodal values
-/// at t = 1 against a(x_I) cos ω.
+/// ü = L u/ρ + f cos(ωt)/ρ as a [`SecondOrderSystem`] (no dashpots, no filter).
+struct Forced<'a> {
+    l: &'a BlockCsr,
+    f: &'a [f64],
+    rho: f64,
+    omega: f64,
+}
+
+impl spm::time::SecondOrderSystem for Forced<'_> {
+    fn dofs(&self) -> usize {
+        self.f.len()
+    }
+    fn apply(&self, u: &[f64], out: &mut [f64]) {
+        self.l.mul_vec(u, out, Par::Rayon);
+        out.iter_mut().for_each(|x| *x /= self.rho);
+    }
+    fn add_forcing(&self, t: f64, out: &mut [f64]) {
+        let c = (self.omega * t).cos() / self.rho;
+        out.iter_mut().zip(self.f).for_each(|(o, f)| *o += f * c);
+    }
+    fn has_filter(&self) -> bool {
+        false
+    }
+}
+
+/// Steps ü = L u/ρ + f cos(ωt)/ρ to t = 1 with the scene's integrator: central differences
+/// from the exact u⁰, u⁻¹ (`filter` applied to each new level), generalized-α from the exact
+/// u⁰ and v⁰ = 0 (a⁰ from the equation; no filter), at Δt ≤ 0.5 Δt_c of central differences
+/// and the scene's `time.safety` · Δt_c of generalized-α. Returns the relative L2 error of
+/// the nodal values at t = 1 against a(x_I) cos ω.
 fn march(
     p: &Particles,
     l: &BlockCsr,
     f: &[f64],
     filter: Option<&spm::core::ComponentOperator>,
     ms: &Manufactured,
+    spec: &SceneSpec,
 ) -> f64 {
     let rho = ms.m.rho;
-    let crit = spm::run::critical::critical_step(l, rho, 1e-4, 400, Par::Rayon);
-    let steps = (1.0 / (0.5 * crit.dt_critical)).ceil() as usize;
-    let dt = 1.0 / steps as f64;
+    let scheme = spm::run::scheme_of(spec);
+    let crit = spm::run::critical::critical_step(l, rho, 1e-4, 400, Par::Rayon).for_scheme(scheme);
     let exact = |t: f64| -> Vec<f64> {
         p.positions
             .iter()
@@ -442,6 +476,31 @@ fn march(
             })
             .collect()
     };
+    let rel = |u: &[f64]| {
+        let e = exact(1.0);
+        let num: f64 = u.iter().zip(&e).map(|(a, b)| (a - b) * (a - b)).sum();
+        let den: f64 = e.iter().map(|b| b * b).sum();
+        (num / den).sqrt()
+    };
+    if scheme != spm::time::Scheme::CentralDifference {
+        assert!(filter.is_none(), "generalized-α runs without the filter");
+        let steps = (1.0 / (spec.time.safety * crit.dt_critical)).ceil() as usize;
+        let dt = 1.0 / steps as f64;
+        let sys = Forced {
+            l,
+            f,
+            rho,
+            omega: ms.omega,
+        };
+        let mut it = spm::time::Integrator::new(scheme, dt, f.len());
+        let mut s = it.start(&sys, exact(0.0), &vec![0.0; f.len()]);
+        for _ in 0..steps {
+            it.step(&sys, &mut s).unwrap();
+        }
+        return rel(&s.u);
+    }
+    let steps = (1.0 / (0.5 * crit.dt_critical)).ceil() as usize;
+    let dt = 1.0 / steps as f64;
     let mut prev = exact(-dt);
     let mut u = exact(0.0);
     let mut lu = vec![0.0; u.len()];
@@ -460,10 +519,7 @@ fn march(
             u.copy_from_slice(&tmp);
         }
     }
-    let e = exact(1.0);
-    let num: f64 = u.iter().zip(&e).map(|(a, b)| (a - b) * (a - b)).sum();
-    let den: f64 = e.iter().map(|b| b * b).sum();
-    (num / den).sqrt()
+    rel(&u)
 }
 
 fn manufactured_error(variant: Variant, n: usize, extra: &[&str]) -> f64 {
@@ -531,7 +587,7 @@ fn manufactured_error(variant: Variant, n: usize, extra: &[&str]) -> f64 {
             }
         }
     }
-    march(&p, &ops.system, &f, ops.filter.as_ref(), &ms)
+    march(&p, &ops.system, &f, ops.filter.as_ref(), &ms, &spec)
 }
 
 #[test]
@@ -547,27 +603,44 @@ fn manufactured_solution_converges_for_galerkin_and_not_for_the_paper() {
         .iter()
         .map(|&n| manufactured_error(Variant::Galerkin, n, &["formulation.reciprocal_mass=0"]))
         .collect();
+    let gc: Vec<f64> = ns
+        .iter()
+        .map(|&n| {
+            manufactured_error(
+                Variant::Galerkin,
+                n,
+                &["time.integrator=\"central_difference\""],
+            )
+        })
+        .collect();
     let p: Vec<f64> = ns
         .iter()
         .map(|&n| manufactured_error(Variant::Paper, n, &[]))
         .collect();
     eprintln!(
         "manufactured, relative L2 at t = 1: galerkin {g:.3?} (orders {:.2}, {:.2}); galerkin \
-         lumped mass {gl:.3?} (orders {:.2}, {:.2}); paper (alpha 0.1) {p:.3?} (orders {:.2}, \
-         {:.2})",
+         lumped mass {gl:.3?} (orders {:.2}, {:.2}); galerkin central differences {gc:.3?} \
+         (orders {:.2}, {:.2}); paper (alpha 0.1) {p:.3?} (orders {:.2}, {:.2})",
         order(&g, 0),
         order(&g, 1),
         order(&gl, 0),
         order(&gl, 1),
+        order(&gc, 0),
+        order(&gc, 1),
         order(&p, 0),
         order(&p, 1)
     );
-    for (name, e) in [("galerkin", &g), ("galerkin lumped", &gl)] {
+    for (name, e) in [
+        ("galerkin", &g),
+        ("galerkin lumped", &gl),
+        ("galerkin central differences", &gc),
+    ] {
         for i in 0..2 {
             assert!(order(e, i) >= 1.5, "{name} order {} on {ns:?}", order(e, i));
         }
-        // Measured 0.201, 0.072, 0.036 (orders 2.02, 2.01) with the default reciprocal mass,
-        // 0.223, 0.079, 0.040 (orders 2.04, 2.02) with the lumped mass.
+        // Measured (h/dx 0.65) 0.189, 0.068, 0.035 (orders 1.99, 2.00) with the defaults
+        // (reciprocal mass, generalized-α), 0.207, 0.074, 0.038 (orders 2.00, 2.00) with the
+        // lumped mass, 0.200, 0.071, 0.036 (orders 2.02, 2.01) with central differences.
         assert!(e[2] < 0.05, "{name} error at 15³: {}", e[2]);
     }
     // The paper's formulation, with its filter, does not converge on this problem: its
@@ -594,6 +667,7 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
     let mut table = String::new();
     for (basis, hdx, gamma) in [
         ("linear", 0.6, 0.0),
+        ("linear", 0.65, 0.13),
         ("linear", 0.7, 0.0),
         ("linear", 0.7, 0.13),
         ("linear", 1.0, 0.0),

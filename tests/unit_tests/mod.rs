@@ -5,6 +5,7 @@ mod determinism;
 mod errors;
 mod export;
 mod galerkin;
+mod integrator;
 mod operators;
 mod patch_tests;
 mod properties;

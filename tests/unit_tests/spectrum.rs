@@ -96,7 +96,7 @@ fn central_differences_are_stable_just_below_the_critical_step_and_not_above() {
         .map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.5)
         .collect();
     let run = |dt: f64, steps: usize| {
-        let mut cd = spm::time::CentralDifference::new(dt, 3 * n);
+        let mut cd = spm::time::Integrator::central_difference(dt, 3 * n);
         cd.blow_up = 1e6;
         let mut st = cd.start(&sys, u0.clone(), &vec![0.0; 3 * n]);
         for k in 0..steps {
@@ -134,7 +134,7 @@ fn the_amplification_factor_predicts_the_growth_of_the_actual_scheme() {
         let n = 3 * o.particles;
         let mut rng = spm::core::SplitMix64::new(3);
         let u0: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
-        let mut cd = spm::time::CentralDifference::new(dt, n);
+        let mut cd = spm::time::Integrator::central_difference(dt, n);
         let mut st = cd.start(&sys, u0, &vec![0.0; n]);
         let norm =
             |s: &spm::time::State| (s.u.iter().chain(&s.u_prev).map(|x| x * x).sum::<f64>()).sqrt();

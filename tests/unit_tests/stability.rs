@@ -5,7 +5,13 @@ use spm::run::stability::{case, cases, run_case, Outcome};
 
 /// The groups below, by case name: each case of the report is tested exactly once.
 const GROUPS: [&[&str]; 7] = [
-    &["dt_0.99", "dt_1.01", "dt_1.01_refused"],
+    &[
+        "dt_0.99",
+        "dt_1.01",
+        "dt_0.99_alpha",
+        "dt_1.01_alpha",
+        "dt_1.01_refused",
+    ],
     &[
         "lambda_mu_1",
         "lambda_mu_100",
@@ -23,7 +29,7 @@ const GROUPS: [&[&str]; 7] = [
         "jitter_0.3_paper",
         "jitter_0.1_galerkin",
         "jitter_0.3_galerkin",
-        "jitter_0.3_galerkin_h0.7",
+        "jitter_0.3_galerkin_default_h",
     ],
     &["long_galerkin", "long_paper"],
     &["scale_1e-3", "scale_1e3", "scale_1e3_paper"],

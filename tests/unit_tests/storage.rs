@@ -209,7 +209,7 @@ fn runs_in_every_storage_record_the_same_receivers() {
 fn a_step_allocates_nothing() {
     use spm::assembly::LocalContext;
     use spm::run::system::{CaseTerms, OperatorSystem};
-    use spm::time::{CentralDifference, SecondOrderSystem};
+    use spm::time::{Integrator, SecondOrderSystem};
     let o = vec!["lattice.n=9".to_string(), "filter.alpha=0".to_string()];
     let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
     let (p, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
@@ -227,7 +227,7 @@ fn a_step_allocates_nothing() {
             let m = StepMatrix::build(&ops.system, storage, f32, Par::Seq);
             let sys = OperatorSystem::new(&ops, 1.0, &cases, spec.filter.levels, Par::Seq)
                 .with_stepping(Some(m));
-            let mut cd = CentralDifference::new(0.01, sys.dofs());
+            let mut cd = Integrator::central_difference(0.01, sys.dofs());
             let mut s = cd.start(&sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);
             cd.step(&sys, &mut s).unwrap();
             let before = crate::counting::allocations();

@@ -118,7 +118,8 @@ fn machine_checks(
                 }
             };
             let crit =
-                spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon);
+                spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
+                    .for_scheme(spm_run::scheme_of(spec));
             notes.push(format!(
                 "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
                 crit.dt_critical,
@@ -128,9 +129,10 @@ fn machine_checks(
             if dt > crit.dt_critical && !spec.time.allow_unstable {
                 problems.push(format!(
                     "time.dt = {dt}: above the critical step {:.4e} of this scene's operators \
-                     (central differences diverge; use a smaller dt, \"auto\", or \
+                     and time.integrator = \"{}\" (it diverges; use a smaller dt, \"auto\", or \
                      time.allow_unstable = true to study the divergence)",
-                    crit.dt_critical
+                    crit.dt_critical,
+                    spec.time.integrator.name()
                 ));
             }
         }

@@ -21,30 +21,39 @@ pub struct CompareArgs {
     pub galerkin_h: Vec<f64>,
     /// h/dx of galerkin with the lumped mass (`formulation.reciprocal_mass = 0`).
     pub lumped_h: Vec<f64>,
+    /// h/dx of galerkin with central differences (`time.integrator = "central_difference"`).
+    pub central_h: Vec<f64>,
 }
 
 const RECEIVERS: [&str; 3] = ["centre", "x5", "x6"];
 
-/// One compared setup: a variant at one h/dx, galerkin with its default or the lumped mass.
+/// One compared setup: a variant at one h/dx, galerkin with its default or the lumped mass,
+/// with the variant's integrator or central differences.
 #[derive(Clone, Copy, PartialEq)]
 struct Config {
     variant: Variant,
     h: f64,
     lumped: bool,
+    /// `time.integrator = "central_difference"` where it is not the variant's default.
+    central: bool,
 }
 
 impl Config {
     fn label(self) -> String {
+        let mut l = self.variant.name().to_string();
         if self.lumped {
-            format!("{} (lumped)", self.variant.name())
-        } else {
-            self.variant.name().to_string()
+            l += " (lumped)";
         }
+        if self.central {
+            l += " (central differences)";
+        }
+        l
     }
 
     fn dir_name(self, n: usize) -> String {
         let lumped = if self.lumped { "_lumped" } else { "" };
-        format!("{}{lumped}_h{}_n{n}", self.variant.name(), self.h)
+        let central = if self.central { "_cd" } else { "" };
+        format!("{}{lumped}{central}_h{}_n{n}", self.variant.name(), self.h)
     }
 
     fn sets(self, n: usize) -> Vec<String> {
@@ -56,7 +65,18 @@ impl Config {
         if self.lumped {
             s.push("formulation.reciprocal_mass=0".into());
         }
+        if self.central {
+            s.push("time.integrator=central_difference".into());
+        }
         s
+    }
+
+    /// The time integration of this setup, as the page names it.
+    fn integrator(self) -> &'static str {
+        if self.central {
+            return "central_difference";
+        }
+        self.variant.default_integrator().name()
     }
 }
 
@@ -135,7 +155,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     };
     let cmd = format!(
         "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {} \
-         --lumped-h {}",
+         --lumped-h {} --central-h {}",
         args.out.display(),
         args.n
             .iter()
@@ -144,10 +164,16 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .join(","),
         list(&args.paper_h),
         list(&args.galerkin_h),
-        list(&args.lumped_h)
+        list(&args.lumped_h),
+        list(&args.central_h)
     );
     let mut rows: Vec<Row> = Vec::new();
-    let config = |variant, h, lumped| Config { variant, h, lumped };
+    let config = |variant, h, lumped| Config {
+        variant,
+        h,
+        lumped,
+        central: false,
+    };
     let configs: Vec<Config> = (args
         .paper_h
         .iter()
@@ -161,6 +187,19 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         args.lumped_h
             .iter()
             .map(|&h| config(Variant::Galerkin, h, true)),
+    )
+    // (When central differences are galerkin's default, these are the `galerkin` rows.)
+    .chain(
+        args.central_h
+            .iter()
+            .filter(|_| {
+                Variant::Galerkin.default_integrator()
+                    != spm_scene::spec::IntegratorKind::CentralDifference
+            })
+            .map(|&h| Config {
+                central: true,
+                ..config(Variant::Galerkin, h, false)
+            }),
     )
     .collect();
     for &c in &configs {
@@ -182,28 +221,34 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "Scene: the embedded default (box [0,7]³, λ = μ = ρ = 1, the triangle load of eqs. \
          42–43 on the unit square at the centre of the free face x3 = 0, transmitting other \
          faces), with `formulation.variant`, `kernel.h_over_dx` and `lattice.n` as listed and \
-         every other option at the variant's default: `paper` with the filter α = 0.1 and \
-         eq. (38) de-convolution, `galerkin` without filter, receivers interpolated, the \
-         reciprocal mass γ = {} (docs/galerkin.md); `galerkin (lumped)` is galerkin with \
-         `formulation.reciprocal_mass = 0`. Δt = 0.5 Δt_c, t ∈ [0, 10]. Error: relative L2 of v_z over \
+         every other option at the variant's default: `paper` with the filter α = 0.1, \
+         eq. (38) de-convolution and central differences (eq. 23); `galerkin` without filter, \
+         receivers interpolated, the reciprocal mass γ = {} (docs/galerkin.md) and the \
+         integrator `{}`; `galerkin (lumped)` is galerkin with \
+         `formulation.reciprocal_mass = 0`, `(central differences)` with \
+         `time.integrator = \"central_difference\"`. Δt = 0.5 Δt_c with central differences, \
+         {} Δt_c with generalized-α (ρ_b = 0), Δt_c the integrator's critical step \
+         (2/√max|λ(L/ρ)| and 1.549/√max|λ(L/ρ)|); t ∈ [0, 10]. Error: relative L2 of v_z over \
          t ∈ [0, 6] against Pekeris' closed form. Order: −d log(error)/d log(dx) between \
          consecutive lattices, and the least-squares slope over all of them. Cost: wall \
          seconds on this machine (2 cores, all runs in one process, one after the other), blocks \
          of L, bytes of the operators a run holds (the process's peak memory is in each run's \
          `summary.json` when it runs alone).\n",
-        Variant::Galerkin.default_reciprocal_mass()
+        Variant::Galerkin.default_reciprocal_mass(),
+        Variant::Galerkin.default_integrator().name(),
+        spm_scene::spec::GENERALIZED_ALPHA_SAFETY
     )?;
     writeln!(
         md,
-        "| variant | h/dx | n | centre | x5 | x6 | order centre | order x5 | order x6 | assembly s | s/step | steps | blocks of L | operator MB |"
+        "| variant | h/dx | integrator | n | centre | x5 | x6 | order centre | order x5 | order x6 | assembly s | s/step | steps | blocks of L | operator MB |"
     )?;
     writeln!(
         md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let mut csv = String::from(
-        "variant,h_over_dx,reciprocal_mass,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,assembly_s,\
-         seconds_per_step,steps,blocks,operator_bytes\n",
+        "variant,h_over_dx,reciprocal_mass,integrator,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,\
+         assembly_s,seconds_per_step,steps,blocks,operator_bytes\n",
     );
     let mut orders_md = String::new();
     for &c in &configs {
@@ -223,9 +268,10 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             let step = s.wall_seconds.stepping / s.steps as f64;
             writeln!(
                 md,
-                "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
+                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
                 c.label(),
                 c.h,
+                c.integrator(),
                 r.n,
                 err(s, "centre"),
                 err(s, "x5"),
@@ -241,7 +287,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             )?;
             writeln!(
                 csv,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 c.variant.name(),
                 c.h,
                 if c.lumped {
@@ -249,6 +295,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 } else {
                     c.variant.default_reciprocal_mass()
                 },
+                c.integrator(),
                 r.n,
                 s.particles,
                 err(s, "centre"),
@@ -366,7 +413,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
          unknowns, eigenvalues with |Im λ| > 1e-8 max|λ|, with Re λ > 1e-8 max|λ|, with \
          |λ| < 1e-8 max|λ| (the six rigid motions are the only exact ones), the largest \
          growth rate max Re √λ; then, with the default faces (dashpots), the spectral radius \
-         of one central-difference step at Δt = 0.5 Δt_c without filter and with the \
+         of one step of the setup's integrator at its Δt without filter and with the \
          variant's default filter (paper α = 0.1, galerkin none), and the largest Re s of the \
          damped system ü + C u̇ = A u (docs/spectra). A radius of exactly 1 is the rigid \
          translation that dashpots do not hold.\n\n\

@@ -186,6 +186,10 @@ enum Command {
         /// h/dx of galerkin with the lumped mass (`formulation.reciprocal_mass = 0`).
         #[arg(long, value_delimiter = ',', default_value = "0.7")]
         lumped_h: Vec<f64>,
+        /// h/dx of galerkin with central differences (`time.integrator =
+        /// "central_difference"`), when that is not galerkin's default integrator.
+        #[arg(long, value_delimiter = ',', default_value = "0.7")]
+        central_h: Vec<f64>,
     },
     /// Spectra of a scene's operator L/ρ: extreme eigenvalue (Arnoldi), critical step, the
     /// full spectrum and the amplification factor of one step for small scenes.
@@ -409,6 +413,7 @@ where
             paper_h,
             galerkin_h,
             lumped_h,
+            central_h,
         } => compare::compare(&compare::CompareArgs {
             out,
             runs,
@@ -416,6 +421,7 @@ where
             paper_h,
             galerkin_h,
             lumped_h,
+            central_h,
         }),
         Command::Export {
             scene,

@@ -15,6 +15,9 @@ use std::path::Path;
 pub const DENSE_LIMIT: usize = 3000;
 /// Unknowns (3N) up to which the amplification factor of a full step is computed (dense, 6N).
 pub const AMPLIFICATION_LIMIT: usize = 1500;
+/// The same limit on the state of a generalized-α step (dense, 9N or 12N with dashpots): a
+/// 7³ lattice with dashpots (4116) fits.
+pub const ALPHA_AMPLIFICATION_STATE_LIMIT: usize = 4200;
 
 /// Everything `spm spectrum` reports.
 #[derive(serde::Serialize)]
@@ -61,7 +64,8 @@ pub fn spectrum(
     let ex = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
     let ((re, im), dim) = (ex.eigenvalue, ex.dimension);
     let lambda = re.hypot(im);
-    let dt_c = 2.0 / lambda.sqrt();
+    let scheme = spm_run::scheme_of(spec);
+    let dt_c = scheme.critical_omega() / lambda.sqrt();
     let dt = match spec.time.dt {
         DtSpec::Auto(_) => spec.time.safety * dt_c,
         DtSpec::Fixed(dt) => dt,
@@ -85,7 +89,26 @@ pub fn spectrum(
         full = Some(v);
     }
     let mut amp = None;
-    if n <= AMPLIFICATION_LIMIT {
+    // Generalized-α's state is 3 or 4 levels wide (central differences' 2): the same dense
+    // size limit on the state.
+    let levels = match scheme {
+        spm_run::Scheme::CentralDifference => 2,
+        _ if ops.dashpot.is_some() => 4,
+        _ => 3,
+    };
+    if let spm_run::Scheme::GeneralizedAlpha { rho_b } = scheme {
+        if levels * n <= ALPHA_AMPLIFICATION_STATE_LIMIT {
+            let g = spm_run::spectrum::alpha_amplification_eigenvalues(
+                &ops.system,
+                rho,
+                dt,
+                ops.dashpot.as_deref(),
+                rho_b,
+            );
+            report.amplification_spectral_radius = Some(radius(&g));
+            amp = Some(g);
+        }
+    } else if n <= AMPLIFICATION_LIMIT {
         let g = amplification_eigenvalues(
             &ops.system,
             rho,
@@ -99,10 +122,10 @@ pub fn spectrum(
             report.amplification_spectral_radius_no_filter = Some(radius(&g0));
         }
         amp = Some(g);
-        if ops.dashpot.is_some() {
-            let d = spm_run::spectrum::damped_eigenvalues(&ops.system, rho, ops.dashpot.as_deref());
-            report.damped_max_real = Some(d.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max));
-        }
+    }
+    if n <= AMPLIFICATION_LIMIT && ops.dashpot.is_some() {
+        let d = spm_run::spectrum::damped_eigenvalues(&ops.system, rho, ops.dashpot.as_deref());
+        report.damped_max_real = Some(d.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max));
     }
     if let Some(dir) = out {
         std::fs::create_dir_all(dir)?;

@@ -24,7 +24,7 @@ use serde::Serialize;
 use spm_assembly::{assemble_run, available_memory, AssemblyParams, LocalContext};
 use spm_core::{Par, Real, StepMatrix, Storage};
 use spm_scene::spec::SceneSpec;
-use spm_time::{CentralDifference, SecondOrderSystem};
+use spm_time::{Integrator, SecondOrderSystem};
 use std::path::Path;
 use std::time::Instant;
 
@@ -483,7 +483,7 @@ fn measure_lattice(
 /// step / mat-vec compares like with like on a machine whose bandwidth varies from one
 /// moment to the next.
 fn step_time(sys: &OperatorSystem, dt: f64, steps: usize) -> f64 {
-    let mut cd = CentralDifference::new(dt, sys.dofs());
+    let mut cd = Integrator::central_difference(dt, sys.dofs());
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let mut s = cd.start(sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);

@@ -10,7 +10,7 @@ use spm_assembly::{assemble_run, AssemblyParams, LocalContext};
 use spm_core::Par;
 use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use spm_store::{key_of, Store};
-use spm_time::{CentralDifference, SecondOrderSystem};
+use spm_time::{Integrator, SecondOrderSystem};
 use std::path::Path;
 use std::time::Instant;
 
@@ -135,7 +135,7 @@ pub fn case_timings(
             })
             .collect();
         let sys = OperatorSystem::new(&ops, rho, &cases, spec.filter.levels, par);
-        let mut cd = CentralDifference::new(dt, sys.dofs());
+        let mut cd = Integrator::central_difference(dt, sys.dofs());
         let mut best = f64::INFINITY;
         for _ in 0..3 {
             let mut s = cd.start(&sys, vec![0.0; sys.dofs()], &vec![0.0; sys.dofs()]);

@@ -1,4 +1,5 @@
-//! The critical step of central differences, Δt_c = 2/sqrt(max |λ(A)|), A = L/ρ, from power
+//! The critical step Δt_c = Ω_crit/sqrt(max |λ(A)|), A = L/ρ (Ω_crit = 2 for central
+//! differences, [`spm_time::Scheme::critical_omega`] for generalized-α), from power
 //! iteration (the spectra tools go further), with Gershgorin's bound as a check.
 
 use spm_core::{BlockCsr, Par, SplitMix64};
@@ -10,11 +11,19 @@ pub struct Critical {
     pub lambda_max_abs: f64,
     /// Gershgorin's upper bound max_r Σ_c |A_rc|.
     pub gershgorin: f64,
-    /// 2/sqrt(lambda_max_abs).
+    /// 2/sqrt(lambda_max_abs): central differences' (see [`Critical::for_scheme`]).
     pub dt_critical: f64,
     pub iterations: usize,
     /// Relative change of the estimate over the last window.
     pub relative_change: f64,
+}
+
+impl Critical {
+    /// The same estimate with `dt_critical` = Ω_crit(scheme)/sqrt(lambda_max_abs).
+    pub fn for_scheme(mut self, scheme: spm_time::Scheme) -> Self {
+        self.dt_critical *= scheme.critical_omega() / 2.0;
+        self
+    }
 }
 
 /// Power iteration on A = L/ρ from a fixed pseudo-random start (deterministic). The growth

@@ -4,6 +4,10 @@
 //! negative semi-definite. The paper's L is not symmetric, so E is tracked, not expected to
 //! be conserved. With `galerkin`'s reciprocal mass the mass is ρ V P⁻¹ V (P = V − γ dx² D,
 //! solved by conjugate gradients), the matrix for which the same E is the invariant.
+//!
+//! With generalized-α the log is the energy of the level itself,
+//! Eⁿ⁺¹ = ½ Σ m (vⁿ⁺¹)² − ½ Σ m uⁿ⁺¹ (A uⁿ⁺¹), which that scheme dissipates (by design, at
+//! the top of the spectrum), so it is not conserved even for a symmetric M A.
 
 use crate::recorder::Sink;
 use crate::{EnergySummary, RunError};
@@ -70,8 +74,9 @@ impl EnergyLog {
         (step - 1) % self.every == 0
     }
 
-    /// After the step to n + 1 = `s.step` (s.u_prev = uⁿ, s.u = uⁿ⁺¹), with `work` = A uⁿ,
-    /// for case q of k (dof-major).
+    /// After the step to n + 1 = `s.step` (s.u_prev = uⁿ, s.u = uⁿ⁺¹), for case q of k
+    /// (dof-major): central differences (`s.v` empty) with `work` = A uⁿ, generalized-α with
+    /// `work` = A uⁿ⁺¹.
     pub(crate) fn sample(
         &mut self,
         work: &[f64],
@@ -81,11 +86,19 @@ impl EnergyLog {
         q: usize,
     ) -> Result<(), RunError> {
         let (mut kin, mut pot) = (0.0, 0.0);
+        let levels = s.v.is_empty();
+        let vel = |j: usize| {
+            if levels {
+                (s.u[j] - s.u_prev[j]) / dt
+            } else {
+                s.v[j]
+            }
+        };
         match &self.reciprocal {
             None => {
                 for (i, &m) in self.mass.iter().enumerate() {
                     let j = i * k + q;
-                    let v = (s.u[j] - s.u_prev[j]) / dt;
+                    let v = vel(j);
                     kin += 0.5 * m * v * v;
                     pot -= 0.5 * m * s.u[j] * work[j];
                 }
@@ -94,7 +107,7 @@ impl EnergyLog {
                 // M = ρ V P⁻¹ V: kinetic ½ (Mv)·v, potential ½ uⁿ⁺¹·K uⁿ = −½ uⁿ⁺¹·M A uⁿ.
                 let n = self.mass.len();
                 let pick = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..n).map(f).collect() };
-                let v = pick(&|i| (s.u[i * k + q] - s.u_prev[i * k + q]) / dt);
+                let v = pick(&|i| vel(i * k + q));
                 let au = pick(&|i| work[i * k + q]);
                 let mv = r.mass_solve(vol, &pick(&|i| self.mass[i] * v[i]));
                 let mau = r.mass_solve(vol, &pick(&|i| self.mass[i] * au[i]));
@@ -104,7 +117,7 @@ impl EnergyLog {
                 }
             }
         }
-        let t = (s.step as f64 - 0.5) * dt;
+        let t = (s.step as f64 - if levels { 0.5 } else { 0.0 }) * dt;
         self.totals.push(kin + pot);
         self.sink
             .line(&format!("{t:e},{kin:e},{pot:e},{:e}", kin + pot))

@@ -36,7 +36,8 @@ use spm_core::Par;
 use spm_scene::spec::DeconvolutionMethod;
 use spm_scene::spec::{snap_receivers, DtSpec, ReferenceKind, SceneSpec};
 use spm_scene::SceneError;
-use spm_time::{CentralDifference, SecondOrderSystem, StepError};
+pub use spm_time::Scheme;
+use spm_time::{Integrator, SecondOrderSystem, StepError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -61,14 +62,17 @@ pub enum RunError {
     },
     /// Δt above the critical step.
     #[error(
-        "time.dt = {dt:e} is above the critical step {dt_critical:e} of central differences \
-         (2/sqrt(max|eig(L/rho)|), max|eig| = {lambda:e}); use time.dt = \"auto\" or a smaller \
-         step, or set time.allow_unstable = true to run it anyway"
+        "time.dt = {dt:e} is above the critical step {dt_critical:e} of {integrator} \
+         (Omega_crit/sqrt(max|eig(L/rho)|), Omega_crit = {omega_crit}, max|eig| = {lambda:e}); \
+         use time.dt = \"auto\" or a smaller step, or set time.allow_unstable = true to run \
+         it anyway"
     )]
     Unstable {
         dt: f64,
         dt_critical: f64,
         lambda: f64,
+        integrator: &'static str,
+        omega_crit: f64,
     },
     /// The state became non-finite or exploded.
     #[error(
@@ -373,8 +377,9 @@ fn galerkin_axis_dispersion(
     h_over_dx: f64,
 ) -> (String, Option<(f64, f64)>) {
     use spm_scene::spec::Basis;
-    const MEASURED: [(Basis, f64, f64, f64, f64); 5] = [
+    const MEASURED: [(Basis, f64, f64, f64, f64); 6] = [
         (Basis::Linear, 0.6, 0.0, 0.9721, 0.8958),
+        (Basis::Linear, 0.65, 0.13, 1.0054, 0.9915),
         (Basis::Linear, 0.7, 0.0, 0.9601, 0.8588),
         (Basis::Linear, 0.7, 0.13, 0.9973, 0.9640),
         (Basis::Linear, 1.0, 0.0, 0.9020, 0.6691),
@@ -389,16 +394,23 @@ fn galerkin_axis_dispersion(
         },
         f.reciprocal_mass
     );
+    let phase = |r: f64| {
+        format!(
+            "{:.1} % {}",
+            100.0 * (1.0 - r).abs(),
+            if r < 1.0 { "slow" } else { "fast" }
+        )
+    };
     match MEASURED
         .iter()
         .find(|m| m.0 == f.basis && m.1 == h_over_dx && m.2 == f.reciprocal_mass && f.subcells == 2)
     {
         Some(&(_, _, _, at8, at4)) => (
             format!(
-                "{setup} is {:.1} % slow at 8 and {:.1} % at 4 points per wavelength along a \
-                 lattice axis (docs/galerkin.md)",
-                100.0 * (1.0 - at8),
-                100.0 * (1.0 - at4)
+                "{setup} is {} at 8 and {} at 4 points per wavelength along a lattice axis \
+                 (docs/galerkin.md)",
+                phase(at8),
+                phase(at4)
             ),
             Some((at8, at4)),
         ),
@@ -638,12 +650,25 @@ struct Checkpoint {
     step: u64,
     u_prev: Vec<f64>,
     u: Vec<f64>,
+    /// Generalized-α's v and a (empty with central differences).
+    v: Vec<f64>,
+    a: Vec<f64>,
     recorders: Vec<recorder::RecorderState>,
     energy: Vec<Option<energy::EnergyState>>,
 }
 
 fn scene_hash(spec: &SceneSpec) -> [u8; 32] {
     *blake3::hash(spec.to_toml().as_bytes()).as_bytes()
+}
+
+/// The integrator of a scene (`time.integrator`, `time.rho_b`).
+pub fn scheme_of(spec: &SceneSpec) -> Scheme {
+    match spec.time.integrator {
+        spm_scene::spec::IntegratorKind::CentralDifference => Scheme::CentralDifference,
+        spm_scene::spec::IntegratorKind::GeneralizedAlpha => Scheme::GeneralizedAlpha {
+            rho_b: spec.time.rho_b.unwrap_or(0.0),
+        },
+    }
 }
 
 /// The file name of a run's checkpoint.
@@ -724,7 +749,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let k = cases_specs.len();
 
     let t1 = Instant::now();
-    let crit = critical::critical_step(&ops.system, material.rho, 1e-4, 400, opts.par);
+    let scheme = scheme_of(spec);
+    let crit =
+        critical::critical_step(&ops.system, material.rho, 1e-4, 400, opts.par).for_scheme(scheme);
     wall.critical_step = t1.elapsed().as_secs_f64();
     let dt = match spec.time.dt {
         DtSpec::Auto(_) => spec.time.safety * crit.dt_critical,
@@ -735,6 +762,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             dt,
             dt_critical: crit.dt_critical,
             lambda: crit.lambda_max_abs,
+            integrator: spec.time.integrator.name(),
+            omega_crit: scheme.critical_omega(),
         });
     }
     if !dt.is_finite() {
@@ -994,10 +1023,13 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let n = sys.dofs();
     let t2 = Instant::now();
     let bar = progress_bar(steps, opts.quiet);
-    let mut cd = CentralDifference::new(dt, n);
+    let mut cd = Integrator::new(scheme, dt, n);
     let (mut state, first) = match resume {
         Some(ck) => {
-            if ck.u.len() != n || ck.u_prev.len() != n {
+            let ga = scheme != Scheme::CentralDifference;
+            let rates = if ga { n } else { 0 };
+            if ck.u.len() != n || ck.u_prev.len() != n || ck.v.len() != rates || ck.a.len() != rates
+            {
                 return Err(RunError::Input {
                     key: "--resume".into(),
                     message: "the checkpoint's state does not fit the scene".into(),
@@ -1008,6 +1040,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 spm_time::State {
                     u_prev: ck.u_prev,
                     u: ck.u,
+                    v: ck.v,
+                    a: ck.a,
                     t: step as f64 * dt,
                     step,
                 },
@@ -1081,7 +1115,15 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             .iter()
             .any(|c| c.energy.as_ref().is_some_and(|e| e.due(state.step)))
         {
-            sys.apply(&state.u_prev, &mut work);
+            // Central differences' energy pairs uⁿ⁺¹ with A uⁿ, generalized-α's A uⁿ⁺¹.
+            sys.apply(
+                if state.v.is_empty() {
+                    &state.u_prev
+                } else {
+                    &state.u
+                },
+                &mut work,
+            );
             for (q, c) in cases.iter_mut().enumerate() {
                 if let Some(e) = c.energy.as_mut() {
                     if e.due(state.step) {
@@ -1103,6 +1145,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 step: state.step,
                 u_prev: state.u_prev.clone(),
                 u: state.u.clone(),
+                v: state.v.clone(),
+                a: state.a.clone(),
                 recorders: cases.iter().map(|c| c.rec.state()).collect(),
                 energy: cases
                     .iter()

@@ -9,7 +9,8 @@
 //!   max Re sqrt(λ) of the undamped scheme's modes e^{st}, s² = λ;
 //! - [`amplification_eigenvalues`]: the eigenvalues of the map (uⁿ, uⁿ⁻¹) → (uⁿ⁺¹, uⁿ) of
 //!   one full step with the dashpots and the filter: the scheme is stable at Δt when their
-//!   largest modulus is ≤ 1.
+//!   largest modulus is ≤ 1; [`alpha_amplification_eigenvalues`] the same for explicit
+//!   generalized-α, state (uⁿ⁻¹, uⁿ, Δt vⁿ, Δt² aⁿ).
 
 use faer::Mat;
 use serde::Serialize;
@@ -185,6 +186,75 @@ pub fn amplification_eigenvalues(
         }
     });
     eigvals(&g)
+}
+
+/// The eigenvalues of one explicit generalized-α step (spm-time's scheme, the central
+/// dashpot velocity) with Δt `dt`, dashpots `c` (per unit mass, 3N) and ρ_b `rho_b`, on the
+/// state (uⁿ⁻¹, uⁿ, Δt vⁿ, Δt² aⁿ): with Â = Δt² A, k = Δt c/2 and the predictor
+/// p = uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ, Δt² aⁿ⁺¹ = (Â uⁿ − α_m Δt² aⁿ − k (p − uⁿ⁻¹)) / (1 − α_m + k β),
+/// uⁿ⁺¹ = p + β Δt² aⁿ⁺¹, Δt vⁿ⁺¹ = Δt vⁿ + (1 − γ) Δt² aⁿ + γ Δt² aⁿ⁺¹. Without dashpots
+/// uⁿ⁻¹ drops out (3 · 3N unknowns); with them 4 · 3N, dense.
+pub fn alpha_amplification_eigenvalues(
+    l: &BlockCsr,
+    rho: f64,
+    dt: f64,
+    c: Option<&[f64]>,
+    rho_b: f64,
+) -> Vec<Eig> {
+    eigvals(&alpha_amplification_matrix(l, rho, dt, c, rho_b))
+}
+
+/// The matrix of [`alpha_amplification_eigenvalues`], block columns (uⁿ, Δt vⁿ, Δt² aⁿ) and,
+/// with dashpots, uⁿ⁻¹.
+pub fn alpha_amplification_matrix(
+    l: &BlockCsr,
+    rho: f64,
+    dt: f64,
+    c: Option<&[f64]>,
+    rho_b: f64,
+) -> Mat<f64> {
+    let (am, beta, gamma) = spm_time::Scheme::GeneralizedAlpha { rho_b }
+        .alpha_parameters()
+        .expect("generalized-α has parameters");
+    let n = 3 * l.nrows();
+    let a = dense_of(l, dt * dt / rho);
+    // Block columns: 0 uⁿ, 1 Δt vⁿ, 2 Δt² aⁿ, 3 uⁿ⁻¹ (with dashpots).
+    let blocks = if c.is_some() { 4 } else { 3 };
+    let m = blocks * n;
+    let mut g = Mat::<f64>::zeros(m, m);
+    for i in 0..n {
+        let k = c.map_or(0.0, |c| 0.5 * dt * c[i]);
+        let d = 1.0 / (1.0 - am + k * beta);
+        // Row of Δt² aⁿ⁺¹ (block 2): d (Â uⁿ − α_m Δt² aⁿ − k (uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ − uⁿ⁻¹)).
+        let mut row = vec![0.0; m];
+        for j in 0..n {
+            row[j] = d * a[(i, j)];
+        }
+        row[i] -= d * k;
+        row[n + i] -= d * k;
+        row[2 * n + i] -= d * (am + k * (0.5 - beta));
+        if blocks == 4 {
+            row[3 * n + i] += d * k;
+        }
+        for j in 0..m {
+            let an = row[j];
+            // uⁿ⁺¹ = uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ + β Δt² aⁿ⁺¹.
+            g[(i, j)] = beta * an;
+            // Δt vⁿ⁺¹ = Δt vⁿ + (1 − γ) Δt² aⁿ + γ Δt² aⁿ⁺¹.
+            g[(n + i, j)] = gamma * an;
+            g[(2 * n + i, j)] = an;
+        }
+        g[(i, i)] += 1.0;
+        g[(i, n + i)] += 1.0;
+        g[(i, 2 * n + i)] += 0.5 - beta;
+        g[(n + i, n + i)] += 1.0;
+        g[(n + i, 2 * n + i)] += 1.0 - gamma;
+        if blocks == 4 {
+            // The new uⁿ⁻¹ is uⁿ.
+            g[(3 * n + i, i)] = 1.0;
+        }
+    }
+    g
 }
 
 /// Tolerances of [`stats`], relative to max|λ|.

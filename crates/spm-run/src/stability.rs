@@ -66,7 +66,8 @@ pub struct Outcome {
     /// max |v| over every receiver and step.
     pub max_abs_v: f64,
     /// Relative spread (max − min)/max of the energy after the load, or its largest
-    /// relative increase between samples with dashpots.
+    /// relative increase between samples with dashpots; with generalized-α its largest
+    /// excess over its value where the check starts.
     pub energy_drift: Option<f64>,
     /// v_z error at `centre` against the reference, when there is one.
     pub centre_error: Option<f64>,
@@ -93,8 +94,19 @@ fn s(x: &str) -> String {
     x.to_string()
 }
 
-/// A free cube (no dashpot, no filter) of `n`³ particles with the Lamb load, no reference.
+/// A free cube (no dashpot, no filter) of `n`³ particles with the Lamb load, no reference,
+/// stepped by central differences (whose energy is an invariant).
 fn free_cube(variant: &str, n: usize) -> Vec<String> {
+    [
+        free_cube_alpha(variant, n),
+        vec![s("time.integrator=central_difference")],
+    ]
+    .concat()
+}
+
+/// [`free_cube`] with the variant's default integrator (generalized-α for galerkin, whose
+/// energy never grows after the load).
+fn free_cube_alpha(variant: &str, n: usize) -> Vec<String> {
     vec![
         format!("formulation.variant={variant}"),
         format!("lattice.n={n}"),
@@ -152,7 +164,8 @@ impl Case {
 
 /// Bounded, with no energy check.
 const BOUNDED: Expect = Expect::Bounded { energy_tol: None };
-/// Bounded, with an energy that never grows after the load (dashpots) to rounding.
+/// Bounded, with an energy that never grows after the load (dashpots) to rounding
+/// (generalized-α: never above its value when the load has stopped acting).
 const NEVER_GROWS: Expect = Expect::Bounded {
     energy_tol: Some(1e-12),
 };
@@ -182,6 +195,24 @@ pub fn cases() -> Vec<Case> {
             "Δt = 1.01 Δt_c (time.allow_unstable), free cube 7³ (galerkin)",
             [
                 free_cube("galerkin", 7),
+                vec![s("time.allow_unstable=true")],
+            ]
+            .concat(),
+            (100_000, 1.01),
+            Expect::Diverges,
+        ),
+        Case::steps(
+            "dt_0.99_alpha",
+            "Δt = 0.99 Δt_c of generalized-α (ρ_b = 0), 10⁵ steps, free cube 7³ (galerkin)",
+            free_cube_alpha("galerkin", 7),
+            (100_000, 0.99),
+            NEVER_GROWS,
+        ),
+        Case::steps(
+            "dt_1.01_alpha",
+            "Δt = 1.01 Δt_c of generalized-α (time.allow_unstable), free cube 7³ (galerkin)",
+            [
+                free_cube_alpha("galerkin", 7),
                 vec![s("time.allow_unstable=true")],
             ]
             .concat(),
@@ -311,8 +342,8 @@ pub fn cases() -> Vec<Case> {
             NEVER_GROWS,
         ),
         Case::plain(
-            "jitter_0.3_galerkin_h0.7",
-            "jitter 30 % at galerkin's default h/dx 0.7 (support too small somewhere)",
+            "jitter_0.3_galerkin_default_h",
+            "jitter 30 % at galerkin's default h/dx 0.65 (support too small somewhere)",
             lamb("galerkin", &["lattice.jitter=0.3", "lattice.seed=1"]),
             Expect::Refused {
                 key: "kernel.h_over_dx",
@@ -450,7 +481,21 @@ fn receivers(dir: &Path, names: &[String]) -> (f64, Vec<Vec<Vec<f64>>>) {
 
 /// The energy after the load: the relative spread (max − min)/max without dashpots, or the
 /// largest relative increase between samples with them.
-fn energy_drift(dir: &Path, t_after: f64, damped: bool) -> Option<f64> {
+/// How the energy after the load is judged.
+#[derive(Clone, Copy, PartialEq)]
+enum EnergyCheck {
+    /// Central differences without dashpots: the relative spread (max − min)/max.
+    Constant,
+    /// Central differences with dashpots: the largest increase between samples over max.
+    NeverGrows,
+    /// Generalized-α: the largest excess over the value where the window starts, over that
+    /// value. Its energy E(uⁿ, vⁿ) is not the scheme's invariant: it wobbles within each
+    /// mode's discrete orbit (by up to 7e-8 of its maximum between samples at 0.99 Δt_c on
+    /// the 7³ free cube) while the dissipation makes it fall (to 0.19 of its start there).
+    NeverAbove,
+}
+
+fn energy_drift(dir: &Path, t_after: f64, check: EnergyCheck) -> Option<f64> {
     let rows = read_csv(&dir.join("energy.csv"));
     let e: Vec<f64> = rows
         .iter()
@@ -461,16 +506,37 @@ fn energy_drift(dir: &Path, t_after: f64, damped: bool) -> Option<f64> {
         return None;
     }
     let max = e.iter().cloned().fold(f64::MIN, f64::max);
-    if damped {
-        Some(
+    match check {
+        EnergyCheck::NeverGrows => Some(
             e.windows(2)
                 .map(|w| (w[1] - w[0]) / max)
                 .fold(f64::MIN, f64::max)
                 .max(0.0),
-        )
-    } else {
-        let min = e.iter().cloned().fold(f64::MAX, f64::min);
-        Some((max - min) / max)
+        ),
+        EnergyCheck::Constant => {
+            let min = e.iter().cloned().fold(f64::MAX, f64::min);
+            Some((max - min) / max)
+        }
+        EnergyCheck::NeverAbove => Some(((max - e[0]) / e[0]).max(0.0)),
+    }
+}
+
+/// Where the energy check starts, and how it judges: central differences conserve their
+/// energy after the load (dashpots only take it away); generalized-α dissipates it, and its
+/// load still acts two steps after it ends (g(tⁿ) enters aⁿ⁺¹, whose (1 − γ) share enters
+/// vⁿ⁺²).
+fn energy_window(spec: &SceneSpec, dt: f64) -> (f64, EnergyCheck) {
+    let damped = spec.boundary.any(spm_scene::spec::FaceType::Transmitting);
+    match spec.time.integrator {
+        spm_scene::spec::IntegratorKind::CentralDifference if damped => {
+            (load_end(spec), EnergyCheck::NeverGrows)
+        }
+        spm_scene::spec::IntegratorKind::CentralDifference => {
+            (load_end(spec), EnergyCheck::Constant)
+        }
+        spm_scene::spec::IntegratorKind::GeneralizedAlpha => {
+            (load_end(spec) + 2.0 * dt, EnergyCheck::NeverAbove)
+        }
     }
 }
 
@@ -553,8 +619,8 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
             if let Ok(s) = &s {
                 o.dt_c_cp_over_dx = s.dt_critical * m.c_p() / p.dx();
                 if spec.output.energy_every > 0 {
-                    let damped = spec.boundary.any(spm_scene::spec::FaceType::Transmitting);
-                    o.energy_drift = energy_drift(dir, load_end(&spec), damped);
+                    let (t, check) = energy_window(&spec, s.dt);
+                    o.energy_drift = energy_drift(dir, t, check);
                 }
             }
             s
@@ -563,7 +629,8 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
             // Δt_c as the run measures it, then the duration of `steps` steps.
             let (_, ops, _) = obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
             let crit =
-                crate::critical::critical_step(&ops.system, m.rho, 1e-4, 400, spm_core::Par::Rayon);
+                crate::critical::critical_step(&ops.system, m.rho, 1e-4, 400, spm_core::Par::Rayon)
+                    .for_scheme(crate::scheme_of(&spec));
             drop(ops);
             let dt = safety * crit.dt_critical;
             o.dt_c_cp_over_dx = crit.dt_critical * m.c_p() / p.dx();
@@ -593,7 +660,8 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
             let spec = parse(&sets)?;
             let s = run(&spec, &opts(dir));
             if s.is_ok() && spec.output.energy_every > 0 {
-                o.energy_drift = energy_drift(dir, load_end(&spec), false);
+                let (t, check) = energy_window(&spec, dt);
+                o.energy_drift = energy_drift(dir, t, check);
             }
             s
         }

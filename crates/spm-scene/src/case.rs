@@ -164,14 +164,48 @@ pub struct TimeSection {
     /// `"auto"` (default) or a step in the scene's time unit.
     #[serde(default)]
     pub dt: DtSpec,
-    /// Δt = safety · Δt_c when `dt = "auto"`. Default 0.5: the paper's formulation has
-    /// complex eigenvalues, and with its filter (α = 0.1) a prototype stayed bounded to
-    /// t = 200 at 0.5 Δt_c but not near Δt_c (FORMULATION.md).
+    /// Δt = safety · Δt_c when `dt = "auto"` (Δt_c of the scene's integrator). Default 0.5
+    /// with central differences: the paper's formulation has complex eigenvalues, and with
+    /// its filter (α = 0.1) a prototype stayed bounded to t = 200 at 0.5 Δt_c but not near
+    /// Δt_c (FORMULATION.md). With generalized-α [`GENERALIZED_ALPHA_SAFETY`].
     #[serde(default = "default_safety")]
     pub safety: f64,
     /// Run even when Δt > Δt_c (to study instability); default false: refused.
     #[serde(default)]
     pub allow_unstable: bool,
+    /// The time-stepping scheme; its default is the formulation's
+    /// ([`crate::spec::Variant::default_integrator`]).
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// `generalized_alpha` only: the spectral radius ρ_b ∈ [0, 1) at the bifurcation
+    /// frequency (0: the most dissipation of the top of the spectrum, filled in when left
+    /// out; → 1: none). Refused with `central_difference`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho_b: Option<f64>,
+}
+
+/// `time.integrator`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Central differences, the paper's eq. (23): second order, non-dissipative,
+    /// Δt_c = 2/ω_max.
+    #[default]
+    CentralDifference,
+    /// Explicit generalized-α (Hulbert & Chung 1996): second order, one mat-vec per step,
+    /// damps the top of the spectrum by `time.rho_b`; Δt_c = Ω_crit(ρ_b)/ω_max
+    /// (1.549/ω_max at ρ_b = 0). Not with the paper's filter (`filter.alpha` must be 0).
+    GeneralizedAlpha,
+}
+
+impl IntegratorKind {
+    /// The scene-file word.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::CentralDifference => "central_difference",
+            IntegratorKind::GeneralizedAlpha => "generalized_alpha",
+        }
+    }
 }
 
 fn default_duration() -> f64 {
@@ -181,6 +215,12 @@ fn default_safety() -> f64 {
     0.5
 }
 
+/// The default `time.safety` of `generalized_alpha`: 0.65, which puts the top of the
+/// spectrum at Ω = ω_max Δt ≈ 1 (0.65 · 1.549 at ρ_b = 0), where ρ_b = 0 damps it by 0.82 per
+/// step. On the Lamb scene (galerkin, h/dx 0.65) 0.65 was better than 0.5 at 15³, 22³ and
+/// 29³ and no worse than 0.8 / 0.9 but at 15³ (docs/galerkin.md).
+pub const GENERALIZED_ALPHA_SAFETY: f64 = 0.65;
+
 impl Default for TimeSection {
     fn default() -> Self {
         Self {
@@ -188,6 +228,8 @@ impl Default for TimeSection {
             dt: DtSpec::default(),
             safety: default_safety(),
             allow_unstable: false,
+            integrator: IntegratorKind::default(),
+            rho_b: None,
         }
     }
 }
@@ -652,6 +694,40 @@ impl SceneSpec {
                     "time.safety",
                     t.safety,
                     "a finite number > 0 (fraction of the critical step)",
+                ));
+            }
+            match (t.integrator, t.rho_b) {
+                (IntegratorKind::CentralDifference, Some(r)) => {
+                    return Err(SceneError::invalid(
+                        "time.rho_b",
+                        r,
+                        "no value with time.integrator = \"central_difference\" (ρ_b is the \
+                         dissipation of \"generalized_alpha\"; central differences have none)",
+                    ));
+                }
+                (IntegratorKind::GeneralizedAlpha, Some(r)) if !(0.0..1.0).contains(&r) => {
+                    return Err(SceneError::invalid(
+                        "time.rho_b",
+                        r,
+                        "a number in [0, 1) (at 1, α_m = 1/2 leaves a root -1 of the \
+                         amplification at every frequency, which a dashpot turns into growth; \
+                         use time.integrator = \"central_difference\" for no dissipation)",
+                    ));
+                }
+                _ => {}
+            }
+            // (An α outside [0, 1] is reported by the filter's own check.)
+            let alpha = self.filter.alpha;
+            if t.integrator == IntegratorKind::GeneralizedAlpha
+                && alpha != 0.0
+                && (0.0..=1.0).contains(&alpha)
+            {
+                return Err(SceneError::invalid(
+                    "filter.alpha",
+                    self.filter.alpha,
+                    "0 with time.integrator = \"generalized_alpha\" (the paper's filter, eq. 35, \
+                     smooths the displacement levels of central differences; generalized-α \
+                     damps the top of the spectrum itself, by time.rho_b)",
                 ));
             }
             let m = self.output.checkpoint_minutes;

@@ -314,19 +314,32 @@ impl Variant {
         }
     }
 
+    /// The default of `time.integrator`: central differences (eq. 23) for the paper's
+    /// operator; explicit generalized-α (ρ_b = 0) for `galerkin`, whose real spectrum needs no
+    /// filter but whose top frequency, excited by the load's sharp edges, rings under the
+    /// non-dissipative central differences: damping it in time lowered the Lamb error at
+    /// every receiver and lattice of docs/galerkin/README.md but x5 at 22³ (equal to 0.001).
+    pub fn default_integrator(self) -> crate::case::IntegratorKind {
+        match self {
+            Variant::Paper | Variant::Difference => crate::case::IntegratorKind::CentralDifference,
+            Variant::Galerkin => crate::case::IntegratorKind::GeneralizedAlpha,
+        }
+    }
+
     /// The default of `kernel.h_over_dx`: 1 for the paper's operator (the smallest h whose
-    /// support reaches the second neighbours), 0.7 for `galerkin` with its default linear
-    /// basis (docs/galerkin.md: the smallest measured error at 15³ to 43³; 0.6 is the
-    /// smallest that covers every point by four non-coplanar particles).
+    /// support reaches the second neighbours), 0.65 for `galerkin` with its default linear
+    /// basis and generalized-α (docs/galerkin.md: lower Lamb errors than 0.7 at every
+    /// receiver and lattice 15³–43³; 0.6 is the smallest that covers every point by four
+    /// non-coplanar particles).
     pub fn default_h_over_dx(self) -> f64 {
         match self {
             Variant::Paper | Variant::Difference => 1.0,
-            Variant::Galerkin => 0.7,
+            Variant::Galerkin => 0.65,
         }
     }
 
     /// The default of `formulation.reciprocal_mass`: γ = 0.13 for `galerkin` (it cancels the
-    /// leading phase lag of the lumped mass at the default h/dx 0.7 and halves the Lamb error
+    /// leading phase lag of the lumped mass at h/dx 0.7 (and nearly at 0.65) and halves the Lamb error
     /// at 15³, docs/galerkin.md), 0 for the paper's operator (which has no such option).
     pub fn default_reciprocal_mass(self) -> f64 {
         match self {
@@ -912,10 +925,13 @@ impl SceneSpec {
     }
 }
 
-/// Fills `kernel.h_over_dx`, `filter.alpha`, `deconvolution.method` and (for `galerkin`)
-/// `formulation.reciprocal_mass`, when the scene leaves them out, with the defaults of its
-/// `formulation.variant` ([`Variant::default_h_over_dx`], [`Variant::default_filter_alpha`],
-/// [`Variant::default_deconvolution`], [`Variant::default_reciprocal_mass`]), so that
+/// Fills `kernel.h_over_dx`, `filter.alpha`, `deconvolution.method`, `time.integrator` and
+/// (for `galerkin`) `formulation.reciprocal_mass`, when the scene leaves them out, with the
+/// defaults of its `formulation.variant` ([`Variant::default_h_over_dx`],
+/// [`Variant::default_filter_alpha`], [`Variant::default_deconvolution`],
+/// [`Variant::default_integrator`], [`Variant::default_reciprocal_mass`]), and `time.rho_b`
+/// and `time.safety` of `generalized_alpha` (0 and [`crate::case::GENERALIZED_ALPHA_SAFETY`]),
+/// so that
 /// switching the variant alone switches to that formulation's documented setup. An unknown variant is left for deserialisation to report.
 fn fill_variant_defaults(table: &mut toml::Table) {
     let variant = match table
@@ -952,6 +968,17 @@ fn fill_variant_defaults(table: &mut toml::Table) {
                 .or_insert(toml::Value::Float(variant.default_reciprocal_mass()));
             table.insert("formulation".into(), toml::Value::Table(f));
         }
+    }
+    if let Some(mut t) = section(table, "time") {
+        let word = toml::Value::try_from(variant.default_integrator())
+            .expect("a unit variant serialises to its word");
+        let ga = t.entry("integrator").or_insert(word).as_str() == Some("generalized_alpha");
+        if ga {
+            t.entry("rho_b").or_insert(toml::Value::Float(0.0));
+            t.entry("safety")
+                .or_insert(toml::Value::Float(crate::case::GENERALIZED_ALPHA_SAFETY));
+        }
+        table.insert("time".into(), toml::Value::Table(t));
     }
     if let Some(mut d) = section(table, "deconvolution") {
         let method = toml::Value::try_from(variant.default_deconvolution())
