@@ -113,34 +113,40 @@ fn the_amplification_matrix_is_the_step_and_its_radius_obeys_the_critical_step()
         let dt = 0.9 * dt_c;
         // G applied to a state = one step of the integrator from that state (to rounding:
         // the same operations in another order).
-        let g = alpha_amplification_matrix(&ops.system, rho, dt, c, rho_b);
-        assert_eq!(g.nrows(), 4 * n);
+        let (g, damped) = alpha_amplification_matrix(&ops.system, rho, dt, c, rho_b);
+        let m = 3 * n + damped.len();
+        assert_eq!(g.nrows(), m);
+        assert!(!damped.is_empty() && damped.len() < n);
         let sys = Free {
             l: &ops.system,
             inv_rho: 1.0 / rho,
             c,
         };
         let mut rng = spm::core::SplitMix64::new(7);
-        let x: Vec<f64> = (0..4 * n).map(|_| rng.next_symmetric()).collect();
+        let x: Vec<f64> = (0..m).map(|_| rng.next_symmetric()).collect();
         let mut it = Integrator::new(s, dt, n);
         let mut st = it.start(&sys, vec![0.0; n], &vec![0.0; n]);
         st.u = x[..n].to_vec();
         st.v = x[n..2 * n].iter().map(|v| v / dt).collect();
         st.a = x[2 * n..3 * n].iter().map(|a| a / (dt * dt)).collect();
-        st.u_prev = x[3 * n..].to_vec();
+        // uⁿ⁻¹ matters only where there is a dashpot: elsewhere any value gives the same step.
+        st.u_prev = (0..n).map(|_| rng.next_symmetric()).collect();
+        for (q, &i) in damped.iter().enumerate() {
+            st.u_prev[i] = x[3 * n + q];
+        }
         it.step(&sys, &mut st).unwrap();
-        let gx: Vec<f64> = (0..4 * n)
-            .map(|i| (0..4 * n).map(|j| g[(i, j)] * x[j]).sum())
+        let gx: Vec<f64> = (0..m)
+            .map(|i| (0..m).map(|j| g[(i, j)] * x[j]).sum())
             .collect();
         let stepped: Vec<f64> =
             st.u.iter()
                 .copied()
                 .chain(st.v.iter().map(|v| v * dt))
                 .chain(st.a.iter().map(|a| a * dt * dt))
-                .chain(st.u_prev.iter().copied())
+                .chain(damped.iter().map(|&i| st.u_prev[i]))
                 .collect();
         let scale = gx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        for i in 0..4 * n {
+        for i in 0..m {
             assert!(
                 (gx[i] - stepped[i]).abs() <= 1e-12 * scale,
                 "ρ_b {rho_b}, entry {i}: G x = {} against the step's {}",

@@ -181,10 +181,10 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1.0,1.2")]
         paper_h: Vec<f64>,
         /// h/dx of galerkin (its default reciprocal mass).
-        #[arg(long, value_delimiter = ',', default_value = "0.7,1.0,1.2")]
+        #[arg(long, value_delimiter = ',', default_value = "0.65,1.0,1.2")]
         galerkin_h: Vec<f64>,
         /// h/dx of galerkin with the lumped mass (`formulation.reciprocal_mass = 0`).
-        #[arg(long, value_delimiter = ',', default_value = "0.7")]
+        #[arg(long, value_delimiter = ',', default_value = "0.65")]
         lumped_h: Vec<f64>,
         /// h/dx of galerkin with central differences (`time.integrator =
         /// "central_difference"`), when that is not galerkin's default integrator.

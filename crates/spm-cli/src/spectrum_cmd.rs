@@ -15,8 +15,8 @@ use std::path::Path;
 pub const DENSE_LIMIT: usize = 3000;
 /// Unknowns (3N) up to which the amplification factor of a full step is computed (dense, 6N).
 pub const AMPLIFICATION_LIMIT: usize = 1500;
-/// The same limit on the state of a generalized-α step (dense, 9N or 12N with dashpots): a
-/// 7³ lattice with dashpots (4116) fits.
+/// The same limit on the state of a generalized-α step (dense, 9N + the damped unknowns): a
+/// 7³ lattice with the default dashpots fits.
 pub const ALPHA_AMPLIFICATION_STATE_LIMIT: usize = 4200;
 
 /// Everything `spm spectrum` reports.
@@ -89,15 +89,13 @@ pub fn spectrum(
         full = Some(v);
     }
     let mut amp = None;
-    // Generalized-α's state is 3 or 4 levels wide (central differences' 2): the same dense
-    // size limit on the state.
-    let levels = match scheme {
-        spm_run::Scheme::CentralDifference => 2,
-        _ if ops.dashpot.is_some() => 4,
-        _ => 3,
-    };
+    // Generalized-α's state is u, Δt v, Δt² a and the damped unknowns' u⁻.
     if let spm_run::Scheme::GeneralizedAlpha { rho_b } = scheme {
-        if levels * n <= ALPHA_AMPLIFICATION_STATE_LIMIT {
+        let damped = ops
+            .dashpot
+            .as_ref()
+            .map_or(0, |c| c.iter().filter(|&&c| c > 0.0).count());
+        if 3 * n + damped <= ALPHA_AMPLIFICATION_STATE_LIMIT {
             let g = spm_run::spectrum::alpha_amplification_eigenvalues(
                 &ops.system,
                 rho,

@@ -79,8 +79,11 @@ pub fn stability(out: &Path, runs: &Path, only: &[String]) -> Result<()> {
          what it expects and the table says whether it did. Columns: particles, steps run (for \
          a diverged run: the step it stopped at), Δt/Δt_c, Δt_c·c_p/dx (how the automatic \
          step follows the P speed), max |v| over the receivers, the energy drift after the \
-         load (free faces: relative spread (max − min)/max of the discrete energy; dashpots: \
-         its largest relative increase between samples), the v_z error at the centre where \
+         load (central differences, free faces: relative spread (max − min)/max of the \
+         discrete energy; with dashpots: its largest relative increase between samples; \
+         generalized-α, galerkin's default integrator: its largest excess over its value two \
+         steps after the load, which this dissipative scheme must not exceed), the v_z error \
+         at the centre where \
          the Lamb reference applies (in brackets: that of the raw particle series, where the \
          receivers are de-convolved by eq. (38) or interpolated), and for the scaled cases the largest deviation of the \
          dimensionless receivers (t/s, u/s, v) from the unscaled run's, relative to each \

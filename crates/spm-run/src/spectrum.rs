@@ -190,10 +190,14 @@ pub fn amplification_eigenvalues(
 
 /// The eigenvalues of one explicit generalized-α step (spm-time's scheme, the central
 /// dashpot velocity) with Δt `dt`, dashpots `c` (per unit mass, 3N) and ρ_b `rho_b`, on the
-/// state (uⁿ⁻¹, uⁿ, Δt vⁿ, Δt² aⁿ): with Â = Δt² A, k = Δt c/2 and the predictor
-/// p = uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ, Δt² aⁿ⁺¹ = (Â uⁿ − α_m Δt² aⁿ − k (p − uⁿ⁻¹)) / (1 − α_m + k β),
-/// uⁿ⁺¹ = p + β Δt² aⁿ⁺¹, Δt vⁿ⁺¹ = Δt vⁿ + (1 − γ) Δt² aⁿ + γ Δt² aⁿ⁺¹. Without dashpots
-/// uⁿ⁻¹ drops out (3 · 3N unknowns); with them 4 · 3N, dense.
+/// state (uⁿ, Δt vⁿ, Δt² aⁿ, uⁿ⁻¹ of the damped unknowns): with Â = Δt² A, k = Δt c/2 and the
+/// predictor p = uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ,
+/// Δt² aⁿ⁺¹ = (Â uⁿ − α_m Δt² aⁿ − k (p − uⁿ⁻¹)) / (1 − α_m + k β), uⁿ⁺¹ = p + β Δt² aⁿ⁺¹,
+/// Δt vⁿ⁺¹ = Δt vⁿ + (1 − γ) Δt² aⁿ + γ Δt² aⁿ⁺¹. uⁿ⁻¹ enters only where c > 0; the
+/// uⁿ⁻¹ of every other unknown is forgotten after one step and contributes an exact
+/// eigenvalue 0, appended without the dense solve (keeping those coordinates made the
+/// dense QR crawl on their repeated zero: over 10 min at 7³, h/dx 1.2). Dense, 9N + the
+/// damped unknowns.
 pub fn alpha_amplification_eigenvalues(
     l: &BlockCsr,
     rho: f64,
@@ -201,43 +205,54 @@ pub fn alpha_amplification_eigenvalues(
     c: Option<&[f64]>,
     rho_b: f64,
 ) -> Vec<Eig> {
-    eigvals(&alpha_amplification_matrix(l, rho, dt, c, rho_b))
+    let (g, damped) = alpha_amplification_matrix(l, rho, dt, c, rho_b);
+    let mut v = eigvals(&g);
+    let n = 3 * l.nrows();
+    if c.is_some() {
+        v.extend(std::iter::repeat_n((0.0, 0.0), n - damped.len()));
+        sort(&mut v);
+    }
+    v
 }
 
-/// The matrix of [`alpha_amplification_eigenvalues`], block columns (uⁿ, Δt vⁿ, Δt² aⁿ) and,
-/// with dashpots, uⁿ⁻¹.
+/// The matrix of [`alpha_amplification_eigenvalues`], block columns (uⁿ, Δt vⁿ, Δt² aⁿ) and
+/// the uⁿ⁻¹ of the damped unknowns, listed in the returned vector (in that order).
 pub fn alpha_amplification_matrix(
     l: &BlockCsr,
     rho: f64,
     dt: f64,
     c: Option<&[f64]>,
     rho_b: f64,
-) -> Mat<f64> {
+) -> (Mat<f64>, Vec<usize>) {
     let (am, beta, gamma) = spm_time::Scheme::GeneralizedAlpha { rho_b }
         .alpha_parameters()
         .expect("generalized-α has parameters");
     let n = 3 * l.nrows();
     let a = dense_of(l, dt * dt / rho);
-    // Block columns: 0 uⁿ, 1 Δt vⁿ, 2 Δt² aⁿ, 3 uⁿ⁻¹ (with dashpots).
-    let blocks = if c.is_some() { 4 } else { 3 };
-    let m = blocks * n;
+    let damped: Vec<usize> = c.map_or(vec![], |c| (0..n).filter(|&i| c[i] > 0.0).collect());
+    // The column of uⁿ⁻¹_i (damped i only), after the three blocks of n.
+    let mut prev = vec![usize::MAX; n];
+    for (q, &i) in damped.iter().enumerate() {
+        prev[i] = 3 * n + q;
+    }
+    let m = 3 * n + damped.len();
     let mut g = Mat::<f64>::zeros(m, m);
+    let mut row = vec![0.0; m];
     for i in 0..n {
         let k = c.map_or(0.0, |c| 0.5 * dt * c[i]);
         let d = 1.0 / (1.0 - am + k * beta);
-        // Row of Δt² aⁿ⁺¹ (block 2): d (Â uⁿ − α_m Δt² aⁿ − k (uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ − uⁿ⁻¹)).
-        let mut row = vec![0.0; m];
+        // Row of Δt² aⁿ⁺¹: d (Â uⁿ − α_m Δt² aⁿ − k (uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ − uⁿ⁻¹)).
+        row.iter_mut().for_each(|x| *x = 0.0);
         for j in 0..n {
             row[j] = d * a[(i, j)];
         }
         row[i] -= d * k;
         row[n + i] -= d * k;
         row[2 * n + i] -= d * (am + k * (0.5 - beta));
-        if blocks == 4 {
-            row[3 * n + i] += d * k;
+        if prev[i] != usize::MAX {
+            row[prev[i]] += d * k;
         }
-        for j in 0..m {
-            let an = row[j];
+        for (j, &an) in row.iter().enumerate() {
             // uⁿ⁺¹ = uⁿ + Δt vⁿ + (½ − β) Δt² aⁿ + β Δt² aⁿ⁺¹.
             g[(i, j)] = beta * an;
             // Δt vⁿ⁺¹ = Δt vⁿ + (1 − γ) Δt² aⁿ + γ Δt² aⁿ⁺¹.
@@ -249,12 +264,12 @@ pub fn alpha_amplification_matrix(
         g[(i, 2 * n + i)] += 0.5 - beta;
         g[(n + i, n + i)] += 1.0;
         g[(n + i, 2 * n + i)] += 1.0 - gamma;
-        if blocks == 4 {
+        if prev[i] != usize::MAX {
             // The new uⁿ⁻¹ is uⁿ.
-            g[(3 * n + i, i)] = 1.0;
+            g[(prev[i], i)] = 1.0;
         }
     }
-    g
+    (g, damped)
 }
 
 /// Tolerances of [`stats`], relative to max|λ|.
