@@ -148,7 +148,7 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
                     }
                 }
             }
-            for h in [0.7, 1.0, 1.2, 1.5] {
+            for h in [0.65, 0.7, 1.0, 1.2, 1.5] {
                 for g in [0.0, 0.13] {
                     for d in ["none", "interpolate"] {
                         for p in ["f64", "f32"] {
@@ -165,11 +165,11 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
         for h in [1.0, 1.2, 1.5, 2.0] {
             v.push(point("paper", n, h, None, 0.1, "eq38", 1, "f64"));
         }
-        v.push(galerkin(n, 0.7, 0.13, "interpolate", "f64"));
+        v.push(galerkin(n, 0.65, 0.13, "interpolate", "f64"));
     }
     let small = pick(&[15, 22, 29]);
     for &n in &small {
-        v.push(galerkin(n, 0.7, 0.0, "interpolate", "f64"));
+        v.push(galerkin(n, 0.65, 0.0, "interpolate", "f64"));
         v.push(galerkin(n, 1.0, 0.13, "interpolate", "f64"));
     }
     // The paper's filter and de-convolution knobs at h/dx 1 and 1.2.
@@ -185,11 +185,11 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
             }
         }
         // galerkin's raw particle values against its interpolated field.
-        v.push(galerkin(n, 0.7, 0.13, "none", "f64"));
+        v.push(galerkin(n, 0.65, 0.13, "none", "f64"));
     }
     // Operator precision.
     for &n in &all_n {
-        v.push(galerkin(n, 0.7, 0.13, "interpolate", "f32"));
+        v.push(galerkin(n, 0.65, 0.13, "interpolate", "f32"));
     }
     for &n in &knobs {
         v.push(point("paper", n, 1.0, None, 0.1, "eq38", 1, "f32"));
@@ -198,7 +198,7 @@ pub fn grid(full: bool, ns: &[usize]) -> Vec<Point> {
     // shared interior stencil), at each formulation's defaults.
     for &n in &all_n {
         for st in ["symmetric", "stencil"] {
-            v.push(galerkin(n, 0.7, 0.13, "interpolate", "f64").with_storage(st));
+            v.push(galerkin(n, 0.65, 0.13, "interpolate", "f64").with_storage(st));
         }
     }
     for &n in &knobs {
