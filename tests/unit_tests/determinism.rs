@@ -217,7 +217,7 @@ fn a_study_is_bit_identical_at_1_and_2_threads_and_jobs() {
         let (runs, store) = (format!("{ds}/runs"), format!("{ds}/store"));
         spm(&[
             "--threads", &ts, "study", "--n", "9", "--only",
-            "paper_h1_n9_a0.1_eq38_f64,paper_h1_n9_a0.1_none_f64,galerkin_h0.7_n9_g0.13_a0_interpolate_f32",
+            "paper_h1_n9_a0.1_eq38_f64,paper_h1_n9_a0.1_none_f64,galerkin_h0.65_n9_g0.13_a0_interpolate_f32",
             "--out", &format!("{ds}/out"), "--runs", &runs, "--store", &store,
             // At 2 threads also 2 jobs: the two geometries run at once.
             "--jobs", &ts,

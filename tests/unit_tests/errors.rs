@@ -107,3 +107,18 @@ fn de_convolution_options_that_would_do_nothing_are_refused() {
         assert_eq!(spec.deconvolution.iterations, 4);
     }
 }
+
+#[test]
+fn a_study_pattern_that_selects_nothing_is_refused_with_the_pattern() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
+        .args(["study", "--n", "9", "--only", "galerkin_h0.7_n9", "--out"])
+        .arg(super::common::scratch("study_only_nothing"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        msg.contains("--only galerkin_h0.7_n9") && msg.contains("no point"),
+        "{msg}"
+    );
+}

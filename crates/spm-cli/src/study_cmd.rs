@@ -305,7 +305,25 @@ pub fn study(a: &StudyArgs) -> Result<()> {
             .with_context(|| format!("reading scene file {}", p.display()))?,
         None => spm_scene::spec::DEFAULT_SCENE_TOML.to_string(),
     };
-    let points: Vec<Point> = grid(a.full, a.n)
+    let all = grid(a.full, a.n);
+    // Each --only pattern must select something: a misspelt or outdated name is an error,
+    // not a silently smaller study.
+    if let Some(o) = a
+        .only
+        .iter()
+        .find(|o| !all.iter().any(|p| p.name.contains(o.as_str())))
+    {
+        anyhow::bail!(
+            "spm study: --only {o}: no point of the {} grid has it in its name{}",
+            if a.full { "full" } else { "default" },
+            if a.full {
+                ""
+            } else {
+                " (its galerkin points are at h/dx 0.65 and 1; `--full` for every combination)"
+            }
+        );
+    }
+    let points: Vec<Point> = all
         .into_iter()
         .filter(|p| a.only.is_empty() || a.only.iter().any(|o| p.name.contains(o.as_str())))
         .collect();
