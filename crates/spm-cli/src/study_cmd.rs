@@ -818,7 +818,9 @@ mod tests {
                 .unwrap_or_else(|e| panic!("{}: {e}", q.name));
         }
         // The default and the full grid: every point parses, names are unique.
-        for (full, size) in [(false, 114), (true, 704)] {
+        // Full: the paper's 4 lattices × 4 h × 3 α × 6 de-convolutions × 2 precisions (576)
+        // and galerkin's 4 × 5 h × 2 γ × 2 receiver kinds × 2 precisions (160).
+        for (full, size) in [(false, 114), (true, 736)] {
             let grid = grid(full, &[]);
             assert_eq!(grid.len(), size);
             let mut names: Vec<&str> = grid.iter().map(|p| p.name.as_str()).collect();
