@@ -241,7 +241,15 @@ fn with_dashpots_the_generalized_alpha_energy_never_grows_after_the_load() {
     ])
     .unwrap();
     let o = out("ga_energy");
-    run(&spec, &o).unwrap();
+    let summary = run(&spec, &o).unwrap();
+    assert_eq!(
+        (summary.integrator, summary.rho_b),
+        ("generalized_alpha", Some(0.0))
+    );
+    // Δt_c is generalized-α's, Ω_crit = 1.549 over sqrt(max|λ|), and Δt its default 0.65 of it.
+    let omega = summary.dt_critical * summary.critical.lambda_max_abs.sqrt();
+    assert!((omega - 1.549_193_338_482_967).abs() < 1e-12, "{omega}");
+    assert!((summary.dt_over_critical - 0.65).abs() < 1e-12);
     let rows = read_csv(&o.out.join("energy.csv"));
     let emax = rows.iter().map(|r| r[3]).fold(0.0, f64::max);
     // The load ends at t = 2; g(tⁿ) enters aⁿ⁺¹, and vⁿ⁺² still takes (1 − γ) aⁿ⁺¹ of it,

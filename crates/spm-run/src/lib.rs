@@ -573,7 +573,12 @@ pub struct Summary {
     /// read L u, write uⁿ⁺¹; the filter adds two). Divided by the time per step it is the
     /// bandwidth the step achieves.
     pub bytes_per_step: usize,
+    /// `time.integrator`, and `time.rho_b` for generalized-α.
+    pub integrator: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rho_b: Option<f64>,
     pub dt: f64,
+    /// The critical step of the integrator: Ω_crit/sqrt(max|λ(L/ρ)|).
     pub dt_critical: f64,
     pub dt_over_critical: f64,
     pub critical: critical::Critical,
@@ -941,9 +946,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             if k == 1 { "" } else { "s" }
         );
         eprintln!(
-            "  critical step {:.4e} (max|eig(L/rho)| = {:.4e} by {} power iterations, \
+            "  critical step {:.4e} of {} (max|eig(L/rho)| = {:.4e} by {} power iterations, \
              Gershgorin bound {:.4e}); dt = {:.4e} ({:.3} dt_c); {} steps to t = {}",
             crit.dt_critical,
+            spec.time.integrator.name(),
             crit.lambda_max_abs,
             crit.iterations,
             crit.gershgorin,
@@ -1267,6 +1273,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         storage: spec.operators.storage,
         bytes_per_step,
         dt,
+        integrator: spec.time.integrator.name(),
+        rho_b: spec.time.rho_b,
         dt_critical: crit.dt_critical,
         dt_over_critical: dt / crit.dt_critical,
         critical: crit,
