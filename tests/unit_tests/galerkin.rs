@@ -697,7 +697,9 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
         let c = p.len() / 2;
         let mut line = format!("{basis} h/dx {hdx} reciprocal mass {gamma}:");
         let mut r = Vec::new();
-        for kdx in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2] {
+        // (k dx = 2.0 and 2.5, 3.1 and 2.5 points per wavelength, are printed for
+        // docs/galerkin.md's resolution floor; only the first two are asserted.)
+        for kdx in [0.2, 0.4, 0.8, 1.2, std::f64::consts::FRAC_PI_2, 2.0, 2.5] {
             let k = kdx / p.dx();
             let u: Vec<f64> = p
                 .positions
