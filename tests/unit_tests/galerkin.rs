@@ -191,7 +191,11 @@ fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes()
         let spec = galerkin_scene(&[&format!("lattice.n={n}"), "boundary={}"]);
         let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
         let v = dense_eigenvalues(&ops.system, 1.0);
-        let s = stats(&v, Tolerances::default());
+        let s = stats(
+            &v,
+            Tolerances::default(),
+            spm::run::Scheme::CentralDifference,
+        );
         assert_eq!(
             s.n_complex, 0,
             "{n}³: complex eigenvalues (|Im| > 1e-8 max|λ|)"
@@ -219,7 +223,11 @@ fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes()
             "formulation.reciprocal_mass=0.13",
         ]);
         let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
-        let s = stats(&dense_eigenvalues(&ops.system, 1.0), Tolerances::default());
+        let s = stats(
+            &dense_eigenvalues(&ops.system, 1.0),
+            Tolerances::default(),
+            spm::run::Scheme::CentralDifference,
+        );
         assert_eq!((s.n_complex, s.n_positive_real, s.n_near_zero), (0, 0, 6));
     }
     let (a7, b7, max7) = lowest(7);

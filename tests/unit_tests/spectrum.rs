@@ -5,6 +5,7 @@ use spm::core::{BlockCsr, Mat3, Par};
 use spm::run::spectrum::{
     amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, stats, Tolerances,
 };
+use spm::run::Scheme;
 use spm::scene::spec::SceneSpec;
 
 fn tiny(extra: &[&str]) -> SceneSpec {
@@ -28,7 +29,7 @@ fn krylov_extreme_eigenvalue_equals_the_dense_one() {
         let spec = tiny(&[h]);
         let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
         let dense = dense_eigenvalues(&ops.system, 1.0);
-        let s = stats(&dense, Tolerances::default());
+        let s = stats(&dense, Tolerances::default(), Scheme::CentralDifference);
         let ex = arnoldi_extreme(&ops.system, 1.0, 1e-12, 1000, Par::Seq);
         let (top, dim) = (ex.eigenvalue, ex.dimension);
         let m = top.0.hypot(top.1);
@@ -85,12 +86,26 @@ fn central_differences_are_stable_just_below_the_critical_step_and_not_above() {
     let lmax = top.0.hypot(top.1);
     // The spectrum is real and negative, so Δt_c = 2/sqrt(max|λ|) is the bound.
     assert!((lmax - exact).abs() < 1e-10 * exact, "{lmax} vs {exact}");
-    let s = stats(&dense_eigenvalues(&l, 1.0), Tolerances::default());
+    let s = stats(
+        &dense_eigenvalues(&l, 1.0),
+        Tolerances::default(),
+        Scheme::CentralDifference,
+    );
     assert_eq!(
         (s.n_complex, s.n_positive_real, s.max_growth_rate),
         (0, 0, 0.0)
     );
     let dt_c = 2.0 / lmax.sqrt();
+    // The stats' critical step is the named integrator's: Ω_crit/sqrt(max|λ|), with Ω_crit
+    // = 2 for central differences and sqrt(24/10) = 1.549 for generalized-α at ρ_b = 0.
+    assert!((s.dt_critical - dt_c).abs() < 1e-10 * dt_c);
+    let ga = stats(
+        &dense_eigenvalues(&l, 1.0),
+        Tolerances::default(),
+        Scheme::GeneralizedAlpha { rho_b: 0.0 },
+    );
+    assert_eq!(ga.critical_omega, 2.4f64.sqrt());
+    assert!((ga.dt_critical - 2.4f64.sqrt() / lmax.sqrt()).abs() < 1e-10 * dt_c);
     let sys = Plain(&l);
     let u0: Vec<f64> = (0..3 * n)
         .map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.5)
@@ -120,7 +135,7 @@ fn the_amplification_factor_predicts_the_growth_of_the_actual_scheme() {
     let spec = tiny(&[]);
     let (_, ops) = assemble_run(&spec, AssemblyParams::default()).unwrap();
     let dense = dense_eigenvalues(&ops.system, 1.0);
-    let dt = 0.5 * stats(&dense, Tolerances::default()).dt_critical;
+    let dt = 0.5 * stats(&dense, Tolerances::default(), Scheme::CentralDifference).dt_critical;
     for filter in [false, true] {
         let f = if filter { ops.filter.as_ref() } else { None };
         let g = amplification_eigenvalues(&ops.system, 1.0, dt, ops.dashpot.as_deref(), f);
@@ -211,6 +226,12 @@ fn spm_spectrum_writes_the_spectrum_and_its_summary() {
     let lanczos = json["lambda_max_abs"].as_f64().unwrap();
     let dense = json["full"]["lambda_max_abs"].as_f64().unwrap();
     assert!(((lanczos - dense) / dense).abs() < 1e-8);
+    // Both critical steps are the scene's integrator's (the same Ω_crit).
+    let (top, full) = (
+        json["dt_critical"].as_f64().unwrap(),
+        json["full"]["dt_critical"].as_f64().unwrap(),
+    );
+    assert!(((top - full) / full).abs() < 1e-8, "{top} vs {full}");
     assert!(json["amplification_spectral_radius"].as_f64().unwrap() > 0.0);
     let csv = std::fs::read_to_string(out.join("spectrum.csv")).unwrap();
     assert_eq!(csv.lines().next(), Some("re,im"));

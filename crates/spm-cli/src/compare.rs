@@ -125,6 +125,7 @@ fn spectrum_line(c: Config) -> Result<String> {
     let f = stats(
         &dense_eigenvalues(&ops.system, free.material()?.rho),
         Tolerances::default(),
+        spm_run::scheme_of(&free),
     );
     let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &c.sets(7))?;
     let d = crate::spectrum_cmd::spectrum(&dflt, &spm_run::StorePolicy::Off, None, 0)?;

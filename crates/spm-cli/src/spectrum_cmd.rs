@@ -85,7 +85,7 @@ pub fn spectrum(
     let mut full = None;
     if n <= DENSE_LIMIT {
         let v = dense_eigenvalues(&ops.system, rho);
-        report.full = Some(stats(&v, Tolerances::default()));
+        report.full = Some(stats(&v, Tolerances::default(), scheme));
         full = Some(v);
     }
     let mut amp = None;

@@ -4,8 +4,8 @@
 //!   systems up to a few thousand unknowns;
 //! - [`arnoldi_extreme`]: the eigenvalue of largest modulus by Arnoldi (modified
 //!   Gram–Schmidt with one re-orthogonalisation, Ritz values from faer), for any size;
-//! - [`stats`]: the numbers that decide stability: Δt_c = 2/sqrt(max|λ|) of central
-//!   differences, complex and positive-real eigenvalues, near-zero modes, and the growth rate
+//! - [`stats`]: the numbers that decide stability: Δt_c = Ω_crit/sqrt(max|λ|) of a named
+//!   integrator (Ω_crit = 2 for central differences, 1.549 for generalized-α at ρ_b = 0), complex and positive-real eigenvalues, near-zero modes, and the growth rate
 //!   max Re sqrt(λ) of the undamped scheme's modes e^{st}, s² = λ;
 //! - [`amplification_eigenvalues`]: the eigenvalues of the map (uⁿ, uⁿ⁻¹) → (uⁿ⁺¹, uⁿ) of
 //!   one full step with the dashpots and the filter: the scheme is stable at Δt when their
@@ -298,7 +298,12 @@ impl Default for Tolerances {
 pub struct SpectrumStats {
     pub n: usize,
     pub lambda_max_abs: f64,
+    /// Ω_crit / sqrt(max|λ|) of the integrator the stats were taken for
+    /// ([`spm_time::Scheme::critical_omega`]: 2 for central differences, 1.549 for
+    /// generalized-α at ρ_b = 0).
     pub dt_critical: f64,
+    /// The Ω_crit of `dt_critical`.
+    pub critical_omega: f64,
     pub n_complex: usize,
     pub n_positive_real: usize,
     pub n_near_zero: usize,
@@ -319,13 +324,15 @@ pub fn growth_rate(v: &[Eig]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Summary numbers of a full spectrum.
-pub fn stats(v: &[Eig], tol: Tolerances) -> SpectrumStats {
+/// Summary numbers of a full spectrum; `dt_critical` is `scheme`'s critical step.
+pub fn stats(v: &[Eig], tol: Tolerances, scheme: spm_time::Scheme) -> SpectrumStats {
     let lmax = v.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
+    let critical_omega = scheme.critical_omega();
     SpectrumStats {
         n: v.len(),
         lambda_max_abs: lmax,
-        dt_critical: 2.0 / lmax.sqrt(),
+        dt_critical: critical_omega / lmax.sqrt(),
+        critical_omega,
         n_complex: v.iter().filter(|z| z.1.abs() > tol.complex * lmax).count(),
         n_positive_real: v.iter().filter(|z| z.0 > tol.positive * lmax).count(),
         n_near_zero: v
