@@ -326,3 +326,27 @@ fn a_killed_generalized_alpha_run_resumes_bit_identically() {
         assert!(a == b, "{f}: the resumed run differs");
     }
 }
+
+#[test]
+fn bytes_per_step_counts_the_four_passes_over_v_and_a_of_generalized_alpha() {
+    // The same operator stepped by both integrators: generalized-α also reads and writes
+    // vⁿ and aⁿ, 4 passes of 8 bytes over the 3N unknowns (one load case).
+    let mut bytes = Vec::new();
+    for (name, integrator) in [
+        ("bytes_cd", "central_difference"),
+        ("bytes_ga", "generalized_alpha"),
+    ] {
+        let spec = galerkin(&[
+            &format!("time.integrator=\"{integrator}\""),
+            "lattice.n=7",
+            "output.plots=false",
+            "time.duration=0.5",
+        ])
+        .unwrap();
+        let summary = run(&spec, &out(name)).unwrap();
+        bytes.push((summary.bytes_per_step, summary.particles));
+    }
+    let (cd, ga) = (bytes[0], bytes[1]);
+    assert_eq!(cd.1, ga.1);
+    assert_eq!(ga.0 - cd.0, 4 * 8 * 3 * ga.1, "{cd:?} {ga:?}");
+}

@@ -570,8 +570,8 @@ pub struct Summary {
     pub storage: spm_core::Storage,
     /// Bytes one step reads and writes at the least: L as the step reads it, the filter Φ
     /// when there is one, and five passes over the 3N·k state (read uⁿ and uⁿ⁻¹, write and
-    /// read L u, write uⁿ⁺¹; the filter adds two). Divided by the time per step it is the
-    /// bandwidth the step achieves.
+    /// read L u, write uⁿ⁺¹; the filter adds two; generalized-α four more: read and write vⁿ
+    /// and aⁿ). Divided by the time per step it is the bandwidth the step achieves.
     pub bytes_per_step: usize,
     /// `time.integrator`, and `time.rho_b` for generalized-α.
     pub integrator: &'static str,
@@ -1024,7 +1024,12 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let bytes_per_step = {
         let state = 8 * sys.dofs();
         let filter = ops.filter.as_ref().map_or(0, |f| f.bytes() + 2 * state);
-        sys.system_bytes() + filter + 5 * state
+        let alpha = if scheme == Scheme::CentralDifference {
+            0
+        } else {
+            4 * state
+        };
+        sys.system_bytes() + filter + 5 * state + alpha
     };
     let n = sys.dofs();
     let t2 = Instant::now();
