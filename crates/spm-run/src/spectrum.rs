@@ -5,8 +5,9 @@
 //! - [`arnoldi_extreme`]: the eigenvalue of largest modulus by Arnoldi (modified
 //!   Gram–Schmidt with one re-orthogonalisation, Ritz values from faer), for any size;
 //! - [`stats`]: the numbers that decide stability: Δt_c = Ω_crit/sqrt(max|λ|) of a named
-//!   integrator (Ω_crit = 2 for central differences, 1.549 for generalized-α at ρ_b = 0), complex and positive-real eigenvalues, near-zero modes, and the growth rate
-//!   max Re sqrt(λ) of the undamped scheme's modes e^{st}, s² = λ;
+//!   integrator (Ω_crit = 2 for central differences, 1.549 for generalized-α at ρ_b = 0),
+//!   complex and positive-real eigenvalues, near-zero modes, and the growth rate max Re
+//!   sqrt(λ) of the undamped scheme's modes e^{st}, s² = λ;
 //! - [`amplification_eigenvalues`]: the eigenvalues of the map (uⁿ, uⁿ⁻¹) → (uⁿ⁺¹, uⁿ) of
 //!   one full step with the dashpots and the filter: the scheme is stable at Δt when their
 //!   largest modulus is ≤ 1; [`alpha_amplification_eigenvalues`] the same for explicit
