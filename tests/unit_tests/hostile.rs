@@ -184,3 +184,80 @@ fn bad_memory_limits_and_thread_counts_are_refused_by_the_command_line() {
         assert!(e.contains(what), "{args:?}: {e}");
     }
 }
+
+/// `spm run` through the command line, quietly, on a small default scene with `extra`
+/// arguments.
+fn cli_run(extra: &[&str]) -> anyhow::Result<()> {
+    let mut a = vec![
+        "spm",
+        "run",
+        "--quiet",
+        "--no-store",
+        "--set",
+        "lattice.n=7",
+        "--set",
+        "time.duration=0.5",
+        "--set",
+        "output.plots=false",
+    ];
+    a.extend_from_slice(extra);
+    spm::cli::run(a)
+}
+
+/// Item 3: a scene file named `scene.toml` run with `--out` its own directory was replaced
+/// by the normalised scene, comments lost. Now: "--out: DIR: the scene file DIR/scene.toml
+/// is the run's own scene.toml there, which the run writes; choose another output
+/// directory", and the file is untouched.
+#[test]
+fn the_input_scene_is_never_written_over() {
+    let dir = super::common::scratch("hostile-input");
+    let scene = dir.join("scene.toml");
+    let text = format!("# my comments\n{DEFAULT_SCENE_TOML}");
+    std::fs::write(&scene, &text).unwrap();
+    let e = cli_run(&[scene.to_str().unwrap(), "--out", dir.to_str().unwrap()]).unwrap_err();
+    assert!(format!("{e:#}").contains("the run writes"), "{e:#}");
+    assert_eq!(std::fs::read_to_string(&scene).unwrap(), text);
+}
+
+/// Item 9: a reused `--out` mixed runs (old snapshots, energy log and figures stayed beside
+/// the new summary) and an existing checkpoint was deleted without a word. Now another
+/// scene's directory is refused ("holds the outputs of another scene (its scene.toml differs
+/// from this one); choose another output directory (or pass --overwrite …)"), so is one with
+/// a checkpoint ("holds the checkpoint of an unfinished run; continue it with spm run
+/// --resume DIR, …") and a non-empty directory that is no run's; a rerun of the same scene
+/// and `--overwrite` replace the run's outputs and nothing else.
+#[test]
+fn a_reused_output_directory_is_refused_or_cleaned_never_mixed() {
+    let dir = super::common::scratch("hostile-out");
+    let out = dir.to_str().unwrap();
+    let snap = [
+        "--set",
+        "output.snapshot_every=2",
+        "--set",
+        "output.energy_every=1",
+    ];
+    cli_run(&[&["--out", out][..], &snap[..]].concat()).unwrap();
+    assert!(dir.join("snapshots").is_dir() && dir.join("energy.csv").exists());
+    // Another scene: refused, the outputs kept.
+    let e = cli_run(&["--out", out]).unwrap_err();
+    assert!(format!("{e:#}").contains("another scene"), "{e:#}");
+    assert!(dir.join("snapshots").is_dir());
+    // The same scene again: its outputs replaced; a file of the user's stays.
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    cli_run(&[&["--out", out][..], &snap[..]].concat()).unwrap();
+    assert!(dir.join("snapshots").is_dir() && dir.join("notes.txt").exists());
+    // Another scene with --overwrite: nothing of the first run stays.
+    cli_run(&["--out", out, "--overwrite"]).unwrap();
+    assert!(!dir.join("snapshots").exists() && !dir.join("energy.csv").exists());
+    assert!(dir.join("summary.json").exists() && dir.join("notes.txt").exists());
+    // A checkpoint is an unfinished run: refused, and kept.
+    std::fs::write(dir.join("checkpoint.bin"), b"unfinished").unwrap();
+    let e = cli_run(&["--out", out]).unwrap_err();
+    assert!(format!("{e:#}").contains("--resume"), "{e:#}");
+    assert!(dir.join("checkpoint.bin").exists());
+    // A directory of other files.
+    let other = super::common::scratch("hostile-out-other");
+    std::fs::write(other.join("data.csv"), "1,2").unwrap();
+    let e = cli_run(&["--out", other.to_str().unwrap()]).unwrap_err();
+    assert!(format!("{e:#}").contains("holds no spm run"), "{e:#}");
+}

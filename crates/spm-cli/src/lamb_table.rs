@@ -32,6 +32,8 @@ pub(crate) fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) 
     let spec = SceneSpec::parse_with_overrides(text, &all)?;
     let mut opts = RunOptions::new(dir);
     opts.quiet = true;
+    // The page's runs directory is its own: a rerun replaces whatever ran there before.
+    opts.overwrite = true;
     let s = run(&spec, &opts).with_context(|| format!("run {} ({sets:?})", dir.display()))?;
     eprintln!(
         "  {}: {} particles, {} steps, assembly {:.2} s, stepping {:.2} s",

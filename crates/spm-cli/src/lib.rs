@@ -131,6 +131,11 @@ enum Command {
         /// Abort the process right after this step (tests of checkpoint and resume).
         #[arg(long, hide = true)]
         abort_after_step: Option<u64>,
+        /// Replace the outputs of another scene's run in the output directory, or discard its
+        /// checkpoint (without it such a directory is refused; a rerun of the same scene
+        /// replaces its own outputs). Files that are no run's output are left alone.
+        #[arg(long, conflicts_with = "resume")]
+        overwrite: bool,
     },
     /// Assemble a scene's run operators and save them in the operator store.
     Assemble {
@@ -417,6 +422,7 @@ where
         store: StoreArgs::default(),
         resume: None,
         abort_after_step: None,
+        overwrite: false,
     });
     match command {
         Command::Run {
@@ -426,7 +432,16 @@ where
             store,
             resume,
             abort_after_step,
-        } => cmd_run(&scene, out, quiet, &store, resume, abort_after_step),
+            overwrite,
+        } => cmd_run(
+            &scene,
+            out,
+            quiet,
+            &store,
+            resume,
+            abort_after_step,
+            overwrite,
+        ),
         Command::Assemble { scene, store } => cmd_assemble(&scene, &store),
         Command::LambTable {
             out,
@@ -613,6 +628,7 @@ fn cmd_run(
     store: &StoreArgs,
     resume: Option<PathBuf>,
     abort_after_step: Option<u64>,
+    overwrite: bool,
 ) -> Result<()> {
     let (spec, origin, out) = match &resume {
         Some(dir) => {
@@ -660,6 +676,8 @@ fn cmd_run(
         store: store.policy(),
         resume: resume.is_some(),
         abort_after_step,
+        overwrite,
+        scene_file: args.scene.clone(),
     };
     let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
     if !quiet {

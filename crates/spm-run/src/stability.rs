@@ -608,6 +608,8 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
     let opts = |d: &Path| {
         let mut r = RunOptions::new(d);
         r.quiet = true;
+        // The case's directory is the report's own (a scaled case holds its unscaled twin).
+        r.overwrite = true;
         r
     };
     let spec = parse(&case.sets)?;
