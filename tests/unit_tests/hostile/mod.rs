@@ -261,3 +261,6 @@ fn a_reused_output_directory_is_refused_or_cleaned_never_mixed() {
     let e = cli_run(&["--out", other.to_str().unwrap()]).unwrap_err();
     assert!(format!("{e:#}").contains("holds no spm run"), "{e:#}");
 }
+
+mod messages;
+mod store;
