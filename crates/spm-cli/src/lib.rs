@@ -621,6 +621,31 @@ fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     Ok(())
 }
 
+/// The flag SIGINT and SIGTERM set, cleared for this run: the run finishes its step, writes
+/// its outputs and a checkpoint, and stops. A second signal while the flag is set ends the
+/// process at once (exit status 130), for a run that does not reach the end of its step.
+fn interrupt_flag() -> Result<std::sync::Arc<std::sync::atomic::AtomicBool>> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, OnceLock};
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    let flag = match FLAG.get() {
+        Some(f) => f.clone(),
+        None => {
+            let f = Arc::new(AtomicBool::new(false));
+            for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+                // Registered first, so it sees the flag as the previous signal left it.
+                signal_hook::flag::register_conditional_shutdown(sig, 130, f.clone())
+                    .context("installing the SIGINT/SIGTERM handlers")?;
+                signal_hook::flag::register(sig, f.clone())
+                    .context("installing the SIGINT/SIGTERM handlers")?;
+            }
+            FLAG.get_or_init(|| f).clone()
+        }
+    };
+    flag.store(false, Ordering::Relaxed);
+    Ok(flag)
+}
+
 fn cmd_run(
     args: &SceneArgs,
     out: Option<PathBuf>,
@@ -678,6 +703,7 @@ fn cmd_run(
         abort_after_step,
         overwrite,
         scene_file: args.scene.clone(),
+        interrupt: Some(interrupt_flag()?),
     };
     let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
     if !quiet {

@@ -33,6 +33,13 @@ pub(crate) struct EnergyState {
     totals: Vec<f64>,
 }
 
+impl EnergyState {
+    /// The length of `energy.csv` the checkpoint recorded.
+    pub(crate) fn len(&self) -> u64 {
+        self.len
+    }
+}
+
 impl EnergyLog {
     /// A log at `path`; a resumed run passes `create = false` and then `restore`s it.
     pub(crate) fn new(

@@ -76,6 +76,20 @@ pub enum RunError {
         integrator: &'static str,
         omega_crit: f64,
     },
+    /// SIGINT or SIGTERM ([`RunOptions::interrupt`]): the step was finished, the outputs
+    /// and a checkpoint written.
+    #[error(
+        "interrupted at step {step} of {steps} (t = {t}); the receivers' rows so far, \
+         summary.json (status \"interrupted\") and a checkpoint are in {}; continue with \
+         spm run --resume {}",
+        out.display(), out.display()
+    )]
+    Interrupted {
+        step: u64,
+        t: f64,
+        steps: u64,
+        out: PathBuf,
+    },
     /// The state became non-finite or exploded.
     #[error(
         "the run diverged at step {step} (t = {t}): particle {particle} at \
@@ -271,6 +285,10 @@ pub struct RunOptions {
     pub overwrite: bool,
     /// The scene file the spec was read from, which the run must never write over.
     pub scene_file: Option<PathBuf>,
+    /// Set (by a signal handler, `spm run`'s for SIGINT and SIGTERM) to stop the run after the
+    /// current step: its outputs and a checkpoint are written, `summary.json` says
+    /// `interrupted`, and the run returns [`RunError::Interrupted`].
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl RunOptions {
@@ -287,6 +305,7 @@ impl RunOptions {
             abort_after_step: None,
             overwrite: false,
             scene_file: None,
+            interrupt: None,
         }
     }
 }
@@ -610,7 +629,8 @@ pub struct CaseSummary {
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
-    /// `completed` or `diverged`.
+    /// `completed`, `interrupted` (SIGINT/SIGTERM: a checkpoint at `steps` is kept) or
+    /// `diverged`.
     pub status: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
@@ -727,6 +747,68 @@ struct Checkpoint {
     energy: Vec<Option<energy::EnergyState>>,
 }
 
+/// Before a resume changes any file: every file the checkpoint continues exists and holds at
+/// least the bytes it recorded (each is then cut back to that length), and the checkpoint
+/// records the scene's cases and receivers. All short or missing files are named at once.
+fn check_resume_files(spec: &SceneSpec, out: &Path, ck: &Checkpoint) -> Result<(), RunError> {
+    let refuse = |message: String| RunError::Input {
+        key: "--resume".into(),
+        message,
+    };
+    let cases = spec.load_cases();
+    if ck.recorders.len() != cases.len() {
+        return Err(refuse(format!(
+            "the checkpoint records {} load case(s), the scene has {}; nothing was changed",
+            ck.recorders.len(),
+            cases.len()
+        )));
+    }
+    let mut expected = Vec::new();
+    for (q, (name, cs)) in cases.iter().enumerate() {
+        let dir = if name.is_empty() {
+            out.to_path_buf()
+        } else {
+            out.join(name)
+        };
+        let names: Vec<String> = cs.receivers.iter().map(|r| r.name.clone()).collect();
+        let st = &ck.recorders[q];
+        if st.receiver_count() != names.len() {
+            return Err(refuse(format!(
+                "the checkpoint records {} receiver(s) in {}, the scene has {}; nothing was \
+                 changed",
+                st.receiver_count(),
+                dir.display(),
+                names.len()
+            )));
+        }
+        expected.extend(st.files(&dir.join("receivers"), &names));
+        if let Some(Some(e)) = ck.energy.get(q) {
+            expected.push((dir.join("energy.csv"), e.len()));
+        }
+    }
+    let short: Vec<String> = expected
+        .iter()
+        .filter_map(|(path, len)| match std::fs::metadata(path) {
+            Ok(m) if m.is_file() && m.len() >= *len => None,
+            Ok(m) if m.is_file() => Some(format!(
+                "{} has {} bytes, fewer than the {len} the checkpoint recorded",
+                path.display(),
+                m.len()
+            )),
+            Ok(_) => Some(format!("{} is not a file", path.display())),
+            Err(e) => Some(format!("{}: {e}", path.display())),
+        })
+        .collect();
+    if short.is_empty() {
+        return Ok(());
+    }
+    Err(refuse(format!(
+        "{}; the run's files no longer match its checkpoint, so nothing was changed (start \
+         again without --resume, or restore the files)",
+        short.join("; ")
+    )))
+}
+
 fn scene_hash(spec: &SceneSpec) -> [u8; 32] {
     *blake3::hash(spec.to_toml().as_bytes()).as_bytes()
 }
@@ -779,6 +861,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 e => format!("{}: {e}", path.display()),
             },
         })?;
+        check_resume_files(spec, out, &ck)?;
         Some(ck)
     } else {
         prepare_output_dir(spec, opts)?;
@@ -1191,7 +1274,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         let due = (o.checkpoint_every > 0 && step_no % o.checkpoint_every == 0)
             || (o.checkpoint_minutes > 0.0
                 && last_checkpoint.elapsed().as_secs_f64() >= 60.0 * o.checkpoint_minutes);
-        if due && step_no < steps {
+        let interrupt = opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
+        if (due || interrupt) && step_no < steps {
             let ck = Checkpoint {
                 scene_hash: scene_hash(spec),
                 operator_key: key.0,
@@ -1220,6 +1307,15 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 }
             })?;
             last_checkpoint = Instant::now();
+            if interrupt {
+                failure = Some(RunError::Interrupted {
+                    step: state.step,
+                    t: state.t,
+                    steps,
+                    out: out.clone(),
+                });
+                break;
+            }
         }
         if opts.abort_after_step == Some(step_no) {
             // A simulated crash (tests of checkpoint and resume): no clean-up at all.
@@ -1236,7 +1332,9 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let t3 = Instant::now();
     // One comparison for the scene: its grid follows the highest dominant frequency of all
     // load cases, so every case is compared on the same grid.
-    let comparison = (spec.reference.kind != ReferenceKind::None)
+    let interrupted = matches!(failure, Some(RunError::Interrupted { .. }));
+    // An interrupted run's traces end early: no comparison with the whole reference.
+    let comparison = (spec.reference.kind != ReferenceKind::None && !interrupted)
         .then(|| spec.comparison())
         .transpose()?;
     let mut references = Vec::with_capacity(k);
@@ -1315,10 +1413,10 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     }
     wall.outputs = t4.elapsed().as_secs_f64();
     let common = |main: CaseSummary, cases: BTreeMap<String, CaseSummary>| Summary {
-        status: if failure.is_some() {
-            "diverged".into()
-        } else {
-            "completed".into()
+        status: match failure {
+            None => "completed".into(),
+            Some(RunError::Interrupted { .. }) => "interrupted".into(),
+            Some(_) => "diverged".into(),
         },
         error: failure.as_ref().map(|e| e.to_string()),
         spm_version: env!("CARGO_PKG_VERSION").into(),

@@ -40,6 +40,26 @@ pub struct RecorderState {
     smoothed: Vec<Option<Vec<Row>>>,
 }
 
+impl RecorderState {
+    /// The files this state continues, `dir/NAME.csv` (and `NAME.smoothed.csv`), each with
+    /// the length the checkpoint recorded; `names` are the receivers' names in order.
+    pub(crate) fn files(&self, dir: &Path, names: &[String]) -> Vec<(PathBuf, u64)> {
+        let mut v = Vec::new();
+        for (name, (m, s)) in names.iter().zip(&self.lengths) {
+            v.push((dir.join(format!("{name}.csv")), *m));
+            if let Some(s) = s {
+                v.push((dir.join(format!("{name}.smoothed.csv")), *s));
+            }
+        }
+        v
+    }
+
+    /// Receivers recorded.
+    pub(crate) fn receiver_count(&self) -> usize {
+        self.lengths.len()
+    }
+}
+
 /// Recorded series of one receiver.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Series {

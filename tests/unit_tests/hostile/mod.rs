@@ -264,3 +264,171 @@ fn a_reused_output_directory_is_refused_or_cleaned_never_mixed() {
 
 mod messages;
 mod store;
+
+/// The release binary's `spm run --quiet --no-store` on a 9³ default scene lasting
+/// `duration`, with `extra` arguments.
+fn spm_run_process(duration: &str, extra: &[&str]) -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_spm"));
+    c.args(["run", "--quiet", "--no-store"]);
+    for s in [
+        "lattice.n=9",
+        &format!("time.duration={duration}"),
+        "output.plots=false",
+    ] {
+        c.args(["--set", s]);
+    }
+    c.args(extra).stderr(std::process::Stdio::piped());
+    c
+}
+
+/// Lines of a file (0 when it is not there yet).
+fn lines(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.lines().count())
+}
+
+/// Every file under `dir` (relative path → bytes), for bitwise comparisons of two runs.
+fn tree(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut m = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                m.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    m
+}
+
+/// Item 6: SIGINT and SIGTERM killed the process: no `summary.json` saying `interrupted`,
+/// no `receivers.npz`, no final checkpoint. Now the run finishes its step, writes the
+/// receivers' rows, `receivers.npz`, a checkpoint and a summary with status `interrupted`,
+/// says "interrupted at step N of M (t = …); the receivers' rows so far, summary.json (status
+/// "interrupted") and a checkpoint are in OUT; continue with spm run --resume OUT" and exits
+/// with status 130; the resumed run is bit for bit the uninterrupted one.
+#[test]
+fn a_signal_ends_the_step_writes_the_outputs_and_a_checkpoint_and_the_run_resumes() {
+    let dir = super::common::scratch("hostile-signal");
+    let (whole, cut) = (dir.join("whole"), dir.join("cut"));
+    let duration = "300";
+    let done = spm_run_process(duration, &["--out", whole.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    for signal in ["-TERM", "-INT"] {
+        let _ = std::fs::remove_dir_all(&cut);
+        let mut child = spm_run_process(duration, &["--out", cut.to_str().unwrap()])
+            .spawn()
+            .unwrap();
+        let csv = cut.join("receivers").join("x5.csv");
+        let start = std::time::Instant::now();
+        while lines(&csv) < 20 && start.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        let kill = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let out = child.wait_with_output().unwrap();
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(130), "{signal}: {msg}");
+        assert!(
+            msg.contains("interrupted at step") && msg.contains("--resume"),
+            "{msg}"
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["status"], "interrupted", "{signal}");
+        let step = summary["steps"].as_u64().unwrap();
+        assert!(step >= 19, "{signal}: interrupted at step {step}");
+        assert!(cut.join("checkpoint.bin").exists() && cut.join("receivers.npz").exists());
+        // The rows of every level up to the step reached, and none after it.
+        assert_eq!(
+            lines(&csv) as u64,
+            step,
+            "{signal}: a header and levels 0..step-2"
+        );
+    }
+    let resumed = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
+        .args([
+            "run",
+            "--quiet",
+            "--no-store",
+            "--resume",
+            cut.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let (a, b) = (tree(&whole), tree(&cut));
+    for (f, bytes) in &a {
+        if f == "summary.json" {
+            continue;
+        }
+        assert!(b.get(f) == Some(bytes), "{f}: the resumed run differs");
+    }
+    assert!(!cut.join("checkpoint.bin").exists());
+}
+
+/// Item 7: when one receiver CSV was shorter than the checkpoint recorded, `--resume`
+/// refused, but only after cutting the other CSVs back to the checkpoint. Now every file is
+/// checked first and nothing changes: "--resume: OUT/receivers/x5.csv has 10 bytes, fewer
+/// than the … the checkpoint recorded; the run's files no longer match its checkpoint, so
+/// nothing was changed (start again without --resume, or restore the files)".
+#[test]
+fn a_refused_resume_changes_no_file() {
+    let dir = super::common::scratch("hostile-resume");
+    let out = dir.join("run");
+    let killed = spm_run_process(
+        "20",
+        &[
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "output.checkpoint_every=10",
+            "--abort-after-step",
+            "25",
+        ],
+    )
+    .output()
+    .unwrap();
+    assert!(!killed.status.success() && out.join("checkpoint.bin").exists());
+    let short = out.join("receivers").join("x5.csv");
+    let text = std::fs::read(&short).unwrap();
+    std::fs::write(&short, &text[..10]).unwrap();
+    let before = tree(&out);
+    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
+        .args([
+            "run",
+            "--quiet",
+            "--no-store",
+            "--resume",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let msg = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        msg.contains("x5.csv has 10 bytes") && msg.contains("nothing was changed"),
+        "{msg}"
+    );
+    assert!(
+        tree(&out) == before,
+        "a refused resume changed the run's files"
+    );
+}
