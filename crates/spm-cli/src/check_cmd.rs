@@ -11,7 +11,12 @@ const ASSEMBLE_FOR_DT_BYTES: u64 = 2_000_000_000;
 
 /// Reports every problem of the scene on stderr, one per line with its key path; fails
 /// (non-zero exit) when there is any.
-pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
+pub(crate) fn check(
+    args: &SceneArgs,
+    store: &StoreArgs,
+    out: Option<std::path::PathBuf>,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| crate::default_out(args));
     let (text, origin) = match &args.scene {
         Some(p) => (
             std::fs::read_to_string(p)
@@ -28,7 +33,7 @@ pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     let mut notes: Vec<String> = Vec::new();
     if let (Some(spec), true) = (&spec, problems.is_empty()) {
         notes.extend(spec.notes().into_iter().map(|n| format!("note: {n}")));
-        machine_checks(spec, args, store, &mut problems, &mut notes);
+        machine_checks(spec, args, store, &out, &mut problems, &mut notes);
     }
     for n in &notes {
         eprintln!("  {n}");
@@ -47,15 +52,25 @@ pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     )
 }
 
-/// What a valid scene asks of the machine: the memory estimate against the limit, and a
-/// fixed `time.dt` against the critical step.
+/// What the run refuses before its first step that the scene file alone does not tell, by
+/// the run's own functions: the time-function tables, the memory estimate against the
+/// limit, the assembly (when its estimate is at most [`ASSEMBLE_FOR_DT_BYTES`]: the moment
+/// matrices, every load on the particles), the critical step against a fixed `time.dt`, and
+/// the plan's steps and output bytes against `time.max_steps` and the free space at `out`.
 fn machine_checks(
     spec: &SceneSpec,
     args: &SceneArgs,
     store: &StoreArgs,
+    out: &std::path::Path,
     problems: &mut Vec<String>,
     notes: &mut Vec<String>,
 ) {
+    let base_dir = crate::base_dir(args);
+    problems.extend(
+        spm_run::time_function::problems(spec, &base_dir)
+            .iter()
+            .map(|e| e.to_string()),
+    );
     let est = match spm_assembly::memory_estimate(spec) {
         Ok(e) => e,
         Err(e) => {
@@ -93,49 +108,99 @@ fn machine_checks(
             return;
         }
     }
-    let DtSpec::Fixed(dt) = spec.time.dt else {
-        return;
+    let fixed = match spec.time.dt {
+        DtSpec::Fixed(dt) => Some(dt),
+        DtSpec::Auto(_) => None,
     };
-    if est.bytes > ASSEMBLE_FOR_DT_BYTES {
+    let dt = if est.bytes > ASSEMBLE_FOR_DT_BYTES {
         notes.push(format!(
-            "time.dt = {dt} not compared with the critical step: the operators (about {:.1} \
-             GB) are assembled only by `spm assemble` or `spm run`",
-            est.bytes as f64 / 1e9
+            "the operators (about {:.1} GB) are assembled only by `spm assemble` or `spm \
+             run`: the moment matrices{} not checked",
+            est.bytes as f64 / 1e9,
+            if fixed.is_some() {
+                " and time.dt against the critical step"
+            } else {
+                ", the critical step and the run's length"
+            }
         ));
-        return;
+        fixed
+    } else {
+        critical_dt(spec, store, limit, fixed, problems, notes)
+    };
+    if let Some(dt) = dt {
+        let plan = spm_run::plan::Plan::new(spec, est.particles as usize, dt);
+        notes.push(format!(
+            "plan: {} steps of dt = {dt:.4e}; outputs about {} ({}) in {}",
+            plan.steps,
+            spm_run::plan::bytes(plan.output_bytes()),
+            plan.breakdown(),
+            out.display()
+        ));
+        problems.extend(plan.problems(spec, out).iter().map(|e| e.to_string()));
     }
+}
+
+/// The run's time step from the operators (assembled or from the store) and their critical
+/// step; a fixed `dt` above it is a problem. None when the operators cannot be obtained
+/// (the reason is a problem).
+fn critical_dt(
+    spec: &SceneSpec,
+    store: &StoreArgs,
+    limit: Option<u64>,
+    fixed: Option<f64>,
+    problems: &mut Vec<String>,
+    notes: &mut Vec<String>,
+) -> Option<f64> {
     let params = spm_assembly::AssemblyParams {
         par: spm_core::Par::Rayon,
         memory_limit: limit,
     };
-    match spm_run::obtain_operators(spec, &store.policy(), params, true) {
-        Ok((_, ops, src)) => {
-            let rho = match spec.material() {
-                Ok(m) => m.rho,
-                Err(e) => {
-                    problems.push(e.to_string());
-                    return;
-                }
-            };
-            let crit =
-                spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
-                    .for_scheme(spm_run::scheme_of(spec));
-            notes.push(format!(
-                "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
-                crit.dt_critical,
-                src.source,
-                dt / crit.dt_critical
-            ));
-            if dt > crit.dt_critical && !spec.time.allow_unstable {
-                problems.push(format!(
-                    "time.dt = {dt}: above the critical step {:.4e} of this scene's operators \
-                     and time.integrator = \"{}\" (it diverges; use a smaller dt, \"auto\", or \
-                     time.allow_unstable = true to study the divergence)",
-                    crit.dt_critical,
-                    spec.time.integrator.name()
-                ));
-            }
+    let (_, ops, src) = match spm_run::obtain_operators(spec, &store.policy(), params, true) {
+        Ok(o) => o,
+        Err(e) => {
+            problems.push(e.to_string());
+            return None;
         }
-        Err(e) => problems.push(e.to_string()),
+    };
+    let rho = match spec.material() {
+        Ok(m) => m.rho,
+        Err(e) => {
+            problems.push(e.to_string());
+            return None;
+        }
+    };
+    let crit = spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
+        .for_scheme(spm_run::scheme_of(spec));
+    let Some(dt) = fixed else {
+        let dt = spec.time.safety * crit.dt_critical;
+        notes.push(format!(
+            "critical step {:.4e} (operators {}); time.dt = \"auto\" is {dt:.4e}",
+            crit.dt_critical, src.source
+        ));
+        if !dt.is_finite() {
+            problems.push(
+                "time.dt: the operator is zero, so no critical step bounds the time step; give \
+                 time.dt"
+                    .into(),
+            );
+            return None;
+        }
+        return Some(dt);
+    };
+    notes.push(format!(
+        "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
+        crit.dt_critical,
+        src.source,
+        dt / crit.dt_critical
+    ));
+    if dt > crit.dt_critical && !spec.time.allow_unstable {
+        problems.push(format!(
+            "time.dt = {dt}: above the critical step {:.4e} of this scene's operators and \
+             time.integrator = \"{}\" (it diverges; use a smaller dt, \"auto\", or \
+             time.allow_unstable = true to study the divergence)",
+            crit.dt_critical,
+            spec.time.integrator.name()
+        ));
     }
+    Some(dt)
 }

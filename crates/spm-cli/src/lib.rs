@@ -321,6 +321,10 @@ enum Command {
         scene: SceneArgs,
         #[command(flatten)]
         store: StoreArgs,
+        /// The output directory the run would use (its free space is checked against the
+        /// outputs' size); default as `spm run`'s.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Print the embedded default scene.
     Scene {
@@ -555,7 +559,7 @@ where
             what: None,
             bandwidth,
         } => cmd_bench_bandwidth(&bandwidth),
-        Command::Check { scene, store } => check_cmd::check(&scene, &store),
+        Command::Check { scene, store, out } => check_cmd::check(&scene, &store, out),
         Command::Scene { print_default } => {
             if !print_default {
                 anyhow::bail!("spm scene: nothing to do; use --print-default");
@@ -621,6 +625,24 @@ fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     Ok(())
 }
 
+/// `spm run`'s output directory when `--out` is not given: `out/lamb` for the embedded
+/// scene, else `out/STEM` of the scene file.
+fn default_out(args: &SceneArgs) -> PathBuf {
+    match &args.scene {
+        None => PathBuf::from("out/lamb"),
+        Some(p) => PathBuf::from("out").join(p.file_stem().unwrap_or(p.as_os_str())),
+    }
+}
+
+/// The directory a scene's relative paths (time-function tables) are read from: the scene
+/// file's, else the working directory.
+fn base_dir(args: &SceneArgs) -> PathBuf {
+    args.scene
+        .as_ref()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
 /// The flag SIGINT and SIGTERM set, cleared for this run: the run finishes its step, writes
 /// its outputs and a checkpoint, and stops. A second signal while the flag is set ends the
 /// process at once (exit status 130), for a run that does not reach the end of its step.
@@ -680,15 +702,8 @@ fn cmd_run(
             (spec, origin, out)
         }
     };
-    let out = out.unwrap_or_else(|| match &args.scene {
-        None => PathBuf::from("out/lamb"),
-        Some(p) => PathBuf::from("out").join(p.file_stem().unwrap_or(p.as_os_str())),
-    });
-    let base_dir = args
-        .scene
-        .as_ref()
-        .and_then(|p| p.parent().map(Path::to_path_buf))
-        .unwrap_or_else(|| PathBuf::from("."));
+    let out = out.unwrap_or_else(|| default_out(args));
+    let base_dir = base_dir(args);
     if !quiet {
         eprintln!("spm run: {origin} -> {}", out.display());
     }

@@ -23,6 +23,7 @@ pub mod dispersion;
 pub mod figures;
 pub mod forcing;
 pub mod metrics;
+pub mod plan;
 pub mod recorder;
 pub mod reference;
 pub mod snapshots;
@@ -837,6 +838,16 @@ fn checkpoint_key(hash: &[u8; 32]) -> spm_store::Key {
 /// there.
 pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     spec.validate()?;
+    // Everything the scene's files can refuse, before the output directory is touched (a
+    // resumed run reads its tables from the checkpoint's directory, below).
+    if !opts.resume {
+        if let Some(e) = time_function::problems(spec, &opts.base_dir)
+            .into_iter()
+            .next()
+        {
+            return Err(e);
+        }
+    }
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
     let resume: Option<Checkpoint> = if opts.resume {
@@ -871,6 +882,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let base_dir = resume
         .as_ref()
         .map_or(opts.base_dir.clone(), |c| c.base_dir.clone());
+    if resume.is_some() {
+        if let Some(e) = time_function::problems(spec, &base_dir).into_iter().next() {
+            return Err(e);
+        }
+    }
     let material = spec.material()?;
     let mut wall = WallTimes::default();
 
@@ -937,8 +953,13 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             });
         }
     }
+    let plan = plan::Plan::new(spec, particles.len(), dt);
+    if let Some(e) = plan.problems(spec, out).into_iter().next() {
+        return Err(e);
+    }
     let last_row = (spec.time.duration / dt).ceil() as i64;
     let steps = last_row as u64 + 2;
+    debug_assert_eq!(steps, plan.steps);
 
     let mut terms = Vec::with_capacity(k);
     let mut cases: Vec<CaseRun> = Vec::with_capacity(k);
@@ -1084,6 +1105,11 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
             dt / crit.dt_critical,
             steps,
             spec.time.duration
+        );
+        eprintln!(
+            "  outputs: about {} ({})",
+            plan::bytes(plan.output_bytes()),
+            plan.breakdown()
         );
     }
 

@@ -34,9 +34,9 @@ impl TimeFunction {
             TimeFunctionSpec::Step { start } => TimeFunction::Step { t0: start },
             TimeFunctionSpec::Csv { ref file } => {
                 let path = base_dir.join(file);
-                let text = std::fs::read_to_string(&path).map_err(|e| RunError::Input {
+                let text = read_table(&path).map_err(|message| RunError::Input {
                     key: format!("{key}.file"),
-                    message: format!("cannot read {}: {e}", path.display()),
+                    message,
                 })?;
                 let (t, f) = parse_table(&text).map_err(|m| RunError::Input {
                     key: format!("{key}.file"),
@@ -85,6 +85,74 @@ impl TimeFunction {
             }
         }
     }
+}
+
+/// The largest time-function table read: 256 MiB of text (10⁷ samples take ~0.5 GB).
+const MAX_TABLE_BYTES: u64 = 256 << 20;
+
+/// The text of a table file, refused when it is not a regular file, not UTF-8 or larger
+/// than [`MAX_TABLE_BYTES`] (read no further than that: `/dev/zero` fails at once).
+fn read_table(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let meta =
+        std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!(
+            "{} is not a file (expected a CSV table t,f)",
+            path.display()
+        ));
+    }
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_TABLE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if bytes.len() as u64 > MAX_TABLE_BYTES {
+        return Err(format!(
+            "{} is larger than {} MiB (a time-function table is text t,f)",
+            path.display(),
+            MAX_TABLE_BYTES >> 20
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "{} is not UTF-8 text (byte {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
+/// Every time function of `spec`'s load cases evaluated into a [`TimeFunction`], CSV tables
+/// read and checked, each problem with its key: what the run refuses before it assembles
+/// anything, and what `spm check` reports.
+pub fn problems(spec: &spm_scene::SceneSpec, base_dir: &Path) -> Vec<RunError> {
+    let mut v = Vec::new();
+    let mut add = |spec: &TimeFunctionSpec, key: String| {
+        if let Err(e) = TimeFunction::from_spec(spec, base_dir, &key) {
+            v.push(e);
+        }
+    };
+    let cases = spec.load_cases();
+    for (q, (_, c)) in cases.iter().enumerate() {
+        let at = if spec.cases.is_empty() {
+            String::new()
+        } else {
+            format!("cases[{q}].")
+        };
+        for (i, l) in c.loads.iter().enumerate() {
+            let spm_scene::spec::LoadSpec::Traction { time, .. } = l;
+            add(time, format!("{at}loads[{i}].time"));
+        }
+        for (i, b) in c.body_forces.iter().enumerate() {
+            add(&b.time, format!("{at}body_forces[{i}].time"));
+        }
+        for (i, d) in c.displacements.iter().enumerate() {
+            add(&d.time, format!("{at}displacements[{i}].time"));
+        }
+    }
+    v
 }
 
 /// Parses `t,f` rows (comma or whitespace separated; `#` comments; one optional header).

@@ -196,6 +196,15 @@ pub struct TimeSection {
     /// out; → 1: none). Refused with `central_difference`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rho_b: Option<f64>,
+    /// The most steps a run may take (`spm check` and `spm run` refuse more). Default 10⁸,
+    /// a guard against a duration in the wrong unit: 10⁸ steps of the default 15³ scene
+    /// take about a day on two cores; raise it for longer runs.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+fn default_max_steps() -> u64 {
+    100_000_000
 }
 
 /// `time.integrator`.
@@ -244,6 +253,7 @@ impl Default for TimeSection {
             allow_unstable: false,
             integrator: IntegratorKind::default(),
             rho_b: None,
+            max_steps: default_max_steps(),
         }
     }
 }
@@ -812,6 +822,14 @@ impl SceneSpec {
                     "time.safety",
                     t.safety,
                     "a finite number > 0 (fraction of the critical step)",
+                ));
+            }
+            if t.safety > 1.0 && !t.allow_unstable && matches!(t.dt, DtSpec::Auto(_)) {
+                return Err(SceneError::invalid(
+                    "time.safety",
+                    t.safety,
+                    "a number in (0, 1]: time.dt = \"auto\" is safety · Δt_c, above the critical \
+                     step it diverges (set time.allow_unstable = true to study the divergence)",
                 ));
             }
             match (t.integrator, t.rho_b) {

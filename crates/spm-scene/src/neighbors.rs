@@ -66,7 +66,18 @@ impl Neighbors {
         }
         // A margin of 1e-9 relative makes the adjacency guarantee immune to rounding in the
         // cell coordinate (errors ~1e-16 relative).
-        let cell = radius * (1.0 + 1e-9);
+        let mut cell = radius * (1.0 + 1e-9);
+        // Cells wider than the radius keep the guarantee (a neighbour is in one of the 27
+        // cells around); a radius far below the spacing would otherwise ask for more cells
+        // than memory holds. At most 8 cells per particle.
+        let cells_at = |c: f64| -> f64 {
+            (0..3)
+                .map(|i| ((hi[i] - lo[i]) / c).floor() + 1.0)
+                .product()
+        };
+        while cells_at(cell) > 8.0 * n as f64 + 27.0 {
+            cell *= 2.0;
+        }
         let dims: [usize; 3] =
             std::array::from_fn(|i| ((hi[i] - lo[i]) / cell).floor() as usize + 1);
         let cell_of = |x: &Vec3| -> [usize; 3] {

@@ -735,7 +735,7 @@ impl SceneSpec {
                         "a finite number > 0",
                     ));
                 }
-                Ok(())
+                self.validate_support()
             },
             &|| self.material().map(|_| ()),
             &|| self.validate_smoothing(),
@@ -748,6 +748,40 @@ impl SceneSpec {
             v.extend(self.case_problems());
         }
         v
+    }
+
+    /// The smallest support 2h the regular lattice allows (jitter aside): the paper's and the
+    /// difference operators need a neighbour along the finest axis (2h > min spacing, else L
+    /// couples no particle and nothing propagates; a far smaller h also makes the boundary
+    /// quadrature, which resolves h, unaffordable). galerkin's moment matrices are checked by
+    /// its assembly, point by point.
+    fn validate_support(&self) -> Result<(), SceneError> {
+        let Ok((_, s, dx)) = self.lattice_geometry() else {
+            return Ok(()); // the geometry group reports it
+        };
+        let h = self.kernel.h_over_dx;
+        let (needed, why) = match (self.formulation.variant, self.formulation.basis) {
+            // Its moment matrices are checked at every quadrature point by the assembly
+            // (which `spm check` runs): the bound depends on the quadrature.
+            (Variant::Galerkin, _) => return Ok(()),
+            _ => (
+                s.iter().cloned().fold(f64::INFINITY, f64::min),
+                "the operator needs a neighbour in the support 2h (else L couples no \
+                 particle), and the nearest lattice neighbours are",
+            ),
+        };
+        if 2.0 * h * dx > needed {
+            return Ok(());
+        }
+        Err(SceneError::invalid(
+            "kernel.h_over_dx",
+            h,
+            format!(
+                "a number > {:.4} on this lattice: {why} {:.4}·dx away",
+                0.5 * needed / dx,
+                needed / dx
+            ),
+        ))
     }
 
     /// `[filter]` and `[deconvolution]`.

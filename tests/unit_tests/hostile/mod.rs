@@ -432,3 +432,176 @@ fn a_refused_resume_changes_no_file() {
         "a refused resume changed the run's files"
     );
 }
+
+/// `spm check` through the command line on `scene` (the embedded one when None) with
+/// `--set` overrides; its error when it finds a problem.
+fn cli_check(scene: Option<&std::path::Path>, set: &[&str]) -> anyhow::Result<()> {
+    let mut a: Vec<String> = vec!["spm".into(), "check".into(), "--no-store".into()];
+    if let Some(s) = scene {
+        a.push(s.display().to_string());
+    }
+    for s in set {
+        a.push("--set".into());
+        a.push(s.to_string());
+    }
+    spm::cli::run(a)
+}
+
+/// Item 5: `spm check` did not open time-function CSV files (missing, empty, NaN,
+/// non-monotone, duplicated t, three columns, a directory: all "no problems") and the run
+/// refused them only after assembly. Now both read them with the run's own reader, the run
+/// before it assembles: e.g. "loads[0].time.file: DIR/nan.csv: line 2: non-finite value",
+/// "…: line 3: t = 1 does not increase (previous 1)", "… is not a file (expected a CSV table
+/// t,f)".
+#[test]
+fn check_and_run_read_the_time_function_tables_before_assembling() {
+    let dir = super::common::scratch("hostile-tables");
+    std::fs::create_dir_all(dir.join("a_directory.csv")).unwrap();
+    let tables = [
+        ("missing.csv", None, "cannot read"),
+        ("empty.csv", Some(""), "no samples"),
+        ("nan.csv", Some("t,f\n0,0\n1,nan\n"), "non-finite"),
+        ("down.csv", Some("0,0\n2,1\n1,0\n"), "does not increase"),
+        ("twice.csv", Some("0,0\n1,1\n1,0\n"), "does not increase"),
+        ("three.csv", Some("0,0,0\n1,1,1\n"), "columns"),
+        ("a_directory.csv", None, "not a file"),
+    ];
+    for (name, text, what) in tables {
+        if let Some(t) = text {
+            std::fs::write(dir.join(name), t).unwrap();
+        }
+        let scene = dir.join("scene.toml");
+        // The embedded scene's single load, with the table as its time function.
+        let triangle = "time = { type = \"triangle\", peak_time = 1.0 }";
+        assert!(DEFAULT_SCENE_TOML.contains(triangle));
+        let text = DEFAULT_SCENE_TOML.replace(
+            triangle,
+            &format!("time = {{ type = \"csv\", file = \"{name}\" }}"),
+        );
+        let spec =
+            SceneSpec::parse_with_overrides(&text, &["reference.kind=\"none\"".into()]).unwrap();
+        std::fs::write(&scene, spec.to_toml()).unwrap();
+        let found = spm::run::time_function::problems(&spec, &dir);
+        assert!(
+            found.len() == 1 && found[0].to_string().contains("loads[0].time.file"),
+            "{name}: {found:?}"
+        );
+        assert!(found[0].to_string().contains(what), "{name}: {}", found[0]);
+        assert!(
+            cli_check(Some(&scene), &["lattice.n=9"]).is_err(),
+            "{name}: spm check passes it"
+        );
+        let start = std::time::Instant::now();
+        let e = cli_run(&[
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
+        .unwrap_err();
+        assert!(format!("{e:#}").contains(what), "{name}: {e:#}");
+        assert!(start.elapsed().as_secs_f64() < 5.0);
+        assert!(
+            !dir.join("out").exists(),
+            "{name}: the refused run wrote outputs"
+        );
+    }
+}
+
+/// Item 5: `spm check` passed what the run refuses after its critical step or assembly:
+/// `time.safety = 2` ("time.safety = 2: a number in (0, 1]: time.dt = "auto" is safety · Δt_c,
+/// above the critical step it diverges …"), the paper's `kernel.h_over_dx = 1e-9` (which
+/// panicked the neighbour search: "a number > 0.5000 on this lattice: the operator needs a
+/// neighbour in the support 2h …"), galerkin's 0.3 (a singular moment matrix, now found by
+/// the assembly `spm check` runs).
+#[test]
+fn check_refuses_what_the_run_refuses_before_stepping() {
+    refused(&["time.safety=2"], "time.safety", "(0, 1]");
+    assert!(problems(&["time.safety=2", "time.allow_unstable=true"]).is_empty());
+    refused(
+        &["formulation.variant=\"paper\"", "kernel.h_over_dx=1e-9"],
+        "kernel.h_over_dx",
+        "neighbour in the support",
+    );
+    refused(
+        &["formulation.variant=\"paper\"", "kernel.h_over_dx=0.5"],
+        "kernel.h_over_dx",
+        "> 0.5000",
+    );
+    assert!(problems(&["formulation.variant=\"paper\"", "kernel.h_over_dx=0.51"]).is_empty());
+    for h in ["kernel.h_over_dx=0.3", "kernel.h_over_dx=1e-9"] {
+        let e = cli_check(None, &["lattice.n=9", h]).unwrap_err();
+        assert!(format!("{e:#}").contains("1 problem"), "{h}: {e:#}");
+        let out = super::common::scratch("hostile-support");
+        let e = cli_run(&["--set", h, "--out", out.to_str().unwrap()]).unwrap_err();
+        assert!(format!("{e:#}").contains("moment matrix"), "{h}: {e:#}");
+    }
+}
+
+/// Item 8: `time.duration = 1e12` passed `spm check` (4.6e12 steps planned), `snapshot_every
+/// = 1` for a long run (terabytes) passed with no warning, `record_every = 10⁶` silently
+/// left one row. Now check and run refuse them, before the first step: "time.duration:
+/// 1000000000000 / dt … is … steps, more than time.max_steps = 100000000 (a duration in the
+/// wrong unit?) …", "output: the outputs need about … TB (receivers …, snapshots … (…
+/// files)), more than the … GB free at DIR; …", "output.record_every: 1000000 is more than
+/// the run's 82 steps: every receiver would record only t = 0 …".
+#[test]
+fn runs_too_long_or_too_large_for_the_disk_are_refused_before_the_first_step() {
+    let cases: [(&[&str], &str); 3] = [
+        (&["time.duration=1e12"], "time.max_steps"),
+        (
+            &[
+                "time.duration=1e7",
+                "time.max_steps=1000000000000",
+                "output.snapshot_every=1",
+            ],
+            "free at",
+        ),
+        (&["output.record_every=1000000"], "would record only t = 0"),
+    ];
+    for (set, what) in cases {
+        assert!(
+            cli_check(None, set).is_err(),
+            "{set:?}: spm check passes it"
+        );
+        let out = super::common::scratch("hostile-long");
+        let mut a = vec!["--out", out.to_str().unwrap()];
+        for s in set {
+            a.extend(["--set", s]);
+        }
+        let e = cli_run(&a).unwrap_err();
+        assert!(format!("{e:#}").contains(what), "{set:?}: {e:#}");
+    }
+    // The plan's sizes bound what a run writes (the snapshots' within 5 %).
+    let dir = super::common::scratch("hostile-plan");
+    let set = [
+        "output.snapshot_every=10",
+        "output.energy_every=1",
+        "lattice.n=9",
+        "output.plots=false",
+    ];
+    let spec = SceneSpec::parse_with_overrides(
+        DEFAULT_SCENE_TOML,
+        &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let mut opts = spm::run::RunOptions::new(&dir);
+    opts.quiet = true;
+    let summary = spm::run::run(&spec, &opts).unwrap();
+    let plan = spm::run::plan::Plan::new(&spec, summary.particles, summary.dt);
+    assert_eq!(plan.steps, summary.steps);
+    let size = |p: &std::path::Path| -> u64 { tree(p).values().map(|b| b.len() as u64).sum() };
+    let receivers =
+        size(&dir.join("receivers")) + std::fs::metadata(dir.join("receivers.npz")).unwrap().len();
+    assert!(receivers <= plan.receiver_bytes, "{receivers} > {plan:?}");
+    assert!(
+        receivers as f64 >= 0.7 * plan.receiver_bytes as f64,
+        "{receivers}: {plan:?}"
+    );
+    let snaps = size(&dir.join("snapshots"));
+    assert!(
+        (snaps as f64 / plan.snapshot_bytes as f64 - 1.0).abs() < 0.05,
+        "{snaps}: {plan:?}"
+    );
+    let energy = std::fs::metadata(dir.join("energy.csv")).unwrap().len();
+    assert!(energy <= plan.energy_bytes, "{energy}: {plan:?}");
+}
