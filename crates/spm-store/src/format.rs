@@ -7,12 +7,19 @@
 //! | 2 + n | spm version: u16 LE length, UTF-8 |
 //! | 32 | the key |
 //! | 8 | payload length, u64 LE |
-//! | 32 | BLAKE3 of the payload |
+//! | 32 | BLAKE3 of every byte above (magic, format version, spm version, key, payload length) and of the payload |
 //! | payload | bincode 2 (standard config, fixed-width integers, serde) of the stored value, decoded with a limit |
 //!
-//! Every field is checked on load, in this order, and the first failure is reported; the
-//! payload is decoded only after its length and checksum match, and decoding goes through
-//! the validating constructors of the sparse types, so no input produces a panic or garbage.
+//! The checksum binds the header to the payload: an entry whose key (or spm version) was
+//! rewritten fails it like a flipped payload byte. (Format version 1 had the same layout
+//! with a checksum of the payload alone; its files are refused by their version.)
+//!
+//! Every field is checked on load, in this order, and the first failure is reported: the
+//! magic, the format version, the spm version (a file of another spm release is refused,
+//! [`FormatError::SpmVersion`]), the payload length against the limit and the file's size,
+//! the checksum; the key is compared by [`decode`] after the checksum. The payload is
+//! decoded only after all of these match, and decoding goes through the validating
+//! constructors of the sparse types, so no input produces a panic or garbage.
 
 use crate::Key;
 use serde::{de::DeserializeOwned, Serialize};
@@ -21,8 +28,10 @@ use serde::{de::DeserializeOwned, Serialize};
 pub const MAGIC: [u8; 8] = *b"SPMOPS\0\x1a";
 /// The magic number of run checkpoints (same layout).
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"SPMCKPT\x1a";
-/// The current format version.
-pub const FORMAT_VERSION: u32 = 1;
+/// The current format version: 2 (1: the checksum covered the payload only).
+pub const FORMAT_VERSION: u32 = 2;
+/// The spm version this build writes and accepts.
+pub const SPM_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// Largest payload ever decoded (bincode's limit), 64 GiB; a smaller limit is passed at
 /// load time (the machine's memory).
 pub const MAX_PAYLOAD: u64 = 64 << 30;
@@ -37,8 +46,10 @@ pub enum FormatError {
     BadMagic { found: Vec<u8>, expected: Vec<u8> },
     #[error("the file ends inside its header (at byte {at})")]
     TruncatedHeader { at: usize },
-    #[error("format version {found}, this spm reads version {FORMAT_VERSION}")]
+    #[error("written by store format v{found}, this spm reads v{FORMAT_VERSION}")]
     Version { found: u32 },
+    #[error("written by spm {found}, this is spm {SPM_VERSION}")]
+    SpmVersion { found: String },
     #[error("the entry's key {found} is not the expected {expected}")]
     KeyMismatch { found: String, expected: String },
     #[error("payload of {len} bytes is above the limit of {limit} bytes")]
@@ -47,7 +58,9 @@ pub enum FormatError {
         "payload of {expected} bytes announced, {found} bytes present (truncated or extended file)"
     )]
     Truncated { expected: u64, found: u64 },
-    #[error("checksum mismatch: the payload is corrupt")]
+    #[error(
+        "checksum mismatch: the payload is corrupt or the header (key, spm version) was altered"
+    )]
     Checksum,
     #[error("the payload does not decode: {0}")]
     Decode(String),
@@ -69,16 +82,29 @@ pub fn encode<T: Serialize>(key: &Key, value: &T) -> Vec<u8> {
 
 /// Encodes `value` under `key` with the magic number `magic`.
 pub fn encode_as<T: Serialize>(magic: &[u8; 8], key: &Key, value: &T) -> Vec<u8> {
+    encode_written_by(magic, SPM_VERSION, key, value)
+}
+
+/// [`encode_as`] as spm `spm_version` writes it: for tests and tools that need a file of
+/// another spm release (this build refuses to load it, [`FormatError::SpmVersion`]).
+pub fn encode_written_by<T: Serialize>(
+    magic: &[u8; 8],
+    spm_version: &str,
+    key: &Key,
+    value: &T,
+) -> Vec<u8> {
     let payload = bincode::serde::encode_to_vec(value, config()).expect("stored values encode");
-    let spm = env!("CARGO_PKG_VERSION").as_bytes();
+    let spm = spm_version.as_bytes();
+    let spm_len = u16::try_from(spm.len()).expect("an spm version of at most 65535 bytes");
     let mut out = Vec::with_capacity(payload.len() + 128);
     out.extend_from_slice(magic);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(spm.len() as u16).to_le_bytes());
+    out.extend_from_slice(&spm_len.to_le_bytes());
     out.extend_from_slice(spm);
     out.extend_from_slice(&key.0);
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(checksum(&payload).as_bytes());
+    let sum = checksum(&out, &payload);
+    out.extend_from_slice(sum.as_bytes());
     out.extend_from_slice(&payload);
     out
 }
@@ -91,13 +117,17 @@ fn config() -> impl bincode::config::Config {
         .with_limit::<{ MAX_PAYLOAD as usize }>()
 }
 
-/// BLAKE3 of a payload, on all cores for large ones (the same hash either way).
-fn checksum(bytes: &[u8]) -> blake3::Hash {
-    if bytes.len() < 1 << 20 {
-        return blake3::hash(bytes);
-    }
+/// The checksum of an entry: BLAKE3 of its header up to the checksum field (`header`:
+/// magic, format version, spm version, key, payload length) followed by the payload, on all
+/// cores for large payloads (the same hash either way).
+fn checksum(header: &[u8], payload: &[u8]) -> blake3::Hash {
     let mut h = blake3::Hasher::new();
-    h.update_rayon(bytes);
+    h.update(header);
+    if payload.len() < 1 << 20 {
+        h.update(payload);
+    } else {
+        h.update_rayon(payload);
+    }
     h.finalize()
 }
 
@@ -150,8 +180,12 @@ pub fn split_as<'a>(
     }
     let n = u16::from_le_bytes(r.take(2)?.try_into().expect("2 bytes")) as usize;
     let spm_version = String::from_utf8_lossy(r.take(n)?).into_owned();
+    if spm_version != SPM_VERSION {
+        return Err(FormatError::SpmVersion { found: spm_version });
+    }
     let key = Key(r.take(32)?.try_into().expect("32 bytes"));
     let payload_len = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes"));
+    let header = &bytes[..r.at];
     let checksum: [u8; 32] = r.take(32)?.try_into().expect("32 bytes");
     let limit = limit.min(MAX_PAYLOAD);
     if payload_len > limit {
@@ -167,7 +201,7 @@ pub fn split_as<'a>(
             found: rest.len() as u64,
         });
     }
-    if self::checksum(rest).as_bytes() != &checksum {
+    if self::checksum(header, rest).as_bytes() != &checksum {
         return Err(FormatError::Checksum);
     }
     Ok((
@@ -221,4 +255,74 @@ pub fn decode_payload<T: DeserializeOwned>(payload: &[u8]) -> Result<T, FormatEr
         )));
     }
     Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(key: &Key) -> Vec<u8> {
+        encode(key, &vec![1.5f64, -2.0, 3.25])
+    }
+
+    fn load(bytes: &[u8], key: &Key) -> Result<Vec<f64>, FormatError> {
+        decode::<Vec<f64>>(bytes, key, u64::MAX).map(|(_, v)| v)
+    }
+
+    /// The offset of the key: magic, format version, length-prefixed spm version.
+    fn key_at(bytes: &[u8]) -> usize {
+        14 + u16::from_le_bytes([bytes[12], bytes[13]]) as usize
+    }
+
+    #[test]
+    fn an_entry_round_trips() {
+        let key = Key([3; 32]);
+        let (header, v) = decode::<Vec<f64>>(&entry(&key), &key, u64::MAX).unwrap();
+        assert_eq!(v, [1.5, -2.0, 3.25]);
+        assert_eq!(
+            (header.version, header.spm_version.as_str()),
+            (2, SPM_VERSION)
+        );
+    }
+
+    #[test]
+    fn the_checksum_covers_the_key_and_the_versions() {
+        let (mine, theirs) = (Key([1; 32]), Key([2; 32]));
+        // Another key's entry with its key rewritten.
+        let mut bytes = entry(&theirs);
+        let at = key_at(&bytes);
+        bytes[at..at + 32].copy_from_slice(&mine.0);
+        assert_eq!(load(&bytes, &mine), Err(FormatError::Checksum));
+        // An entry of another spm release with its version rewritten to this one's.
+        let other = "9".repeat(SPM_VERSION.len());
+        let mut bytes = encode_written_by(&MAGIC, &other, &mine, &vec![1.0f64]);
+        bytes[14..14 + other.len()].copy_from_slice(SPM_VERSION.as_bytes());
+        assert_eq!(load(&bytes, &mine), Err(FormatError::Checksum));
+        // A payload length field is covered as well (the payload then reads as truncated).
+        let mut bytes = entry(&mine);
+        bytes[at + 32] ^= 1;
+        assert!(matches!(
+            load(&bytes, &mine),
+            Err(FormatError::Truncated { .. })
+        ));
+    }
+
+    #[test]
+    fn other_versions_are_refused_with_both_versions() {
+        let key = Key([1; 32]);
+        let mut bytes = entry(&key);
+        bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+        let e = load(&bytes, &key).unwrap_err();
+        assert_eq!(e, FormatError::Version { found: 1 });
+        assert_eq!(
+            e.to_string(),
+            "written by store format v1, this spm reads v2"
+        );
+        let bytes = encode_written_by(&MAGIC, "0.0.1", &key, &vec![1.0f64]);
+        let e = load(&bytes, &key).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!("written by spm 0.0.1, this is spm {SPM_VERSION}")
+        );
+    }
 }

@@ -4,15 +4,19 @@
 //! every load case. An entry lives in `STORE/KEY/` as
 //!
 //! - `operators.bin`: the checked binary format of [`format`] (magic, format version, spm
-//!   version, key, payload length, BLAKE3 checksum, bincode 2 payload);
+//!   version, key, payload length, BLAKE3 checksum of all of these and the payload, bincode 2
+//!   payload);
 //! - `meta.toml`: which scene inputs produced it, sizes, nnz, assembly time, and what was
 //!   built and why.
 //!
 //! `KEY` is the hash of exactly the scene inputs that change an operator ([`KeyInputs`]).
 //! Writes are atomic (a temporary file in the entry's directory, then a rename), so a writer
 //! killed mid-way leaves the old file or none, and two writers of one key end with one valid
-//! file. Every load checks the header, the key, the size limit and the checksum before it
-//! decodes, and the decoded operators' sizes against the scene.
+//! file; the temporary file a killed writer leaves is removed by a later save
+//! ([`Store::remove_stale_temporaries`]). Every load checks the header (format and spm
+//! version), the size limit, the checksum (which covers the header, so an entry whose key was
+//! rewritten is refused) and the key before it decodes, and the decoded operators' sizes
+//! against the scene.
 
 pub mod format;
 mod key;
@@ -100,7 +104,15 @@ impl Store {
         let t = Instant::now();
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            // No such file, or a path through a regular file (no entry can be there).
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::NotFound | std::io::ErrorKind::NotADirectory
+                ) =>
+            {
+                return Ok(None)
+            }
             Err(error) => return Err(StoreError::Io { path, error }),
         };
         let (header, ops): (_, RunOperators) =
@@ -123,7 +135,9 @@ impl Store {
         )))
     }
 
-    /// Saves an entry (binary and `meta.toml`), atomically; returns the binary's path.
+    /// Saves an entry (binary and `meta.toml`), atomically; returns the binary's path. The
+    /// stale temporary files of the store are removed first
+    /// ([`Store::remove_stale_temporaries`]).
     pub fn save(
         &self,
         key: &Key,
@@ -136,6 +150,7 @@ impl Store {
             path: dir.clone(),
             error,
         })?;
+        self.remove_stale_temporaries();
         let bytes = format::encode(key, ops);
         let path = self.entry_path(key);
         write_atomic(&path, &bytes)?;
@@ -144,6 +159,42 @@ impl Store {
             meta_toml(key, spec, ops, bytes.len(), assembly_seconds).as_bytes(),
         )?;
         Ok(path)
+    }
+
+    /// Removes the temporary files that killed writers left in the entry directories of the
+    /// store, and returns their paths (a file that cannot be removed is left, silently: this
+    /// is housekeeping, never a reason to fail a save).
+    ///
+    /// A temporary file is named `NAME.tmp-PID-N` ([`write_atomic`]: the writer's process id
+    /// and a counter of that process). It is stale when its writer cannot be writing it any
+    /// more:
+    ///
+    /// - on Linux (with `/proc` mounted), when `/proc/PID` does not exist: no process of
+    ///   that id runs on this machine. A live process of that id, the writer or one that
+    ///   reused its id, keeps the file until it ends.
+    /// - elsewhere, or without `/proc`, when it was last modified more than
+    ///   [`STALE_TEMPORARY_AGE`] ago.
+    ///
+    /// A writer on another machine or in another PID namespace sharing the store can be
+    /// misjudged as dead; its rename then fails and its run warns and goes on without storing.
+    pub fn remove_stale_temporaries(&self) -> Vec<PathBuf> {
+        let Ok(entries) = std::fs::read_dir(&self.dir) else {
+            return Vec::new();
+        };
+        let mut removed = Vec::new();
+        for entry in entries.filter_map(|e| e.ok()) {
+            let Ok(files) = std::fs::read_dir(entry.path()) else {
+                continue;
+            };
+            for file in files.filter_map(|e| e.ok()) {
+                let path = file.path();
+                if is_stale_temporary(&path) && std::fs::remove_file(&path).is_ok() {
+                    removed.push(path);
+                }
+            }
+        }
+        removed.sort();
+        removed
     }
 
     /// Every entry directory (key names) in the store.
@@ -160,8 +211,51 @@ impl Store {
     }
 }
 
-/// Writes `bytes` to `path` through a uniquely named temporary file in the same directory
-/// and a rename (atomic on POSIX file systems).
+/// How old a temporary file of the store must be to count as stale where process ids cannot
+/// be checked ([`Store::remove_stale_temporaries`]): one hour.
+pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
+
+/// The writer's process id of a temporary file name `NAME.tmp-PID-N` of [`write_atomic`].
+fn temporary_pid(name: &str) -> Option<u32> {
+    let (_, tail) = name.rsplit_once(".tmp-")?;
+    let (pid, n) = tail.split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if !digits(pid) || !digits(n) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Whether `path` is a temporary file of [`write_atomic`] whose writer is gone (the rule of
+/// [`Store::remove_stale_temporaries`]).
+fn is_stale_temporary(path: &Path) -> bool {
+    let Some(pid) = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(temporary_pid)
+    else {
+        return false;
+    };
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return false;
+    };
+    if !meta.is_file() {
+        return false;
+    }
+    let proc = Path::new("/proc");
+    if cfg!(target_os = "linux") && proc.join("self").exists() {
+        return !proc.join(pid.to_string()).exists();
+    }
+    meta.modified()
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .is_some_and(|age| age > STALE_TEMPORARY_AGE)
+}
+
+/// Writes `bytes` to `path` through a uniquely named temporary file in the same directory,
+/// `NAME.tmp-PID-N` (this process's id and a counter), and a rename (atomic on POSIX file
+/// systems). On an error the temporary file is removed; a writer killed mid-way leaves it,
+/// for [`Store::remove_stale_temporaries`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -199,7 +293,7 @@ fn meta_toml(
     s += "# An spm operator-store entry: the operators of one geometry, reused by every load\n";
     s += "# case of it. Delete the directory to drop it; `spm assemble --rebuild` rebuilds it.\n\n";
     s += &format!("key = \"{}\"\n", key.hex());
-    s += &format!("spm_version = \"{}\"\n", env!("CARGO_PKG_VERSION"));
+    s += &format!("spm_version = \"{}\"\n", format::SPM_VERSION);
     s += &format!("format_version = {}\n", format::FORMAT_VERSION);
     s += &format!("operators_version = {}\n\n", OPERATORS_VERSION);
     s += "[inputs]\n# Exactly what the key hashes.\n";
@@ -247,4 +341,48 @@ fn meta_toml(
         s += &format!("{:?} = {:?}\n", k, why);
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_give_the_writer_s_pid() {
+        assert_eq!(temporary_pid("operators.tmp-123-0"), Some(123));
+        assert_eq!(temporary_pid("meta.tmp-4194305-17"), Some(4_194_305));
+        for name in [
+            "operators.bin",
+            "meta.toml",
+            "operators.tmp-",
+            "operators.tmp-12",
+            "operators.tmp-12-",
+            "operators.tmp--3",
+            "operators.tmp-x-3",
+            "operators.tmp-12-3a",
+            "notes.tmp-mine",
+        ] {
+            assert_eq!(temporary_pid(name), None, "{name}");
+        }
+    }
+
+    #[test]
+    fn only_temporaries_of_dead_writers_are_stale() {
+        let dir = std::env::temp_dir().join(format!("spm-store-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = |name: String| {
+            let p = dir.join(name);
+            std::fs::write(&p, b"x").unwrap();
+            p
+        };
+        let live = file(format!("operators.tmp-{}-5", std::process::id()));
+        let other = file("operators.bin".into());
+        assert!(!is_stale_temporary(&live) && !is_stale_temporary(&other));
+        if cfg!(target_os = "linux") && Path::new("/proc/self").exists() {
+            // Above Linux's largest pid_max (2²²): no such process.
+            assert!(is_stale_temporary(&file("operators.tmp-4194305-0".into())));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
