@@ -606,6 +606,15 @@ fn cmd_assemble(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
         },
         false,
     )?;
+    // Filling the store is this command's whole point: a store that cannot be written is
+    // its failure (a run warns and goes on).
+    if src.source == "assembled_not_stored" {
+        anyhow::bail!(
+            "spm assemble: {origin}: the operators of key {} were assembled but not stored \
+             (see the warning above)",
+            src.key
+        );
+    }
     eprintln!(
         "spm assemble: {origin}: key {}, {} ({:.3} s), {} particles, {} blocks in L, {:.1} MB; {}",
         src.key,

@@ -120,7 +120,8 @@ pub enum StorePolicy {
 pub struct OperatorSource {
     /// The operator key (hex of its first 16 bytes).
     pub key: String,
-    /// `assembled` (no store), `store` (loaded), `assembled_and_saved` (a miss or a rebuild).
+    /// `assembled` (no store), `store` (loaded), `assembled_and_saved` (a miss or a rebuild),
+    /// `assembled_not_stored` (the store could not be written: see `warnings`).
     pub source: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub path: Option<PathBuf>,
@@ -129,9 +130,19 @@ pub struct OperatorSource {
     /// Why an existing entry was not used, when it was rebuilt.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rebuilt_because: Option<String>,
+    /// What went wrong with the store without stopping the run (an entry that could not be
+    /// read or was refused, a save that failed), as printed on stderr.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// The scene's particles and run operators, from the store or assembled, per `policy`.
+///
+/// The store never fails a run: an entry that cannot be read or is refused (damaged,
+/// altered, of another key, of another format or spm version) is re-assembled and replaced,
+/// and a store that cannot be written leaves the assembled operators unstored; each says so
+/// on stderr (also with `quiet`) and in [`OperatorSource::warnings`]. Only the assembly's own
+/// errors (the memory limit, the scene) are errors.
 pub fn obtain_operators(
     spec: &SceneSpec,
     policy: &StorePolicy,
@@ -150,6 +161,13 @@ pub fn obtain_operators(
         if !quiet {
             eprintln!("  {m}");
         }
+    };
+    let mut warnings: Vec<String> = Vec::new();
+    // Store trouble is printed whatever `quiet` says: the user must know that the store was
+    // not used as asked.
+    let mut warn = |m: String| {
+        eprintln!("  {m}");
+        warnings.push(m);
     };
     // Before anything is allocated (the particles of a huge lattice alone can exhaust the
     // memory), and whether the operators will be loaded or assembled: a stored entry is as
@@ -185,6 +203,7 @@ pub fn obtain_operators(
                     path: None,
                     seconds,
                     rebuilt_because: None,
+                    warnings,
                 },
             ));
         }
@@ -215,35 +234,64 @@ pub fn obtain_operators(
                         path: Some(loaded.path),
                         seconds: loaded.seconds,
                         rebuilt_because: None,
+                        warnings,
                     },
                 ));
             }
             Ok(None) => say(format!("operators: store miss, key {key}: assembling")),
             Err(e) => {
-                say(format!(
-                    "operators: store entry unusable ({e}): rebuilding it"
-                ));
+                use spm_store::{FormatError, StoreError};
+                warn(match &e {
+                    StoreError::Io { path, error } => format!(
+                        "warning: operator store: cannot read {}: {error}; re-assembling the \
+                         operators",
+                        path.display()
+                    ),
+                    // Entries of another release: a miss, not damage.
+                    StoreError::Format {
+                        error: FormatError::Version { .. },
+                        ..
+                    } => format!("note: operator store: {e}; re-assembling"),
+                    StoreError::Format {
+                        error: FormatError::SpmVersion { .. },
+                        ..
+                    } => format!(
+                        "note: operator store: {e} (operators of another spm version are not \
+                         reused); re-assembling"
+                    ),
+                    _ => format!(
+                        "warning: operator store: {e}; the entry is not used: re-assembling \
+                         and replacing it"
+                    ),
+                });
                 because = Some(e.to_string());
             }
         }
     }
     let (p, ops, seconds) = assemble()?;
-    let path = store
-        .save(&key, spec, &ops, seconds)
-        .map_err(|e| RunError::Input {
-            key: "store".into(),
-            message: e.to_string(),
-        })?;
-    say(format!("operators: saved key {key} to {}", path.display()));
+    let (source, path) = match store.save(&key, spec, &ops, seconds) {
+        Ok(path) => {
+            say(format!("operators: saved key {key} to {}", path.display()));
+            ("assembled_and_saved", Some(path))
+        }
+        Err(e) => {
+            warn(format!(
+                "warning: operator store: cannot write {e}; the operators are not stored; the \
+                 run goes on"
+            ));
+            ("assembled_not_stored", None)
+        }
+    };
     Ok((
         p,
         ops,
         OperatorSource {
             key: key.short(),
-            source: "assembled_and_saved".into(),
-            path: Some(path),
+            source: source.into(),
+            path,
             seconds,
             rebuilt_because: because,
+            warnings,
         },
     ))
 }
