@@ -1,4 +1,4 @@
-//! Any bytes as an operator-store entry: the file (magic, version, key, length, checksum) and
+//! Any bytes as an operator-store entry: the file (magic, versions, key, length, checksum) and
 //! the payload alone (as if its checksum matched) must decode to checked operators or an
 //! error, never panic or allocate without bound.
 #![no_main]
