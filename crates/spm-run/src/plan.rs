@@ -52,12 +52,10 @@ impl Plan {
         // A CSV row: t and six components with their commas; the npz holds 7 f64 per row.
         let row_bytes = 7 * (F64_CHARS + 1) + 7 * 8;
         let receiver_bytes = series.saturating_mul(receiver_rows.saturating_mul(row_bytes));
-        let mut levels = if o.snapshot_every > 0 {
-            (steps - 1) / o.snapshot_every + 1
-        } else {
-            0
-        };
-        levels = levels.saturating_add(o.snapshot_times.len() as u64);
+        let levels = (steps - 1)
+            .checked_div(o.snapshot_every)
+            .map_or(0, |l| l + 1)
+            .saturating_add(o.snapshot_times.len() as u64);
         let snapshot_files = levels.saturating_mul(cases.len() as u64);
         let per_particle: u64 = o
             .snapshot_fields

@@ -325,7 +325,7 @@ fn a_signal_ends_the_step_writes_the_outputs_and_a_checkpoint_and_the_run_resume
     );
     for signal in ["-TERM", "-INT"] {
         let _ = std::fs::remove_dir_all(&cut);
-        let mut child = spm_run_process(duration, &["--out", cut.to_str().unwrap()])
+        let child = spm_run_process(duration, &["--out", cut.to_str().unwrap()])
             .spawn()
             .unwrap();
         let csv = cut.join("receivers").join("x5.csv");
