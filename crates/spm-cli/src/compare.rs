@@ -301,6 +301,9 @@ fn cost_table(md: &mut String, configs: &[Config], rows: &[Row]) -> Result<()> {
     Ok(())
 }
 
+/// One table's number for a row and receiver.
+type RowMetric = dyn Fn(&Row, &str) -> f64;
+
 pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)?;
     let list = |v: &[f64]| {
@@ -379,7 +382,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
                 .lattice_geometry()?;
         1.0 / (spm_scene::spec::ReferenceSection::DEFAULT_LOWPASS_PPW * dx)
     };
-    let metrics: [(&str, Box<dyn Fn(&Row, &str) -> f64>); 3] = [
+    let metrics: [(&str, Box<RowMetric>); 3] = [
         (
             "Raw error: relative L2 of v_z over t ∈ [0, 6] against Pekeris at the receiver",
             Box::new(|r, rec| metric(&r.s, rec, |m| m.rel_l2)),
@@ -412,7 +415,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         let each = |f: &dyn Fn(&str) -> f64| RECEIVERS.map(|rec| f(rec).to_string()).join(",");
         writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.variant.name(),
             c.h,
             if c.lumped {
@@ -433,7 +436,8 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             s.wall_seconds.assembly,
             s.wall_seconds.stepping / s.steps as f64,
             s.steps,
-            format!("{},{}", s.nnz_blocks, s.operator_bytes),
+            s.nnz_blocks,
+            s.operator_bytes,
         )?;
     }
     std::fs::write(args.out.join("comparison.csv"), &csv)?;
