@@ -2,6 +2,7 @@
 
 use crate::{SceneArgs, StoreArgs};
 use anyhow::Result;
+use spm_core::Num;
 use spm_scene::spec::{DtSpec, DEFAULT_SCENE_TOML};
 use spm_scene::SceneSpec;
 
@@ -13,11 +14,7 @@ const ASSEMBLE_FOR_DT_BYTES: u64 = 2_000_000_000;
 /// (non-zero exit) when there is any.
 pub(crate) fn check(args: &SceneArgs, store: &StoreArgs) -> Result<()> {
     let (text, origin) = match &args.scene {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .map_err(|e| anyhow::anyhow!("reading {}: {e}", p.display()))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (crate::read_scene_file(p)?, p.display().to_string()),
         None => (
             DEFAULT_SCENE_TOML.to_string(),
             "the embedded default scene".into(),
@@ -98,8 +95,9 @@ fn machine_checks(
     };
     if est.bytes > ASSEMBLE_FOR_DT_BYTES {
         notes.push(format!(
-            "time.dt = {dt} not compared with the critical step: the operators (about {:.1} \
+            "time.dt = {} not compared with the critical step: the operators (about {:.1} \
              GB) are assembled only by `spm assemble` or `spm run`",
+            Num(dt),
             est.bytes as f64 / 1e9
         ));
         return;
@@ -121,16 +119,19 @@ fn machine_checks(
                 spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
                     .for_scheme(spm_run::scheme_of(spec));
             notes.push(format!(
-                "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
+                "critical step {:.4e} (operators {}); time.dt = {} is {:.3} of it",
                 crit.dt_critical,
                 src.source,
+                Num(dt),
                 dt / crit.dt_critical
             ));
             if dt > crit.dt_critical && !spec.time.allow_unstable {
                 problems.push(format!(
-                    "time.dt = {dt}: above the critical step {:.4e} of this scene's operators \
-                     and time.integrator = \"{}\" (it diverges; use a smaller dt, \"auto\", or \
-                     time.allow_unstable = true to study the divergence)",
+                    "time.dt = {}: expected a step at most the critical step {:.4e} of this \
+                     scene's operators and time.integrator = \"{}\" (above it diverges; use a \
+                     smaller dt, \"auto\", or time.allow_unstable = true to study the \
+                     divergence)",
+                    Num(dt),
                     crit.dt_critical,
                     spec.time.integrator.name()
                 ));

@@ -566,13 +566,40 @@ where
     }
 }
 
+/// The largest scene file read: a scene is a few kB of TOML, and a larger file (a device
+/// such as `/dev/zero`, a data file given by mistake) is refused at this many bytes instead of
+/// read whole first.
+pub const MAX_SCENE_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of a scene file: at most [`MAX_SCENE_FILE_BYTES`] read, UTF-8; errors name the
+/// file (`spm run`, `spm check`, `spm study`, `spm run --resume`).
+pub(crate) fn read_scene_file(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let what = || format!("reading scene file {}", path.display());
+    let file = std::fs::File::open(path).with_context(what)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENE_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(what)?;
+    if bytes.len() as u64 > MAX_SCENE_FILE_BYTES {
+        anyhow::bail!(
+            "{}: larger than {} MiB; a scene file is TOML text",
+            path.display(),
+            MAX_SCENE_FILE_BYTES >> 20
+        );
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: not UTF-8 text (byte {} is not); a scene file is TOML text",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 fn load_scene(args: &SceneArgs, extra: &[String]) -> Result<(SceneSpec, String)> {
     let (text, origin) = match &args.scene {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .with_context(|| format!("reading scene file {}", p.display()))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (read_scene_file(p)?, p.display().to_string()),
         None => (
             DEFAULT_SCENE_TOML.to_string(),
             "the embedded default scene".to_string(),
@@ -640,7 +667,7 @@ fn cmd_run(
                 );
             }
             let path = dir.join("scene.toml");
-            let text = std::fs::read_to_string(&path).with_context(|| {
+            let text = read_scene_file(&path).with_context(|| {
                 format!(
                     "reading {} (is {} a run's output directory?)",
                     path.display(),

@@ -301,8 +301,7 @@ pub struct StudyArgs<'a> {
 
 pub fn study(a: &StudyArgs) -> Result<()> {
     let text = match a.scene {
-        Some(p) => std::fs::read_to_string(p)
-            .with_context(|| format!("reading scene file {}", p.display()))?,
+        Some(p) => crate::read_scene_file(p)?,
         None => spm_scene::spec::DEFAULT_SCENE_TOML.to_string(),
     };
     let all = grid(a.full, a.n);

@@ -11,6 +11,8 @@
 //! - [`ScalarCsr`]: the scalar (one value per particle pair) sparse operators
 //!   (traction trace, filter, de-convolution), and [`ComponentOperator`], which holds them
 //!   either as such or per component (after folding symmetry planes);
+//! - [`Num`]: numbers in messages, shortest round trip (scientific beyond 1e16 or below
+//!   1e-5);
 //! - [`SplitMix64`]: a tiny seeded generator, so jittered lattices are reproducible
 //!   without pulling a random-number crate into the numerics.
 
@@ -20,6 +22,7 @@ mod component;
 mod diag_csr;
 mod kernels;
 mod material;
+mod num_fmt;
 mod par;
 mod rng;
 mod scalar_csr;
@@ -30,6 +33,7 @@ pub use component::ComponentOperator;
 pub use diag_csr::{DiagCsr, DiagCsrParts};
 pub use kernels::BlockValue;
 pub use material::{Material, MaterialError};
+pub use num_fmt::{Num, Num3};
 pub use par::Par;
 pub use rng::SplitMix64;
 pub use scalar_csr::{ScalarCsr, ScalarCsrParts};

@@ -17,16 +17,20 @@ pub struct Material {
 #[non_exhaustive]
 pub enum MaterialError {
     /// A parameter is NaN or infinite.
-    #[error("material.{name} = {value} is not a finite number")]
+    #[error("material.{name} = {}: expected a finite number", crate::Num(*value))]
     NonFinite { name: &'static str, value: f64 },
     /// μ ≤ 0: no shear stiffness.
-    #[error("material.mu = {mu} must be > 0 (shear modulus)")]
+    #[error("material.mu = {}: expected a number > 0 (the shear modulus)", crate::Num(*mu))]
     ShearModulus { mu: f64 },
     /// λ ≤ −2μ/3: the bulk modulus λ + 2μ/3 is not positive.
-    #[error("material.lambda = {lambda} must be > -2*mu/3 = {bound} (positive bulk modulus)")]
+    #[error(
+        "material.lambda = {}: expected a number > -2*mu/3 = {} (a positive bulk modulus)",
+        crate::Num(*lambda),
+        crate::Num(*bound)
+    )]
     BulkModulus { lambda: f64, bound: f64 },
     /// ρ ≤ 0.
-    #[error("material.rho = {rho} must be > 0 (density)")]
+    #[error("material.rho = {}: expected a number > 0 (the density)", crate::Num(*rho))]
     Density { rho: f64 },
 }
 

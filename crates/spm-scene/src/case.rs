@@ -4,6 +4,7 @@
 use crate::spec::{DeconvolutionMethod, FaceType, SceneSpec};
 use crate::{Face, SceneError};
 use serde::{Deserialize, Serialize};
+use spm_core::Num;
 
 /// A time function f(t), dimensionless; a load is its vector amplitude times f(t).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -146,11 +147,42 @@ impl ReceiverSpec {
 }
 
 /// The time step: a number, or `"auto"` = `safety` · Δt_c.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum DtSpec {
     Fixed(f64),
     Auto(AutoWord),
+}
+
+impl<'de> Deserialize<'de> for DtSpec {
+    /// A number or the word `auto`; anything else is refused with what `time.dt` must be
+    /// (not serde's "did not match any variant of untagged enum").
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, Unexpected, Visitor};
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = DtSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"auto\" or a time step > 0 in the scene's time unit")
+            }
+            fn visit_f64<E: Error>(self, x: f64) -> Result<DtSpec, E> {
+                Ok(DtSpec::Fixed(x))
+            }
+            fn visit_i64<E: Error>(self, n: i64) -> Result<DtSpec, E> {
+                Ok(DtSpec::Fixed(n as f64))
+            }
+            fn visit_u64<E: Error>(self, n: u64) -> Result<DtSpec, E> {
+                Ok(DtSpec::Fixed(n as f64))
+            }
+            fn visit_str<E: Error>(self, s: &str) -> Result<DtSpec, E> {
+                match s {
+                    "auto" => Ok(DtSpec::Auto(AutoWord::Auto)),
+                    _ => Err(E::invalid_value(Unexpected::Str(s), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// The word `auto`.
@@ -660,9 +692,12 @@ impl SceneSpec {
                             format!("{key}.{name}[{k}]"),
                             p[k],
                             format!(
-                                "{c}: the face {} is the plane x{} = {c}",
+                                "{}: the corners of a load lie on the face {}, the plane \
+                                 x{} = {}",
+                                Num(c),
                                 face.name(),
-                                k + 1
+                                k + 1,
+                                Num(c)
                             ),
                         ));
                     }
@@ -672,18 +707,18 @@ impl SceneSpec {
                         return Err(SceneError::invalid(
                             format!("{key}.max[{a}]"),
                             max[a],
-                            format!("a number > {key}.min[{a}] = {}", min[a]),
+                            format!("a number > {key}.min[{a}] = {}", Num(min[a])),
                         ));
                     }
                     if max[a] <= domain.min[a] || min[a] >= domain.max[a] {
                         return Err(SceneError::invalid(
                             key.to_string(),
-                            format!("[{}, {}] along x{}", min[a], max[a], a + 1),
+                            format!("[{}, {}] along x{}", Num(min[a]), Num(max[a]), a + 1),
                             format!(
                                 "a rectangle overlapping the face, whose x{} range is [{}, {}]",
                                 a + 1,
-                                domain.min[a],
-                                domain.max[a]
+                                Num(domain.min[a]),
+                                Num(domain.max[a])
                             ),
                         ));
                     }
@@ -780,7 +815,8 @@ impl SceneSpec {
                             x,
                             format!(
                                 "a coordinate inside the box, [{}, {}]",
-                                domain.min[a], domain.max[a]
+                                Num(domain.min[a]),
+                                Num(domain.max[a])
                             ),
                         ));
                     }
@@ -861,7 +897,7 @@ impl SceneSpec {
                     return Err(SceneError::invalid(
                         format!("output.snapshot_times[{i}]"),
                         st,
-                        format!("a time in [0, time.duration = {}]", t.duration),
+                        format!("a time in [0, time.duration = {}]", Num(t.duration)),
                     ));
                 }
             }
@@ -1120,24 +1156,32 @@ impl SceneSpec {
                 c.sample_interval,
                 format!(
                     "at most time.duration / 10 = {} (at least ten samples)",
-                    self.time.duration / 10.0
+                    Num(self.time.duration / 10.0)
                 ),
             ));
         }
         let nyquist = 0.5 / c.sample_interval;
         if c.lowpass_hz >= nyquist {
-            let key = match r.lowpass_hz {
-                Some(_) => "reference.lowpass_hz",
-                None => "reference.lowpass_ppw",
-            };
-            return Err(SceneError::invalid(
-                key,
-                c.lowpass_hz,
-                format!(
-                    "a low-pass frequency below the comparison grid's Nyquist frequency \
-                     {nyquist} = 1/(2 reference.sample_interval)"
+            let grid = format!(
+                "the comparison grid's Nyquist frequency {} = 1/(2 reference.sample_interval)",
+                Num(nyquist)
+            );
+            return Err(match (r.lowpass_hz, c.lowpass_ppw) {
+                (None, Some(ppw)) => SceneError::invalid(
+                    "reference.lowpass_ppw",
+                    ppw,
+                    format!(
+                        "a number of points per S wavelength whose low-pass frequency \
+                         c_s/(lowpass_ppw dx) (here {}) is below {grid}",
+                        Num(c.lowpass_hz)
+                    ),
                 ),
-            ));
+                _ => SceneError::invalid(
+                    "reference.lowpass_hz",
+                    c.lowpass_hz,
+                    format!("a low-pass frequency below {grid}"),
+                ),
+            });
         }
         Ok(())
     }
@@ -1179,7 +1223,7 @@ impl SceneSpec {
         if (m.lambda - m.mu).abs() > 1e-12 * m.mu {
             return Err(SceneError::invalid(
                 "material",
-                format!("lambda = {}, mu = {}", m.lambda, m.mu),
+                format!("lambda = {}, mu = {}", Num(m.lambda), Num(m.mu)),
                 format!("{WHAT} a Poisson solid, lambda = mu (nu = 1/4)"),
             ));
         }
@@ -1191,7 +1235,11 @@ impl SceneSpec {
                 return Err(SceneError::invalid(
                     format!("receivers[{i}].position[{k}]"),
                     r.position[k],
-                    format!("{WHAT} receivers on the loaded face, x{} = {c}", k + 1),
+                    format!(
+                        "{WHAT} receivers on the loaded face, x{} = {}",
+                        k + 1,
+                        Num(c)
+                    ),
                 ));
             }
         }

@@ -1,5 +1,5 @@
 use crate::SceneError;
-use spm_core::Vec3;
+use spm_core::{Num, Vec3};
 
 /// An axis-aligned box `[min, max]`, the domain Ω of every scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,7 +68,7 @@ impl AxisBox {
             if !min[axis].is_finite() || !max[axis].is_finite() {
                 return Err(SceneError::invalid(
                     format!("domain.min/max[{axis}]"),
-                    format!("{} / {}", min[axis], max[axis]),
+                    format!("{} / {}", Num(min[axis]), Num(max[axis])),
                     "finite coordinates",
                 ));
             }
@@ -78,7 +78,7 @@ impl AxisBox {
                     max[axis],
                     format!(
                         "greater than domain.min[{axis}] = {} (the box is empty or inverted)",
-                        min[axis]
+                        Num(min[axis])
                     ),
                 ));
             }

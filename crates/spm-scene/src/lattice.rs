@@ -1,5 +1,5 @@
 use crate::{AxisBox, Face, SceneError};
-use spm_core::{SplitMix64, Vec3};
+use spm_core::{Num, SplitMix64, Vec3};
 
 /// How the lattice is given.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,6 +38,16 @@ pub struct Particles {
     /// The facets of each boundary point, in the order of [`Particles::boundary`].
     pub facets: Vec<Vec<Facet>>,
 }
+
+/// The lattice spacings and smoothing lengths h a scene may have, in its own length unit.
+///
+/// The operators are computed in the scene's units, and the kernel's derivatives divide by
+/// h⁵ (`spm_assembly::kernel`), a normal f64 only for about 3e-62 < h < 4e61: the Lamb
+/// scene's 7³ lattice scaled had a zero or infinite paper operator at dx = 1.2e±62 (and a
+/// finite one at 1.2e±60), galerkin's between about 1e±76 and 1e±84 ("the operator is zero"
+/// after the assembly). [1e-30, 1e30] keeps h⁵ over a hundred decades inside f64, for the kernel's
+/// constants, the sums over neighbours and the moduli of [`crate::spec::MATERIAL_RANGE`].
+pub const LENGTH_RANGE: [f64; 2] = [1e-30, 1e30];
 
 /// Largest jitter amplitude, as a fraction of the spacing: below 1/2 no two points can swap
 /// or meet, and interior points stay strictly inside the box.
@@ -79,7 +89,11 @@ impl Particles {
                         return Err(SceneError::invalid(
                             "lattice.spacing",
                             dx,
-                            format!("a divisor of the box side {} along axis {axis} (use lattice.n otherwise)", size[axis]),
+                            format!(
+                                "a divisor of the box side {} along axis {axis} (use lattice.n \
+                                 otherwise)",
+                                Num(size[axis])
+                            ),
                         ));
                     }
                     if cells > 1e8 {
@@ -94,6 +108,36 @@ impl Particles {
                 n
             }
         };
+        let [lo, hi] = LENGTH_RANGE;
+        for (axis, &k) in dims.iter().enumerate() {
+            let dx = size[axis] / (k - 1) as f64;
+            if !(lo..=hi).contains(&dx) {
+                let range = format!(
+                    "[{}, {}] (the operators are computed in the scene's units, and beyond \
+                     this range f64 cannot hold the kernel's derivatives, which divide by h^5; \
+                     change the length unit)",
+                    Num(lo),
+                    Num(hi)
+                );
+                return Err(match spec {
+                    LatticeSpec::Spacing(dx) => {
+                        SceneError::invalid("lattice.spacing", dx, format!("a spacing in {range}"))
+                    }
+                    LatticeSpec::PointsPerSide(_) => SceneError::invalid(
+                        format!("domain.max[{axis}]"),
+                        domain.max[axis],
+                        format!(
+                            "a box whose side along x{} (here {}) over lattice.n[{axis}] - 1 = \
+                             {} cells gives a lattice spacing (here {}) in {range}",
+                            axis + 1,
+                            Num(size[axis]),
+                            k - 1,
+                            Num(dx)
+                        ),
+                    ),
+                });
+            }
+        }
         if !(jitter.is_finite() && (0.0..MAX_JITTER).contains(&jitter)) {
             return Err(SceneError::invalid(
                 "lattice.jitter",

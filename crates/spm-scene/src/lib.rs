@@ -16,6 +16,7 @@
 
 mod case;
 mod geometry;
+mod keys;
 mod lattice;
 mod neighbors;
 pub mod spec;
@@ -23,7 +24,7 @@ pub mod surface;
 pub mod symmetry;
 
 pub use geometry::{AxisBox, Face};
-pub use lattice::{Facet, LatticeSpec, Particles, MAX_JITTER};
+pub use lattice::{Facet, LatticeSpec, Particles, LENGTH_RANGE, MAX_JITTER};
 pub use neighbors::Neighbors;
 pub use spec::SceneSpec;
 
@@ -31,8 +32,9 @@ pub use spec::SceneSpec;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SceneError {
-    /// A parameter out of its admissible range (`key` is its dotted path in a scene file).
-    #[error("{key} = {value}: {expected}")]
+    /// A parameter out of its admissible range (`key` is its dotted path in a scene file):
+    /// "`key` = `value`: expected `expected`".
+    #[error("{key} = {value}: expected {expected}")]
     Invalid {
         key: String,
         value: String,
@@ -49,13 +51,54 @@ pub enum SceneError {
 impl SceneError {
     pub(crate) fn invalid(
         key: impl Into<String>,
-        value: impl std::fmt::Display,
+        value: impl Shown,
         expected: impl Into<String>,
     ) -> Self {
         SceneError::Invalid {
             key: key.into(),
-            value: value.to_string(),
+            value: value.shown(),
             expected: expected.into(),
         }
     }
 }
+
+/// A value as a [`SceneError`] shows it: numbers in the shortest form that reads back
+/// ([`spm_core::Num`]: 1e300, not 301 digits), text as it is.
+pub(crate) trait Shown {
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        spm_core::Num(*self).to_string()
+    }
+}
+
+impl Shown for str {
+    fn shown(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl Shown for String {
+    fn shown(&self) -> String {
+        self.clone()
+    }
+}
+
+impl<T: Shown + ?Sized> Shown for &T {
+    fn shown(&self) -> String {
+        (**self).shown()
+    }
+}
+
+macro_rules! shown_as_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_as_display!(i32, i64, u32, u64, usize);

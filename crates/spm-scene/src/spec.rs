@@ -7,7 +7,7 @@
 pub use crate::case::*;
 use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
 use serde::{Deserialize, Serialize};
-use spm_core::{Material, Vec3};
+use spm_core::{Material, Num, Vec3};
 
 /// The embedded default scene: the paper's Section 7 test.
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../scenes/paper_lamb.toml");
@@ -63,11 +63,87 @@ pub struct DomainSpec {
 }
 
 /// `n = 15` or `n = [40, 40, 3]`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PointsPerSide {
     Same(usize),
     PerAxis([usize; 3]),
+}
+
+/// What `lattice.n` must be, for the messages.
+const POINTS_PER_SIDE: &str =
+    "an integer >= 2 (points per side, boundary included) or [nx, ny, nz]";
+
+/// One count of points (`n = 15`, or an entry of `n = [40, 40, 3]`): an integer >= 0
+/// (the range, >= 2, is checked with the lattice).
+struct Count(usize);
+
+impl<'de> Deserialize<'de> for Count {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Count;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an integer >= 2 (points on that side, boundary included)")
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> Result<Count, E> {
+                usize::try_from(n)
+                    .map(Count)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(n), &self))
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> Result<Count, E> {
+                match u64::try_from(n) {
+                    Ok(n) => self.visit_u64(n),
+                    Err(_) => Err(E::invalid_value(serde::de::Unexpected::Signed(n), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for PointsPerSide {
+    /// An integer or an array of three; anything else is refused with what `lattice.n` takes
+    /// (not serde's "did not match any variant of untagged enum").
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, IgnoredAny, SeqAccess, Unexpected, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PointsPerSide;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(POINTS_PER_SIDE)
+            }
+            fn visit_u64<E: Error>(self, n: u64) -> Result<PointsPerSide, E> {
+                usize::try_from(n)
+                    .map(PointsPerSide::Same)
+                    .map_err(|_| E::invalid_value(Unexpected::Unsigned(n), &self))
+            }
+            fn visit_i64<E: Error>(self, n: i64) -> Result<PointsPerSide, E> {
+                match u64::try_from(n) {
+                    Ok(n) => self.visit_u64(n),
+                    Err(_) => Err(E::invalid_value(Unexpected::Signed(n), &self)),
+                }
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PointsPerSide, A::Error> {
+                let mut n = [0; 3];
+                for (i, slot) in n.iter_mut().enumerate() {
+                    match seq.next_element::<Count>()? {
+                        Some(Count(k)) => *slot = k,
+                        None => return Err(A::Error::invalid_length(i, &self)),
+                    }
+                }
+                let mut len = 3;
+                while seq.next_element::<IgnoredAny>()?.is_some() {
+                    len += 1;
+                }
+                if len != 3 {
+                    return Err(A::Error::invalid_length(len, &self));
+                }
+                Ok(PointsPerSide::PerAxis(n))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// `[lattice]`: exactly one of `n` (points per side, boundary included) or `spacing`.
@@ -159,15 +235,35 @@ impl MaterialSection {
             .collect();
         const PAIRS: &str = "exactly one pair of (lambda, mu), (young, poisson) or (c_p, c_s), \
                              both members given";
+        const NAMES: [(&str, &str); 3] = [("lambda", "mu"), ("young", "poisson"), ("c_p", "c_s")];
+        // The constants given, by name ("lambda, mu and poisson").
+        let named: Vec<&str> = (0..3)
+            .flat_map(|i| {
+                [
+                    pairs[i].0.map(|_| NAMES[i].0),
+                    pairs[i].1.map(|_| NAMES[i].1),
+                ]
+            })
+            .flatten()
+            .collect();
+        let list = match &named[..] {
+            [] => "no elastic constant".to_string(),
+            [one] => one.to_string(),
+            [init @ .., last] => format!("{} and {last}", init.join(", ")),
+        };
         let [which] = given[..] else {
             return Err(SceneError::invalid(
                 "material",
-                format!("{} pairs of constants given", given.len()),
+                format!("{list} given"),
                 PAIRS,
             ));
         };
         let (Some(x), Some(y)) = pairs[which] else {
-            return Err(SceneError::invalid("material", "half a pair", PAIRS));
+            return Err(SceneError::invalid(
+                "material",
+                format!("half a pair ({list} given)"),
+                PAIRS,
+            ));
         };
         let finite = |key: &str, v: f64| {
             if v.is_finite() {
@@ -208,15 +304,71 @@ impl MaterialSection {
                     return Err(SceneError::invalid(
                         "material.c_p",
                         x,
-                        format!("a number > 2 c_s/sqrt(3) = {bound} (positive bulk modulus)"),
+                        format!(
+                            "a number > 2 c_s/sqrt(3) = {} (a positive bulk modulus)",
+                            Num(bound)
+                        ),
                     ));
                 }
                 (rho * (x * x - 2.0 * y * y), rho * y * y)
             }
         };
-        Ok(Material::new(lambda, mu, rho)?)
+        let m = Material::new(lambda, mu, rho)?;
+        // The key a user changes to bring each modulus into range: the given constant it
+        // grows with (the first of the pair when both do).
+        let keys = [
+            ("lambda", "mu", "rho"),
+            ("young", "young", "rho"),
+            ("c_p", "c_s", "rho"),
+        ][which];
+        let given = |k: &str| match k {
+            "lambda" => x,
+            "young" | "c_p" if which > 0 => x,
+            "rho" => rho,
+            _ => y,
+        };
+        let [lo, hi] = MATERIAL_RANGE;
+        for (key, what, v) in [
+            (keys.1, "shear modulus mu", m.mu),
+            (
+                keys.0,
+                "P-wave modulus lambda + 2 mu",
+                m.lambda + 2.0 * m.mu,
+            ),
+            (keys.2, "density rho", m.rho),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(SceneError::invalid(
+                    format!("material.{key}"),
+                    given(key),
+                    format!(
+                        "a value that makes the {what} (here {}) lie in [{}, {}] (the \
+                         operators are computed in the scene's units, and beyond this range f64 \
+                         cannot hold the squares of the moduli; change the units)",
+                        Num(v),
+                        Num(lo),
+                        Num(hi)
+                    ),
+                ));
+            }
+        }
+        Ok(m)
     }
 }
+
+/// The shear modulus μ, the P-wave modulus λ + 2μ and the density ρ a scene may have, in its
+/// own units.
+///
+/// The operators are computed in the scene's units: the Lamb scene's 7³ lattice with
+/// λ = μ = ρ (wave speeds 1) had a finite critical step at 1e±150 and none (a zero or
+/// infinite operator, "the operator is zero" after the assembly) at 1e±200, where products of
+/// two moduli leave f64 (1e±154). [1e-60, 1e60] keeps such products nearly two hundred
+/// decades inside; with [`crate::LENGTH_RANGE`], at the corners of the two ranges (the
+/// smallest and largest spacing, each with the fastest and the slowest wave speed they allow)
+/// the critical step of that lattice is the unit scene's scaled by dx/c, to 1e-6
+/// (`unit::hostile::messages`). Steel in pascals and kilograms per cubic metre is 8e10 and
+/// 7.85e3.
+pub const MATERIAL_RANGE: [f64; 2] = [1e-60, 1e60];
 
 /// What a face of the box is (`[boundary]`, one key per face).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
@@ -603,27 +755,18 @@ impl SceneSpec {
     }
 
     /// Parses a scene file, applies `KEY=VALUE` overrides by dotted path (values in TOML
-    /// syntax; a bare word is taken as a string), then validates.
+    /// syntax; a bare word is taken as a string; `loads[0].min[2]` indexes an existing
+    /// entry), then validates. The error is the first problem [`SceneSpec::check_text`]
+    /// reports.
     pub fn parse_with_overrides(text: &str, overrides: &[String]) -> Result<Self, SceneError> {
         let mut table: toml::Table = text
             .parse()
-            .map_err(|e: toml::de::Error| SceneError::Parse(e.to_string()))?;
+            .map_err(|e: toml::de::Error| crate::keys::syntax_problem(&e))?;
         for o in overrides {
-            apply_override(&mut table, o)?;
+            crate::keys::apply_override(&mut table, o)?;
         }
         fill_variant_defaults(&mut table);
-        let spec: SceneSpec = serde_path_to_error::deserialize(table).map_err(|e| {
-            let path = e.path().to_string();
-            SceneError::Parse(format!(
-                "{}: {}",
-                if path == "." {
-                    "(top level)".into()
-                } else {
-                    path
-                },
-                e.into_inner()
-            ))
-        })?;
+        let spec = crate::keys::deserialize(&table).map_err(|f| f.problem)?;
         spec.validate()?;
         Ok(spec)
     }
@@ -641,62 +784,49 @@ impl SceneSpec {
 
     /// Every problem of a scene file with overrides, not only the first (`spm check`): the
     /// TOML syntax (alone: nothing else can be read), each override, each key the types
-    /// refuse (unknown keys, wrong types, out-of-range enum words: the key is dropped and the
-    /// file read again, so one bad key does not hide the next), then each independent group
-    /// of value checks ([`SceneSpec::problems`]). Returns the scene when it parses.
+    /// refuse (unknown keys, wrong types, out-of-range enum words: the key is repaired and the
+    /// file read again, so one bad key does not hide the next; `keys::repair`), then
+    /// each independent group of value checks ([`SceneSpec::problems`]), less those about a
+    /// list an entry was removed from (its entries shifted). Returns the scene when it
+    /// parses.
     pub fn check_text(text: &str, overrides: &[String]) -> (Option<SceneSpec>, Vec<SceneError>) {
         let mut problems = Vec::new();
         let mut table: toml::Table = match text.parse() {
             Ok(t) => t,
             Err(e) => {
-                let e: toml::de::Error = e;
-                return (None, vec![SceneError::Parse(e.to_string())]);
+                return (None, vec![crate::keys::syntax_problem(&e)]);
             }
         };
         for o in overrides {
-            if let Err(e) = apply_override(&mut table, o) {
+            if let Err(e) = crate::keys::apply_override(&mut table, o) {
                 problems.push(e);
             }
         }
         fill_variant_defaults(&mut table);
+        let mut shifted: Vec<String> = Vec::new();
         for _ in 0..64 {
-            match serde_path_to_error::deserialize::<_, SceneSpec>(table.clone()) {
+            match crate::keys::deserialize(&table) {
                 Ok(spec) => {
-                    problems.extend(spec.problems());
+                    let about_shifted = |e: &SceneError| match e {
+                        SceneError::Invalid { key, .. } => shifted.iter().any(|l| {
+                            key == l
+                                || key.starts_with(&format!("{l}["))
+                                || key.starts_with(&format!("{l}."))
+                        }),
+                        _ => false,
+                    };
+                    problems.extend(spec.problems().into_iter().filter(|e| !about_shifted(e)));
                     return (Some(spec), problems);
                 }
-                Err(e) => {
-                    let path = e.path().to_string();
-                    let message = e.into_inner().to_string();
-                    // Read on with the embedded default's value for the key (so a required
-                    // key of the wrong type, or missing, does not cascade), else without it.
-                    let missing = message
-                        .strip_prefix("missing field `")
-                        .and_then(|m| m.split('`').next())
-                        .map(|f| {
-                            if path == "." {
-                                f.to_string()
-                            } else {
-                                format!("{path}.{f}")
-                            }
-                        });
-                    let target = missing.clone().unwrap_or_else(|| path.clone());
-                    let removed = if let Some(v) = default_value(&target) {
-                        set_path(&mut table, &target, v)
-                    } else {
-                        path != "." && missing.is_none() && remove_path(&mut table, &path)
-                    };
-                    let problem = SceneError::Parse(format!(
-                        "{}: {message}",
-                        if path == "." { "(top level)" } else { &path }
-                    ));
+                Err(failure) => {
                     // The same problem again: the repair did not take; stop.
-                    let again = problems.contains(&problem);
-                    if !again {
-                        problems.push(problem);
-                    }
-                    if !removed || again {
+                    if problems.contains(&failure.problem) {
                         break;
+                    }
+                    problems.push(failure.problem.clone());
+                    match crate::keys::repair(&mut table, &failure) {
+                        Ok(list) => shifted.extend(list),
+                        Err(()) => break,
                     }
                 }
             }
@@ -735,6 +865,25 @@ impl SceneSpec {
                         "a finite number > 0",
                     ));
                 }
+                // (A lattice out of range is its own group's problem.)
+                if let Ok((_, _, dx)) = self.lattice_geometry() {
+                    let [lo, hi] = crate::LENGTH_RANGE;
+                    if !(lo..=hi).contains(&(h * dx)) {
+                        return Err(SceneError::invalid(
+                            "kernel.h_over_dx",
+                            h,
+                            format!(
+                                "a number that makes the smoothing length h = kernel.h_over_dx \
+                                 dx (here {}) lie in [{}, {}] (the operators are computed in the \
+                                 scene's units, and beyond this range f64 cannot hold the \
+                                 kernel's derivatives, which divide by h^5)",
+                                Num(h * dx),
+                                Num(lo),
+                                Num(hi)
+                            ),
+                        ));
+                    }
+                }
                 Ok(())
             },
             &|| self.material().map(|_| ()),
@@ -747,7 +896,15 @@ impl SceneSpec {
             // Each load, body force, displacement and receiver of each case on its own.
             v.extend(self.case_problems());
         }
-        v
+        // A problem the cases meet again (the material, which the reference reads) is
+        // listed once, where it was found first.
+        let mut once: Vec<SceneError> = Vec::with_capacity(v.len());
+        for e in v {
+            if !once.contains(&e) {
+                once.push(e);
+            }
+        }
+        once
     }
 
     /// `[filter]` and `[deconvolution]`.
@@ -989,133 +1146,6 @@ fn fill_variant_defaults(table: &mut toml::Table) {
         d.entry("method").or_insert(method);
         table.insert("deconvolution".into(), toml::Value::Table(d));
     }
-}
-
-/// Sets `key.path = value` in a TOML table; the value is parsed as TOML, falling back to a
-/// string for bare words (`--set formulation.variant=paper`).
-/// The embedded default scene's value (defaults filled in) at a dotted key without indices
-/// (`kernel.h_over_dx`).
-fn default_value(path: &str) -> Option<toml::Value> {
-    if path.contains('[') {
-        return None;
-    }
-    // Every key, the defaults filled in: the embedded scene as parsed, serialised.
-    let spec = SceneSpec::parse(DEFAULT_SCENE_TOML).ok()?;
-    let mut cur = toml::Value::try_from(&spec).ok()?;
-    for k in path.split('.') {
-        cur = cur.as_table()?.get(k)?.clone();
-    }
-    Some(cur)
-}
-
-/// Sets the value at a dotted key without indices (tables created as needed); false for a
-/// path through a non-table.
-fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> bool {
-    let parts: Vec<&str> = path.split('.').collect();
-    let mut cur = table;
-    for (i, p) in parts.iter().enumerate() {
-        if i + 1 == parts.len() {
-            cur.insert((*p).to_string(), value);
-            return true;
-        }
-        let entry = cur
-            .entry((*p).to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        match entry.as_table_mut() {
-            Some(t) => cur = t,
-            None => return false,
-        }
-    }
-    false
-}
-
-/// Removes the value at a serde path (`loads[0].min`, `lattice.n`) from a TOML table;
-/// false when the path does not lead to a value.
-fn remove_path(table: &mut toml::Table, path: &str) -> bool {
-    enum Seg {
-        Key(String),
-        Index(usize),
-    }
-    let mut segs = Vec::new();
-    for part in path.split('.') {
-        let (key, rest) = part.split_once('[').map_or((part, ""), |(k, r)| (k, r));
-        if !key.is_empty() {
-            segs.push(Seg::Key(key.to_string()));
-        }
-        for idx in rest.split('[').filter(|s| !s.is_empty()) {
-            match idx.trim_end_matches(']').parse() {
-                Ok(i) => segs.push(Seg::Index(i)),
-                Err(_) => return false,
-            }
-        }
-    }
-    fn remove_in(v: &mut toml::Value, segs: &[Seg]) -> bool {
-        match (segs, v) {
-            ([Seg::Key(k)], toml::Value::Table(t)) => t.remove(k).is_some(),
-            ([Seg::Index(i)], toml::Value::Array(a)) if *i < a.len() => {
-                a.remove(*i);
-                true
-            }
-            ([Seg::Key(k), rest @ ..], toml::Value::Table(t)) if !rest.is_empty() => {
-                t.get_mut(k).is_some_and(|c| remove_in(c, rest))
-            }
-            ([Seg::Index(i), rest @ ..], toml::Value::Array(a)) if !rest.is_empty() => {
-                a.get_mut(*i).is_some_and(|c| remove_in(c, rest))
-            }
-            _ => false,
-        }
-    }
-    let mut root = toml::Value::Table(std::mem::take(table));
-    let ok = remove_in(&mut root, &segs);
-    if let toml::Value::Table(t) = root {
-        *table = t;
-    }
-    ok
-}
-
-fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), SceneError> {
-    let Some((key, raw)) = assignment.split_once('=') else {
-        return Err(SceneError::invalid(
-            "--set",
-            assignment,
-            "KEY=VALUE with a dotted KEY",
-        ));
-    };
-    let key = key.trim();
-    let raw = raw.trim();
-    let value: toml::Value = match format!("v = {raw}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").expect("the key just written"),
-        Err(_) => toml::Value::String(raw.to_string()),
-    };
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(SceneError::invalid(
-            "--set",
-            assignment,
-            "a dotted key such as lattice.n",
-        ));
-    }
-    let mut cur = table;
-    for (i, p) in parts.iter().enumerate() {
-        if i + 1 == parts.len() {
-            cur.insert((*p).to_string(), value);
-            return Ok(());
-        }
-        let entry = cur
-            .entry((*p).to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        cur = match entry {
-            toml::Value::Table(t) => t,
-            _ => {
-                return Err(SceneError::invalid(
-                    format!("--set {key}"),
-                    raw,
-                    format!("`{}` is not a table", parts[..=i].join(".")),
-                ))
-            }
-        };
-    }
-    unreachable!("split always yields one part")
 }
 
 #[cfg(test)]

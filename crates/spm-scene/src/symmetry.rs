@@ -83,8 +83,10 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
                 format!("boundary.{}", pl.face.name()),
                 format!("{:?}", faces.of(pl.face)).to_lowercase(),
                 format!(
-                    "a box at least as wide as the kernel support 2h = {radius} across the \
-                     plane (width {width}); reduce kernel.h_over_dx or model more of the scene"
+                    "a box at least as wide as the kernel support 2h = {} across the plane \
+                     (width {}); reduce kernel.h_over_dx or model more of the scene",
+                    spm_core::Num(radius),
+                    spm_core::Num(width)
                 ),
             ));
         }

@@ -6,7 +6,7 @@ use spm::scene::spec::DEFAULT_SCENE_TOML;
 use spm::scene::SceneSpec;
 
 /// `spm check`'s problems for the embedded scene with `overrides`, as printed.
-fn problems(overrides: &[&str]) -> Vec<String> {
+pub(super) fn problems(overrides: &[&str]) -> Vec<String> {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let (_, p) = SceneSpec::check_text(DEFAULT_SCENE_TOML, &o);
     p.iter().map(|e| e.to_string()).collect()
@@ -14,7 +14,7 @@ fn problems(overrides: &[&str]) -> Vec<String> {
 
 /// Asserts that `overrides` is refused by `spm check` with a problem naming `key` and saying
 /// `what`, and by the run's validation with the same first problem.
-fn refused(overrides: &[&str], key: &str, what: &str) {
+pub(super) fn refused(overrides: &[&str], key: &str, what: &str) {
     let found = problems(overrides);
     let text = found.join("\n");
     assert!(
