@@ -2,6 +2,7 @@
 
 use crate::{SceneArgs, StoreArgs};
 use anyhow::Result;
+use spm_core::Num;
 use spm_scene::spec::{DtSpec, DEFAULT_SCENE_TOML};
 use spm_scene::SceneSpec;
 
@@ -18,11 +19,7 @@ pub(crate) fn check(
 ) -> Result<()> {
     let out = out.unwrap_or_else(|| crate::default_out(args));
     let (text, origin) = match &args.scene {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .map_err(|e| anyhow::anyhow!("reading {}: {e}", p.display()))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (crate::read_scene_file(p)?, p.display().to_string()),
         None => (
             DEFAULT_SCENE_TOML.to_string(),
             "the embedded default scene".into(),
@@ -188,16 +185,18 @@ fn critical_dt(
         return Some(dt);
     };
     notes.push(format!(
-        "critical step {:.4e} (operators {}); time.dt = {dt} is {:.3} of it",
+        "critical step {:.4e} (operators {}); time.dt = {} is {:.3} of it",
         crit.dt_critical,
         src.source,
+        Num(dt),
         dt / crit.dt_critical
     ));
     if dt > crit.dt_critical && !spec.time.allow_unstable {
         problems.push(format!(
-            "time.dt = {dt}: above the critical step {:.4e} of this scene's operators and \
-             time.integrator = \"{}\" (it diverges; use a smaller dt, \"auto\", or \
-             time.allow_unstable = true to study the divergence)",
+            "time.dt = {}: expected a step at most the critical step {:.4e} of this scene's \
+             operators and time.integrator = \"{}\" (above it diverges; use a smaller dt, \
+             \"auto\", or time.allow_unstable = true to study the divergence)",
+            Num(dt),
             crit.dt_critical,
             spec.time.integrator.name()
         ));
