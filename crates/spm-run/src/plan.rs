@@ -100,9 +100,12 @@ impl Plan {
             v.push(input(
                 "time.duration",
                 format!(
-                    "{} / dt {:e} is {} steps, more than time.max_steps = {} (a duration in \
-                     the wrong unit?); shorten it, or raise time.max_steps",
-                    spec.time.duration, self.dt, self.steps, spec.time.max_steps
+                    "{} over dt = {} is {} steps, more than time.max_steps = {} (a duration \
+                     in the wrong unit?); shorten it, or raise time.max_steps",
+                    spm_core::Num(spec.time.duration),
+                    spm_core::Num(self.dt),
+                    self.steps,
+                    spec.time.max_steps
                 ),
             ));
         }

@@ -540,7 +540,7 @@ fn check_refuses_what_the_run_refuses_before_stepping() {
 /// Item 8: `time.duration = 1e12` passed `spm check` (4.6e12 steps planned), `snapshot_every
 /// = 1` for a long run (terabytes) passed with no warning, `record_every = 10⁶` silently
 /// left one row. Now check and run refuse them, before the first step: "time.duration:
-/// 1000000000000 / dt … is … steps, more than time.max_steps = 100000000 (a duration in the
+/// 1000000000000 over dt = … is … steps, more than time.max_steps = 100000000 (a duration in the
 /// wrong unit?) …", "output: the outputs need about … TB (receivers …, snapshots … (…
 /// files)), more than the … GB free at DIR; …", "output.record_every: 1000000 is more than
 /// the run's 82 steps: every receiver would record only t = 0 …".
