@@ -281,6 +281,15 @@ fn spm_run_process(duration: &str, extra: &[&str]) -> std::process::Command {
     c
 }
 
+/// The release binary's `spm run --quiet --no-store --resume OUT`, run to its end.
+fn resume(out: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
+        .args(["run", "--quiet", "--no-store", "--resume"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 /// Lines of a file (0 when it is not there yet).
 fn lines(path: &std::path::Path) -> usize {
     std::fs::read_to_string(path).map_or(0, |t| t.lines().count())
@@ -359,16 +368,7 @@ fn a_signal_ends_the_step_writes_the_outputs_and_a_checkpoint_and_the_run_resume
             "{signal}: a header and levels 0..step-2"
         );
     }
-    let resumed = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
-        .args([
-            "run",
-            "--quiet",
-            "--no-store",
-            "--resume",
-            cut.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let resumed = resume(&cut);
     assert!(
         resumed.status.success(),
         "{}",
@@ -411,16 +411,7 @@ fn a_refused_resume_changes_no_file() {
     let text = std::fs::read(&short).unwrap();
     std::fs::write(&short, &text[..10]).unwrap();
     let before = tree(&out);
-    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
-        .args([
-            "run",
-            "--quiet",
-            "--no-store",
-            "--resume",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let refused = resume(&out);
     let msg = String::from_utf8_lossy(&refused.stderr);
     assert!(!refused.status.success());
     assert!(
