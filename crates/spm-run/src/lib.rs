@@ -898,6 +898,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     }
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(|e| RunError::io(out, e))?;
+    // A run killed while writing its checkpoint leaves `checkpoint.tmp-PID-N`.
+    spm_store::remove_stale_temporaries_in(out);
     let resume: Option<Checkpoint> = if opts.resume {
         let path = out.join(CHECKPOINT_FILE);
         let bytes = std::fs::read(&path).map_err(|e| RunError::io(&path, e))?;

@@ -308,14 +308,52 @@ pub(crate) fn deserialize(table: &toml::Table) -> Result<SceneSpec, Failure> {
         .strip_prefix("unknown field `")
         .and_then(|m| m.split('`').next())
         .map(str::to_string);
-    let message = in_scene_words(table, &path, &raw);
-    let shown = if path == "." { "(top level)" } else { &path };
+    let at = if missing.is_none() && unknown.is_none() {
+        inner_path(table, &path, &raw)
+    } else {
+        path.clone()
+    };
+    let message = in_scene_words(table, &at, &raw);
+    let shown = if at == "." { "(top level)" } else { &at };
     Err(Failure {
         problem: SceneError::Parse(format!("{shown}: {message}")),
         path,
         missing,
         unknown,
     })
+}
+
+/// The key inside a tagged entry (`loads[i]`, a `time` function: `type = "…"` tables, which
+/// serde reads whole, so its path stops at the entry) that a failure at `path` is about: the
+/// entry's key whose removal changes the failure, followed down while it is itself a tagged
+/// entry. (Removing the culprit repairs or changes the failure; removing another key does
+/// not, as serde reports a missing field only after it has read every present one.)
+fn inner_path(table: &toml::Table, path: &str, raw: &str) -> String {
+    let mut at = path.to_string();
+    let root = toml::Value::Table(table.clone());
+    while let Some(toml::Value::Table(entry)) = segments(&at).and_then(|s| value_at(&root, &s)) {
+        if !entry.contains_key("type") {
+            break;
+        }
+        let culprit = entry.keys().filter(|k| *k != "type").find(|k| {
+            let mut probe = table.clone();
+            remove_path(&mut probe, &join(&at, k));
+            match serde_path_to_error::deserialize::<_, SceneSpec>(probe) {
+                Ok(_) => true,
+                Err(e) => e.path().to_string() != path || e.into_inner().message().trim() != raw,
+            }
+        });
+        match culprit {
+            Some(k) => at = join(&at, k),
+            // No other key: the tag itself, when it is not a word.
+            None if !entry["type"].is_str() => {
+                at = join(&at, "type");
+                break;
+            }
+            None => break,
+        }
+    }
+    at
 }
 
 /// A serde message with its internals replaced by what the key must be: Rust types (`u64`,
@@ -338,7 +376,12 @@ fn in_scene_words(table: &toml::Table, path: &str, message: &str) -> String {
     let mut out = shorten_numbers(head);
     if let Some(x) = expected {
         out.push_str(", expected ");
-        out.push_str(&plain_expected(x));
+        match (x, enum_words(table, path)) {
+            ("string or map" | "variant identifier", Some(words)) => {
+                out.push_str(&format!("{words} (a string)"))
+            }
+            _ => out.push_str(&plain_expected(x)),
+        }
     }
     out
 }

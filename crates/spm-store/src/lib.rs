@@ -181,18 +181,10 @@ impl Store {
         let Ok(entries) = std::fs::read_dir(&self.dir) else {
             return Vec::new();
         };
-        let mut removed = Vec::new();
-        for entry in entries.filter_map(|e| e.ok()) {
-            let Ok(files) = std::fs::read_dir(entry.path()) else {
-                continue;
-            };
-            for file in files.filter_map(|e| e.ok()) {
-                let path = file.path();
-                if is_stale_temporary(&path) && std::fs::remove_file(&path).is_ok() {
-                    removed.push(path);
-                }
-            }
-        }
+        let mut removed: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok())
+            .flat_map(|entry| remove_stale_temporaries_in(&entry.path()))
+            .collect();
         removed.sort();
         removed
     }
@@ -216,6 +208,22 @@ impl Store {
 pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
 
 /// The writer's process id of a temporary file name `NAME.tmp-PID-N` of [`write_atomic`].
+/// Removes the stale temporary files of [`write_atomic`] in one directory (not below it), by
+/// the rule of [`Store::remove_stale_temporaries`]: a run's output directory, where a run
+/// killed while writing its checkpoint leaves `checkpoint.tmp-PID-N`. Returns them, sorted.
+pub fn remove_stale_temporaries_in(dir: &Path) -> Vec<PathBuf> {
+    let Ok(files) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed: Vec<PathBuf> = files
+        .filter_map(|e| e.ok())
+        .map(|f| f.path())
+        .filter(|path| is_stale_temporary(path) && std::fs::remove_file(path).is_ok())
+        .collect();
+    removed.sort();
+    removed
+}
+
 fn temporary_pid(name: &str) -> Option<u32> {
     let (_, tail) = name.rsplit_once(".tmp-")?;
     let (pid, n) = tail.split_once('-')?;

@@ -115,9 +115,9 @@ fn wrong_types_are_told_what_the_key_takes_not_serde_s_names() {
         ),
         (
             "loads[0].face=7",
-            "scene file: loads[0]: invalid type: integer `7`, expected a word (a string) of that \
-             key"
-            .into(),
+            "scene file: loads[0].face: invalid type: integer `7`, expected one of `x_min`, \
+             `x_max`, `y_min`, `y_max`, `z_min`, `z_max` (a string)"
+                .into(),
         ),
         (
             "domain.max=[\"a\",1,2]",
@@ -417,4 +417,33 @@ fn the_hostile_seed_scenes_are_refused_in_the_scene_s_words() {
         n += 1;
     }
     assert!(n >= 10, "{n} seed scenes in {}", dir.display());
+}
+
+/// Item 12 (keys inside tagged entries): serde reads a `type = "…"` table (a load, a time
+/// function) whole, so its errors stopped at the entry: "loads[0]: invalid type: integer
+/// `7`, expected a word (a string) of that key". Now the key inside is named, with its words.
+#[test]
+fn a_bad_key_inside_a_load_or_a_time_function_is_named() {
+    reports(
+        &["loads[0].face=7"],
+        &[
+            "scene file: loads[0].face: invalid type: integer `7`, expected one of `x_min`, \
+           `x_max`, `y_min`, `y_max`, `z_min`, `z_max` (a string)",
+        ],
+    );
+    reports(
+        &["loads[0].time.peak_time=\"x\""],
+        &["scene file: loads[0].time.peak_time: invalid type: string \"x\", expected a number"],
+    );
+    reports(
+        &["loads[0].time.type=7"],
+        &[
+            "scene file: loads[0].time.type: invalid type: integer `7`, expected one of \
+           `triangle`, `ricker`, `step`, `csv` (a string)",
+        ],
+    );
+    reports(
+        &["loads[0].traction=[1,2]"],
+        &["scene file: loads[0].traction: invalid length 2, expected an array of length 3"],
+    );
 }

@@ -596,3 +596,21 @@ fn runs_too_long_or_too_large_for_the_disk_are_refused_before_the_first_step() {
     let energy = std::fs::metadata(dir.join("energy.csv")).unwrap().len();
     assert!(energy <= plan.energy_bytes, "{energy}: {plan:?}");
 }
+
+/// Item 10 (a run's own temporaries): a run killed while writing its checkpoint left
+/// `checkpoint.tmp-PID-N` in its output directory for good. Now the next run there removes
+/// it when process PID is gone (a live writer's stays), as the store does with its own.
+#[test]
+fn a_killed_checkpoint_write_leaves_no_temporary_behind() {
+    let dir = super::common::scratch("hostile-tmp");
+    let out = dir.to_str().unwrap();
+    cli_run(&["--out", out]).unwrap();
+    // 4194305 is above Linux's largest PID (2^22): no such process.
+    let dead = dir.join("checkpoint.tmp-4194305-0");
+    let live = dir.join(format!("checkpoint.tmp-{}-7", std::process::id()));
+    std::fs::write(&dead, b"half a checkpoint").unwrap();
+    std::fs::write(&live, b"being written").unwrap();
+    cli_run(&["--out", out]).unwrap();
+    assert!(!dead.exists(), "a dead writer's temporary stays");
+    assert!(live.exists(), "a live writer's temporary was removed");
+}
