@@ -110,14 +110,15 @@ fn machine_checks(
         DtSpec::Auto(_) => None,
     };
     let dt = if est.bytes > ASSEMBLE_FOR_DT_BYTES {
+        probe_assembly(spec, problems, notes);
         notes.push(format!(
             "the operators (about {:.1} GB) are assembled only by `spm assemble` or `spm \
-             run`: the moment matrices{} not checked",
+             run`: {} not checked",
             est.bytes as f64 / 1e9,
             if fixed.is_some() {
-                " and time.dt against the critical step"
+                "time.dt against the critical step"
             } else {
-                ", the critical step and the run's length"
+                "the critical step and the run's length"
             }
         ));
         fixed
@@ -134,6 +135,49 @@ fn machine_checks(
             out.display()
         ));
         problems.extend(plan.problems(spec, out).iter().map(|e| e.to_string()));
+    }
+}
+
+/// Points per axis of [`probe_assembly`]'s lattice: every kind of row (corner, edge, face,
+/// interior, and interior rows next to them) occurs on a 9-point side.
+const PROBE_POINTS: usize = 9;
+
+/// For a scene too large to assemble here: the assembly of the same lattice spacings, kernel,
+/// formulation and boundary types on a box of at most [`PROBE_POINTS`] points per axis, so
+/// that what depends only on the lattice around a point (galerkin's moment matrices at
+/// every quadrature point) is checked. Its jitter is another realisation of the same
+/// amplitude.
+fn probe_assembly(spec: &SceneSpec, problems: &mut Vec<String>, notes: &mut Vec<String>) {
+    let Ok((dims, spacing, _)) = spec.lattice_geometry() else {
+        return;
+    };
+    let m: [usize; 3] = std::array::from_fn(|i| dims[i].min(PROBE_POINTS));
+    let mut probe = spec.clone();
+    probe.lattice.n = Some(spm_scene::spec::PointsPerSide::PerAxis(m));
+    probe.lattice.spacing = None;
+    for i in 0..3 {
+        probe.domain.max[i] = probe.domain.min[i] + spacing[i] * (m[i] - 1) as f64;
+    }
+    probe.loads.clear();
+    probe.body_forces.clear();
+    probe.displacements.clear();
+    probe.receivers.clear();
+    probe.cases.clear();
+    probe.reference.kind = spm_scene::spec::ReferenceKind::None;
+    let params = spm_assembly::AssemblyParams {
+        par: spm_core::Par::Rayon,
+        memory_limit: None,
+    };
+    match spm_run::obtain_operators(&probe, &spm_run::StorePolicy::Off, params, true) {
+        Ok(_) => notes.push(format!(
+            "the operators of a {}×{}×{} lattice of the same spacings assembled (every kind of \
+             row, its moment matrices checked)",
+            m[0], m[1], m[2]
+        )),
+        Err(e) => problems.push(format!(
+            "{e} (found on a {}×{}×{} lattice of the same spacings)",
+            m[0], m[1], m[2]
+        )),
     }
 }
 

@@ -614,3 +614,31 @@ fn a_killed_checkpoint_write_leaves_no_temporary_behind() {
     assert!(!dead.exists(), "a dead writer's temporary stays");
     assert!(live.exists(), "a live writer's temporary was removed");
 }
+
+/// Item 5 (scenes too large to assemble in `spm check`): a galerkin support too small for a
+/// lattice of 10⁶ particles passed `spm check`, which assembles only up to a 2 GB estimate.
+/// Now it assembles a 9³ lattice of the same spacings: "kernel.h_over_dx = 0.3: expected a
+/// support that covers every point by at least four non-coplanar particles … (found on a
+/// 9×9×9 lattice of the same spacings)", in a fraction of a second.
+#[test]
+fn check_finds_a_singular_moment_matrix_of_a_lattice_too_large_to_assemble() {
+    let check = |h: &str| {
+        let a = [
+            "spm",
+            "check",
+            "--no-store",
+            "--memory-limit-gb",
+            "1000",
+            "--set",
+            "lattice.n=101",
+            "--set",
+            h,
+        ];
+        spm::cli::run(a)
+    };
+    let start = std::time::Instant::now();
+    assert!(check("kernel.h_over_dx=0.65").is_ok());
+    let e = check("kernel.h_over_dx=0.3").unwrap_err();
+    assert!(format!("{e:#}").contains("1 problem"), "{e:#}");
+    assert!(start.elapsed().as_secs_f64() < 10.0);
+}
