@@ -38,7 +38,7 @@ fn strip(v: &mut Value) {
 
 /// Every file under `dir` by relative path: bytes, JSON with [`VOLATILE`] removed, CSV
 /// with the timing columns of a study removed.
-fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+pub(super) fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     fn walk(root: &Path, d: &Path, out: &mut BTreeMap<String, Vec<u8>>) {
         for e in std::fs::read_dir(d).unwrap() {
             let p = e.unwrap().path();
@@ -91,7 +91,7 @@ fn without_timing_columns(csv: &[u8]) -> Vec<u8> {
         .into_bytes()
 }
 
-fn spm(args: &[&str]) {
+pub(super) fn spm(args: &[&str]) {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
         .args(args)
         .output()

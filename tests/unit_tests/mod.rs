@@ -3,6 +3,7 @@ mod cases;
 mod check;
 mod common;
 mod determinism;
+mod digest;
 mod errors;
 mod export;
 mod free_cube;
