@@ -292,6 +292,8 @@ pub(crate) struct Failure {
 }
 
 /// The scene of a table, or its first deserialisation failure in the scene's words.
+// A failure ends the parse (or starts a repair): a cold path, not worth a box.
+#[allow(clippy::result_large_err)]
 pub(crate) fn deserialize(table: &toml::Table) -> Result<SceneSpec, Failure> {
     let e = match serde_path_to_error::deserialize::<_, SceneSpec>(table.clone()) {
         Ok(spec) => return Ok(spec),
