@@ -50,7 +50,7 @@ impl Default for AssemblyParams {
 pub struct Dirichlet {
     /// Particles on a `fixed` face, increasing.
     pub points: Vec<usize>,
-    /// `factors[k][i]`: u_{points[i]} += factors[k][i] · g_k(t) for displacement entry k.
+    /// `factors[k][i]`: u at `points[i]` += `factors[k][i]` · g_k(t) for displacement entry k.
     pub factors: Vec<Vec<f64>>,
 }
 

@@ -3,7 +3,7 @@
 //! The operator store: the [`RunOperators`] of a geometry, assembled once and reused by
 //! every load case. An entry lives in `STORE/KEY/` as
 //!
-//! - `operators.bin`: the checked binary format of [`format`] (magic, format version, spm
+//! - `operators.bin`: the checked binary format of [`format`](mod@format) (magic, format version, spm
 //!   version, key, payload length, BLAKE3 checksum of all of these and the payload, bincode 2
 //!   payload);
 //! - `meta.toml`: which scene inputs produced it, sizes, nnz, assembly time, and what was
