@@ -182,8 +182,8 @@ fn probe_assembly(spec: &SceneSpec, problems: &mut Vec<String>, notes: &mut Vec<
 }
 
 /// The run's time step from the operators (assembled or from the store) and their critical
-/// step; a fixed `dt` above it is a problem. None when the operators cannot be obtained
-/// (the reason is a problem).
+/// step, by the run's [`spm_run::time_step`]; None, with the reason a problem, when the
+/// operators cannot be obtained or the step is refused.
 fn critical_dt(
     spec: &SceneSpec,
     store: &StoreArgs,
@@ -212,38 +212,16 @@ fn critical_dt(
     };
     let crit = spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
         .for_scheme(spm_run::scheme_of(spec));
-    let Some(dt) = fixed else {
-        let dt = spec.time.safety * crit.dt_critical;
-        notes.push(format!(
-            "critical step {:.4e} (operators {}); time.dt = \"auto\" is {dt:.4e}",
-            crit.dt_critical, src.source
-        ));
-        if !dt.is_finite() {
-            problems.push(
-                "time.dt: the operator is zero, so no critical step bounds the time step; give \
-                 time.dt"
-                    .into(),
-            );
-            return None;
-        }
-        return Some(dt);
+    let shown = match fixed {
+        Some(dt) => format!("{} is {:.3} of it", Num(dt), dt / crit.dt_critical),
+        None => format!("\"auto\" is {:.4e}", spec.time.safety * crit.dt_critical),
     };
     notes.push(format!(
-        "critical step {:.4e} (operators {}); time.dt = {} is {:.3} of it",
-        crit.dt_critical,
-        src.source,
-        Num(dt),
-        dt / crit.dt_critical
+        "critical step {:.4e} (operators {}); time.dt = {shown}",
+        crit.dt_critical, src.source
     ));
-    if dt > crit.dt_critical && !spec.time.allow_unstable {
-        problems.push(format!(
-            "time.dt = {}: expected a step at most the critical step {:.4e} of this scene's \
-             operators and time.integrator = \"{}\" (above it diverges; use a smaller dt, \
-             \"auto\", or time.allow_unstable = true to study the divergence)",
-            Num(dt),
-            crit.dt_critical,
-            spec.time.integrator.name()
-        ));
-    }
-    Some(dt)
+    // The run's own rule.
+    spm_run::time_step(spec, &crit)
+        .map_err(|e| problems.push(e.to_string()))
+        .ok()
 }

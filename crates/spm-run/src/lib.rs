@@ -872,6 +872,32 @@ pub fn scheme_of(spec: &SceneSpec) -> Scheme {
     }
 }
 
+/// The run's Δt from the critical step of its integrator: `time.dt`, or `time.safety` · Δt_c
+/// for `"auto"`; refused above Δt_c (unless `time.allow_unstable`) and when no critical step
+/// bounds it (a zero operator). `spm check` asks the same.
+pub fn time_step(spec: &SceneSpec, crit: &critical::Critical) -> Result<f64, RunError> {
+    let dt = match spec.time.dt {
+        DtSpec::Auto(_) => spec.time.safety * crit.dt_critical,
+        DtSpec::Fixed(dt) => dt,
+    };
+    if dt > crit.dt_critical && !spec.time.allow_unstable {
+        return Err(RunError::Unstable {
+            dt,
+            dt_critical: crit.dt_critical,
+            lambda: crit.lambda_max_abs,
+            integrator: spec.time.integrator.name(),
+            omega_crit: scheme_of(spec).critical_omega(),
+        });
+    }
+    if !dt.is_finite() {
+        return Err(RunError::Input {
+            key: "time.dt".into(),
+            message: "the operator is zero, so no critical step bounds Δt; give time.dt".into(),
+        });
+    }
+    Ok(dt)
+}
+
 /// The file name of a run's checkpoint.
 pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
 
@@ -973,25 +999,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let crit =
         critical::critical_step(&ops.system, material.rho, 1e-4, 400, opts.par).for_scheme(scheme);
     wall.critical_step = t1.elapsed().as_secs_f64();
-    let dt = match spec.time.dt {
-        DtSpec::Auto(_) => spec.time.safety * crit.dt_critical,
-        DtSpec::Fixed(dt) => dt,
-    };
-    if dt > crit.dt_critical && !spec.time.allow_unstable {
-        return Err(RunError::Unstable {
-            dt,
-            dt_critical: crit.dt_critical,
-            lambda: crit.lambda_max_abs,
-            integrator: spec.time.integrator.name(),
-            omega_crit: scheme.critical_omega(),
-        });
-    }
-    if !dt.is_finite() {
-        return Err(RunError::Input {
-            key: "time.dt".into(),
-            message: "the operator is zero, so no critical step bounds Δt; give time.dt".into(),
-        });
-    }
+    let dt = time_step(spec, &crit)?;
     if let Some(ck) = &resume {
         if ck.dt.to_bits() != dt.to_bits() {
             return Err(RunError::Input {
@@ -1007,9 +1015,8 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     if let Some(e) = plan.problems(spec, out).into_iter().next() {
         return Err(e);
     }
-    let last_row = (spec.time.duration / dt).ceil() as i64;
-    let steps = last_row as u64 + 2;
-    debug_assert_eq!(steps, plan.steps);
+    let steps = plan.steps;
+    let last_row = steps as i64 - 2;
 
     let mut terms = Vec::with_capacity(k);
     let mut cases: Vec<CaseRun> = Vec::with_capacity(k);
