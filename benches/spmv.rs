@@ -11,9 +11,9 @@ use common::{H_OVER_DX, SIZES};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use spm::assembly::{assemble_run, AssemblyParams, LocalContext};
 use spm::core::{Par, StepMatrix};
-use spm::run::bandwidth::STORAGES;
-use spm::run::bench::bench_scene;
 use spm::run::system::{CaseTerms, OperatorSystem};
+use spm::studies::bench::bandwidth::STORAGES;
+use spm::studies::bench::timing::bench_scene;
 use spm::time::{Integrator, SecondOrderSystem};
 use std::hint::black_box;
 

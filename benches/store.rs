@@ -9,9 +9,9 @@ use common::{H_OVER_DX, SIZES};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use spm::assembly::{assemble_run, AssemblyParams, LocalContext};
 use spm::core::Par;
-use spm::run::bench::bench_scene;
 use spm::run::system::{CaseTerms, OperatorSystem};
 use spm::store::{key_of, Store};
+use spm::studies::bench::timing::bench_scene;
 use spm::time::{Integrator, SecondOrderSystem};
 use std::hint::black_box;
 

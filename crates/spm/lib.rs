@@ -9,7 +9,9 @@
 //! - [`scene`] (spm-scene): box, particle lattice with facets, neighbour search, scene files;
 //! - [`assembly`] (spm-assembly): kernel, weights and the operators K·V, Γ·A, L, B, Φ, D;
 //! - [`time`] (spm-time): central differences and generalized-α on a `SecondOrderSystem` (operator interface only);
+//! - [`spectra`] (spm-spectra): critical step, spectra and amplification factors, dispersion;
 //! - [`run`] (spm-run): a scene's loads, boundaries and receivers stepped in time, outputs;
+//! - [`studies`] (spm-studies): the sweeps behind the documentation pages;
 //! - [`store`] (spm-store): the operator store, keyed by the inputs that change operators;
 //! - [`analytic`] (spm-analytic): reference solutions (Lamb's problem, Pekeris 1955);
 //! - [`plot`] (spm-plot): PNG figures;
@@ -25,5 +27,7 @@ pub use spm_plot as plot;
 pub use spm_run as run;
 pub use spm_scene as scene;
 pub use spm_signal as signal;
+pub use spm_spectra as spectra;
 pub use spm_store as store;
+pub use spm_studies as studies;
 pub use spm_time as time;

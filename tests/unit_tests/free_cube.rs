@@ -164,7 +164,7 @@ fn lowest(cube: &FreeCube) -> f64 {
 fn the_free_cube_s_lowest_elastic_mode_by_lanczos_is_the_dense_spectrum_s() {
     for gamma in [0.0, 0.13] {
         let cube = FreeCube::new(7, gamma);
-        let v = spm::run::spectrum::dense_eigenvalues(&cube.l, 1.0);
+        let v = spm::spectra::spectrum::dense_eigenvalues(&cube.l, 1.0);
         let mut mag: Vec<f64> = v.iter().map(|z| z.0.hypot(z.1)).collect();
         mag.sort_by(f64::total_cmp);
         let w = lowest(&cube);

@@ -229,7 +229,7 @@ fn the_cell_volumes_and_areas_are_the_box_s_exactly() {
 /// 2.7 % lumped, 0.5 % reciprocal; a spurious mode would not converge).
 #[test]
 fn the_undamped_spectrum_is_real_non_positive_with_exactly_the_six_rigid_modes() {
-    use spm::run::spectrum::{dense_eigenvalues, stats, Tolerances};
+    use spm::spectra::spectrum::{dense_eigenvalues, stats, Tolerances};
     // (λ₇, λ₈/λ₇ − 1, max|λ|) at n³ with reciprocal mass γ (|λ| ascending).
     let lowest = |n: usize, gamma: f64| {
         let spec = galerkin_scene(&[
@@ -504,7 +504,8 @@ fn march(
 ) -> f64 {
     let rho = ms.m.rho;
     let scheme = spm::run::scheme_of(spec);
-    let crit = spm::run::critical::critical_step(l, rho, 1e-4, 400, Par::Rayon).for_scheme(scheme);
+    let crit =
+        spm::spectra::critical::critical_step(l, rho, 1e-4, 400, Par::Rayon).for_scheme(scheme);
     let exact = |t: f64| -> Vec<f64> {
         p.positions
             .iter()

@@ -2,9 +2,9 @@
 //! the amplification matrix against the step itself, prescribed displacements, energy,
 //! checkpoint and resume.
 
-use spm::run::spectrum::{alpha_amplification_eigenvalues, alpha_amplification_matrix};
 use spm::run::{run, RunOptions};
 use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use spm::spectra::spectrum::{alpha_amplification_eigenvalues, alpha_amplification_matrix};
 use spm::time::{Integrator, Scheme, SecondOrderSystem};
 
 /// The embedded (galerkin) scene with `overrides`.
@@ -102,7 +102,7 @@ fn the_amplification_matrix_is_the_step_and_its_radius_obeys_the_critical_step()
     let c = ops.dashpot.as_deref();
     assert!(c.is_some(), "the scene has dashpots");
     // max|λ(L/ρ)| from the full spectrum (power iteration would bound it from below).
-    let lambda = spm::run::spectrum::dense_eigenvalues(&ops.system, rho)
+    let lambda = spm::spectra::spectrum::dense_eigenvalues(&ops.system, rho)
         .iter()
         .map(|z| z.0.hypot(z.1))
         .fold(0.0, f64::max);

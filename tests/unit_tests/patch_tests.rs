@@ -6,8 +6,8 @@
 //! --markdown docs/patch-tests.md`); this test recomputes them and fails on any change, so a
 //! change of the operators is a deliberate act that shows in review.
 
-use spm::cli::PatchRow;
 use spm::core::Par;
+use spm::studies::patch_page::PatchRow;
 
 /// Relative tolerance of the pin: the residuals are sums of O(100) terms per row evaluated in
 /// a fixed order, reproducible to rounding; 1e-9 leaves room for a different compiler's

@@ -2,11 +2,11 @@
 
 use spm::assembly::{assemble_run, AssemblyParams};
 use spm::core::{BlockCsr, Mat3, Par};
-use spm::run::spectrum::{
-    amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, stats, Tolerances,
-};
 use spm::run::Scheme;
 use spm::scene::spec::SceneSpec;
+use spm::spectra::spectrum::{
+    amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, stats, Tolerances,
+};
 
 fn tiny(extra: &[&str]) -> SceneSpec {
     let mut o: Vec<String> = [
@@ -241,7 +241,7 @@ fn spm_spectrum_writes_the_spectrum_and_its_summary() {
 
 #[test]
 fn the_long_wave_limit_of_a_consistent_stencil_is_c_p_and_c_s() {
-    use spm::run::dispersion::{
+    use spm::spectra::dispersion::{
         finite_difference_stencil, paper_stencil, point, symbol, Form, DIRECTIONS,
     };
     // Navier's equation by second-order finite differences: consistent, so the Bloch

@@ -1,7 +1,7 @@
 //! Stability at the extremes: every case of `spm stability` (docs/stability/README.md) does
 //! what it expects — runs bounded, or stops with an error naming the cause.
 
-use spm::run::stability::{case, cases, run_case, Outcome};
+use spm::studies::stability::{case, cases, run_case, Outcome};
 
 /// The groups below, by case name: each case of the report is tested exactly once.
 const GROUPS: [&[&str]; 7] = [

@@ -216,7 +216,7 @@ fn a_step_allocates_nothing() {
     let local = LocalContext::new(&spec, &p, &ops, Par::Seq).unwrap();
     let (terms, _) =
         spm::run::forcing::forcing(&spec, &p, &ops, &local, std::path::Path::new(".")).unwrap();
-    for (storage, f32) in spm::run::bandwidth::STORAGES {
+    for (storage, f32) in spm::studies::bench::bandwidth::STORAGES {
         for k in [1, 4] {
             let cases: Vec<CaseTerms> = (0..k)
                 .map(|_| CaseTerms {

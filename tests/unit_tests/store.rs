@@ -1,9 +1,10 @@
 //! The operator store: keys, round trips, robustness, atomic writes, reuse.
 
 use spm::assembly::{assemble_run, AssemblyParams};
-use spm::run::{obtain_operators, run, RunOptions, StorePolicy};
+use spm::run::{run, RunOptions};
 use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use spm::store::{format, key_of, FormatError, Store, StoreError};
+use spm::store::{obtain_operators, StorePolicy};
 use std::path::PathBuf;
 
 fn scene(o: &[&str]) -> SceneSpec {

@@ -16,10 +16,6 @@
 //! | `OUT/summary.json` | sizes, Δt, wall times, peak memory, load resultants, errors |
 //! | `OUT/vz.png`, `OUT/vz_deconvolution.png` | v_z against the reference (paper Figs. 2–4) |
 
-pub mod bandwidth;
-pub mod bench;
-pub mod critical;
-pub mod dispersion;
 pub mod figures;
 pub mod forcing;
 pub mod metrics;
@@ -27,17 +23,16 @@ pub mod plan;
 pub mod recorder;
 pub mod reference;
 pub mod snapshots;
-pub mod spectrum;
-pub mod stability;
 pub mod system;
 pub mod time_function;
 
 use serde::Serialize;
-use spm_assembly::{assemble_run, AssemblyError, AssemblyParams, LocalContext};
+use spm_assembly::{AssemblyError, AssemblyParams, LocalContext};
 use spm_core::Par;
 use spm_scene::spec::DeconvolutionMethod;
 use spm_scene::spec::{snap_receivers, DtSpec, ReferenceKind, SceneSpec};
 use spm_scene::SceneError;
+use spm_store::{obtain_operators, OperatorSource, StorePolicy};
 pub use spm_time::Scheme;
 use spm_time::{Integrator, SecondOrderSystem, StepError};
 use std::collections::BTreeMap;
@@ -45,6 +40,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub use metrics::Metrics;
+use spm_spectra::{critical, dispersion};
 pub use system::OperatorSystem;
 
 /// A failed run. Outputs written before the failure stay on disk.
@@ -116,199 +112,6 @@ impl RunError {
             error,
         }
     }
-}
-
-/// Whether and how a run uses the operator store.
-#[derive(Clone, Debug, Default)]
-pub enum StorePolicy {
-    /// Assemble, do not store (the library default).
-    #[default]
-    Off,
-    /// Load the scene's entry if it is there and valid; otherwise assemble and save it.
-    Use(spm_store::Store),
-    /// Assemble and save, replacing any entry.
-    Rebuild(spm_store::Store),
-}
-
-/// Where a run's operators came from (`summary.json`, `operators`).
-#[derive(Clone, Debug, Serialize)]
-pub struct OperatorSource {
-    /// The operator key (hex of its first 16 bytes).
-    pub key: String,
-    /// `assembled` (no store), `store` (loaded), `assembled_and_saved` (a miss or a rebuild),
-    /// `assembled_not_stored` (the store could not be written: see `warnings`).
-    pub source: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub path: Option<PathBuf>,
-    /// Seconds to load from the store, or to assemble.
-    pub seconds: f64,
-    /// Why an existing entry was not used, when it was rebuilt.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rebuilt_because: Option<String>,
-    /// What went wrong with the store without stopping the run (an entry that could not be
-    /// read or was refused, a save that failed), as printed on stderr.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub warnings: Vec<String>,
-}
-
-/// The scene's particles and run operators, from the store or assembled, per `policy`.
-///
-/// The store never fails a run: an entry that cannot be read or is refused (damaged,
-/// altered, of another key, of another format or spm version) is re-assembled and replaced,
-/// and a store that cannot be written leaves the assembled operators unstored; each says so
-/// on stderr (also with `quiet`) and in [`OperatorSource::warnings`]. Only the assembly's own
-/// errors (the memory limit, the scene) are errors.
-pub fn obtain_operators(
-    spec: &SceneSpec,
-    policy: &StorePolicy,
-    params: AssemblyParams,
-    quiet: bool,
-) -> Result<
-    (
-        spm_scene::Particles,
-        spm_assembly::RunOperators,
-        OperatorSource,
-    ),
-    RunError,
-> {
-    let key = spm_store::key_of(spec)?;
-    let say = |m: String| {
-        if !quiet {
-            eprintln!("  {m}");
-        }
-    };
-    let mut warnings: Vec<String> = Vec::new();
-    // Store trouble is printed whatever `quiet` says: the user must know that the store was
-    // not used as asked.
-    let mut warn = |m: String| {
-        eprintln!("  {m}");
-        warnings.push(m);
-    };
-    // Before anything is allocated (the particles of a huge lattice alone can exhaust the
-    // memory), and whether the operators will be loaded or assembled: a stored entry is as
-    // large as the assembled operators.
-    let estimate = spm_assembly::check_memory_limit(spec, &params)?;
-    let assemble = || -> Result<_, RunError> {
-        {
-            let e = &estimate;
-            let limit = params.memory_limit.or_else(spm_assembly::available_memory);
-            say(format!(
-                "operators: assembling {} particles, about {:.0} blocks per interior row of L (radius {:.3}); \
-                 estimated {:.2} GB{}",
-                e.particles,
-                e.pairs_per_particle,
-                e.radius,
-                e.bytes as f64 / 1e9,
-                limit.map_or(String::new(), |l| format!(" of {:.1} GB allowed", l as f64 / 1e9))
-            ));
-        }
-        let t = Instant::now();
-        let (p, ops) = assemble_run(spec, params)?;
-        Ok((p, ops, t.elapsed().as_secs_f64()))
-    };
-    let (store, rebuild) = match policy {
-        StorePolicy::Off => {
-            let (p, ops, seconds) = assemble()?;
-            return Ok((
-                p,
-                ops,
-                OperatorSource {
-                    key: key.short(),
-                    source: "assembled".into(),
-                    path: None,
-                    seconds,
-                    rebuilt_because: None,
-                    warnings,
-                },
-            ));
-        }
-        StorePolicy::Use(s) => (s, false),
-        StorePolicy::Rebuild(s) => (s, true),
-    };
-    let mut because = rebuild.then(|| "--rebuild".to_string());
-    if !rebuild {
-        let particles = spec.particles()?;
-        let limit = params
-            .memory_limit
-            .or_else(spm_assembly::available_memory)
-            .unwrap_or(u64::MAX);
-        match store.load(&key, particles.len(), limit) {
-            Ok(Some((ops, loaded))) => {
-                say(format!(
-                    "operators: store hit, key {key}, {:.1} MB loaded in {:.3} s from {}",
-                    loaded.bytes as f64 / 1e6,
-                    loaded.seconds,
-                    loaded.path.display()
-                ));
-                return Ok((
-                    particles,
-                    ops,
-                    OperatorSource {
-                        key: key.short(),
-                        source: "store".into(),
-                        path: Some(loaded.path),
-                        seconds: loaded.seconds,
-                        rebuilt_because: None,
-                        warnings,
-                    },
-                ));
-            }
-            Ok(None) => say(format!("operators: store miss, key {key}: assembling")),
-            Err(e) => {
-                use spm_store::{FormatError, StoreError};
-                warn(match &e {
-                    StoreError::Io { path, error } => format!(
-                        "warning: operator store: cannot read {}: {error}; re-assembling the \
-                         operators",
-                        path.display()
-                    ),
-                    // Entries of another release: a miss, not damage.
-                    StoreError::Format {
-                        error: FormatError::Version { .. },
-                        ..
-                    } => format!("note: operator store: {e}; re-assembling"),
-                    StoreError::Format {
-                        error: FormatError::SpmVersion { .. },
-                        ..
-                    } => format!(
-                        "note: operator store: {e} (operators of another spm version are not \
-                         reused); re-assembling"
-                    ),
-                    _ => format!(
-                        "warning: operator store: {e}; the entry is not used: re-assembling \
-                         and replacing it"
-                    ),
-                });
-                because = Some(e.to_string());
-            }
-        }
-    }
-    let (p, ops, seconds) = assemble()?;
-    let (source, path) = match store.save(&key, spec, &ops, seconds) {
-        Ok(path) => {
-            say(format!("operators: saved key {key} to {}", path.display()));
-            ("assembled_and_saved", Some(path))
-        }
-        Err(e) => {
-            warn(format!(
-                "warning: operator store: cannot write {e}; the operators are not stored; the \
-                 run goes on"
-            ));
-            ("assembled_not_stored", None)
-        }
-    };
-    Ok((
-        p,
-        ops,
-        OperatorSource {
-            key: key.short(),
-            source: source.into(),
-            path,
-            seconds,
-            rebuilt_because: because,
-            warnings,
-        },
-    ))
 }
 
 /// How to run.
@@ -495,63 +298,6 @@ pub struct PreRun {
     pub warnings: Vec<String>,
 }
 
-/// The measured P phase speed of `galerkin` along a lattice axis at 8 and 4 points per
-/// wavelength, for the setups of the test
-/// `unit::galerkin::galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented`
-/// (docs/galerkin.md), as a sentence and the two ratios; other setups are referred to that
-/// test.
-fn galerkin_axis_dispersion(
-    f: &spm_scene::spec::Formulation,
-    h_over_dx: f64,
-) -> (String, Option<(f64, f64)>) {
-    use spm_scene::spec::Basis;
-    const MEASURED: [(Basis, f64, f64, f64, f64); 6] = [
-        (Basis::Linear, 0.6, 0.0, 0.9721, 0.8958),
-        (Basis::Linear, 0.65, 0.13, 1.0054, 0.9915),
-        (Basis::Linear, 0.7, 0.0, 0.9601, 0.8588),
-        (Basis::Linear, 0.7, 0.13, 0.9973, 0.9640),
-        (Basis::Linear, 1.0, 0.0, 0.9020, 0.6691),
-        (Basis::Quadratic, 1.2, 0.0, 0.9873, 0.9057),
-    ];
-    let setup = format!(
-        "galerkin ({} basis, h/dx {h_over_dx}, reciprocal mass {})",
-        if f.basis == Basis::Linear {
-            "linear"
-        } else {
-            "quadratic"
-        },
-        f.reciprocal_mass
-    );
-    let phase = |r: f64| {
-        format!(
-            "{:.1} % {}",
-            100.0 * (1.0 - r).abs(),
-            if r < 1.0 { "slow" } else { "fast" }
-        )
-    };
-    match MEASURED
-        .iter()
-        .find(|m| m.0 == f.basis && m.1 == h_over_dx && m.2 == f.reciprocal_mass && f.subcells == 2)
-    {
-        Some(&(_, _, _, at8, at4)) => (
-            format!(
-                "{setup} is {} at 8 and {} at 4 points per wavelength along a lattice axis \
-                 (docs/galerkin.md)",
-                phase(at8),
-                phase(at4)
-            ),
-            Some((at8, at4)),
-        ),
-        None => (
-            format!(
-                "the axis dispersion of {setup} is not tabulated; the test \
-                 unit::galerkin::galerkin_long_waves... measures it (docs/galerkin.md)"
-            ),
-            None,
-        ),
-    }
-}
-
 /// The pre-run report: sizes, steps, resolution and the warnings that follow from them.
 fn pre_run(
     spec: &SceneSpec,
@@ -577,7 +323,8 @@ fn pre_run(
     };
     let mut warnings = Vec::new();
     if spec.formulation.variant == Variant::Galerkin {
-        let (text, lag) = galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx);
+        let (text, lag) =
+            dispersion::galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx);
         // Warn where the lag may pass 5 %: below 4 points per wavelength, below 8 when the
         // lag at 4 exceeds 5 % or is not tabulated.
         let coarse = |p: f64| p < 4.0 || (p < 8.0 && lag.is_none_or(|(_, at4)| 1.0 - at4 > 0.05));
@@ -1196,7 +943,7 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
                 _ => "no dominant load frequency".into(),
             },
             if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
-                galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx).0
+                dispersion::galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx).0
             } else {
                 format!(
                     "5 % phase error needs {}",

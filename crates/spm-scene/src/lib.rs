@@ -15,6 +15,7 @@
 //! Nothing here knows about kernels or operators.
 
 mod case;
+mod file;
 mod geometry;
 mod keys;
 mod lattice;
@@ -23,6 +24,7 @@ pub mod spec;
 pub mod surface;
 pub mod symmetry;
 
+pub use file::{read_scene_file, SceneFileError, MAX_SCENE_FILE_BYTES};
 pub use geometry::{AxisBox, Face};
 pub use lattice::{Facet, LatticeSpec, Particles, LENGTH_RANGE, MAX_JITTER};
 pub use neighbors::Neighbors;

@@ -20,9 +20,11 @@
 
 pub mod format;
 mod key;
+pub mod policy;
 
 pub use format::FormatError;
 pub use key::{key_of, Key, KeyInputs, OPERATORS_VERSION};
+pub use policy::{obtain_operators, OperatorSource, StorePolicy};
 
 use spm_assembly::RunOperators;
 use spm_scene::SceneSpec;

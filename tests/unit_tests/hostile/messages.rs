@@ -272,9 +272,10 @@ fn at_the_edges_of_the_ranges_the_operators_scale_exactly() {
             memory_limit: None,
         };
         let (_, ops, _) =
-            spm::run::obtain_operators(&spec, &spm::run::StorePolicy::Off, params, true).unwrap();
+            spm::store::obtain_operators(&spec, &spm::store::StorePolicy::Off, params, true)
+                .unwrap();
         let rho = spec.material().unwrap().rho;
-        spm::run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm::core::Par::Rayon)
+        spm::spectra::critical::critical_step(&ops.system, rho, 1e-4, 400, spm::core::Par::Rayon)
             .dt_critical
     };
     let unit = crit(&["domain.max=[6,6,6]"]);

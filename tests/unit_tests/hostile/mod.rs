@@ -121,7 +121,7 @@ fn run_with_store(
     let mut opts = spm::run::RunOptions::new(super::common::scratch(name));
     opts.quiet = true;
     opts.memory_limit = limit;
-    opts.store = spm::run::StorePolicy::Use(spm::store::Store::new(store));
+    opts.store = spm::store::StorePolicy::Use(spm::store::Store::new(store));
     spm::run::run(&spec, &opts)
 }
 

@@ -4,9 +4,9 @@
 //! stderr naming the path.
 
 use spm::assembly::{assemble_run, AssemblyParams, RunOperators};
-use spm::run::{obtain_operators, OperatorSource, StorePolicy};
 use spm::scene::SceneSpec;
 use spm::store::{format, key_of, FormatError, Key, Store, StoreError};
+use spm::store::{obtain_operators, OperatorSource, StorePolicy};
 use std::path::{Path, PathBuf};
 
 fn scratch(name: &str) -> PathBuf {

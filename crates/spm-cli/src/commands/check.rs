@@ -1,6 +1,7 @@
 //! `spm check SCENE`: every problem of a scene at once, without running it.
 
-use crate::{SceneArgs, StoreArgs};
+use super::run::{base_dir, default_out};
+use crate::args::{SceneArgs, StoreArgs};
 use anyhow::Result;
 use spm_core::Num;
 use spm_scene::spec::{DtSpec, DEFAULT_SCENE_TOML};
@@ -17,9 +18,9 @@ pub(crate) fn check(
     store: &StoreArgs,
     out: Option<std::path::PathBuf>,
 ) -> Result<()> {
-    let out = out.unwrap_or_else(|| crate::default_out(args));
+    let out = out.unwrap_or_else(|| default_out(args));
     let (text, origin) = match &args.scene {
-        Some(p) => (crate::read_scene_file(p)?, p.display().to_string()),
+        Some(p) => (spm_scene::read_scene_file(p)?, p.display().to_string()),
         None => (
             DEFAULT_SCENE_TOML.to_string(),
             "the embedded default scene".into(),
@@ -62,7 +63,7 @@ fn machine_checks(
     problems: &mut Vec<String>,
     notes: &mut Vec<String>,
 ) {
-    let base_dir = crate::base_dir(args);
+    let base_dir = base_dir(args);
     problems.extend(
         spm_run::time_function::problems(spec, &base_dir)
             .iter()
@@ -168,7 +169,7 @@ fn probe_assembly(spec: &SceneSpec, problems: &mut Vec<String>, notes: &mut Vec<
         par: spm_core::Par::Rayon,
         memory_limit: None,
     };
-    match spm_run::obtain_operators(&probe, &spm_run::StorePolicy::Off, params, true) {
+    match spm_store::obtain_operators(&probe, &spm_store::StorePolicy::Off, params, true) {
         Ok(_) => notes.push(format!(
             "the operators of a {}×{}×{} lattice of the same spacings assembled (every kind of \
              row, its moment matrices checked)",
@@ -196,7 +197,7 @@ fn critical_dt(
         par: spm_core::Par::Rayon,
         memory_limit: limit,
     };
-    let (_, ops, src) = match spm_run::obtain_operators(spec, &store.policy(), params, true) {
+    let (_, ops, src) = match spm_store::obtain_operators(spec, &store.policy(), params, true) {
         Ok(o) => o,
         Err(e) => {
             problems.push(e.to_string());
@@ -210,8 +211,9 @@ fn critical_dt(
             return None;
         }
     };
-    let crit = spm_run::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
-        .for_scheme(spm_run::scheme_of(spec));
+    let crit =
+        spm_spectra::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
+            .for_scheme(spm_run::scheme_of(spec));
     let shown = match fixed {
         Some(dt) => format!("{} is {:.3} of it", Num(dt), dt / crit.dt_critical),
         None => format!("\"auto\" is {:.4e}", spec.time.safety * crit.dt_critical),

@@ -2,12 +2,12 @@
 
 use anyhow::{Context, Result};
 use spm_plot::{Color, Figure, Panel, Series};
-use spm_run::spectrum::{
+use spm_scene::spec::{DtSpec, SceneSpec, DEFAULT_SCENE_TOML};
+use spm_spectra::spectrum::{
     amplification_eigenvalues, arnoldi_extreme, dense_eigenvalues, growth_rate, stats, Eig,
     SpectrumStats, Tolerances,
 };
-use spm_run::StorePolicy;
-use spm_scene::spec::{DtSpec, SceneSpec, DEFAULT_SCENE_TOML};
+use spm_store::StorePolicy;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -58,7 +58,7 @@ pub fn spectrum(
     out: Option<&Path>,
     modes: usize,
 ) -> Result<SpectrumReport> {
-    let (particles, ops, _) = spm_run::obtain_operators(spec, store, Default::default(), true)?;
+    let (particles, ops, _) = spm_store::obtain_operators(spec, store, Default::default(), true)?;
     let rho = spec.material()?.rho;
     let n = 3 * ops.particles;
     let ex = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
@@ -96,7 +96,7 @@ pub fn spectrum(
             .as_ref()
             .map_or(0, |c| c.iter().filter(|&&c| c > 0.0).count());
         if 3 * n + damped <= ALPHA_AMPLIFICATION_STATE_LIMIT {
-            let g = spm_run::spectrum::alpha_amplification_eigenvalues(
+            let g = spm_spectra::spectrum::alpha_amplification_eigenvalues(
                 &ops.system,
                 rho,
                 dt,
@@ -122,7 +122,7 @@ pub fn spectrum(
         amp = Some(g);
     }
     if n <= AMPLIFICATION_LIMIT && ops.dashpot.is_some() {
-        let d = spm_run::spectrum::damped_eigenvalues(&ops.system, rho, ops.dashpot.as_deref());
+        let d = spm_spectra::spectrum::damped_eigenvalues(&ops.system, rho, ops.dashpot.as_deref());
         report.damped_max_real = Some(d.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max));
     }
     if let Some(dir) = out {
@@ -159,14 +159,14 @@ pub fn spectrum(
         }
         if modes > 0 && n <= DENSE_LIMIT {
             // The fastest-growing modes first (largest Re sqrt(λ)), then the slowest.
-            let mut pairs = spm_run::spectrum::dense_eigenpairs(&ops.system, rho);
+            let mut pairs = spm_spectra::spectrum::dense_eigenpairs(&ops.system, rho);
             pairs.sort_by(|a, b| {
                 growth_rate(&[b.0])
                     .total_cmp(&growth_rate(&[a.0]))
                     .then((a.0 .0.hypot(a.0 .1)).total_cmp(&(b.0 .0.hypot(b.0 .1))))
             });
             for (i, (z, re, im)) in pairs.iter().take(modes).enumerate() {
-                spm_run::spectrum::write_mode_vtp(
+                spm_spectra::spectrum::write_mode_vtp(
                     &dir.join(format!("mode_{i:03}.vtp")),
                     &particles.positions,
                     re,
@@ -286,7 +286,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
 
 /// `spm dispersion`: phase-velocity error of P and S waves vs points per wavelength.
 pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
-    use spm_run::dispersion::{paper_stencil, point, Form, DIRECTIONS};
+    use spm_spectra::dispersion::{paper_stencil, point, Form, DIRECTIONS};
     std::fs::create_dir_all(out)?;
     let m = spm_core::Material::new(1.0, 1.0, 1.0)?;
     let ppws: Vec<f64> = (0..=60)

@@ -2,12 +2,12 @@
 //! store saves (load against assembly), and what stepping k load cases together saves
 //! (time per step per case).
 
-use crate::forcing;
-use crate::system::{CaseTerms, OperatorSystem};
-use crate::RunError;
 use serde::Serialize;
 use spm_assembly::{assemble_run, AssemblyParams, LocalContext};
 use spm_core::Par;
+use spm_run::forcing;
+use spm_run::system::{CaseTerms, OperatorSystem};
+use spm_run::RunError;
 use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use spm_store::{key_of, Store};
 use spm_time::{Integrator, SecondOrderSystem};
@@ -124,7 +124,7 @@ pub fn case_timings(
     let local = LocalContext::new(&spec, &p, &ops, par)?;
     let (terms, _) = forcing::forcing(&spec, &p, &ops, &local, Path::new("."))?;
     let rho = spec.material()?.rho;
-    let crit = crate::critical::critical_step(&ops.system, rho, 1e-3, 100, par);
+    let crit = spm_spectra::critical::critical_step(&ops.system, rho, 1e-3, 100, par);
     let dt = 0.5 * crit.dt_critical;
     let mut out: Vec<CaseTiming> = Vec::new();
     for &k in ks {

@@ -5,8 +5,11 @@
 //! stops with an error that names the cause; a silent NaN is a failed case. Each case states
 //! what it expects ([`Expect`]), and [`run_case`] checks it.
 
-use crate::{obtain_operators, run, RunError, RunOptions, StorePolicy, Summary};
+pub mod page;
+
+use spm_run::{run, RunError, RunOptions, Summary};
 use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use spm_store::{obtain_operators, StorePolicy};
 use std::path::Path;
 
 /// What a case must do.
@@ -630,9 +633,14 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
         Mode::Steps { steps, safety } => {
             // Δt_c as the run measures it, then the duration of `steps` steps.
             let (_, ops, _) = obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
-            let crit =
-                crate::critical::critical_step(&ops.system, m.rho, 1e-4, 400, spm_core::Par::Rayon)
-                    .for_scheme(crate::scheme_of(&spec));
+            let crit = spm_spectra::critical::critical_step(
+                &ops.system,
+                m.rho,
+                1e-4,
+                400,
+                spm_core::Par::Rayon,
+            )
+            .for_scheme(spm_run::scheme_of(&spec));
             drop(ops);
             let dt = safety * crit.dt_critical;
             o.dt_c_cp_over_dx = crit.dt_critical * m.c_p() / p.dx();

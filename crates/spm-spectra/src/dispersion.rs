@@ -210,3 +210,60 @@ pub fn ppw_for(s: &Stencil, m: &Material, tol: f64) -> Option<f64> {
     }
     best
 }
+
+/// The measured P phase speed of `galerkin` along a lattice axis at 8 and 4 points per
+/// wavelength, for the setups of the test
+/// `unit::galerkin::galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented`
+/// (docs/galerkin.md), as a sentence and the two ratios; other setups are referred to that
+/// test.
+pub fn galerkin_axis_dispersion(
+    f: &spm_scene::spec::Formulation,
+    h_over_dx: f64,
+) -> (String, Option<(f64, f64)>) {
+    use spm_scene::spec::Basis;
+    const MEASURED: [(Basis, f64, f64, f64, f64); 6] = [
+        (Basis::Linear, 0.6, 0.0, 0.9721, 0.8958),
+        (Basis::Linear, 0.65, 0.13, 1.0054, 0.9915),
+        (Basis::Linear, 0.7, 0.0, 0.9601, 0.8588),
+        (Basis::Linear, 0.7, 0.13, 0.9973, 0.9640),
+        (Basis::Linear, 1.0, 0.0, 0.9020, 0.6691),
+        (Basis::Quadratic, 1.2, 0.0, 0.9873, 0.9057),
+    ];
+    let setup = format!(
+        "galerkin ({} basis, h/dx {h_over_dx}, reciprocal mass {})",
+        if f.basis == Basis::Linear {
+            "linear"
+        } else {
+            "quadratic"
+        },
+        f.reciprocal_mass
+    );
+    let phase = |r: f64| {
+        format!(
+            "{:.1} % {}",
+            100.0 * (1.0 - r).abs(),
+            if r < 1.0 { "slow" } else { "fast" }
+        )
+    };
+    match MEASURED
+        .iter()
+        .find(|m| m.0 == f.basis && m.1 == h_over_dx && m.2 == f.reciprocal_mass && f.subcells == 2)
+    {
+        Some(&(_, _, _, at8, at4)) => (
+            format!(
+                "{setup} is {} at 8 and {} at 4 points per wavelength along a lattice axis \
+                 (docs/galerkin.md)",
+                phase(at8),
+                phase(at4)
+            ),
+            Some((at8, at4)),
+        ),
+        None => (
+            format!(
+                "the axis dispersion of {setup} is not tabulated; the test \
+                 unit::galerkin::galerkin_long_waves... measures it (docs/galerkin.md)"
+            ),
+            None,
+        ),
+    }
+}

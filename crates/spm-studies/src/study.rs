@@ -301,7 +301,7 @@ pub struct StudyArgs<'a> {
 
 pub fn study(a: &StudyArgs) -> Result<()> {
     let text = match a.scene {
-        Some(p) => crate::read_scene_file(p)?,
+        Some(p) => spm_scene::read_scene_file(p)?,
         None => spm_scene::spec::DEFAULT_SCENE_TOML.to_string(),
     };
     let all = grid(a.full, a.n);

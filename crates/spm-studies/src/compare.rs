@@ -136,20 +136,24 @@ fn fitted_order(pts: &[(usize, f64)]) -> f64 {
 /// modes?), and the default faces with the variant's filter (one step's spectral radius,
 /// damped growth).
 fn spectrum_line(c: Config) -> Result<String> {
-    use spm_run::spectrum::{dense_eigenvalues, stats, Tolerances};
+    use spm_spectra::spectrum::{dense_eigenvalues, stats, Tolerances};
     let mut s = c.sets(7);
     s.push("boundary={}".into());
     s.push("filter.alpha=0".into());
     let free = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &s)?;
-    let (_, ops, _) =
-        spm_run::obtain_operators(&free, &spm_run::StorePolicy::Off, Default::default(), true)?;
+    let (_, ops, _) = spm_store::obtain_operators(
+        &free,
+        &spm_store::StorePolicy::Off,
+        Default::default(),
+        true,
+    )?;
     let f = stats(
         &dense_eigenvalues(&ops.system, free.material()?.rho),
         Tolerances::default(),
         spm_run::scheme_of(&free),
     );
     let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &c.sets(7))?;
-    let d = crate::spectrum_cmd::spectrum(&dflt, &spm_run::StorePolicy::Off, None, 0)?;
+    let d = crate::spectra::spectrum(&dflt, &spm_store::StorePolicy::Off, None, 0)?;
     Ok(format!(
         "| {} | {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.6} | {:.3e} |",
         c.label(),

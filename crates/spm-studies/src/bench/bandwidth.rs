@@ -15,14 +15,14 @@
 //! Every timing is the best of several repeats (the least disturbed), on the embedded scene
 //! with the paper's formulation at n³ and h/dx (the bench scene), filter off.
 
-use crate::bench::bench_scene;
-use crate::forcing;
-use crate::system::{CaseTerms, OperatorSystem};
-use crate::RunError;
+use super::timing::bench_scene;
 use rayon::prelude::*;
 use serde::Serialize;
 use spm_assembly::{assemble_run, available_memory, AssemblyParams, LocalContext};
 use spm_core::{Par, Real, StepMatrix, Storage};
+use spm_run::forcing;
+use spm_run::system::{CaseTerms, OperatorSystem};
+use spm_run::RunError;
 use spm_scene::spec::SceneSpec;
 use spm_time::{Integrator, SecondOrderSystem};
 use std::path::Path;
@@ -356,7 +356,7 @@ fn measure_lattice(
     let local = LocalContext::new(spec, p, ops, Par::Rayon)?;
     let (terms, _) = forcing::forcing(spec, p, ops, &local, Path::new("."))?;
     drop(local);
-    let crit = crate::critical::critical_step(l, rho, 1e-3, 100, Par::Rayon);
+    let crit = spm_spectra::critical::critical_step(l, rho, 1e-3, 100, Par::Rayon);
     let dt = 0.5 * crit.dt_critical;
     let case = |k: usize| -> Vec<CaseTerms> {
         (0..k)

@@ -1,7 +1,7 @@
-//! `spm stability`: the stability cases of `spm_run::stability` as a doc page with CSV.
+//! `spm stability`: the stability cases of `spm_studies::stability` as a doc page with CSV.
 
+use crate::stability::{cases, run_case, Outcome};
 use anyhow::Result;
-use spm_run::stability::{cases, run_case, Outcome};
 use std::fmt::Write as _;
 use std::path::Path;
 

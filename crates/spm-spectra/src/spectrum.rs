@@ -29,17 +29,46 @@ fn dense_of(l: &BlockCsr, scale: f64) -> Mat<f64> {
     m
 }
 
-/// faer's dense eigensolvers split their work by the global parallelism, which defaults to
-/// every thread of rayon's pool, and the split changes the rounding: sequential, the
-/// spectra are the same bit for bit at any thread count (tested, `unit::determinism`).
-fn sequential_dense() {
-    faer::set_global_parallelism(faer::Par::Seq);
+/// The real eigen-decomposition of `m` by faer's dense solver, run sequentially: its
+/// parallel split changes the rounding, so sequential, the spectra are the same bit for bit
+/// at any thread count (tested, `unit::determinism`). The parallelism is passed here rather
+/// than through faer's global setting, which a library must leave to its application.
+/// Returns (re, im) of the eigenvalues and, with `vectors`, faer's real eigenvector matrix
+/// (a complex pair j, j+1 stored as the real and imaginary parts in columns j and j+1).
+fn real_evd(m: &Mat<f64>, vectors: bool) -> (Vec<f64>, Vec<f64>, Option<Mat<f64>>) {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors};
+    let n = m.nrows();
+    let mut s_re = faer::diag::Diag::<f64>::zeros(n);
+    let mut s_im = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = vectors.then(|| Mat::<f64>::zeros(n, n));
+    let want = if vectors {
+        ComputeEigenvectors::Yes
+    } else {
+        ComputeEigenvectors::No
+    };
+    let par = faer::Par::Seq;
+    let scratch =
+        evd::evd_scratch::<f64>(n, ComputeEigenvectors::No, want, par, Default::default());
+    evd::evd_real(
+        m.as_ref(),
+        s_re.as_mut(),
+        s_im.as_mut(),
+        None,
+        u.as_mut().map(|u| u.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        Default::default(),
+    )
+    .expect("the dense eigensolver converges");
+    let re = s_re.column_vector().iter().copied().collect();
+    let im = s_im.column_vector().iter().copied().collect();
+    (re, im, u)
 }
 
 fn eigvals(m: &Mat<f64>) -> Vec<Eig> {
-    sequential_dense();
-    let e = m.eigenvalues().expect("the dense eigensolver converges");
-    let mut v: Vec<Eig> = e.iter().map(|z| (z.re, z.im)).collect();
+    let (re, im, _) = real_evd(m, false);
+    let mut v: Vec<Eig> = re.into_iter().zip(im).collect();
     sort(&mut v);
     v
 }
@@ -350,15 +379,36 @@ pub fn stats(v: &[Eig], tol: Tolerances, scheme: spm_time::Scheme) -> SpectrumSt
 /// parts of the eigenvector, 3N each, normalised to unit Euclidean norm).
 pub fn dense_eigenpairs(l: &BlockCsr, rho: f64) -> Vec<(Eig, Vec<f64>, Vec<f64>)> {
     let m = dense_of(l, 1.0 / rho);
-    sequential_dense();
-    let e = m.eigen().expect("the dense eigensolver converges");
-    let (u, s) = (e.U(), e.S());
+    let (s_re, s_im, u) = real_evd(&m, true);
+    let u = u.expect("eigenvectors were asked for");
     let n = m.nrows();
+    // A complex pair (λ, λ̄) is stored as columns j (real part) and j + 1 (imaginary part)
+    // of the real eigenvector matrix; λ's vector is u_j + i u_{j+1}, λ̄'s its conjugate.
+    let mut column = Vec::with_capacity(n);
+    let mut j = 0;
+    while j < n {
+        if s_im[j] == 0.0 {
+            column.push((j, 0.0));
+            j += 1;
+        } else {
+            column.extend([(j, 1.0), (j, -1.0)]);
+            j += 2;
+        }
+    }
     let mut out: Vec<(Eig, Vec<f64>, Vec<f64>)> = (0..n)
         .map(|j| {
-            let z = s.column_vector()[j];
-            let re: Vec<f64> = (0..n).map(|i| u[(i, j)].re).collect();
-            let im: Vec<f64> = (0..n).map(|i| u[(i, j)].im).collect();
+            let (first, sign) = column[j];
+            let z = (s_re[first], if sign < 0.0 { -s_im[first] } else { s_im[j] });
+            let re: Vec<f64> = (0..n).map(|i| u[(i, first)]).collect();
+            let im: Vec<f64> = (0..n)
+                .map(|i| {
+                    if sign == 0.0 {
+                        0.0
+                    } else {
+                        sign * u[(i, first + 1)]
+                    }
+                })
+                .collect();
             let norm = re
                 .iter()
                 .chain(&im)
@@ -367,7 +417,7 @@ pub fn dense_eigenpairs(l: &BlockCsr, rho: f64) -> Vec<(Eig, Vec<f64>, Vec<f64>)
                 .sqrt()
                 .max(f64::MIN_POSITIVE);
             (
-                (z.re, z.im),
+                z,
                 re.iter().map(|x| x / norm).collect(),
                 im.iter().map(|x| x / norm).collect(),
             )

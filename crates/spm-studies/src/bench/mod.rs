@@ -1,0 +1,123 @@
+//! `spm bench`: what a step, a mat-vec, an assembly and the store cost on this machine,
+//! against its limits (STREAM triad bandwidth) measured in the same run.
+
+pub mod bandwidth;
+pub mod timing;
+
+use anyhow::{Context, Result};
+use bandwidth::{bandwidth, csv, machine, markdown, BandwidthPlan};
+use spm_core::Par;
+use std::path::Path;
+use timing::{case_timings, store_timing};
+
+/// `spm bench`: the bandwidth bench's CSV files and its page `bench.md` in `out` (the page
+/// also on stdout); `command` is the command line the page quotes.
+pub fn bandwidth_page(plan: &BandwidthPlan, out: &Path, command: &str) -> Result<()> {
+    if plan.threads.contains(&0) {
+        anyhow::bail!("--bench-threads: thread counts must be >= 1");
+    }
+    if plan.sizes.iter().any(|&n| n < 3) {
+        anyhow::bail!("--sizes: lattices need at least 3 points per side");
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let r = bandwidth(plan, |line| eprintln!("{line}"))?;
+    let write = |name: &str, text: String| -> Result<()> {
+        let path = out.join(name);
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+        Ok(())
+    };
+    write("triad.csv", csv(&r.triad))?;
+    write("kernels.csv", csv(&r.kernels))?;
+    write("cases.csv", csv(&r.cases))?;
+    write("assembly.csv", csv(&r.assembly))?;
+    let md = format!(
+        "# spm bench\n\nMachine: {}. Command: `spm {}`. Bench scene: the embedded Lamb scene \
+         with the paper's formulation at n³ and h/dx, filter off. Bytes moved by a mat-vec: \
+         the stored arrays of L, x once and y once; GB/s = those bytes over the best of the \
+         repeats; \"of triad\": over the STREAM triad at the same threads; \"× sprs\": \
+         sprs's serial CSR mat-vec time over this one; step: one central-difference step \
+         (mat-vec, 1/ρ, load, dashpots, update, blow-up check), the fastest of the steps \
+         timed (as the mat-vec is the fastest of its repeats); max rel. diff: against the \
+         blocks-f64 product. CSV: triad.csv, kernels.csv, cases.csv, assembly.csv.\n\n{}",
+        machine(),
+        command,
+        markdown(&r)
+    );
+    write("bench.md", md.clone())?;
+    println!("{md}");
+    Ok(())
+}
+
+/// `spm bench store`: load against assembly (`store.csv`) and k load cases stepped together
+/// (`cases.csv`) in `out`, the tables on stdout.
+pub fn store_page(
+    sizes: &[usize],
+    h_over_dx: &[f64],
+    cases: &[usize],
+    steps: usize,
+    store: &Path,
+    out: &Path,
+) -> Result<()> {
+    std::fs::create_dir_all(out)?;
+    let mut csv =
+        String::from("n,h_over_dx,particles,blocks,file_bytes,assemble_s,save_s,load_s,speedup\n");
+    let mut md = String::from(
+        "| n | h/dx | particles | L blocks | file MB | assemble s | save s | load s | assemble / load |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for &n in sizes {
+        for &h in h_over_dx {
+            let dir = store.join(format!("n{n}_h{h}"));
+            let t = store_timing(n, h, &dir, 3)?;
+            let _ = std::fs::remove_dir_all(&dir);
+            csv += &format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                t.n,
+                t.h_over_dx,
+                t.particles,
+                t.blocks,
+                t.file_bytes,
+                t.assemble_s,
+                t.save_s,
+                t.load_s,
+                t.speedup
+            );
+            let row = format!(
+                "| {} | {} | {} | {} | {:.1} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
+                t.n,
+                t.h_over_dx,
+                t.particles,
+                t.blocks,
+                t.file_bytes as f64 / 1e6,
+                t.assemble_s,
+                t.save_s,
+                t.load_s,
+                t.speedup
+            );
+            eprint!("{row}");
+            md += &row;
+        }
+    }
+    std::fs::write(out.join("store.csv"), &csv)?;
+    let mut csv2 = String::from("n,h_over_dx,k,step_s,per_case_s,relative\n");
+    md += "\n| n | h/dx | k | s per step (all k) | s per step per case | relative to k = 1 |\n|---|---|---|---|---|---|\n";
+    for &n in sizes {
+        for &h in h_over_dx {
+            for t in case_timings(n, h, cases, steps, Par::Rayon)? {
+                csv2 += &format!(
+                    "{},{},{},{},{},{}\n",
+                    t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
+                );
+                let row = format!(
+                    "| {} | {} | {} | {:.4e} | {:.4e} | {:.3} |\n",
+                    t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
+                );
+                eprint!("{row}");
+                md += &row;
+            }
+        }
+    }
+    std::fs::write(out.join("cases.csv"), &csv2)?;
+    println!("{md}");
+    Ok(())
+}
