@@ -11,7 +11,7 @@ pub(crate) fn spectrum(
     out: &Path,
     modes: usize,
 ) -> Result<()> {
-    let (spec, origin) = load_scene(&scene, &[])?;
+    let (spec, origin) = load_scene(scene, &[])?;
     let r = spm_studies::spectra::spectrum(&spec, &store.policy(), Some(out), modes)?;
     eprintln!(
                 "{origin}: {} unknowns; max|eig(L/rho)| = {:.6e} (Arnoldi, dimension {}), dt_c = {:.6e}, dt = {:.6e}{}{}; outputs in {}",

@@ -1,0 +1,73 @@
+//! A run in three phases, in the order the data flows: [`prepare`] (scene checks, output
+//! directory or checkpoint, operators from the store or assembled, Δt, each load case's
+//! forcing, receivers and logs, the pre-run report), [`stepping`] (the time steps and what
+//! they record), [`finish`] (reference, receivers' files, figures, `summary.json`).
+
+mod finish;
+mod prepare;
+mod stepping;
+
+use crate::{OperatorSystem, RunError, RunOptions, Summary};
+use spm_assembly::RunOperators;
+use spm_scene::spec::{Precision, SceneSpec};
+use spm_time::{Scheme, SecondOrderSystem};
+
+/// Runs a scene; outputs go to `opts.out` (with `[[cases]]`, each case's to `OUT/NAME/`).
+/// On divergence the receivers recorded so far and a `summary.json` with
+/// `status = "diverged"` are kept, and the error says where it happened. With
+/// `opts.resume`, continues the run in `opts.out` from its checkpoint, with the scene saved
+/// there.
+pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
+    let prepare::Prepared {
+        mut info,
+        mut ops,
+        terms,
+        mut cases,
+        resume,
+    } = prepare::prepare(spec, opts)?;
+    let stepping = stepping_matrix(spec, opts, &mut ops);
+    let sys = OperatorSystem::new(&ops, info.rho, &terms, spec.filter.levels, opts.par)
+        .with_stepping(stepping);
+    let bytes_per_step = bytes_per_step(&sys, &ops, info.scheme);
+    let stepped = stepping::step_all(spec, opts, &info, &sys, &mut cases, resume)?;
+    info.wall.stepping = stepped.seconds;
+    finish::finish(spec, info, &cases, stepped, bytes_per_step)
+}
+
+/// L in the scene's `operators.storage` and `precision` when that is not the assembled f64
+/// blocks. The f64 L is then not read again (Δt_c is measured): it is freed, so the run
+/// holds L once, as it steps with it.
+fn stepping_matrix(
+    spec: &SceneSpec,
+    opts: &RunOptions,
+    ops: &mut RunOperators,
+) -> Option<spm_core::StepMatrix> {
+    let f32 = spec.operators.precision == Precision::F32;
+    let storage = spec.operators.storage;
+    if !f32 && storage == spm_core::Storage::Blocks {
+        return None;
+    }
+    let m = spm_core::StepMatrix::build(&ops.system, storage, f32, opts.par);
+    ops.system = spm_core::BlockCsr::empty(ops.system.nrows());
+    if !opts.quiet {
+        eprintln!(
+            "  stepping L: {} ({}), {:.1} MB",
+            m.describe(),
+            m.summary(),
+            m.bytes() as f64 / 1e6
+        );
+    }
+    Some(m)
+}
+
+/// Bytes one step reads and writes at the least ([`Summary::bytes_per_step`]).
+fn bytes_per_step(sys: &OperatorSystem<'_>, ops: &RunOperators, scheme: Scheme) -> usize {
+    let state = 8 * sys.dofs();
+    let filter = ops.filter.as_ref().map_or(0, |f| f.bytes() + 2 * state);
+    let alpha = if scheme == Scheme::CentralDifference {
+        0
+    } else {
+        4 * state
+    };
+    sys.system_bytes() + filter + 5 * state + alpha
+}
