@@ -19,12 +19,10 @@
 
 pub mod boundary_conditions;
 pub mod deconvolution;
-pub mod export;
 pub mod filter;
 pub mod galerkin;
 pub mod geometry_factor;
 pub mod kernel;
-pub mod npz;
 mod operator_set;
 pub mod operators;
 pub mod patch;

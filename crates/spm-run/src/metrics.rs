@@ -204,23 +204,10 @@ pub fn from_outputs(
     cmp: &Comparison,
 ) -> Result<Option<Metrics>, RunError> {
     fn table<const N: usize>(path: &std::path::Path) -> Result<Vec<[f64; N]>, RunError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RunError::io(path, e))?;
-        let bad = |line: usize| RunError::Input {
+        spm_output::csv::read_rows_of::<N>(path).map_err(|e| RunError::Input {
             key: "reference".into(),
-            message: format!("{} line {}: not {N} numbers", path.display(), line + 1),
-        };
-        text.lines()
-            .enumerate()
-            .skip(1)
-            .map(|(i, l)| {
-                let v: Vec<f64> = l
-                    .split(',')
-                    .map(|x| x.parse())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| bad(i))?;
-                v.try_into().map_err(|_| bad(i))
-            })
-            .collect()
+            message: e.to_string(),
+        })
     }
     let file = if smoothed {
         format!("{name}.smoothed.csv")

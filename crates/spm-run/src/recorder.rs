@@ -336,7 +336,7 @@ pub fn write_npz(
     receivers: &[SnappedReceiver],
     series: &[Series],
 ) -> Result<(), RunError> {
-    use spm_assembly::npz::{npy_bytes, zip_bytes};
+    use spm_output::npz::{npy_bytes, zip_bytes};
     let le =
         |v: &mut dyn Iterator<Item = f64>| -> Vec<u8> { v.flat_map(|x| x.to_le_bytes()).collect() };
     let t: Vec<f64> = series

@@ -285,84 +285,37 @@ fn statics(spec: &SceneSpec, p: &Particles, cases: &[SnapshotCase<'_>], fields: 
     }
 }
 
-const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
-/// Standard base64 (RFC 4648, padded).
-fn base64(bytes: &[u8], out: &mut String) {
-    for c in bytes.chunks(3) {
-        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
-        let v = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= c.len() {
-                out.push(B64[((v >> (18 - 6 * i)) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-}
-
-/// A `<DataArray>` of raw little-endian bytes, base64 with its UInt64 byte-count header.
-fn array(out: &mut String, ty: &str, name: &str, comps: usize, raw: &[u8]) {
-    let _ = write!(
-        out,
-        "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"binary\">"
-    );
-    let mut data = (raw.len() as u64).to_le_bytes().to_vec();
-    data.extend_from_slice(raw);
-    base64(&data, out);
-    out.push_str("</DataArray>\n");
-}
-
-fn f64s<'a>(v: impl Iterator<Item = &'a f64>) -> Vec<u8> {
-    v.flat_map(|x| x.to_le_bytes()).collect()
-}
-
 /// The `.vtp` text of one snapshot.
 fn vtp(st: &Static, job: &Job) -> String {
-    let n = st.positions.len();
-    let mut s = String::with_capacity(64 * n);
-    s.push_str("<?xml version=\"1.0\"?>\n<!-- spm snapshot; face_* tags: 0 not on the face, 1 free, 2 transmitting, 3 fixed, 4 symmetry, 5 antisymmetry -->\n");
-    s.push_str("<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n");
-    let _ = writeln!(
-        s,
-        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
-    );
-    s.push_str("      <PointData>\n");
-    if st.fields.u {
-        array(&mut s, "Float64", "u", 3, &f64s(job.u.iter().flatten()));
-    }
-    if st.fields.v {
-        array(&mut s, "Float64", "v", 3, &f64s(job.v.iter().flatten()));
-    }
-    if st.fields.speed {
-        let sp: Vec<f64> = job
-            .v
+    use spm_output::vtk::{point_cloud, Array, Values};
+    let speed: Vec<f64> = if st.fields.speed {
+        job.v
             .iter()
             .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
-            .collect();
-        array(&mut s, "Float64", "speed", 1, &f64s(sp.iter()));
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut arrays = Vec::new();
+    if st.fields.u {
+        arrays.push(Array::new("u", 3, Values::F64(job.u.as_flattened())));
+    }
+    if st.fields.v {
+        arrays.push(Array::new("v", 3, Values::F64(job.v.as_flattened())));
+    }
+    if st.fields.speed {
+        arrays.push(Array::new("speed", 1, Values::F64(&speed)));
     }
     for (name, v) in &st.tags {
-        array(&mut s, "UInt8", name, 1, v);
+        arrays.push(Array::new(name, 1, Values::U8(v)));
     }
-    let i32s = |v: &[i32]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
     let (load, receiver) = &st.case_tags[job.case];
-    array(&mut s, "Int32", "load", 1, &i32s(load));
-    array(&mut s, "Int32", "receiver", 1, &i32s(receiver));
-    s.push_str("      </PointData>\n      <Points>\n");
-    array(
-        &mut s,
-        "Float64",
-        "Points",
-        3,
-        &f64s(st.positions.iter().flatten()),
-    );
-    s.push_str("      </Points>\n      <Verts>\n");
-    let conn: Vec<u8> = (0..n as i64).flat_map(|i| i.to_le_bytes()).collect();
-    let offs: Vec<u8> = (1..=n as i64).flat_map(|i| i.to_le_bytes()).collect();
-    array(&mut s, "Int64", "connectivity", 1, &conn);
-    array(&mut s, "Int64", "offsets", 1, &offs);
-    s.push_str("      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n");
-    s
+    arrays.push(Array::new("load", 1, Values::I32(load)));
+    arrays.push(Array::new("receiver", 1, Values::I32(receiver)));
+    point_cloud(
+        "spm snapshot; face_* tags: 0 not on the face, 1 free, 2 transmitting, 3 fixed, 4 symmetry, 5 antisymmetry",
+        &st.positions,
+        &arrays,
+        None,
+    )
 }

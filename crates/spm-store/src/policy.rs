@@ -2,7 +2,7 @@
 //! and save what was assembled ([`obtain_operators`]). The store never fails a run: what
 //! went wrong with it is a warning and the operators are assembled instead.
 
-use crate::{key_of, Store};
+use crate::{key_of, FormatError, Store, StoreError};
 use serde::Serialize;
 use spm_assembly::{assemble_run, AssemblyError, AssemblyParams};
 use spm_scene::SceneSpec;
@@ -146,30 +146,7 @@ pub fn obtain_operators(
             }
             Ok(None) => say(format!("operators: store miss, key {key}: assembling")),
             Err(e) => {
-                use crate::{FormatError, StoreError};
-                warn(match &e {
-                    StoreError::Io { path, error } => format!(
-                        "warning: operator store: cannot read {}: {error}; re-assembling the \
-                         operators",
-                        path.display()
-                    ),
-                    // Entries of another release: a miss, not damage.
-                    StoreError::Format {
-                        error: FormatError::Version { .. },
-                        ..
-                    } => format!("note: operator store: {e}; re-assembling"),
-                    StoreError::Format {
-                        error: FormatError::SpmVersion { .. },
-                        ..
-                    } => format!(
-                        "note: operator store: {e} (operators of another spm version are not \
-                         reused); re-assembling"
-                    ),
-                    _ => format!(
-                        "warning: operator store: {e}; the entry is not used: re-assembling \
-                         and replacing it"
-                    ),
-                });
+                warn(unusable_entry(&e));
                 because = Some(e.to_string());
             }
         }
@@ -200,4 +177,31 @@ pub fn obtain_operators(
             warnings,
         },
     ))
+}
+
+/// What a run says of a store entry it cannot use (and re-assembles instead).
+fn unusable_entry(e: &StoreError) -> String {
+    match e {
+        StoreError::Io { path, error } => format!(
+            "warning: operator store: cannot read {}: {error}; re-assembling the \
+             operators",
+            path.display()
+        ),
+        // Entries of another release: a miss, not damage.
+        StoreError::Format {
+            error: FormatError::Version { .. },
+            ..
+        } => format!("note: operator store: {e}; re-assembling"),
+        StoreError::Format {
+            error: FormatError::SpmVersion { .. },
+            ..
+        } => format!(
+            "note: operator store: {e} (operators of another spm version are not \
+             reused); re-assembling"
+        ),
+        _ => format!(
+            "warning: operator store: {e}; the entry is not used: re-assembling \
+             and replacing it"
+        ),
+    }
 }

@@ -310,61 +310,9 @@ type RowMetric = dyn Fn(&Row, &str) -> f64;
 
 pub fn compare(args: &CompareArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)?;
-    let list = |v: &[f64]| {
-        v.iter()
-            .map(|x| x.to_string())
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let cmd = format!(
-        "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {} \
-         --lumped-h {} --central-h {}",
-        args.out.display(),
-        args.n
-            .iter()
-            .map(|n| n.to_string())
-            .collect::<Vec<_>>()
-            .join(","),
-        list(&args.paper_h),
-        list(&args.galerkin_h),
-        list(&args.lumped_h),
-        list(&args.central_h)
-    );
+    let cmd = command(args);
     let mut rows: Vec<Row> = Vec::new();
-    let config = |variant, h, lumped| Config {
-        variant,
-        h,
-        lumped,
-        central: false,
-    };
-    let configs: Vec<Config> = (args
-        .paper_h
-        .iter()
-        .map(|&h| config(Variant::Paper, h, false)))
-    .chain(
-        args.galerkin_h
-            .iter()
-            .map(|&h| config(Variant::Galerkin, h, false)),
-    )
-    .chain(
-        args.lumped_h
-            .iter()
-            .map(|&h| config(Variant::Galerkin, h, true)),
-    )
-    // (When central differences are galerkin's default, these are the `galerkin` rows.)
-    .chain(
-        args.central_h
-            .iter()
-            .filter(|_| {
-                Variant::Galerkin.default_integrator()
-                    != spm_scene::spec::IntegratorKind::CentralDifference
-            })
-            .map(|&h| Config {
-                central: true,
-                ..config(Variant::Galerkin, h, false)
-            }),
-    )
-    .collect();
+    let configs = configs(args);
     for &c in &configs {
         for &n in &args.n {
             let dir = args.runs.join(c.dir_name(n));
@@ -408,13 +356,91 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         error_table(&mut md, title, &configs, &rows, &args.n, m.as_ref())?;
     }
     cost_table(&mut md, &configs, &rows)?;
+    comparison_csv(args, &rows, fixed_hz)?;
+    convergence_figure(args, &configs, &rows, &mut md)?;
+    vz_figure(args, &mut md)?;
+    spectra_section(&configs, &mut md)?;
+    std::fs::write(args.out.join("README.md"), md)?;
+    eprintln!("wrote {}", args.out.join("README.md").display());
+    Ok(())
+}
+
+/// The command line that regenerates the page.
+fn command(args: &CompareArgs) -> String {
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    format!(
+        "cargo run --release -- compare-formulations --out {} --n {} --paper-h {} --galerkin-h {} \
+         --lumped-h {} --central-h {}",
+        args.out.display(),
+        args.n
+            .iter()
+            .map(|n| n.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+        list(&args.paper_h),
+        list(&args.galerkin_h),
+        list(&args.lumped_h),
+        list(&args.central_h)
+    )
+}
+
+/// A setup of the comparison: `variant` at h/dx `h`, lumped or consistent mass.
+fn config(variant: Variant, h: f64, lumped: bool) -> Config {
+    Config {
+        variant,
+        h,
+        lumped,
+        central: false,
+    }
+}
+
+/// The setups compared: the paper's formulation, galerkin, galerkin lumped, and galerkin
+/// with central differences (when that is not its default integrator).
+fn configs(args: &CompareArgs) -> Vec<Config> {
+    (args
+        .paper_h
+        .iter()
+        .map(|&h| config(Variant::Paper, h, false)))
+    .chain(
+        args.galerkin_h
+            .iter()
+            .map(|&h| config(Variant::Galerkin, h, false)),
+    )
+    .chain(
+        args.lumped_h
+            .iter()
+            .map(|&h| config(Variant::Galerkin, h, true)),
+    )
+    // (When central differences are galerkin's default, these are the `galerkin` rows.)
+    .chain(
+        args.central_h
+            .iter()
+            .filter(|_| {
+                Variant::Galerkin.default_integrator()
+                    != spm_scene::spec::IntegratorKind::CentralDifference
+            })
+            .map(|&h| Config {
+                central: true,
+                ..config(Variant::Galerkin, h, false)
+            }),
+    )
+    .collect()
+}
+
+/// `comparison.csv`: one row per setup and lattice.
+fn comparison_csv(args: &CompareArgs, rows: &[Row], fixed_hz: f64) -> Result<()> {
     let mut csv = String::from(
         "variant,h_over_dx,reciprocal_mass,integrator,n,particles,centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,\
          centre_l2_lowpass,x5_l2_lowpass,x6_l2_lowpass,lowpass_hz,centre_l2_fixed_band,\
          x5_l2_fixed_band,x6_l2_fixed_band,fixed_band_hz,centre_tf_em,x5_tf_em,x6_tf_em,\
          centre_tf_pm,x5_tf_pm,x6_tf_pm,assembly_s,seconds_per_step,steps,blocks,operator_bytes\n",
     );
-    for r in &rows {
+    for r in rows {
         let (c, s) = (r.config, &r.s);
         let each = |f: &dyn Fn(&str) -> f64| RECEIVERS.map(|rec| f(rec).to_string()).join(",");
         writeln!(
@@ -446,6 +472,16 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     }
     std::fs::write(args.out.join("comparison.csv"), &csv)?;
 
+    Ok(())
+}
+
+/// The error against n at the centre and x5, every setup (`convergence.png`).
+fn convergence_figure(
+    args: &CompareArgs,
+    configs: &[Config],
+    rows: &[Row],
+    md: &mut String,
+) -> Result<()> {
     // Convergence plot.
     let mut fig = Figure::grid(1, 2, 1200, 480).title("v_{z} error, t in [0, 6], against n");
     for rec in ["centre", "x5"] {
@@ -455,7 +491,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             .y_label("relative L_{2} error")
             .log_x()
             .log_y();
-        for &c in &configs {
+        for &c in configs {
             let pts: Vec<&Row> = rows.iter().filter(|r| r.config == c).collect();
             let x: Vec<f64> = pts.iter().map(|r| r.n as f64).collect();
             let y: Vec<f64> = pts.iter().map(|r| err(&r.s, rec)).collect();
@@ -471,6 +507,11 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
         "![error against n](convergence.png)\n\nCSV: [comparison.csv](comparison.csv).\n"
     )?;
 
+    Ok(())
+}
+
+/// v_z of the paper's formulation and galerkin against Pekeris at 29³ (`vz_29.png`).
+fn vz_figure(args: &CompareArgs, md: &mut String) -> Result<()> {
     // v_z at 29^3 (or the finest lattice below it).
     let n29 = args
         .n
@@ -514,6 +555,11 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     fig.write_png(args.out.join("vz_29.png"))?;
     writeln!(md, "## v_z at {n29}³\n\n![v_z at {n29}^3](vz_29.png)\n")?;
 
+    Ok(())
+}
+
+/// The spectrum summary of every setup at 7³.
+fn spectra_section(configs: &[Config], md: &mut String) -> Result<()> {
     // Spectra.
     writeln!(
         md,
@@ -529,7 +575,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
          | variant | h/dx | unknowns | complex | positive | near zero | growth rate | ρ(G), no filter | ρ(G), default filter | damped max Re s |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     )?;
-    for &c in &configs {
+    for &c in configs {
         let t = std::time::Instant::now();
         writeln!(md, "{}", spectrum_line(c)?)?;
         eprintln!(
@@ -539,7 +585,5 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
             t.elapsed().as_secs_f64()
         );
     }
-    std::fs::write(args.out.join("README.md"), md)?;
-    eprintln!("wrote {}", args.out.join("README.md").display());
     Ok(())
 }

@@ -166,7 +166,7 @@ pub fn spectrum(
                     .then((a.0 .0.hypot(a.0 .1)).total_cmp(&(b.0 .0.hypot(b.0 .1))))
             });
             for (i, (z, re, im)) in pairs.iter().take(modes).enumerate() {
-                spm_spectra::spectrum::write_mode_vtp(
+                write_mode_vtp(
                     &dir.join(format!("mode_{i:03}.vtp")),
                     &particles.positions,
                     re,
@@ -256,13 +256,11 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             r.amplification_spectral_radius
                 .map_or("—".into(), |x| format!("{x:.6}")),
         )?;
-        let text = std::fs::read_to_string(dir.join("spectrum.csv"))?;
-        let (mut re, mut im) = (vec![], vec![]);
-        for l in text.lines().skip(1) {
-            let mut it = l.split(',').map(|x| x.parse::<f64>().unwrap_or(f64::NAN));
-            re.push(it.next().unwrap_or(f64::NAN));
-            im.push(it.next().unwrap_or(f64::NAN));
-        }
+        let rows = crate::lamb_table::read_rows(&dir.join("spectrum.csv"))?;
+        let (re, im) = (
+            crate::lamb_table::column(&rows, 0),
+            crate::lamb_table::column(&rows, 1),
+        );
         fig.add_panel(
             Panel::new()
                 .title(format!("h/dx = {h}"))
@@ -393,4 +391,36 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
     std::fs::write(out.join("README.md"), &md)?;
     println!("{md}");
     Ok(())
+}
+
+/// Writes a mode as VTK XML PolyData (ParaView opens it): the particles as vertices with
+/// point data `mode_re`, `mode_im` (3-vectors) and `mode_abs`.
+fn write_mode_vtp(
+    path: &Path,
+    positions: &[spm_core::Vec3],
+    re: &[f64],
+    im: &[f64],
+    eig: Eig,
+) -> std::io::Result<()> {
+    use spm_output::vtk::{point_cloud, Array, Values};
+    let abs: Vec<f64> = (0..positions.len())
+        .map(|a| {
+            (0..3)
+                .map(|i| re[3 * a + i].powi(2) + im[3 * a + i].powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let points: Vec<[f64; 3]> = positions.iter().map(|x| [x.x, x.y, x.z]).collect();
+    let text = point_cloud(
+        &format!("spm mode: eigenvalue of L/rho = {:e} {:+e} i", eig.0, eig.1),
+        &points,
+        &[
+            Array::new("mode_re", 3, Values::F64(re)),
+            Array::new("mode_im", 3, Values::F64(im)),
+            Array::new("mode_abs", 1, Values::F64(&abs)),
+        ],
+        Some(("mode_re", "mode_abs")),
+    );
+    std::fs::write(path, text)
 }

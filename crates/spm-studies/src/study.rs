@@ -494,13 +494,43 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         r
     };
     let front = pareto(rows);
+    study_csv(a, rows, &receivers, &front)?;
+    pareto_figure(a, rows, &front)?;
+    let mut md = String::new();
+    page_head(a, rows, &receivers, &mut md)?;
+    front_table(rows, &receivers, &front, &mut md)?;
+    budget_table(rows, &front, &mut md)?;
+    storage_table(rows, &mut md)?;
+    let failed: Vec<&(&Point, Row)> = rows
+        .iter()
+        .filter(|(_, r)| r.status != "completed")
+        .collect();
+    if !failed.is_empty() {
+        writeln!(md, "\n## Points that did not complete\n")?;
+        for (p, r) in failed {
+            writeln!(md, "- `{}`: {} — {}", p.name, r.status, r.message)?;
+        }
+    }
+    std::fs::write(a.out.join("study.md"), &md)?;
+    println!("{md}");
+    Ok(())
+}
+
+/// `study.csv`: every point, its costs and per-receiver errors, and whether it is on the
+/// Pareto front.
+fn study_csv(
+    a: &StudyArgs,
+    rows: &[(&Point, Row)],
+    receivers: &[String],
+    front: &[usize],
+) -> Result<()> {
     let on_front = |i: usize| front.contains(&i);
     let mut csv = String::from(
         "name,variant,n,h_over_dx,reciprocal_mass,filter_alpha,deconvolution,iterations,\
          precision,storage,status,particles,nnz_blocks,bytes_per_step,steps,assembly_s,load_s,\
          critical_s,stepping_s,cost_s,peak_memory_mb,operators",
     );
-    for r in &receivers {
+    for r in receivers {
         write!(csv, ",error_{r}")?;
     }
     csv += ",error_mean,pareto,message\n";
@@ -531,7 +561,7 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             r.peak_memory_mb,
             r.operators
         )?;
-        for name in &receivers {
+        for name in receivers {
             write!(
                 csv,
                 ",{}",
@@ -554,7 +584,11 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
     }
     std::fs::write(a.out.join("study.csv"), &csv)?;
 
-    // Pareto plot: every point by formulation, the front as a line.
+    Ok(())
+}
+
+/// `pareto.png`: every point by formulation and precision, the front as a line.
+fn pareto_figure(a: &StudyArgs, rows: &[(&Point, Row)], front: &[usize]) -> Result<()> {
     let mut panel = Panel::new()
         .title("mean v_z error of the receivers against cost (assembly + critical step + stepping)")
         .x_label("cost [s]")
@@ -599,8 +633,16 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         .with_panel(panel)
         .write_png(a.out.join("pareto.png"))?;
 
-    // Summary page.
-    let mut md = String::new();
+    Ok(())
+}
+
+/// The page's title, the command that regenerates it, and what error and cost mean.
+fn page_head(
+    a: &StudyArgs,
+    rows: &[(&Point, Row)],
+    receivers: &[String],
+    md: &mut String,
+) -> Result<()> {
     let mut cmd = String::from("cargo run --release -- study");
     if let Some(s) = a.scene {
         write!(cmd, " {}", s.display())?;
@@ -640,6 +682,16 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         receivers.join(", ")
     )?;
     writeln!(md, "![error against cost](pareto.png)\n")?;
+    Ok(())
+}
+
+/// The points of the Pareto front.
+fn front_table(
+    rows: &[(&Point, Row)],
+    receivers: &[String],
+    front: &[usize],
+    md: &mut String,
+) -> Result<()> {
     writeln!(md, "## The Pareto front\n")?;
     writeln!(
         md,
@@ -651,10 +703,10 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
         "|---|---|---|{}---|---|---|---|",
         "---|".repeat(receivers.len())
     )?;
-    for &i in &front {
+    for &i in front {
         let (p, r) = &rows[i];
         write!(md, "| `{}` | {:.2} | {:.3} |", p.name, r.cost(), r.error())?;
-        for name in &receivers {
+        for name in receivers {
             write!(
                 md,
                 " {} |",
@@ -670,6 +722,11 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             r.peak_memory_mb
         )?;
     }
+    Ok(())
+}
+
+/// The point of lowest error within each of three budgets.
+fn budget_table(rows: &[(&Point, Row)], front: &[usize], md: &mut String) -> Result<()> {
     writeln!(md, "\n## Recommended settings by budget\n")?;
     writeln!(
         md,
@@ -712,7 +769,11 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             None => writeln!(md, "| {label} | none of the grid fits | | | |")?,
         }
     }
-    // What storage and precision cost: each point against its blocks-f64 twin.
+    Ok(())
+}
+
+/// What storage and precision cost: each point against its blocks-f64 twin.
+fn storage_table(rows: &[(&Point, Row)], md: &mut String) -> Result<()> {
     let twins: Vec<(&Point, &Row, &Row)> = rows
         .iter()
         .filter_map(|(p, r)| {
@@ -753,18 +814,6 @@ fn write_outputs(a: &StudyArgs, rows: &[(&Point, Row)]) -> Result<()> {
             )?;
         }
     }
-    let failed: Vec<&(&Point, Row)> = rows
-        .iter()
-        .filter(|(_, r)| r.status != "completed")
-        .collect();
-    if !failed.is_empty() {
-        writeln!(md, "\n## Points that did not complete\n")?;
-        for (p, r) in failed {
-            writeln!(md, "- `{}`: {} — {}", p.name, r.status, r.message)?;
-        }
-    }
-    std::fs::write(a.out.join("study.md"), &md)?;
-    println!("{md}");
     Ok(())
 }
 

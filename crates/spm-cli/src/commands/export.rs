@@ -3,7 +3,8 @@
 use super::{load_scene, params};
 use crate::args::{SceneArgs, StoreArgs};
 use anyhow::{Context, Result};
-use spm_assembly::{assemble_scene, export};
+use spm_assembly::assemble_scene;
+use spm_output::export;
 use std::path::Path;
 
 pub(crate) fn export(args: &SceneArgs, out: &Path, full: bool, store: &StoreArgs) -> Result<()> {

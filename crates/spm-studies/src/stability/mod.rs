@@ -180,11 +180,18 @@ const CONSERVED_LONG: Expect = Expect::Bounded {
 /// The cases of the report, cheap enough for the default test suite (about a minute in all
 /// on 2 cores).
 pub fn cases() -> Vec<Case> {
-    let long = (100_000, 0.5);
-    let incompressible = |l: &str| format!("material={{ lambda = {l}, mu = 1.0, rho = 1.0 }}");
-    let (l100, l1000) = (incompressible("100.0"), incompressible("1000.0"));
-    let zero_load = "loads=[{ type = \"traction\", face = \"z_min\", min = [3.0, 3.0, 0.0], \
-                     max = [4.0, 4.0, 0.0], traction = [0.0, 0.0, 0.0] }]";
+    [
+        time_step_cases(),
+        material_cases(),
+        support_cases(),
+        jitter_cases(),
+        extreme_cases(),
+    ]
+    .concat()
+}
+
+/// Δt around the critical step of both integrators, and the refusal above it.
+fn time_step_cases() -> Vec<Case> {
     vec![
         Case::steps(
             "dt_0.99",
@@ -229,6 +236,14 @@ pub fn cases() -> Vec<Case> {
             (100, 1.01),
             Expect::Refused { key: "time.dt" },
         ),
+    ]
+}
+
+/// Nearly incompressible materials.
+fn material_cases() -> Vec<Case> {
+    let incompressible = |l: &str| format!("material={{ lambda = {l}, mu = 1.0, rho = 1.0 }}");
+    let (l100, l1000) = (incompressible("100.0"), incompressible("1000.0"));
+    vec![
         Case::plain(
             "lambda_mu_1",
             "λ/μ = 1 (the reference for the two below), Lamb 11³ (galerkin)",
@@ -269,6 +284,12 @@ pub fn cases() -> Vec<Case> {
             lamb("paper", &["lattice.n=11", &l100, "reference.kind=none"]),
             BOUNDED,
         ),
+    ]
+}
+
+/// Kernel supports from the smallest to a nearly dense stencil.
+fn support_cases() -> Vec<Case> {
+    vec![
         Case::plain(
             "h_0.8_paper",
             "h/dx = 0.8: the support reaches face and edge neighbours only (paper, 15³)",
@@ -305,6 +326,12 @@ pub fn cases() -> Vec<Case> {
             ),
             NEVER_GROWS,
         ),
+    ]
+}
+
+/// Irregular particle positions.
+fn jitter_cases() -> Vec<Case> {
+    vec![
         Case::plain(
             "jitter_0.1_paper",
             "jitter 10 % of dx (paper, 15³)",
@@ -352,6 +379,15 @@ pub fn cases() -> Vec<Case> {
                 key: "kernel.h_over_dx",
             },
         ),
+    ]
+}
+
+/// Long runs, scaled units, tiny and thin lattices, and runs that must stay at zero.
+fn extreme_cases() -> Vec<Case> {
+    let long = (100_000, 0.5);
+    let zero_load = "loads=[{ type = \"traction\", face = \"z_min\", min = [3.0, 3.0, 0.0], \
+                     max = [4.0, 4.0, 0.0], traction = [0.0, 0.0, 0.0] }]";
+    vec![
         Case::steps(
             "long_galerkin",
             "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (galerkin)",
@@ -446,19 +482,9 @@ fn parse(sets: &[String]) -> Result<SceneSpec, RunError> {
     Ok(SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &all)?)
 }
 
+/// The rows of a receiver file (none when it is missing or unreadable: the case failed).
 fn read_csv(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .map(|t| {
-            t.lines()
-                .skip(1)
-                .map(|l| {
-                    l.split(',')
-                        .map(|x| x.parse().unwrap_or(f64::NAN))
-                        .collect()
-                })
-                .collect()
-        })
-        .unwrap_or_default()
+    spm_output::csv::read_rows(path).unwrap_or_default()
 }
 
 /// max |u|, |v| component over every receiver file of a run directory (NaN if any is not

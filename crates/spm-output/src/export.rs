@@ -1,38 +1,14 @@
-//! Operators in Matrix Market (`scipy.io.mmread` reads them) and the particle table as CSV.
+//! `spm export`: every operator of a geometry in Matrix Market and scipy `.npz`, and the
+//! particle table as CSV.
 
+use crate::matrix_market::write_matrix_market;
 use crate::npz::{block_csr_arrays, component_csr_arrays, write_csr_npz, write_npy_f64};
-use crate::{OperatorSet, RunOperators, Weights};
+use spm_assembly::{OperatorSet, RunOperators, Weights};
 use spm_core::ComponentOperator;
 use spm_scene::Particles;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
-
-/// Writes `(row, col, value)` triplets (0-based) as a Matrix Market coordinate real general
-/// file (1-based). Values are printed in Rust's shortest round-trip form, so reading them
-/// back gives the same f64 bits.
-pub fn write_matrix_market(
-    path: &Path,
-    nrows: usize,
-    ncols: usize,
-    nnz: usize,
-    comment: &str,
-    triplets: impl Iterator<Item = (usize, usize, f64)>,
-) -> io::Result<()> {
-    let mut w = BufWriter::new(File::create(path)?);
-    writeln!(w, "%%MatrixMarket matrix coordinate real general")?;
-    for line in comment.lines() {
-        writeln!(w, "% {line}")?;
-    }
-    writeln!(w, "{nrows} {ncols} {nnz}")?;
-    let mut count = 0;
-    for (r, c, v) in triplets {
-        writeln!(w, "{} {} {:e}", r + 1, c + 1, v)?;
-        count += 1;
-    }
-    debug_assert_eq!(count, nnz);
-    w.flush()
-}
 
 /// Writes every operator of `ops` and `points.csv` into `dir` (created if missing) and
 /// returns the files written. Row/column order: unknown 3a + i, particles in lattice order
