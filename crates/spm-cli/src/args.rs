@@ -19,24 +19,33 @@ pub(crate) struct Cli {
     pub(crate) threads: Option<usize>,
 }
 
+/// A bad value of a numeric option (clap prefixes the option's name).
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum ValueError {
+    #[error(
+        "expected a thread count from 1 to {} (4 per logical core of this machine's {cores}; \
+         more threads only contend for them)",
+        4 * cores
+    )]
+    Threads { cores: usize },
+    #[error("expected a finite number of GB above 0, e.g. 8 or 0.5")]
+    Gigabytes,
+}
+
 /// `--threads`: 1 to 4 per logical core.
-pub(crate) fn thread_count(s: &str) -> Result<usize, String> {
+pub(crate) fn thread_count(s: &str) -> Result<usize, ValueError> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     match s.parse::<usize>() {
         Ok(n) if (1..=4 * cores).contains(&n) => Ok(n),
-        _ => Err(format!(
-            "expected a thread count from 1 to {} (4 per logical core of this machine's {cores}; \
-             more threads only contend for them)",
-            4 * cores
-        )),
+        _ => Err(ValueError::Threads { cores }),
     }
 }
 
 /// `--memory-limit-gb`: a finite number of GB above 0.
-pub(crate) fn gigabytes(s: &str) -> Result<f64, String> {
+pub(crate) fn gigabytes(s: &str) -> Result<f64, ValueError> {
     match s.parse::<f64>() {
         Ok(g) if g.is_finite() && g > 0.0 => Ok(g),
-        _ => Err("expected a finite number of GB above 0, e.g. 8 or 0.5".into()),
+        _ => Err(ValueError::Gigabytes),
     }
 }
 

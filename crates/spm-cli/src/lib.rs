@@ -53,6 +53,11 @@ where
         abort_after_step: None,
         overwrite: false,
     });
+    dispatch(command, cli.threads)
+}
+
+/// Runs one command (`threads`: the `--threads` given, which studies pass to their runs).
+fn dispatch(command: Command, threads: Option<usize>) -> Result<()> {
     match command {
         Command::Run {
             scene,
@@ -72,6 +77,55 @@ where
             overwrite,
         ),
         Command::Assemble { scene, store } => commands::assemble::assemble(&scene, &store),
+        Command::Export {
+            scene,
+            out,
+            full,
+            store,
+        } => commands::export::export(&scene, &out, full, &store),
+        Command::PatchTest {
+            scene,
+            h_over_dx,
+            json,
+            markdown,
+        } => commands::patch::patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
+        Command::Spectrum {
+            scene,
+            store,
+            out,
+            modes,
+        } => commands::spectrum::spectrum(&scene, &store, &out, modes),
+        Command::Bench {
+            what:
+                Some(BenchWhat::Store {
+                    sizes,
+                    h_over_dx,
+                    cases,
+                    steps,
+                    store,
+                    out,
+                }),
+            ..
+        } => spm_studies::bench::store_page(&sizes, &h_over_dx, &cases, steps, &store, &out),
+        Command::Bench {
+            what: None,
+            bandwidth,
+        } => commands::bench::bandwidth(&bandwidth),
+        Command::Check { scene, store, out } => commands::check::check(&scene, &store, out),
+        Command::Scene { print_default } => {
+            if !print_default {
+                anyhow::bail!("spm scene: nothing to do; use --print-default");
+            }
+            print!("{DEFAULT_SCENE_TOML}");
+            Ok(())
+        }
+        study => run_study(study, threads),
+    }
+}
+
+/// The studies behind the documentation pages (spm-studies).
+fn run_study(command: Command, threads: Option<usize>) -> Result<()> {
+    match command {
         Command::LambTable {
             out,
             runs,
@@ -102,24 +156,6 @@ where
             lumped_h,
             central_h,
         }),
-        Command::Export {
-            scene,
-            out,
-            full,
-            store,
-        } => commands::export::export(&scene, &out, full, &store),
-        Command::PatchTest {
-            scene,
-            h_over_dx,
-            json,
-            markdown,
-        } => commands::patch::patch(&scene, &h_over_dx, json.as_deref(), markdown.as_deref()),
-        Command::Spectrum {
-            scene,
-            store,
-            out,
-            modes,
-        } => commands::spectrum::spectrum(&scene, &store, &out, modes),
         Command::Dispersion { out, h_over_dx } => {
             spm_studies::spectra::dispersion(&out, &h_over_dx)
         }
@@ -144,7 +180,7 @@ where
             runs: &runs,
             full,
             jobs,
-            threads: cli.threads,
+            threads,
             n: &n,
             only: &only,
             store: store.as_deref(),
@@ -153,29 +189,6 @@ where
         Command::SpectraReport { out, n, h_over_dx } => {
             spm_studies::spectra::spectra_report(&out, n, &h_over_dx)
         }
-        Command::Bench {
-            what:
-                Some(BenchWhat::Store {
-                    sizes,
-                    h_over_dx,
-                    cases,
-                    steps,
-                    store,
-                    out,
-                }),
-            ..
-        } => spm_studies::bench::store_page(&sizes, &h_over_dx, &cases, steps, &store, &out),
-        Command::Bench {
-            what: None,
-            bandwidth,
-        } => commands::bench::bandwidth(&bandwidth),
-        Command::Check { scene, store, out } => commands::check::check(&scene, &store, out),
-        Command::Scene { print_default } => {
-            if !print_default {
-                anyhow::bail!("spm scene: nothing to do; use --print-default");
-            }
-            print!("{DEFAULT_SCENE_TOML}");
-            Ok(())
-        }
+        _ => unreachable!("dispatch sends only the studies here"),
     }
 }

@@ -34,9 +34,9 @@ impl TimeFunction {
             TimeFunctionSpec::Step { start } => TimeFunction::Step { t0: start },
             TimeFunctionSpec::Csv { ref file } => {
                 let path = base_dir.join(file);
-                let text = read_table(&path).map_err(|message| RunError::Input {
+                let text = read_table(&path).map_err(|e| RunError::Input {
                     key: format!("{key}.file"),
-                    message,
+                    message: e.to_string(),
                 })?;
                 let (t, f) = parse_table(&text).map_err(|m| RunError::Input {
                     key: format!("{key}.file"),
@@ -90,37 +90,53 @@ impl TimeFunction {
 /// The largest time-function table read: 256 MiB of text (10⁷ samples take ~0.5 GB).
 const MAX_TABLE_BYTES: u64 = 256 << 20;
 
+/// Why a time-function table could not be read as text.
+#[derive(Debug, thiserror::Error)]
+enum TableFileError {
+    #[error("cannot read {}: {error}", path.display())]
+    Io {
+        path: std::path::PathBuf,
+        error: std::io::Error,
+    },
+    #[error("{} is not a file (expected a CSV table t,f)", path.display())]
+    NotAFile { path: std::path::PathBuf },
+    #[error(
+        "{} is larger than {} MiB (a time-function table is text t,f)",
+        path.display(),
+        MAX_TABLE_BYTES >> 20
+    )]
+    TooLarge { path: std::path::PathBuf },
+    #[error("{} is not UTF-8 text (byte {valid_up_to})", path.display())]
+    NotUtf8 {
+        path: std::path::PathBuf,
+        valid_up_to: usize,
+    },
+}
+
 /// The text of a table file, refused when it is not a regular file, not UTF-8 or larger
 /// than [`MAX_TABLE_BYTES`] (read no further than that: `/dev/zero` fails at once).
-fn read_table(path: &Path) -> Result<String, String> {
+fn read_table(path: &Path) -> Result<String, TableFileError> {
     use std::io::Read;
-    let meta =
-        std::fs::metadata(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    if !meta.is_file() {
-        return Err(format!(
-            "{} is not a file (expected a CSV table t,f)",
-            path.display()
-        ));
+    let path_buf = || path.to_path_buf();
+    let io = |error| TableFileError::Io {
+        path: path_buf(),
+        error,
+    };
+    if !std::fs::metadata(path).map_err(io)?.is_file() {
+        return Err(TableFileError::NotAFile { path: path_buf() });
     }
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut bytes = Vec::new();
-    file.take(MAX_TABLE_BYTES + 1)
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(MAX_TABLE_BYTES + 1)
         .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(io)?;
     if bytes.len() as u64 > MAX_TABLE_BYTES {
-        return Err(format!(
-            "{} is larger than {} MiB (a time-function table is text t,f)",
-            path.display(),
-            MAX_TABLE_BYTES >> 20
-        ));
+        return Err(TableFileError::TooLarge { path: path_buf() });
     }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "{} is not UTF-8 text (byte {})",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        )
+    String::from_utf8(bytes).map_err(|e| TableFileError::NotUtf8 {
+        path: path_buf(),
+        valid_up_to: e.utf8_error().valid_up_to(),
     })
 }
 
@@ -155,8 +171,23 @@ pub fn problems(spec: &spm_scene::SceneSpec, base_dir: &Path) -> Vec<RunError> {
     v
 }
 
+/// What is wrong with a time-function table's rows (line numbers from 1).
+#[derive(Debug, thiserror::Error)]
+enum TableError {
+    #[error("line {line}: `{text}` is not two numbers t,f")]
+    NotNumbers { line: usize, text: String },
+    #[error("line {line}: {columns} columns, expected two (t,f)")]
+    Columns { line: usize, columns: usize },
+    #[error("line {line}: non-finite value")]
+    NonFinite { line: usize },
+    #[error("line {line}: t = {t} does not increase (previous {previous})")]
+    NotIncreasing { line: usize, t: f64, previous: f64 },
+    #[error("no samples")]
+    Empty,
+}
+
 /// Parses `t,f` rows (comma or whitespace separated; `#` comments; one optional header).
-fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), TableError> {
     let (mut t, mut f) = (Vec::new(), Vec::new());
     let mut header_seen = false;
     for (i, line) in text.lines().enumerate() {
@@ -174,32 +205,34 @@ fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
                 header_seen = true;
                 continue;
             }
-            return Err(format!("line {}: `{line}` is not two numbers t,f", i + 1));
+            return Err(TableError::NotNumbers {
+                line: i + 1,
+                text: line.to_string(),
+            });
         };
         if nums.len() != 2 {
-            return Err(format!(
-                "line {}: {} columns, expected two (t,f)",
-                i + 1,
-                nums.len()
-            ));
+            return Err(TableError::Columns {
+                line: i + 1,
+                columns: nums.len(),
+            });
         }
         if !nums.iter().all(|x| x.is_finite()) {
-            return Err(format!("line {}: non-finite value", i + 1));
+            return Err(TableError::NonFinite { line: i + 1 });
         }
         if let Some(&prev) = t.last() {
             if nums[0] <= prev {
-                return Err(format!(
-                    "line {}: t = {} does not increase (previous {prev})",
-                    i + 1,
-                    nums[0]
-                ));
+                return Err(TableError::NotIncreasing {
+                    line: i + 1,
+                    t: nums[0],
+                    previous: prev,
+                });
             }
         }
         t.push(nums[0]);
         f.push(nums[1]);
     }
     if t.is_empty() {
-        return Err("no samples".into());
+        return Err(TableError::Empty);
     }
     Ok((t, f))
 }
@@ -239,11 +272,21 @@ mod tests {
         assert_eq!(tf.value(0.5), 1.0);
         assert_eq!(tf.value(2.0), 2.0);
         assert_eq!(tf.value(9.0), 2.0);
-        assert!(parse_table("0,0\n0,1\n").unwrap_err().contains("line 2"));
-        assert!(parse_table("0,0\nx,1\n").unwrap_err().contains("line 2"));
-        assert!(parse_table("0,0,1\n").unwrap_err().contains("columns"));
+        assert!(parse_table("0,0\n0,1\n")
+            .unwrap_err()
+            .to_string()
+            .contains("line 2"));
+        assert!(parse_table("0,0\nx,1\n")
+            .unwrap_err()
+            .to_string()
+            .contains("line 2"));
+        assert!(parse_table("0,0,1\n")
+            .unwrap_err()
+            .to_string()
+            .contains("columns"));
         assert!(parse_table("# nothing\n")
             .unwrap_err()
+            .to_string()
             .contains("no samples"));
     }
 }
