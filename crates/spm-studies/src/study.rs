@@ -304,49 +304,8 @@ pub fn study(a: &StudyArgs) -> Result<()> {
         Some(p) => spm_scene::read_scene_file(p)?,
         None => spm_scene::spec::DEFAULT_SCENE_TOML.to_string(),
     };
-    let all = grid(a.full, a.n);
-    // Each --only pattern must select something: a misspelt or outdated name is an error,
-    // not a silently smaller study.
-    if let Some(o) = a
-        .only
-        .iter()
-        .find(|o| !all.iter().any(|p| p.name.contains(o.as_str())))
-    {
-        anyhow::bail!(
-            "spm study: --only {o}: no point of the {} grid has it in its name{}",
-            if a.full { "full" } else { "default" },
-            if a.full {
-                ""
-            } else {
-                " (its galerkin points are at h/dx 0.65 and 1; `--full` for every combination)"
-            }
-        );
-    }
-    let points: Vec<Point> = all
-        .into_iter()
-        .filter(|p| a.only.is_empty() || a.only.iter().any(|o| p.name.contains(o.as_str())))
-        .collect();
-    anyhow::ensure!(
-        !points.is_empty(),
-        "spm study: no point of the grid is selected"
-    );
-    // Every point parses (a bad --set fails here, before any run), has a reference, and
-    // belongs to the group of its geometry.
-    let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
-    for (i, p) in points.iter().enumerate() {
-        let sets: Vec<String> = a.sets.iter().cloned().chain(p.sets()).collect();
-        let spec = SceneSpec::parse_with_overrides(&text, &sets)
-            .with_context(|| format!("study point {}", p.name))?;
-        anyhow::ensure!(
-            spec.reference.kind != spm_scene::spec::ReferenceKind::None,
-            "spm study: the scene has no analytic reference (reference.kind = none); the study \
-             measures errors against one (lamb or plane_wave)"
-        );
-        groups
-            .entry(spm_store::key_of(&spec)?.hex())
-            .or_default()
-            .push(i);
-    }
+    let points = selected_points(a)?;
+    let groups = geometry_groups(a, &text, &points)?;
     std::fs::create_dir_all(a.out)?;
     std::fs::create_dir_all(a.runs)?;
     let scene_file = a.runs.join("study_scene.toml");
@@ -361,17 +320,7 @@ pub fn study(a: &StudyArgs) -> Result<()> {
         groups.len(),
         a.runs.display()
     );
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(points.len() as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "  study [{bar:40}] {pos}/{len} points, elapsed {elapsed}, eta {eta} {msg}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
+    let bar = study_bar(points.len());
     // Without a terminal (a log file) the bar is hidden: one line per point instead.
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let queue: Mutex<Vec<Vec<usize>>> = Mutex::new(groups.into_values().rev().collect());
@@ -385,40 +334,7 @@ pub fn study(a: &StudyArgs) -> Result<()> {
                 let mut assembly = f64::NAN;
                 for (j, &i) in group.iter().enumerate() {
                     let p = &points[i];
-                    let dir = a.runs.join(&p.name);
-                    let mut cmd = std::process::Command::new(&exe);
-                    cmd.arg("--threads").arg(threads.to_string());
-                    cmd.arg("run").arg(&scene_file).arg("--quiet");
-                    cmd.arg("--out").arg(&dir);
-                    if let Some(st) = a.store {
-                        cmd.arg("--store").arg(st);
-                    }
-                    if j == 0 {
-                        cmd.arg("--rebuild");
-                    }
-                    for x in a.sets.iter().cloned().chain(p.sets()) {
-                        cmd.arg("--set").arg(x);
-                    }
-                    let out = if a.report_only {
-                        Err(std::io::Error::other("--report-only: not run"))
-                    } else {
-                        let _ = std::fs::remove_dir_all(&dir);
-                        cmd.output()
-                    };
-                    let mut row = match read_row(&dir) {
-                        Ok(r) => r,
-                        Err(e) => Row {
-                            status: "failed".into(),
-                            message: match &out {
-                                Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_string(),
-                                Err(x) => x.to_string(),
-                            }
-                            .lines()
-                            .last()
-                            .map_or(e.to_string(), |l| l.to_string()),
-                            ..Default::default()
-                        },
-                    };
+                    let mut row = run_point(a, p, &exe, &scene_file, threads, j == 0);
                     if j == 0 {
                         assembly = row.assembly_s;
                     } else {
@@ -450,6 +366,126 @@ pub fn study(a: &StudyArgs) -> Result<()> {
         .map(|(i, p)| (p, rows[&i].clone()))
         .collect();
     write_outputs(a, &rows)
+}
+
+/// The grid's points that `--only` selects; each `--only` pattern must select something.
+fn selected_points(a: &StudyArgs) -> Result<Vec<Point>> {
+    let all = grid(a.full, a.n);
+    // Each --only pattern must select something: a misspelt or outdated name is an error,
+    // not a silently smaller study.
+    if let Some(o) = a
+        .only
+        .iter()
+        .find(|o| !all.iter().any(|p| p.name.contains(o.as_str())))
+    {
+        anyhow::bail!(
+            "spm study: --only {o}: no point of the {} grid has it in its name{}",
+            if a.full { "full" } else { "default" },
+            if a.full {
+                ""
+            } else {
+                " (its galerkin points are at h/dx 0.65 and 1; `--full` for every combination)"
+            }
+        );
+    }
+    let points: Vec<Point> = all
+        .into_iter()
+        .filter(|p| a.only.is_empty() || a.only.iter().any(|o| p.name.contains(o.as_str())))
+        .collect();
+    anyhow::ensure!(
+        !points.is_empty(),
+        "spm study: no point of the grid is selected"
+    );
+    Ok(points)
+}
+
+/// The points by geometry (the operator store's key), after checking that each parses and
+/// has a reference.
+fn geometry_groups(
+    a: &StudyArgs,
+    text: &str,
+    points: &[Point],
+) -> Result<BTreeMap<String, Vec<usize>>> {
+    // Every point parses (a bad --set fails here, before any run), has a reference, and
+    // belongs to the group of its geometry.
+    let mut groups: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for (i, p) in points.iter().enumerate() {
+        let sets: Vec<String> = a.sets.iter().cloned().chain(p.sets()).collect();
+        let spec = SceneSpec::parse_with_overrides(text, &sets)
+            .with_context(|| format!("study point {}", p.name))?;
+        anyhow::ensure!(
+            spec.reference.kind != spm_scene::spec::ReferenceKind::None,
+            "spm study: the scene has no analytic reference (reference.kind = none); the study \
+             measures errors against one (lamb or plane_wave)"
+        );
+        groups
+            .entry(spm_store::key_of(&spec)?.hex())
+            .or_default()
+            .push(i);
+    }
+    Ok(groups)
+}
+
+/// The study's progress bar.
+fn study_bar(points: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(points as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "  study [{bar:40}] {pos}/{len} points, elapsed {elapsed}, eta {eta} {msg}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// One point run as `spm run` in its own process (`first` of its geometry: `--rebuild`,
+/// so its assembly time is the geometry's), and its row of the table.
+fn run_point(
+    a: &StudyArgs,
+    p: &Point,
+    exe: &Path,
+    scene_file: &Path,
+    threads: usize,
+    first: bool,
+) -> Row {
+    let dir = a.runs.join(&p.name);
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("--threads").arg(threads.to_string());
+    cmd.arg("run").arg(scene_file).arg("--quiet");
+    cmd.arg("--out").arg(&dir);
+    if let Some(st) = a.store {
+        cmd.arg("--store").arg(st);
+    }
+    if first {
+        cmd.arg("--rebuild");
+    }
+    for x in a.sets.iter().cloned().chain(p.sets()) {
+        cmd.arg("--set").arg(x);
+    }
+    let out = if a.report_only {
+        Err(std::io::Error::other("--report-only: not run"))
+    } else {
+        let _ = std::fs::remove_dir_all(&dir);
+        cmd.output()
+    };
+    match read_row(&dir) {
+        Ok(r) => r,
+        Err(e) => Row {
+            status: "failed".into(),
+            message: match &out {
+                Ok(o) => String::from_utf8_lossy(&o.stderr).trim().to_string(),
+                Err(x) => x.to_string(),
+            }
+            .lines()
+            .last()
+            .map_or(e.to_string(), |l| l.to_string()),
+            ..Default::default()
+        },
+    }
 }
 
 /// Indices of the Pareto front of (cost, error): each point is cheaper than every point
