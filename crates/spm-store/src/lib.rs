@@ -209,7 +209,6 @@ impl Store {
 /// be checked ([`Store::remove_stale_temporaries`]): one hour.
 pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
 
-/// The writer's process id of a temporary file name `NAME.tmp-PID-N` of [`write_atomic`].
 /// Removes the stale temporary files of [`write_atomic`] in one directory (not below it), by
 /// the rule of [`Store::remove_stale_temporaries`]: a run's output directory, where a run
 /// killed while writing its checkpoint leaves `checkpoint.tmp-PID-N`. Returns them, sorted.
@@ -226,15 +225,22 @@ pub fn remove_stale_temporaries_in(dir: &Path) -> Vec<PathBuf> {
     removed
 }
 
+/// The writer's process id of a temporary file name `NAME.tmp-PID-X` of [`write_atomic`]
+/// (X: the [`TEMPORARY_RANDOM_CHARS`] random characters of `tempfile`, or the decimal counter
+/// of earlier releases).
 fn temporary_pid(name: &str) -> Option<u32> {
     let (_, tail) = name.rsplit_once(".tmp-")?;
-    let (pid, n) = tail.split_once('-')?;
+    let (pid, x) = tail.split_once('-')?;
     let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-    if !digits(pid) || !digits(n) {
+    let random = x.len() == TEMPORARY_RANDOM_CHARS && x.bytes().all(|b| b.is_ascii_alphanumeric());
+    if !digits(pid) || !(digits(x) || random) {
         return None;
     }
     pid.parse().ok()
 }
+
+/// The random characters of a temporary file's name ([`write_atomic`]).
+const TEMPORARY_RANDOM_CHARS: usize = 6;
 
 /// Whether `path` is a temporary file of [`write_atomic`] whose writer is gone (the rule of
 /// [`Store::remove_stale_temporaries`]).
@@ -263,31 +269,28 @@ fn is_stale_temporary(path: &Path) -> bool {
 }
 
 /// Writes `bytes` to `path` through a uniquely named temporary file in the same directory,
-/// `NAME.tmp-PID-N` (this process's id and a counter), and a rename (atomic on POSIX file
-/// systems). On an error the temporary file is removed; a writer killed mid-way leaves it,
-/// for [`Store::remove_stale_temporaries`].
+/// `NAME.tmp-PID-XXXXXX` (this process's id and random characters, by `tempfile`), synced,
+/// then renamed over `path` (atomic on POSIX file systems). On an error the temporary file
+/// is removed; a writer killed mid-way leaves it, for [`Store::remove_stale_temporaries`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
     let io = |error| StoreError::Io {
         path: path.to_path_buf(),
         error,
     };
-    let tmp = path.with_extension(format!(
-        "tmp-{}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!("{stem}.tmp-{}-", std::process::id()))
+        .rand_bytes(TEMPORARY_RANDOM_CHARS)
+        .tempfile_in(dir)
+        .map_err(io)?;
+    tmp.write_all(bytes).map_err(io)?;
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
 }
 
 fn meta_toml(
