@@ -3,10 +3,12 @@
 //! A [`Figure`] is a grid of [`Panel`]s; each panel holds [`Series`] (lines,
 //! point markers, horizontal/vertical reference lines) and draws a frame,
 //! "nice" 1-2-5 ticks (decades on log axes), light grid lines, tick labels,
-//! axis labels, a title and a legend. Rendering is pure Rust (text uses the
-//! public-domain `font8x8` bitmap font at an integer scale; lines are
-//! anti-aliased by exact coverage), so the same input always yields the same
-//! PNG bytes.
+//! axis labels, a title and a legend. Drawing is done by the `plotters` crate
+//! into an RGB buffer (its chart builder, mesh, elements and legend), with
+//! text in DejaVu Sans, embedded in the crate and drawn anti-aliased through
+//! `ab_glyph`; the buffer is encoded with the `png` crate. Nothing depends on
+//! the machine's fonts or on threads, so the same input always yields the
+//! same PNG bytes.
 //!
 //! ```
 //! use spm_plot::{Color, Figure, Panel, Series};
@@ -24,8 +26,10 @@
 //! ```
 //!
 //! Text accepts a tiny markup: `^{...}` for superscripts and `_{...}` for
-//! subscripts; Latin-1 (`µ`, `±`, `²`, `×`) and Greek (`λ`, `ω`, `Δ`) letters
-//! are available.
+//! subscripts (set smaller on a raised or lowered baseline in titles and axis
+//! labels, as Unicode super- and subscript characters in legends); the font
+//! covers Latin, Greek (`λ`, `ω`, `Δ`), Cyrillic and the usual symbols
+//! (`µ`, `±`, `²`, `×`).
 //!
 //! Robustness rules: NaN/±inf samples (and non-positive ones on a log axis)
 //! are skipped and break a line; empty series are fine; a constant or
@@ -33,20 +37,19 @@
 //! reported as [`PlotError::LengthMismatch`] by [`Figure::render`],
 //! [`Figure::to_png_bytes`] and [`Figure::write_png`].
 
-mod font;
-mod raster;
+mod axes;
+mod draw;
+mod elements;
+mod layout;
+mod series;
+mod text;
 pub mod ticks;
 
-use font::{draw_text, draw_text_bold, draw_text_vertical, text_height, text_width, HAlign};
-pub use raster::Image;
-use raster::{clip_segment, Coverage};
+use axes::{resolve_ranges, Axis};
+use layout::{layout_panel, title_band, Geom};
+pub use series::{LegendPos, LineStyle, Marker, Panel, Series, SeriesKind};
 use std::fmt;
 use std::path::Path;
-
-// ---------------------------------------------------------------------------
-// Colours
-// ---------------------------------------------------------------------------
-
 /// An opaque 8-bit sRGB colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Color {
@@ -101,15 +104,11 @@ pub const PALETTE: [Color; 10] = [
     Color::CYAN,
 ];
 
-const TEXT: Color = Color::rgb(20, 20, 20);
-const FRAME: Color = Color::rgb(40, 40, 40);
-const GRID: Color = Color::rgb(226, 226, 226);
-const GRID_MINOR: Color = Color::rgb(242, 242, 242);
-const REFLINE: Color = Color::rgb(90, 90, 90);
-
-// ---------------------------------------------------------------------------
-// Errors
-// ---------------------------------------------------------------------------
+pub(crate) const TEXT: Color = Color::rgb(20, 20, 20);
+pub(crate) const FRAME: Color = Color::rgb(40, 40, 40);
+pub(crate) const GRID: Color = Color::rgb(226, 226, 226);
+pub(crate) const GRID_MINOR: Color = Color::rgb(242, 242, 242);
+pub(crate) const REFLINE: Color = Color::rgb(90, 90, 90);
 
 /// Everything that can go wrong while building or writing a figure.
 #[derive(Debug)]
@@ -135,6 +134,8 @@ pub enum PlotError {
     Encode(String),
     /// Writing the file failed.
     Io(std::io::Error),
+    /// Drawing failed (plotters reported an error, e.g. of its font).
+    Draw(String),
 }
 
 impl fmt::Display for PlotError {
@@ -162,6 +163,7 @@ impl fmt::Display for PlotError {
             }
             PlotError::Encode(e) => write!(f, "PNG encoding failed: {e}"),
             PlotError::Io(e) => write!(f, "writing PNG failed: {e}"),
+            PlotError::Draw(e) => write!(f, "drawing the figure failed: {e}"),
         }
     }
 }
@@ -180,267 +182,6 @@ impl From<std::io::Error> for PlotError {
         PlotError::Io(e)
     }
 }
-
-// ---------------------------------------------------------------------------
-// Series
-// ---------------------------------------------------------------------------
-
-/// Marker shapes for point series (and optional markers on lines).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Marker {
-    Circle,
-    Square,
-    Diamond,
-    Triangle,
-    /// A diagonal cross (×).
-    Cross,
-    /// An upright cross (+).
-    Plus,
-}
-
-/// Line dash pattern.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum LineStyle {
-    #[default]
-    Solid,
-    Dashed,
-    Dotted,
-}
-
-/// What a series draws.
-#[derive(Clone, Debug, PartialEq)]
-pub enum SeriesKind {
-    /// A polyline through (xs, ys), broken at invalid samples.
-    Line,
-    /// One marker per valid sample.
-    Points,
-    /// A horizontal reference line at this y, across the whole panel.
-    HLine(f64),
-    /// A vertical reference line at this x, across the whole panel.
-    VLine(f64),
-}
-
-/// One data set of a panel. Build with [`Series::line`], [`Series::points`],
-/// [`Series::hline`] or [`Series::vline`] and refine with the builder methods.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Series {
-    /// Legend text; empty = not in the legend.
-    pub label: String,
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-    pub kind: SeriesKind,
-    /// `None` = next default palette colour (reference lines: dark grey).
-    pub color: Option<Color>,
-    pub style: LineStyle,
-    /// Line width in pixels.
-    pub width: f64,
-    /// Marker shape (always drawn for `Points`, optional on `Line`).
-    pub marker: Option<Marker>,
-    /// Marker diameter in pixels.
-    pub marker_size: f64,
-    /// Opacity in [0, 1].
-    pub alpha: f64,
-}
-
-impl Series {
-    fn base(label: String, xs: &[f64], ys: &[f64], kind: SeriesKind) -> Series {
-        Series {
-            label,
-            xs: xs.to_vec(),
-            ys: ys.to_vec(),
-            kind,
-            color: None,
-            style: LineStyle::Solid,
-            width: 2.0,
-            marker: None,
-            marker_size: 7.0,
-            alpha: 1.0,
-        }
-    }
-    /// A line through the samples (length mismatch is reported at render time).
-    pub fn line(label: impl Into<String>, xs: &[f64], ys: &[f64]) -> Series {
-        Series::base(label.into(), xs, ys, SeriesKind::Line)
-    }
-    /// Filled-circle markers at the samples (change the shape with [`Series::marker`]).
-    pub fn points(label: impl Into<String>, xs: &[f64], ys: &[f64]) -> Series {
-        let mut s = Series::base(label.into(), xs, ys, SeriesKind::Points);
-        s.marker = Some(Marker::Circle);
-        s
-    }
-    /// A horizontal reference line (default: thin, dark grey, no legend entry).
-    pub fn hline(y: f64) -> Series {
-        let mut s = Series::base(String::new(), &[], &[], SeriesKind::HLine(y));
-        s.width = 1.0;
-        s
-    }
-    /// A vertical reference line (default: thin, dark grey, no legend entry).
-    pub fn vline(x: f64) -> Series {
-        let mut s = Series::base(String::new(), &[], &[], SeriesKind::VLine(x));
-        s.width = 1.0;
-        s
-    }
-    pub fn label(mut self, label: impl Into<String>) -> Self {
-        self.label = label.into();
-        self
-    }
-    pub fn color(mut self, c: Color) -> Self {
-        self.color = Some(c);
-        self
-    }
-    pub fn style(mut self, s: LineStyle) -> Self {
-        self.style = s;
-        self
-    }
-    pub fn dashed(self) -> Self {
-        self.style(LineStyle::Dashed)
-    }
-    pub fn dotted(self) -> Self {
-        self.style(LineStyle::Dotted)
-    }
-    /// Line width in pixels (clamped to [0.5, 50]).
-    pub fn width(mut self, px: f64) -> Self {
-        self.width = if px.is_finite() {
-            px.clamp(0.5, 50.0)
-        } else {
-            2.0
-        };
-        self
-    }
-    /// Marker shape; on a line series this adds markers at the samples.
-    pub fn marker(mut self, m: Marker) -> Self {
-        self.marker = Some(m);
-        self
-    }
-    /// Marker diameter in pixels (clamped to [1, 100]).
-    pub fn marker_size(mut self, px: f64) -> Self {
-        self.marker_size = if px.is_finite() {
-            px.clamp(1.0, 100.0)
-        } else {
-            7.0
-        };
-        self
-    }
-    /// Opacity in [0, 1] (useful for dense scatter plots).
-    pub fn alpha(mut self, a: f64) -> Self {
-        self.alpha = if a.is_finite() {
-            a.clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        self
-    }
-    fn is_data(&self) -> bool {
-        matches!(self.kind, SeriesKind::Line | SeriesKind::Points)
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Panel
-// ---------------------------------------------------------------------------
-
-/// Where a panel's legend goes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum LegendPos {
-    /// The first of top-right, top-left, bottom-left, bottom-right, right,
-    /// left, bottom, top, centre that covers the fewest drawn data pixels.
-    #[default]
-    Best,
-    TopRight,
-    TopLeft,
-    BottomRight,
-    BottomLeft,
-}
-
-/// One set of axes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Panel {
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    /// Explicit x range; `None` = data range plus 5 % margins.
-    pub x_range: Option<(f64, f64)>,
-    /// Explicit y range; `None` = data range plus 5 % margins.
-    pub y_range: Option<(f64, f64)>,
-    pub log_x: bool,
-    pub log_y: bool,
-    pub series: Vec<Series>,
-    /// Draw a legend when at least one series has a label (default true).
-    pub legend: bool,
-    pub legend_pos: LegendPos,
-}
-
-impl Default for Panel {
-    fn default() -> Self {
-        Panel {
-            title: String::new(),
-            x_label: String::new(),
-            y_label: String::new(),
-            x_range: None,
-            y_range: None,
-            log_x: false,
-            log_y: false,
-            series: Vec::new(),
-            legend: true,
-            legend_pos: LegendPos::Best,
-        }
-    }
-}
-
-impl Panel {
-    pub fn new() -> Panel {
-        Panel::default()
-    }
-    pub fn title(mut self, s: impl Into<String>) -> Self {
-        self.title = s.into();
-        self
-    }
-    pub fn x_label(mut self, s: impl Into<String>) -> Self {
-        self.x_label = s.into();
-        self
-    }
-    pub fn y_label(mut self, s: impl Into<String>) -> Self {
-        self.y_label = s.into();
-        self
-    }
-    pub fn x_range(mut self, lo: f64, hi: f64) -> Self {
-        self.x_range = Some((lo, hi));
-        self
-    }
-    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
-        self.y_range = Some((lo, hi));
-        self
-    }
-    pub fn log_x(mut self) -> Self {
-        self.log_x = true;
-        self
-    }
-    pub fn log_y(mut self) -> Self {
-        self.log_y = true;
-        self
-    }
-    pub fn legend(mut self, on: bool) -> Self {
-        self.legend = on;
-        self
-    }
-    pub fn legend_pos(mut self, p: LegendPos) -> Self {
-        self.legend_pos = p;
-        self
-    }
-    /// Append a series (builder form).
-    pub fn plot(mut self, s: Series) -> Self {
-        self.series.push(s);
-        self
-    }
-    /// Append a series (in-place form).
-    pub fn push(&mut self, s: Series) -> &mut Self {
-        self.series.push(s);
-        self
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Figure
-// ---------------------------------------------------------------------------
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Sizing {
@@ -530,7 +271,8 @@ impl Figure {
         self.title = s.into();
         self
     }
-    /// Integer glyph scale of all text (default 2: 16-px glyphs; 1 = 8 px).
+    /// Scale of all text and spacings (default 2: 15-px labels, 20-px figure
+    /// title; each step adds 7.5 px to the labels).
     pub fn text_scale(mut self, s: u32) -> Self {
         self.text_scale = s.clamp(1, 8);
         self
@@ -564,8 +306,7 @@ impl Figure {
         if self.title.is_empty() {
             0
         } else {
-            let s = self.text_scale;
-            text_height(s) + 6 * s
+            title_band(self.text_scale)
         }
     }
 
@@ -608,6 +349,7 @@ impl Figure {
 
     fn geometries(&self) -> Result<Vec<Geom>, PlotError> {
         let (w, h) = self.check()?;
+        text::ensure_font()?;
         let (rows, cols) = self.grid_dims();
         let band = self.title_band().min(h);
         let cell_w = w as f64 / cols as f64;
@@ -619,12 +361,12 @@ impl Figure {
             let x1 = ((c + 1) as f64 * cell_w).round() as i64;
             let y0 = band as i64 + (r as f64 * cell_h).round() as i64;
             let y1 = band as i64 + ((r + 1) as f64 * cell_h).round() as i64;
-            let (xr, yr) = resolve_ranges(p, i)?;
+            let ranges = resolve_ranges(p, i)?;
             out.push(layout_panel(
                 p,
                 (x0, y0, x1 - x0, y1 - y0),
-                xr,
-                yr,
+                (w, h),
+                ranges,
                 self.text_scale,
             ));
         }
@@ -657,21 +399,7 @@ impl Figure {
         let geoms = self.geometries()?;
         let (w, h) = self.size();
         let mut img = Image::new(w, h, Color::WHITE);
-        let s = self.text_scale;
-        if !self.title.is_empty() {
-            draw_text_bold(
-                &mut img,
-                w as i64 / 2,
-                3 * s as i64,
-                &self.title,
-                s,
-                TEXT,
-                HAlign::Center,
-            );
-        }
-        for (p, g) in self.panels.iter().zip(&geoms) {
-            draw_panel(&mut img, p, g, s);
-        }
+        draw::render(self, &geoms, &mut img)?;
         Ok(img)
     }
 
@@ -686,6 +414,59 @@ impl Figure {
     pub fn write_png(&self, path: impl AsRef<Path>) -> Result<(), PlotError> {
         let bytes = self.to_png_bytes()?;
         write_atomic(path.as_ref(), &bytes)
+    }
+}
+
+/// An 8-bit RGB image (row-major, 3 bytes per pixel, top row first).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height * 3` bytes, RGB, row-major from the top.
+    pub data: Vec<u8>,
+}
+
+impl Image {
+    pub(crate) fn new(width: u32, height: u32, bg: Color) -> Image {
+        let n = width as usize * height as usize;
+        Image {
+            width,
+            height,
+            data: [bg.r, bg.g, bg.b].repeat(n),
+        }
+    }
+
+    /// The RGB value at (x, y); panics if out of bounds.
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        assert!(x < self.width && y < self.height, "pixel out of bounds");
+        let i = (y as usize * self.width as usize + x as usize) * 3;
+        [self.data[i], self.data[i + 1], self.data[i + 2]]
+    }
+
+    /// A copy of the `size` pixels large rectangle at (x, y) (inside the image).
+    pub(crate) fn crop(&self, x: i64, y: i64, size: (u32, u32)) -> Image {
+        let (w, h) = (size.0 as usize, size.1 as usize);
+        let mut data = Vec::with_capacity(w * h * 3);
+        for row in 0..h {
+            let i = ((y as usize + row) * self.width as usize + x as usize) * 3;
+            data.extend_from_slice(&self.data[i..i + w * 3]);
+        }
+        Image {
+            width: size.0,
+            height: size.1,
+            data,
+        }
+    }
+
+    /// Copy `part` back to (x, y), where it was cropped from.
+    pub(crate) fn paste(&mut self, x: i64, y: i64, part: &Image) {
+        let w = part.width as usize * 3;
+        for (row, src) in part.data.chunks(w).enumerate() {
+            let i = ((y as usize + row) * self.width as usize + x as usize) * 3;
+            self.data[i..i + w].copy_from_slice(src);
+        }
     }
 }
 
@@ -735,851 +516,4 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
         let _ = std::fs::remove_file(&tmp);
     }
     res.map_err(PlotError::Io)
-}
-
-// ---------------------------------------------------------------------------
-// Axes and ranges
-// ---------------------------------------------------------------------------
-
-#[derive(Clone, Copy, Debug)]
-struct Axis {
-    lo: f64,
-    hi: f64,
-    log: bool,
-    llo: f64,
-    lhi: f64,
-}
-
-impl Axis {
-    fn new(lo: f64, hi: f64, log: bool) -> Axis {
-        let (llo, lhi) = if log {
-            (lo.log10(), hi.log10())
-        } else {
-            (0.0, 0.0)
-        };
-        Axis {
-            lo,
-            hi,
-            log,
-            llo,
-            lhi,
-        }
-    }
-    /// Position of v as a fraction of the axis (0 = lo, 1 = hi).
-    fn frac(&self, v: f64) -> Option<f64> {
-        if !v.is_finite() {
-            return None;
-        }
-        let f = if self.log {
-            if v <= 0.0 {
-                return None;
-            }
-            (v.log10() - self.llo) / (self.lhi - self.llo)
-        } else {
-            (v * 0.5 - self.lo * 0.5) / (self.hi * 0.5 - self.lo * 0.5)
-        };
-        f.is_finite().then_some(f)
-    }
-}
-
-fn valid(v: f64, log: bool) -> bool {
-    v.is_finite() && (!log || v > 0.0)
-}
-
-fn sat(v: f64) -> f64 {
-    if v.is_nan() {
-        0.0
-    } else {
-        v.clamp(-f64::MAX, f64::MAX)
-    }
-}
-
-/// Pad a data range [lo, hi] (lo <= hi, valid values) into a display range.
-fn pad_range(lo: f64, hi: f64, log: bool) -> (f64, f64) {
-    if log {
-        let (a, b) = (lo.log10(), hi.log10());
-        let (a, b) = if b - a < 1e-9 {
-            (a - 0.5, b + 0.5)
-        } else {
-            (a - 0.05 * (b - a), b + 0.05 * (b - a))
-        };
-        let lo = 10f64.powf(a).clamp(f64::MIN_POSITIVE, f64::MAX);
-        let hi = 10f64.powf(b).clamp(f64::MIN_POSITIVE, f64::MAX);
-        if hi > lo {
-            (lo, hi)
-        } else {
-            (lo, lo * 10.0)
-        }
-    } else {
-        let half = hi * 0.5 - lo * 0.5;
-        let scale = lo.abs().max(hi.abs());
-        if half <= scale * 1e-12 || half == 0.0 {
-            let c = lo * 0.5 + hi * 0.5;
-            let d = if c == 0.0 { 1.0 } else { c.abs() * 0.1 };
-            (sat(c - d), sat(c + d))
-        } else {
-            let pad = half * 0.1;
-            (sat(lo - pad), sat(hi + pad))
-        }
-    }
-}
-
-fn check_range(
-    r: (f64, f64),
-    log: bool,
-    panel: usize,
-    axis: char,
-) -> Result<(f64, f64), PlotError> {
-    let (lo, hi) = r;
-    let bad = PlotError::InvalidRange {
-        panel,
-        axis,
-        lo,
-        hi,
-    };
-    if !(lo.is_finite() && hi.is_finite()) || lo > hi || (log && lo <= 0.0) {
-        return Err(bad);
-    }
-    if lo == hi {
-        return Ok(pad_range(lo, hi, log));
-    }
-    Ok((lo, hi))
-}
-
-type Range = (f64, f64);
-
-fn resolve_ranges(p: &Panel, idx: usize) -> Result<(Range, Range), PlotError> {
-    let xr = p
-        .x_range
-        .map(|r| check_range(r, p.log_x, idx, 'x'))
-        .transpose()?;
-    let yr = p
-        .y_range
-        .map(|r| check_range(r, p.log_y, idx, 'y'))
-        .transpose()?;
-    let inside = |v: f64, r: Option<(f64, f64)>| r.is_none_or(|(a, b)| v >= a && v <= b);
-    let mut xmm: Option<(f64, f64)> = None;
-    let mut ymm: Option<(f64, f64)> = None;
-    let grow = |mm: &mut Option<(f64, f64)>, v: f64| {
-        *mm = Some(match *mm {
-            None => (v, v),
-            Some((a, b)) => (a.min(v), b.max(v)),
-        })
-    };
-    for s in &p.series {
-        match s.kind {
-            SeriesKind::Line | SeriesKind::Points => {
-                for (&x, &y) in s.xs.iter().zip(&s.ys) {
-                    if valid(x, p.log_x) && valid(y, p.log_y) {
-                        if inside(y, yr) {
-                            grow(&mut xmm, x);
-                        }
-                        if inside(x, xr) {
-                            grow(&mut ymm, y);
-                        }
-                    }
-                }
-            }
-            SeriesKind::HLine(y) => {
-                if valid(y, p.log_y) {
-                    grow(&mut ymm, y);
-                }
-            }
-            SeriesKind::VLine(x) => {
-                if valid(x, p.log_x) {
-                    grow(&mut xmm, x);
-                }
-            }
-        }
-    }
-    let default = |log: bool| if log { (1.0, 10.0) } else { (0.0, 1.0) };
-    let x = xr.unwrap_or_else(|| {
-        xmm.map(|(a, b)| pad_range(a, b, p.log_x))
-            .unwrap_or(default(p.log_x))
-    });
-    let y = yr.unwrap_or_else(|| {
-        ymm.map(|(a, b)| pad_range(a, b, p.log_y))
-            .unwrap_or(default(p.log_y))
-    });
-    Ok((x, y))
-}
-
-// ---------------------------------------------------------------------------
-// Ticks for one axis
-// ---------------------------------------------------------------------------
-
-#[derive(Clone, Debug, Default)]
-struct AxisTicks {
-    major: Vec<f64>,
-    minor: Vec<f64>,
-    labels: Vec<String>,
-    /// common multiplier text, e.g. "×10^{-3}"
-    mult: Option<String>,
-}
-
-fn compute_ticks(ax: &Axis, n: usize) -> AxisTicks {
-    if ax.log {
-        let lt = ticks::log_ticks_full(ax.lo, ax.hi, n);
-        let labels = if lt.decades {
-            lt.major.iter().map(|&v| ticks::decade_label(v)).collect()
-        } else {
-            lt.major.iter().map(|&v| ticks::format_compact(v)).collect()
-        };
-        AxisTicks {
-            major: lt.major,
-            minor: lt.minor,
-            labels,
-            mult: None,
-        }
-    } else {
-        let major = ticks::linear_ticks(ax.lo, ax.hi, n);
-        let (labels, m) = ticks::linear_labels(&major);
-        AxisTicks {
-            major,
-            minor: Vec::new(),
-            labels,
-            mult: m.map(|e| format!("×10^{{{e}}}")),
-        }
-    }
-}
-
-/// Ticks whose labels fit along an axis `len` pixels long.
-fn axis_ticks(ax: &Axis, len: i64, s: u32, horizontal: bool) -> AxisTicks {
-    let len = len.max(1) as f64;
-    let g = text_height(s) as f64;
-    // desired density (about one tick per 56 px across, 40 px up at scale 2),
-    // but allow at least 4 so that short axes still get two or three ticks;
-    // the label-overlap test below thins them as needed
-    let n0 = if horizontal {
-        (len / (28.0 * s as f64)) as usize
-    } else {
-        (len / (20.0 * s as f64)) as usize
-    }
-    .clamp(4, 12);
-    let mut last = AxisTicks::default();
-    let mut single: Option<AxisTicks> = None;
-    for n in (2..=n0).rev() {
-        let t = compute_ticks(ax, n);
-        if t.major.len() < 2 {
-            // a lone tick says nothing about the scale: only a last resort
-            if single.is_none() {
-                single = Some(t);
-            }
-            continue;
-        }
-        let pos: Vec<f64> = t
-            .major
-            .iter()
-            .map(|&v| ax.frac(v).unwrap_or(0.0) * len)
-            .collect();
-        let ok = pos.windows(2).enumerate().all(|(i, w)| {
-            let d = (w[1] - w[0]).abs();
-            if horizontal {
-                let need = (text_width(&t.labels[i], s) + text_width(&t.labels[i + 1], s)) as f64
-                    / 2.0
-                    + 5.0 * s as f64;
-                d >= need
-            } else {
-                d >= g * 1.6
-            }
-        });
-        if ok {
-            return t;
-        }
-        last = t;
-    }
-    if last.major.is_empty() {
-        return single.unwrap_or_default();
-    }
-    // Nothing fits: keep the sparsest set, but only its end ticks if they still collide.
-    if last.major.len() > 2 {
-        let n = last.major.len();
-        last.major = vec![last.major[0], last.major[n - 1]];
-        last.labels = vec![last.labels[0].clone(), last.labels[n - 1].clone()];
-    }
-    last
-}
-
-// ---------------------------------------------------------------------------
-// Panel layout
-// ---------------------------------------------------------------------------
-
-struct Geom {
-    cell: (i64, i64, i64, i64),
-    // plot area [x0, x1) x [y0, y1)
-    x0: i64,
-    y0: i64,
-    x1: i64,
-    y1: i64,
-    ax: Axis,
-    ay: Axis,
-    xt: AxisTicks,
-    yt: AxisTicks,
-    /// y multiplier shares the title row
-    ymult_in_title_row: bool,
-    /// x multiplier shares the x-label row
-    xmult_in_label_row: bool,
-}
-
-struct Metrics {
-    g: i64,
-    pad: i64,
-    tick: i64,
-    gap: i64,
-}
-
-fn metrics(s: u32) -> Metrics {
-    let s = s as i64;
-    Metrics {
-        g: 8 * s,
-        pad: 3 * s,
-        tick: 2 * s + 1,
-        gap: 2 * s,
-    }
-}
-
-fn layout_panel(
-    p: &Panel,
-    cell: (i64, i64, i64, i64),
-    xr: (f64, f64),
-    yr: (f64, f64),
-    s: u32,
-) -> Geom {
-    let (cx, cy, cw, ch) = cell;
-    let m = metrics(s);
-    let ax = Axis::new(xr.0, xr.1, p.log_x);
-    let ay = Axis::new(yr.0, yr.1, p.log_y);
-    let tw = |t: &str| text_width(t, s) as i64;
-    // initial guess of margins
-    let mut left = 8 * m.g;
-    let mut right = 2 * m.pad;
-    let mut top = 3 * m.g;
-    let mut bottom = 4 * m.g;
-    let mut ymult_in_title_row = false;
-    let mut xmult_in_label_row = false;
-    for _ in 0..4 {
-        let pw = (cw - left - right).max(10);
-        let ph = (ch - top - bottom).max(10);
-        let xt = axis_ticks(&ax, pw, s, true);
-        let yt = axis_ticks(&ay, ph, s, false);
-        // top: title row, y multiplier row, half a label for the top y tick
-        let mut rows = 0;
-        if !p.title.is_empty() {
-            rows += m.g + m.pad;
-        }
-        ymult_in_title_row = false;
-        if let Some(mu) = &yt.mult {
-            let fits = !p.title.is_empty() && tw(mu) + m.g + tw(&p.title) / 2 <= pw / 2;
-            if fits {
-                ymult_in_title_row = true;
-            } else {
-                rows += m.g + m.pad;
-            }
-        }
-        let new_top = m.pad + rows + m.g / 2 + 2;
-        // bottom: ticks, tick labels, x label row, x multiplier row
-        let mut brows = m.tick + m.gap + m.g;
-        xmult_in_label_row = false;
-        if !p.x_label.is_empty() {
-            brows += m.pad + m.g;
-        }
-        if let Some(mu) = &xt.mult {
-            let fits = p.x_label.is_empty() || tw(&p.x_label) / 2 + m.g + tw(mu) <= pw / 2;
-            if fits {
-                xmult_in_label_row = true;
-                if p.x_label.is_empty() {
-                    brows += m.pad + m.g;
-                }
-            } else {
-                brows += m.pad + m.g;
-            }
-        }
-        let new_bottom = brows + m.pad + 2;
-        // left: y label, widest y tick label, ticks; also half of the first x label
-        let ytw = yt.labels.iter().map(|l| tw(l)).max().unwrap_or(0);
-        let mut new_left = m.pad + ytw + m.gap + m.tick + 1;
-        if !p.y_label.is_empty() {
-            new_left += m.g + m.pad;
-        }
-        let xpos = |v: f64| ax.frac(v).unwrap_or(0.0) * pw as f64;
-        if let (Some(&v), Some(l)) = (xt.major.first(), xt.labels.first()) {
-            new_left = new_left.max(m.pad + tw(l) / 2 - xpos(v) as i64);
-        }
-        let mut new_right = 2 * m.pad;
-        if let (Some(&v), Some(l)) = (xt.major.last(), xt.labels.last()) {
-            new_right = new_right.max(m.pad + xpos(v) as i64 + tw(l) / 2 - pw);
-        }
-        let stable = (new_left, new_right, new_top, new_bottom) == (left, right, top, bottom);
-        left = new_left;
-        right = new_right;
-        top = new_top;
-        bottom = new_bottom;
-        if stable {
-            break;
-        }
-    }
-    let pw = (cw - left - right).max(10);
-    let ph = (ch - top - bottom).max(10);
-    // final ticks for the final size (labels are re-checked for fit)
-    let xt = axis_ticks(&ax, pw, s, true);
-    let yt = axis_ticks(&ay, ph, s, false);
-    Geom {
-        cell,
-        x0: cx + left,
-        y0: cy + top,
-        x1: cx + left + pw,
-        y1: cy + top + ph,
-        ax,
-        ay,
-        xt,
-        yt,
-        ymult_in_title_row,
-        xmult_in_label_row,
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Panel drawing
-// ---------------------------------------------------------------------------
-
-fn resolved_colors(p: &Panel) -> Vec<Color> {
-    let mut next = 0;
-    p.series
-        .iter()
-        .map(|s| match (s.color, s.is_data()) {
-            (Some(c), _) => c,
-            (None, true) => {
-                let c = Color::palette(next);
-                next += 1;
-                c
-            }
-            (None, false) => REFLINE,
-        })
-        .collect()
-}
-
-/// Dash pattern state along a polyline.
-struct Dasher {
-    on: f64,
-    off: f64,
-    in_on: bool,
-    left: f64,
-}
-
-impl Dasher {
-    fn new(style: LineStyle, width: f64) -> Option<Dasher> {
-        let r = width / 2.0;
-        // visible lengths; round caps add r at each end of a dash
-        let (d, g) = match style {
-            LineStyle::Solid => return None,
-            LineStyle::Dashed => ((4.0 * width).max(7.0), (2.5 * width).max(4.0)),
-            LineStyle::Dotted => (width, (1.6 * width).max(3.0)),
-        };
-        let on = (d - 2.0 * r).max(0.0);
-        let off = g + 2.0 * r;
-        Some(Dasher {
-            on,
-            off,
-            in_on: true,
-            left: on,
-        })
-    }
-    fn reset(&mut self) {
-        self.in_on = true;
-        self.left = self.on;
-    }
-    fn segment(&mut self, cov: &mut Coverage, a: (f64, f64), b: (f64, f64), r: f64) {
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let len = (dx * dx + dy * dy).sqrt();
-        if !(len.is_finite()) {
-            return;
-        }
-        let at = |t: f64| {
-            if len > 0.0 {
-                (a.0 + dx * t / len, a.1 + dy * t / len)
-            } else {
-                a
-            }
-        };
-        let mut t = 0.0;
-        let mut guard = 0u64;
-        loop {
-            let step = self.left.min(len - t);
-            if self.in_on {
-                cov.capsule(at(t), at(t + step), r);
-            }
-            t += step;
-            self.left -= step;
-            if self.left <= 1e-12 {
-                self.in_on = !self.in_on;
-                self.left = if self.in_on { self.on } else { self.off };
-            }
-            guard += 1;
-            if t >= len || guard > 10_000_000 {
-                break;
-            }
-        }
-    }
-}
-
-fn draw_marker(cov: &mut Coverage, m: Marker, c: (f64, f64), size: f64) {
-    let h = size / 2.0;
-    match m {
-        Marker::Circle => cov.disc(c, h),
-        Marker::Square => cov.square(c, h * 0.85),
-        Marker::Diamond => cov.diamond(c, h * 1.15),
-        Marker::Triangle => cov.triangle(c, h * 1.15),
-        Marker::Cross | Marker::Plus => {
-            let r = (size / 9.0).max(0.7);
-            let k = if m == Marker::Cross { h * 0.8 } else { h };
-            if m == Marker::Cross {
-                cov.capsule((c.0 - k, c.1 - k), (c.0 + k, c.1 + k), r);
-                cov.capsule((c.0 - k, c.1 + k), (c.0 + k, c.1 - k), r);
-            } else {
-                cov.capsule((c.0 - k, c.1), (c.0 + k, c.1), r);
-                cov.capsule((c.0, c.1 - k), (c.0, c.1 + k), r);
-            }
-        }
-    }
-}
-
-/// Rasterise one series into `cov` (window = plot area, size w x h).
-fn rasterise_series(cov: &mut Coverage, sr: &Series, ax: &Axis, ay: &Axis) {
-    let (w, h) = (cov.w as f64, cov.h as f64);
-    let r = sr.width / 2.0;
-    let to_px = |fx: f64, fy: f64| (fx * w, (1.0 - fy) * h);
-    match sr.kind {
-        SeriesKind::HLine(y) => {
-            if let Some(fy) = ay.frac(y) {
-                if (-0.5..=1.5).contains(&fy) {
-                    let py = (1.0 - fy) * h;
-                    let mut d = Dasher::new(sr.style, sr.width);
-                    let (a, b) = ((-r - 1.0, py), (w + r + 1.0, py));
-                    match d.as_mut() {
-                        Some(d) => d.segment(cov, a, b, r),
-                        None => cov.capsule(a, b, r),
-                    }
-                }
-            }
-        }
-        SeriesKind::VLine(x) => {
-            if let Some(fx) = ax.frac(x) {
-                if (-0.5..=1.5).contains(&fx) {
-                    let px = fx * w;
-                    let mut d = Dasher::new(sr.style, sr.width);
-                    let (a, b) = ((px, h + r + 1.0), (px, -r - 1.0));
-                    match d.as_mut() {
-                        Some(d) => d.segment(cov, a, b, r),
-                        None => cov.capsule(a, b, r),
-                    }
-                }
-            }
-        }
-        SeriesKind::Line | SeriesKind::Points => {
-            let fr: Vec<Option<(f64, f64)>> = sr
-                .xs
-                .iter()
-                .zip(&sr.ys)
-                .map(|(&x, &y)| match (ax.frac(x), ay.frac(y)) {
-                    (Some(a), Some(b)) => Some((a, b)),
-                    _ => None,
-                })
-                .collect();
-            if sr.kind == SeriesKind::Line {
-                let mx = (r + 2.0) / w;
-                let my = (r + 2.0) / h;
-                let mut dasher = Dasher::new(sr.style, sr.width);
-                let n = fr.len();
-                let mut i = 0;
-                while i < n {
-                    if fr[i].is_none() {
-                        i += 1;
-                        continue;
-                    }
-                    // run of valid samples [i, j)
-                    let mut j = i + 1;
-                    while j < n && fr[j].is_some() {
-                        j += 1;
-                    }
-                    if let Some(d) = dasher.as_mut() {
-                        d.reset();
-                    }
-                    if j - i == 1 {
-                        let (fx, fy) = fr[i].unwrap();
-                        if (-mx..=1.0 + mx).contains(&fx) && (-my..=1.0 + my).contains(&fy) {
-                            cov.disc(to_px(fx, fy), r);
-                        }
-                    }
-                    for k in i..j.saturating_sub(1) {
-                        let (p0, p1) = (fr[k].unwrap(), fr[k + 1].unwrap());
-                        if let Some((a, b)) = clip_segment(p0, p1, -mx, 1.0 + mx, -my, 1.0 + my) {
-                            let (a, b) = (to_px(a.0, a.1), to_px(b.0, b.1));
-                            match dasher.as_mut() {
-                                Some(d) => d.segment(cov, a, b, r),
-                                None => cov.capsule(a, b, r),
-                            }
-                        }
-                    }
-                    i = j;
-                }
-            }
-            if let Some(m) = sr.marker {
-                let ext = sr.marker_size;
-                let (ex, ey) = (ext / w, ext / h);
-                for &(fx, fy) in fr.iter().flatten() {
-                    if (-ex..=1.0 + ex).contains(&fx) && (-ey..=1.0 + ey).contains(&fy) {
-                        draw_marker(cov, m, to_px(fx, fy), sr.marker_size);
-                    }
-                }
-            }
-        }
-    }
-}
-
-fn tick_col(g: &Geom, v: f64) -> Option<i64> {
-    let f = g.ax.frac(v)?;
-    let px = g.x0 as f64 + f * (g.x1 - g.x0) as f64;
-    Some((px.floor() as i64).clamp(g.x0, g.x1 - 1))
-}
-
-fn tick_row(g: &Geom, v: f64) -> Option<i64> {
-    let f = g.ay.frac(v)?;
-    let py = g.y0 as f64 + (1.0 - f) * (g.y1 - g.y0) as f64;
-    Some((py.floor() as i64).clamp(g.y0, g.y1 - 1))
-}
-
-fn draw_panel(img: &mut Image, p: &Panel, g: &Geom, s: u32) {
-    let m = metrics(s);
-    let (cx, cy, _cw, _ch) = g.cell;
-    let (pw, ph) = ((g.x1 - g.x0) as usize, (g.y1 - g.y0) as usize);
-
-    // grid lines: minor first, then major
-    for (list, col) in [(&g.xt.minor, GRID_MINOR), (&g.xt.major, GRID)] {
-        for &v in list.iter() {
-            if let Some(c) = tick_col(g, v) {
-                img.fill_rect(c, g.y0, c + 1, g.y1, col, 1.0);
-            }
-        }
-    }
-    for (list, col) in [(&g.yt.minor, GRID_MINOR), (&g.yt.major, GRID)] {
-        for &v in list.iter() {
-            if let Some(r) = tick_row(g, v) {
-                img.fill_rect(g.x0, r, g.x1, r + 1, col, 1.0);
-            }
-        }
-    }
-
-    // series
-    let colors = resolved_colors(p);
-    let mut cov = Coverage::new(pw, ph);
-    let mut occ = vec![false; pw * ph];
-    for (sr, &c) in p.series.iter().zip(&colors) {
-        rasterise_series(&mut cov, sr, &g.ax, &g.ay);
-        let o = if sr.is_data() {
-            Some(&mut occ[..])
-        } else {
-            None
-        };
-        cov.flush(img, g.x0, g.y0, c, sr.alpha, o);
-    }
-
-    // frame (just outside the plot area) and outward ticks
-    img.rect_outline(g.x0 - 1, g.y0 - 1, g.x1 + 1, g.y1 + 1, FRAME);
-    let minor_len = (m.tick + 1) / 2;
-    for (list, len) in [(&g.xt.major, m.tick), (&g.xt.minor, minor_len)] {
-        for &v in list.iter() {
-            if let Some(c) = tick_col(g, v) {
-                img.fill_rect(c, g.y1 + 1, c + 1, g.y1 + 1 + len, FRAME, 1.0);
-            }
-        }
-    }
-    for (list, len) in [(&g.yt.major, m.tick), (&g.yt.minor, minor_len)] {
-        for &v in list.iter() {
-            if let Some(r) = tick_row(g, v) {
-                img.fill_rect(g.x0 - 1 - len, r, g.x0 - 1, r + 1, FRAME, 1.0);
-            }
-        }
-    }
-
-    // tick labels
-    let xl_top = g.y1 + 1 + m.tick + m.gap;
-    for (&v, l) in g.xt.major.iter().zip(&g.xt.labels) {
-        if let Some(c) = tick_col(g, v) {
-            draw_text(img, c, xl_top, l, s, TEXT, HAlign::Center);
-        }
-    }
-    let yl_right = g.x0 - 1 - m.tick - m.gap;
-    for (&v, l) in g.yt.major.iter().zip(&g.yt.labels) {
-        if let Some(r) = tick_row(g, v) {
-            draw_text(img, yl_right, r - m.g / 2, l, s, TEXT, HAlign::Right);
-        }
-    }
-
-    // title and y multiplier
-    let mut row_y = cy + m.pad;
-    let xmid = (g.x0 + g.x1) / 2;
-    if !p.title.is_empty() {
-        draw_text(img, xmid, row_y, &p.title, s, TEXT, HAlign::Center);
-        if g.ymult_in_title_row {
-            if let Some(mu) = &g.yt.mult {
-                draw_text(img, g.x0, row_y, mu, s, TEXT, HAlign::Left);
-            }
-        }
-        row_y += m.g + m.pad;
-    }
-    if !g.ymult_in_title_row {
-        if let Some(mu) = &g.yt.mult {
-            draw_text(img, g.x0, row_y, mu, s, TEXT, HAlign::Left);
-        }
-    }
-
-    // x label and x multiplier
-    let mut brow = xl_top + m.g + m.pad;
-    if !p.x_label.is_empty() {
-        draw_text(img, xmid, brow, &p.x_label, s, TEXT, HAlign::Center);
-    }
-    if let Some(mu) = &g.xt.mult {
-        if !g.xmult_in_label_row {
-            brow += m.g + m.pad;
-        }
-        draw_text(img, g.x1, brow, mu, s, TEXT, HAlign::Right);
-    }
-
-    // y label (rotated), centred on the plot area
-    if !p.y_label.is_empty() {
-        draw_text_vertical(img, cx + m.pad, (g.y0 + g.y1) / 2, &p.y_label, s, TEXT);
-    }
-
-    if p.legend {
-        draw_legend(img, p, g, &colors, &occ, &mut cov, s);
-    }
-}
-
-fn draw_legend(
-    img: &mut Image,
-    p: &Panel,
-    g: &Geom,
-    colors: &[Color],
-    occ: &[bool],
-    cov: &mut Coverage,
-    s: u32,
-) {
-    let entries: Vec<(&Series, Color)> = p
-        .series
-        .iter()
-        .zip(colors)
-        .filter(|(sr, _)| !sr.label.is_empty())
-        .map(|(sr, &c)| (sr, c))
-        .collect();
-    if entries.is_empty() {
-        return;
-    }
-    let m = metrics(s);
-    let si = s as i64;
-    let row_h = m.g + 3 * si + 2;
-    let swatch = 14 * si;
-    let inner = 3 * si + 1;
-    let text_w = entries
-        .iter()
-        .map(|(sr, _)| text_width(&sr.label, s) as i64)
-        .max()
-        .unwrap_or(0);
-    let bw = inner + swatch + 3 * si + text_w + inner + 2;
-    let bh = inner * 2 + entries.len() as i64 * row_h - (row_h - m.g);
-    let (pw, ph) = (g.x1 - g.x0, g.y1 - g.y0);
-    let off = 3 * si;
-    // candidate positions as (horizontal, vertical) anchors in {0, 1/2, 1}
-    let place = |hx: u8, vy: u8| -> (i64, i64) {
-        let x = match hx {
-            0 => off,
-            1 => (pw - bw) / 2,
-            _ => pw - bw - off,
-        };
-        let y = match vy {
-            0 => off,
-            1 => (ph - bh) / 2,
-            _ => ph - bh - off,
-        };
-        (x, y)
-    };
-    let cands: Vec<(u8, u8)> = match p.legend_pos {
-        LegendPos::Best => vec![
-            (2, 0),
-            (0, 0),
-            (0, 2),
-            (2, 2),
-            (2, 1),
-            (0, 1),
-            (1, 2),
-            (1, 0),
-            (1, 1),
-        ],
-        LegendPos::TopRight => vec![(2, 0)],
-        LegendPos::TopLeft => vec![(0, 0)],
-        LegendPos::BottomRight => vec![(2, 2)],
-        LegendPos::BottomLeft => vec![(0, 2)],
-    };
-    let count = |x: i64, y: i64| -> usize {
-        let mut c = 0;
-        for j in y.max(0)..(y + bh).min(ph) {
-            for i in x.max(0)..(x + bw).min(pw) {
-                if occ[(j * pw + i) as usize] {
-                    c += 1;
-                }
-            }
-        }
-        c
-    };
-    let mut best = place(cands[0].0, cands[0].1);
-    let mut best_n = usize::MAX;
-    for &(hx, vy) in &cands {
-        let (x, y) = place(hx, vy);
-        let n = if cands.len() > 1 { count(x, y) } else { 0 };
-        if n < best_n {
-            best_n = n;
-            best = (x, y);
-        }
-        if n == 0 {
-            break;
-        }
-    }
-    let (lx, ly) = (g.x0 + best.0, g.y0 + best.1);
-    img.fill_rect(lx, ly, lx + bw, ly + bh, Color::WHITE, 0.88);
-    img.rect_outline(lx, ly, lx + bw, ly + bh, Color::rgb(200, 200, 200));
-    for (k, (sr, c)) in entries.iter().enumerate() {
-        let top = ly + inner + k as i64 * row_h;
-        let cyl = (top + m.g / 2 - g.y0) as f64; // swatch centre line, window coords
-        let sx0 = (lx + inner - g.x0) as f64;
-        let sx1 = sx0 + swatch as f64;
-        let r = sr.width / 2.0;
-        let line_like = matches!(
-            sr.kind,
-            SeriesKind::Line | SeriesKind::HLine(_) | SeriesKind::VLine(_)
-        );
-        if line_like {
-            let (a, b) = ((sx0 + r, cyl), (sx1 - r, cyl));
-            match Dasher::new(sr.style, sr.width).as_mut() {
-                Some(d) => d.segment(cov, a, b, r),
-                None => cov.capsule(a, b, r),
-            }
-        }
-        if let Some(mk) = sr.marker {
-            draw_marker(
-                cov,
-                mk,
-                ((sx0 + sx1) / 2.0, cyl),
-                sr.marker_size.min(m.g as f64),
-            );
-        }
-        cov.flush(img, g.x0, g.y0, *c, sr.alpha.max(0.3), None);
-        draw_text(
-            img,
-            lx + inner + swatch + 3 * si,
-            top,
-            &sr.label,
-            s,
-            TEXT,
-            HAlign::Left,
-        );
-    }
 }

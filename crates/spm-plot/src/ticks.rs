@@ -1,13 +1,28 @@
-//! Tick placement ("nice" 1-2-5 steps, log decades) and compact number formatting.
+//! Tick placement and compact number formatting.
+//!
+//! Linear axes take plotters' "nice" 1-2-5 key points; logarithmic axes use
+//! the decade / 1-2-5 selection below, because plotters' log coordinate gives
+//! no key point at all on a range narrower than a decade (a convergence plot
+//! between 2 and 8) and does not align thinned decades on 10^0. The labels
+//! share one number of decimals and, for very large or small values, one
+//! power-of-ten multiplier, which a per-value formatter cannot know.
 //!
 //! These functions are public so that callers (and tests) can see exactly which
 //! ticks a panel will use; the renderer additionally thins ticks until their
 //! labels do not overlap.
 
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
+
 /// `10^e`, correctly rounded (parsed from its decimal form, so exact for every
 /// power that is representable and deterministic everywhere).
 pub(crate) fn pow10(e: i32) -> f64 {
     format!("1e{e}").parse().unwrap_or(f64::NAN)
+}
+
+/// `m * 10^e` as the nearest double (`decimal(3, -1) == 0.3`).
+fn decimal(m: u32, e: i32) -> f64 {
+    format!("{m}e{e}").parse().unwrap_or(f64::NAN)
 }
 
 /// Decimal exponent of |v| (floor(log10|v|)), robust to rounding; v must be finite and non-zero.
@@ -19,108 +34,66 @@ pub(crate) fn exponent10(v: f64) -> i32 {
         .unwrap_or(0)
 }
 
-/// A tick step `mantissa * 10^exponent` with mantissa in {1, 2, 5}.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Step {
-    m: u32,
-    e: i32,
+/// The nearest double to `v` written with 15 significant digits: removes the
+/// rounding noise of `k * step` (0.30000000000000004 -> 0.3).
+fn snap(v: f64) -> f64 {
+    let r: f64 = format!("{v:.14e}").parse().unwrap_or(v);
+    r + 0.0 // normalise -0.0
 }
 
-impl Step {
-    /// The smallest nice step >= raw (raw > 0, finite).
-    fn at_least(raw: f64) -> Step {
-        let e = exponent10(raw);
-        let f = raw / pow10(e);
-        let tol = 1.0 + 1e-9;
-        if f <= tol {
-            Step { m: 1, e }
-        } else if f <= 2.0 * tol {
-            Step { m: 2, e }
-        } else if f <= 5.0 * tol {
-            Step { m: 5, e }
-        } else {
-            Step { m: 1, e: e + 1 }
-        }
+/// Ticks made exact decimals: each is rounded to a tenth of the step's
+/// leading digit (1.7e-18 -> 0 among ticks 0.005 apart).
+fn snap_all(t: Vec<f64>) -> Vec<f64> {
+    let step = match t.as_slice() {
+        [a, b, ..] => snap(b - a).abs(),
+        _ => return t.into_iter().map(snap).collect(),
+    };
+    if !(step > 0.0 && step.is_finite()) {
+        return t.into_iter().map(snap).collect();
     }
-
-    fn next(self) -> Step {
-        match self.m {
-            1 => Step { m: 2, e: self.e },
-            2 => Step { m: 5, e: self.e },
-            _ => Step {
-                m: 1,
-                e: self.e + 1,
-            },
-        }
-    }
-
-    fn value(self) -> f64 {
-        self.m as f64 * pow10(self.e)
-    }
-
-    /// `k * step`, computed so that decimal steps give the nearest double
-    /// (e.g. 3 * 0.1 -> 0.3, not 0.30000000000000004).
-    fn tick(self, k: f64) -> f64 {
-        let km = k * self.m as f64;
-        let v = if self.e >= 0 || self.e < -300 {
-            km * pow10(self.e)
-        } else {
-            km / pow10(-self.e)
-        };
-        v + 0.0 // normalise -0.0
-    }
-}
-
-fn ticks_for(lo: f64, hi: f64, step: Step) -> Vec<f64> {
-    let sv = step.value();
-    if sv.is_nan() || sv <= 0.0 || sv.is_infinite() {
-        return Vec::new();
-    }
-    let kmin = (lo / sv - 1e-9).ceil();
-    let kmax = (hi / sv + 1e-9).floor();
-    if !(kmin.is_finite() && kmax.is_finite()) || kmax < kmin || kmax - kmin > 10_000.0 {
-        return Vec::new();
-    }
-    let mut out = Vec::new();
-    let mut k = kmin;
-    while k <= kmax {
-        let v = step.tick(k);
-        if v.is_finite() {
-            out.push(v);
-        }
-        k += 1.0;
-    }
-    out
+    let e = exponent10(step) - 1;
+    t.into_iter()
+        .map(|v| {
+            let k = (v / pow10(e)).round();
+            let r: f64 = format!("{k}e{e}").parse().unwrap_or(v);
+            if r.is_finite() {
+                r + 0.0
+            } else {
+                snap(v)
+            }
+        })
+        .collect()
 }
 
 /// "Nice" linear ticks in [lo, hi]: multiples of a 1-2-5 step, at most
-/// `max_ticks` of them (and as many as possible under that bound).
+/// `max_ticks` of them (plotters' key points of the range).
 ///
 /// `linear_ticks(0.0, 7.0, 8) == [0, 1, 2, 3, 4, 5, 6, 7]`.
 pub fn linear_ticks(lo: f64, hi: f64, max_ticks: usize) -> Vec<f64> {
-    linear_ticks_step(lo, hi, max_ticks).0
-}
-
-fn linear_ticks_step(lo: f64, hi: f64, max_ticks: usize) -> (Vec<f64>, Option<Step>) {
     if !(lo.is_finite() && hi.is_finite()) || hi < lo {
-        return (Vec::new(), None);
+        return Vec::new();
     }
     if hi == lo {
-        return (vec![lo], None);
+        return vec![lo];
     }
-    let n = max_ticks.max(2);
-    // start below the answer and coarsen until at most n ticks remain, so the
-    // densest admissible 1-2-5 step wins
-    let raw = ((hi * 0.5 - lo * 0.5) / (2 * n) as f64 * 2.0).min(f64::MAX);
-    let mut step = Step::at_least(raw);
-    for _ in 0..64 {
-        let t = ticks_for(lo, hi, step);
-        if t.len() <= n {
-            return (t, Some(step));
-        }
-        step = step.next();
+    let half = hi * 0.5 - lo * 0.5;
+    if half <= lo.abs().max(hi.abs()) * 1e-13 {
+        // a range of a few ulps has no nice step
+        return vec![snap(lo * 0.5 + hi * 0.5)];
     }
-    (Vec::new(), None)
+    // Plotters' step search works on absolute sizes (a range narrower than
+    // f64::EPSILON gets one key point, an infinite width never ends): hand it
+    // the range scaled to a width between 1 and 20, and scale the ticks back.
+    let k = pow10(exponent10(half).clamp(-300, 300));
+    let (a, b) = (lo / k, hi / k);
+    // the ends count up to a relative 1e-9 (plotters alone may drop one to rounding)
+    let tol = (b - a) * 1e-9;
+    let t = RangedCoordf64::from(a - tol..b + tol).key_points(max_ticks.max(2));
+    let tol = half * 2e-9;
+    snap_all(t.into_iter().map(|v| v * k).collect())
+        .into_iter()
+        .filter(|&v| v.is_finite() && v >= lo - tol && v <= hi + tol)
+        .collect()
 }
 
 /// Ticks for a logarithmic axis over [lo, hi] (both > 0), at most `max_ticks`.
@@ -148,7 +121,7 @@ fn mult_set(lo: f64, hi: f64, mults: &[u32]) -> Vec<f64> {
     let mut out = Vec::new();
     for e in e0..=e1 {
         for &m in mults {
-            let v = Step { m: 1, e }.tick(m as f64);
+            let v = decimal(m, e);
             if v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) {
                 out.push(v);
             }
@@ -320,9 +293,9 @@ pub fn format_compact(v: f64) -> String {
     }
 }
 
-/// Label of a power of ten on a log axis, using the `^{}` superscript markup.
+/// Label of a power of ten on a log axis, with Unicode superscripts (`10⁻³`).
 pub(crate) fn decade_label(v: f64) -> String {
-    format!("10^{{{}}}", exponent10(v))
+    crate::text::plain(&format!("10^{{{}}}", exponent10(v)))
 }
 
 #[cfg(test)]
@@ -330,21 +303,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn steps() {
-        assert_eq!(Step::at_least(0.875), Step { m: 1, e: 0 });
-        assert_eq!(Step::at_least(1.0), Step { m: 1, e: 0 });
-        assert_eq!(Step::at_least(1.2), Step { m: 2, e: 0 });
-        assert_eq!(Step::at_least(0.0068), Step { m: 1, e: -2 });
-        assert_eq!(Step::at_least(0.0049), Step { m: 5, e: -3 });
-        assert_eq!(Step { m: 1, e: -1 }.tick(3.0), 0.3);
-    }
-
-    #[test]
-    fn pow10_exact() {
+    fn exact_decimals() {
         assert_eq!(pow10(-3), 0.001);
         assert_eq!(pow10(2), 100.0);
+        assert_eq!(decimal(3, -1), 0.3);
+        assert_eq!(snap(0.1 + 0.2), 0.3);
+        assert_eq!(
+            snap_all(vec![-0.005, 1.7e-18, 0.005]),
+            vec![-0.005, 0.0, 0.005]
+        );
         assert_eq!(exponent10(999.9), 2);
         assert_eq!(exponent10(1000.0), 3);
         assert_eq!(exponent10(0.00099), -4);
+        assert_eq!(decade_label(1e-3), "10⁻³");
     }
 }
