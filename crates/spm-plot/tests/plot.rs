@@ -527,3 +527,141 @@ fn many_points_render_quickly() {
     assert!(start.elapsed().as_secs_f64() < 20.0);
     assert_eq!(decode(&bytes).0, 1000);
 }
+
+#[test]
+fn same_bytes_on_every_run_and_thread() {
+    let reference = sample_figure().to_png_bytes().unwrap();
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4)
+            .map(|_| {
+                s.spawn(|| {
+                    (0..2)
+                        .map(|_| sample_figure().to_png_bytes().unwrap())
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for h in handles {
+            for bytes in h.join().unwrap() {
+                assert!(bytes == reference, "a render on another thread differs");
+            }
+        }
+    });
+}
+
+/// Text-coloured pixels (the renderer draws text in near-black grey).
+fn is_text(p: [u8; 3]) -> bool {
+    p.iter().all(|&c| c < 90)
+}
+
+#[test]
+fn titles_labels_and_legend_are_drawn_as_text() {
+    let xs: Vec<f64> = (0..50).map(|i| i as f64).collect();
+    let ys: Vec<f64> = xs.iter().map(|x| (x * 0.2).sin()).collect();
+    let panel = Panel::new()
+        .title("receiver 1")
+        .x_label("t [s]")
+        .y_label("v_{z} [m/s]")
+        .plot(Series::line("numerical", &xs, &ys).color(Color::RED));
+    let fig = Figure::grid(1, 1, 500, 300)
+        .title("figure")
+        .with_panel(panel.clone());
+    let img = fig.render().unwrap();
+    let r = fig.layout().unwrap()[0].plot;
+    let in_rows = |y0: u32, y1: u32| count(&img, |_, y, p| y >= y0 && y < y1 && is_text(p));
+    // figure title above the panel title, panel title above the plot
+    assert!(in_rows(0, 25) > 30, "figure title");
+    assert!(in_rows(30, r.y - 2) > 30, "panel title");
+    // x tick labels and the x label below the frame, y label and tick labels left of it
+    assert!(in_rows(r.y + r.height + 2, img.height) > 60, "x labels");
+    let left = count(&img, |x, y, p| {
+        x + 2 < r.x && y >= r.y && y < r.y + r.height && is_text(p)
+    });
+    assert!(left > 60, "y labels");
+    // the legend's text is inside the plot area; without a legend nothing dark is
+    let legend_text = count(&img, |x, y, p| r.contains(x, y) && is_text(p));
+    assert!(legend_text > 30, "legend text: {legend_text} pixels");
+    let bare = Figure::grid(1, 1, 500, 300).with_panel(panel.legend(false));
+    let img = bare.render().unwrap();
+    let r = bare.layout().unwrap()[0].plot;
+    assert_eq!(count(&img, |x, y, p| r.contains(x, y) && is_text(p)), 0);
+}
+
+#[test]
+fn lines_leaving_the_range_are_clipped_not_bent() {
+    let fig = Figure::new(400, 300).with_panel(
+        Panel::new()
+            .legend(false)
+            .x_range(0.0, 1.0)
+            .y_range(-1.0, 1.0)
+            .plot(Series::line("", &[0.0, 1.0], &[5.0, 5.0]).color(Color::RED))
+            .plot(Series::line("", &[0.0, 1.0], &[-5.0, 5.0]).color(Color::BLUE))
+            .plot(Series::hline(3.0).color(Color::GREEN))
+            .plot(Series::points("", &[0.5], &[-2.0]).color(Color::PURPLE)),
+    );
+    let img = fig.render().unwrap();
+    let lay = &fig.layout().unwrap()[0];
+    // nothing at y = 5 or y = 3 (plotters alone would move it onto the frame)
+    assert_eq!(count(&img, |_, _, p| is_red(p)), 0);
+    assert_eq!(count(&img, |_, _, p| p == [44, 160, 44]), 0);
+    assert_eq!(count(&img, |_, _, p| p == [148, 103, 189]), 0);
+    // the steep line is drawn only between y = -1 and 1, along its true direction
+    let blue = |p: [u8; 3]| p[2] > 150 && p[0] < 90;
+    let (ax, ay) = lay.to_pixel(0.4, -1.0).unwrap();
+    let (bx, by) = lay.to_pixel(0.6, 1.0).unwrap();
+    let n = count(&img, |x, y, p| {
+        if !blue(p) {
+            return false;
+        }
+        let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+        let (dx, dy) = (bx - ax, by - ay);
+        let d = ((cx - ax) * dy - (cy - ay) * dx).abs() / (dx * dx + dy * dy).sqrt();
+        assert!(d < 2.5, "blue pixel ({x}, {y}) off the line");
+        true
+    });
+    assert!(n > 100, "{n}");
+}
+
+#[test]
+fn linear_ticks_end_on_every_range() {
+    // plotters' step search would loop forever on an infinite width and gives
+    // one key point on a range narrower than f64::EPSILON: both are handled
+    let mut checked = 0;
+    for e in (-300..=300).step_by(7) {
+        for &w in &[1e-12, 1e-6, 0.3, 1.0, 7.0, 1e3] {
+            for &c in &[-3.7, 0.0, 1.0, 250.0] {
+                let scale = 10f64.powi(e);
+                let (lo, hi) = ((c - w) * scale, (c + w) * scale);
+                if !(lo.is_finite() && hi.is_finite()) {
+                    continue;
+                }
+                for n in [2, 5, 12] {
+                    let t = linear_ticks(lo, hi, n);
+                    assert!(t.len() <= n.max(2), "{lo} {hi} {n}: {t:?}");
+                    assert!(t.windows(2).all(|p| p[0] < p[1]), "{t:?}");
+                    let tol = (hi - lo) * 1e-6;
+                    assert!(
+                        t.iter().all(|&v| v >= lo - tol && v <= hi + tol),
+                        "{lo} {hi}: {t:?}"
+                    );
+                    if w / c.abs().max(w) > 1e-9 && n >= 5 {
+                        assert!(t.len() >= 2, "{lo} {hi} {n}: {t:?}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 5000);
+    let t = linear_ticks(-f64::MAX, f64::MAX, 5);
+    assert!(t.len() >= 2 && t.iter().all(|v| v.is_finite()), "{t:?}");
+}
+
+#[test]
+fn other_text_scales_render() {
+    for s in [1, 3] {
+        let fig = sample_figure().text_scale(s);
+        let (w, h, _) = decode(&fig.to_png_bytes().unwrap());
+        assert_eq!((w, h), fig.size());
+    }
+}
