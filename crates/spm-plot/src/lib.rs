@@ -50,6 +50,7 @@ use layout::{layout_panel, title_band, Geom};
 pub use series::{LegendPos, LineStyle, Marker, Panel, Series, SeriesKind};
 use std::fmt;
 use std::path::Path;
+
 /// An opaque 8-bit sRGB colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Color {
@@ -266,7 +267,7 @@ impl Figure {
         self.shape = Some((rows.max(1), cols.max(1)));
         self
     }
-    /// Figure title (bold, centred above the panels).
+    /// Figure title (larger text, centred above the panels).
     pub fn title(mut self, s: impl Into<String>) -> Self {
         self.title = s.into();
         self
