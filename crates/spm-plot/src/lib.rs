@@ -489,32 +489,23 @@ pub fn encode_png(img: &Image) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
+/// Writes `bytes` to `path` through a temporary file in the same directory (`tempfile`;
+/// removed on error) and a rename, so a reader never sees half a figure.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
     use std::io::Write;
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name")
-    })?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tmp = dir.join(format!(
-        ".{}.{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let res = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res.map_err(PlotError::Io)
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".spm-plot-").suffix(".tmp");
+    // The permissions of a file created the usual way (0o666 less the umask), not
+    // tempfile's private 0o600: a figure is for everyone who may read the directory.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| PlotError::Io(e.error))?;
+    Ok(())
 }

@@ -282,11 +282,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
         _ => Path::new("."),
     };
     let stem = path.file_stem().unwrap_or_default().to_string_lossy();
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!("{stem}.tmp-{}-", std::process::id()))
-        .rand_bytes(TEMPORARY_RANDOM_CHARS)
-        .tempfile_in(dir)
-        .map_err(io)?;
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!("{stem}.tmp-{}-", std::process::id());
+    builder.prefix(&prefix).rand_bytes(TEMPORARY_RANDOM_CHARS);
+    // The permissions of a file created the usual way (0o666 less the umask), not
+    // tempfile's private 0o600: a store is shared by the users of a project.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
     tmp.write_all(bytes).map_err(io)?;
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
@@ -397,5 +400,38 @@ mod tests {
             assert!(is_stale_temporary(&file("operators.tmp-4194305-0".into())));
         }
         let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[cfg(test)]
+mod atomic_tests {
+    use super::*;
+
+    /// An atomic write leaves the content, no temporary, and the permissions a plain
+    /// `File::create` gives (not tempfile's private 0o600).
+    #[test]
+    fn an_atomic_write_replaces_the_file_with_usual_permissions() {
+        let dir = std::env::temp_dir().join(format!("spm-store-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (path, plain) = (dir.join("entry.bin"), dir.join("plain.bin"));
+        write_atomic(&path, b"one").unwrap();
+        write_atomic(&path, b"two").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"two");
+        std::fs::write(&plain, b"").unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode(&path), mode(&plain));
+        }
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+        // The temporary's name is one the stale-file rule recognises.
+        assert_eq!(temporary_pid("entry.tmp-123-aB3dE9"), Some(123));
+        assert_eq!(temporary_pid("entry.tmp-123-x"), None);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
