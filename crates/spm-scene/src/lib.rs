@@ -14,18 +14,13 @@
 //! Input: numbers from a scene file or the API. Output: positions, facets and neighbour lists.
 //! Nothing here knows about kernels or operators.
 
-mod case;
 mod geometry;
 mod keys;
-mod lattice;
-mod neighbors;
 pub mod spec;
-pub mod surface;
-pub mod symmetry;
 
-pub use geometry::{AxisBox, Face};
-pub use lattice::{Facet, LatticeSpec, Particles, LENGTH_RANGE, MAX_JITTER};
-pub use neighbors::Neighbors;
+pub use geometry::{surface, symmetry};
+pub use geometry::{AxisBox, Face, Facet, LatticeSpec, Neighbors, Particles};
+pub use geometry::{LENGTH_RANGE, MAX_JITTER};
 pub use spec::SceneSpec;
 
 /// An invalid scene input; every variant names the offending key.

@@ -4,13 +4,15 @@
 //! [`SceneSpec::parse_with_overrides`] applies `KEY=VALUE` overrides (the CLI's `--set`) to
 //! any key by its dotted path before validation.
 
-pub use crate::case::*;
+mod case;
+
 use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
+pub use case::*;
 use serde::{Deserialize, Serialize};
 use spm_core::{Material, Num, Vec3};
 
 /// The embedded default scene: the paper's Section 7 test.
-pub const DEFAULT_SCENE_TOML: &str = include_str!("../scenes/paper_lamb.toml");
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../scenes/paper_lamb.toml");
 
 /// A whole scene file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -472,10 +474,10 @@ impl Variant {
     /// filter but whose top frequency, excited by the load's sharp edges, rings under the
     /// non-dissipative central differences: damping it in time lowered the Lamb error at
     /// every receiver and lattice of docs/galerkin/README.md but x5 at 22³ (equal to 0.001).
-    pub fn default_integrator(self) -> crate::case::IntegratorKind {
+    pub fn default_integrator(self) -> case::IntegratorKind {
         match self {
-            Variant::Paper | Variant::Difference => crate::case::IntegratorKind::CentralDifference,
-            Variant::Galerkin => crate::case::IntegratorKind::GeneralizedAlpha,
+            Variant::Paper | Variant::Difference => case::IntegratorKind::CentralDifference,
+            Variant::Galerkin => case::IntegratorKind::GeneralizedAlpha,
         }
     }
 
@@ -1124,7 +1126,7 @@ impl SceneSpec {
 /// defaults of its `formulation.variant` ([`Variant::default_h_over_dx`],
 /// [`Variant::default_filter_alpha`], [`Variant::default_deconvolution`],
 /// [`Variant::default_integrator`], [`Variant::default_reciprocal_mass`]), and `time.rho_b`
-/// and `time.safety` of `generalized_alpha` (0 and [`crate::case::GENERALIZED_ALPHA_SAFETY`]),
+/// and `time.safety` of `generalized_alpha` (0 and [`case::GENERALIZED_ALPHA_SAFETY`]),
 /// so that
 /// switching the variant alone switches to that formulation's documented setup. An unknown variant is left for deserialisation to report.
 fn fill_variant_defaults(table: &mut toml::Table) {
@@ -1170,7 +1172,7 @@ fn fill_variant_defaults(table: &mut toml::Table) {
         if ga {
             t.entry("rho_b").or_insert(toml::Value::Float(0.0));
             t.entry("safety")
-                .or_insert(toml::Value::Float(crate::case::GENERALIZED_ALPHA_SAFETY));
+                .or_insert(toml::Value::Float(case::GENERALIZED_ALPHA_SAFETY));
         }
         table.insert("time".into(), toml::Value::Table(t));
     }
