@@ -14,86 +14,13 @@
 //! Input: numbers from a scene file or the API. Output: positions, facets and neighbour lists.
 //! Nothing here knows about kernels or operators.
 
+mod error;
 mod geometry;
 mod keys;
 pub mod spec;
 
+pub use error::SceneError;
 pub use geometry::{surface, symmetry};
 pub use geometry::{AxisBox, Face, Facet, LatticeSpec, Neighbors, Particles};
 pub use geometry::{LENGTH_RANGE, MAX_JITTER};
 pub use spec::SceneSpec;
-
-/// An invalid scene input; every variant names the offending key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum SceneError {
-    /// A parameter out of its admissible range (`key` is its dotted path in a scene file):
-    /// "`key` = `value`: expected `expected`".
-    #[error("{key} = {value}: expected {expected}")]
-    Invalid {
-        key: String,
-        value: String,
-        expected: String,
-    },
-    /// The scene file does not parse (unknown key, wrong type, …).
-    #[error("scene file: {0}")]
-    Parse(String),
-    /// The material is out of range.
-    #[error(transparent)]
-    Material(#[from] spm_core::MaterialError),
-}
-
-impl SceneError {
-    pub(crate) fn invalid(
-        key: impl Into<String>,
-        value: impl Shown,
-        expected: impl Into<String>,
-    ) -> Self {
-        SceneError::Invalid {
-            key: key.into(),
-            value: value.shown(),
-            expected: expected.into(),
-        }
-    }
-}
-
-/// A value as a [`SceneError`] shows it: numbers in the shortest form that reads back
-/// ([`spm_core::Num`]: 1e300, not 301 digits), text as it is.
-pub(crate) trait Shown {
-    fn shown(&self) -> String;
-}
-
-impl Shown for f64 {
-    fn shown(&self) -> String {
-        spm_core::Num(*self).to_string()
-    }
-}
-
-impl Shown for str {
-    fn shown(&self) -> String {
-        self.to_string()
-    }
-}
-
-impl Shown for String {
-    fn shown(&self) -> String {
-        self.clone()
-    }
-}
-
-impl<T: Shown + ?Sized> Shown for &T {
-    fn shown(&self) -> String {
-        (**self).shown()
-    }
-}
-
-macro_rules! shown_as_display {
-    ($($t:ty),*) => {$(
-        impl Shown for $t {
-            fn shown(&self) -> String {
-                self.to_string()
-            }
-        }
-    )*};
-}
-shown_as_display!(i32, i64, u32, u64, usize);

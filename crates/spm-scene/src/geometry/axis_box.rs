@@ -1,4 +1,6 @@
-use crate::SceneError;
+//! The axis-aligned box Ω of every scene and its six faces.
+
+use crate::error::SceneError;
 use spm_core::{Num, Vec3};
 
 /// An axis-aligned box `[min, max]`, the domain Ω of every scene.

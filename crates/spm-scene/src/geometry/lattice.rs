@@ -1,4 +1,8 @@
-use crate::{AxisBox, Face, SceneError};
+//! The particles of a box lattice: points per side or a spacing, the boundary points with
+//! their facets, and an optional seeded jitter.
+
+use super::axis_box::{AxisBox, Face};
+use crate::error::SceneError;
 use spm_core::{Num, SplitMix64, Vec3};
 
 /// How the lattice is given.

@@ -1,3 +1,6 @@
+//! Every pair of particles within the kernel support `2h`, by cell lists, in a deterministic
+//! order, with a brute-force oracle.
+
 use rayon::prelude::*;
 use spm_core::{Par, Vec3};
 

@@ -7,7 +7,8 @@
 //! corners), built from the *unjittered* lattice coordinates, so the cells of a face tile it
 //! exactly whatever the jitter.
 
-use crate::{Face, Particles};
+use super::axis_box::Face;
+use super::lattice::Particles;
 
 /// A rectangle in the tangential coordinates of a face: `[u0, u1] × [v0, v1]`, with
 /// u, v the axes `(k + 1) % 3` and `(k + 2) % 3` of the face normal axis k.
@@ -73,7 +74,7 @@ pub fn patch_overlaps(p: &Particles, face: Face, patch: &FaceRect) -> Vec<(u32, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{AxisBox, LatticeSpec};
+    use crate::geometry::{AxisBox, LatticeSpec};
     use spm_core::Vec3;
 
     fn particles(jitter: f64) -> Particles {

@@ -15,8 +15,10 @@
 //! (a column of a plane wave), the images of images are translates by 2W, at least W ≥ R
 //! from every real particle.
 
-use crate::spec::{BoundarySection, FaceType};
-use crate::{AxisBox, Face, Facet, Particles, SceneError};
+use super::axis_box::{AxisBox, Face};
+use super::boundary::{BoundarySection, FaceType};
+use super::lattice::{Facet, Particles};
+use crate::error::SceneError;
 
 /// A mirror plane of the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]

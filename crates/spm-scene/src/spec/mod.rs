@@ -6,6 +6,7 @@
 
 mod case;
 
+pub use crate::geometry::{BoundarySection, FaceType};
 use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
 pub use case::*;
 use serde::{Deserialize, Serialize};
@@ -371,63 +372,6 @@ impl MaterialSection {
 /// (`unit::hostile::messages`). Steel in pascals and kilograms per cubic metre is 8e10 and
 /// 7.85e3.
 pub const MATERIAL_RANGE: [f64; 2] = [1e-60, 1e60];
-
-/// What a face of the box is (`[boundary]`, one key per face).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FaceType {
-    /// Traction-free unless a load acts on it (natural boundary condition, eq. 9).
-    #[default]
-    Free,
-    /// Lysmer–Kuhlemeyer dashpots, eqs. (31)–(34).
-    Transmitting,
-    /// Prescribed displacement (eq. 30): zero, or a `[[displacements]]` entry.
-    Fixed,
-    /// Mirror plane: zero normal displacement and zero shear traction (mirror particles
-    /// folded into the operators; `spm_scene::symmetry`).
-    Symmetry,
-    /// Anti-mirror plane: zero tangential displacement and zero normal traction.
-    Antisymmetry,
-}
-
-/// `[boundary]`: the type of each face (default `free`). A point on an edge or corner
-/// belongs to several faces; the precedence is fixed > (anti)symmetry > transmitting > free for
-/// the point's constraints, while dashpots act per transmitting facet.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoundarySection {
-    #[serde(default)]
-    pub x_min: FaceType,
-    #[serde(default)]
-    pub x_max: FaceType,
-    #[serde(default)]
-    pub y_min: FaceType,
-    #[serde(default)]
-    pub y_max: FaceType,
-    #[serde(default)]
-    pub z_min: FaceType,
-    #[serde(default)]
-    pub z_max: FaceType,
-}
-
-impl BoundarySection {
-    /// The type of a face.
-    pub fn of(&self, face: Face) -> FaceType {
-        match face {
-            Face::XMin => self.x_min,
-            Face::XMax => self.x_max,
-            Face::YMin => self.y_min,
-            Face::YMax => self.y_max,
-            Face::ZMin => self.z_min,
-            Face::ZMax => self.z_max,
-        }
-    }
-
-    /// Whether any face has type `t`.
-    pub fn any(&self, t: FaceType) -> bool {
-        Face::ALL.iter().any(|&f| self.of(f) == t)
-    }
-}
 
 /// Which formulation discretises the very weak form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
