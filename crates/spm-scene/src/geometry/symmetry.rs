@@ -19,6 +19,7 @@ use super::axis_box::{AxisBox, Face};
 use super::boundary::{BoundarySection, FaceType};
 use super::lattice::{Facet, Particles};
 use crate::error::SceneError;
+use spm_core::Vec3;
 
 /// A mirror plane of the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,9 +76,50 @@ pub fn planes(domain: &AxisBox, faces: &BoundarySection) -> Result<Vec<Plane>, S
 /// Unfolds `p` across the scene's symmetry planes for a kernel of support radius `radius`.
 pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unfolded, SceneError> {
     let planes = planes(&p.domain, faces)?;
+    let (domain, unfolded_faces) = unfolded_box(p, faces, &planes, radius)?;
+    let mut images = Images::real(p, &planes);
+    for subset in 1u32..(1 << planes.len()) {
+        let chosen: Vec<&Plane> = (0..planes.len())
+            .filter(|i| subset & (1 << i) != 0)
+            .map(|i| &planes[i])
+            .collect();
+        // Both planes of one axis: a translate by twice the width, out of reach.
+        if (0..3).any(|k| chosen.iter().filter(|pl| pl.face.axis() == k).count() > 1) {
+            continue;
+        }
+        images.mirror(p, &chosen, radius);
+    }
+    let (boundary_index, boundary, facets) = boundary_lists(images.facets);
+    let n_real = p.len();
+    Ok(Unfolded {
+        particles: Particles {
+            domain,
+            dims: p.dims,
+            spacing: p.spacing,
+            positions: images.positions,
+            boundary_index,
+            boundary,
+            facets,
+        },
+        source: images.source,
+        sign: images.sign,
+        faces: unfolded_faces,
+        n_real,
+        planes,
+    })
+}
+
+/// The unfolded box and its face types: the box of `p` reflected across each mirror plane,
+/// refused where the kernel support `radius` is wider than the box across the plane.
+fn unfolded_box(
+    p: &Particles,
+    faces: &BoundarySection,
+    planes: &[Plane],
+    radius: f64,
+) -> Result<(AxisBox, BoundarySection), SceneError> {
     let mut domain = p.domain;
     let mut unfolded_faces = *faces;
-    for pl in &planes {
+    for pl in planes {
         let k = pl.face.axis();
         let width = p.domain.max[k] - p.domain.min[k];
         if radius > width {
@@ -106,81 +148,105 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
         }
         set_face(&mut unfolded_faces, pl.face, t);
     }
-    let on_plane = |a: usize, pl: &Plane| {
-        let k = pl.face.axis();
-        let i = p.lattice_index(a)[k];
-        if pl.face.is_max() {
-            i == p.dims[k] - 1
-        } else {
-            i == 0
-        }
-    };
-    let is_mirror = |f: Face| planes.iter().any(|pl| pl.face == f);
+    Ok((domain, unfolded_faces))
+}
 
-    let mut positions = p.positions.clone();
-    let mut source: Vec<u32> = (0..p.len() as u32).collect();
-    let mut sign = vec![[1.0; 3]; p.len()];
-    // Facets of each unfolded particle (empty: interior).
-    let mut facets: Vec<Vec<Facet>> = (0..p.len())
-        .map(|a| {
-            p.facets_of(a)
-                .iter()
-                .filter(|f| !is_mirror(f.face))
-                .copied()
-                .collect()
-        })
-        .collect();
-    for subset in 1u32..(1 << planes.len()) {
-        let chosen: Vec<&Plane> = (0..planes.len())
-            .filter(|i| subset & (1 << i) != 0)
-            .map(|i| &planes[i])
-            .collect();
-        // Both planes of one axis: a translate by twice the width, out of reach.
-        if (0..3).any(|k| chosen.iter().filter(|pl| pl.face.axis() == k).count() > 1) {
-            continue;
+/// The unfolded particles while they are made: the real ones first, then the images.
+struct Images {
+    positions: Vec<Vec3>,
+    source: Vec<u32>,
+    sign: Vec<[f64; 3]>,
+    /// Facets of each unfolded particle (empty: interior).
+    facets: Vec<Vec<Facet>>,
+}
+
+impl Images {
+    /// The real particles, without their facets on mirror planes (interior points of the
+    /// unfolded scene).
+    fn real(p: &Particles, planes: &[Plane]) -> Self {
+        let is_mirror = |f: Face| planes.iter().any(|pl| pl.face == f);
+        Images {
+            positions: p.positions.clone(),
+            source: (0..p.len() as u32).collect(),
+            sign: vec![[1.0; 3]; p.len()],
+            facets: (0..p.len())
+                .map(|a| {
+                    p.facets_of(a)
+                        .iter()
+                        .filter(|f| !is_mirror(f.face))
+                        .copied()
+                        .collect()
+                })
+                .collect(),
         }
+    }
+
+    /// Adds the image across all the planes `chosen` (at most one per axis) of each real
+    /// particle that lies within `radius` of every one of them and on none.
+    fn mirror(&mut self, p: &Particles, chosen: &[&Plane], radius: f64) {
         for a in 0..p.len() {
             let x = p.positions[a];
             let near = chosen.iter().all(|pl| {
                 let d = (x[pl.face.axis()] - pl.coordinate).abs();
-                !on_plane(a, pl) && d < radius
+                !on_plane(p, a, pl) && d < radius
             });
             if !near {
                 continue;
             }
             let mut y = x;
             let mut s = [1.0; 3];
-            for pl in &chosen {
+            for pl in chosen {
                 let k = pl.face.axis();
                 y[k] = 2.0 * pl.coordinate - x[k];
                 for i in 0..3 {
                     s[i] *= pl.sign[i];
                 }
             }
-            let mirrored = facets[a]
-                .iter()
-                .map(|f| {
-                    let k = f.face.axis();
-                    let face = if chosen.iter().any(|pl| pl.face.axis() == k) {
-                        Face::of(k, !f.face.is_max())
-                    } else {
-                        f.face
-                    };
-                    Facet {
-                        face,
-                        normal: face.normal(),
-                        share: f.share,
-                    }
-                })
-                .collect();
-            positions.push(y);
-            source.push(a as u32);
-            sign.push(s);
-            facets.push(mirrored);
+            let mirrored = mirrored_facets(&self.facets[a], chosen);
+            self.positions.push(y);
+            self.source.push(a as u32);
+            self.sign.push(s);
+            self.facets.push(mirrored);
         }
     }
-    // Equal shares over the remaining facets; boundary lists.
-    let mut boundary_index = Vec::with_capacity(positions.len());
+}
+
+/// Whether lattice particle `a` lies on the plane `pl`.
+fn on_plane(p: &Particles, a: usize, pl: &Plane) -> bool {
+    let k = pl.face.axis();
+    let i = p.lattice_index(a)[k];
+    if pl.face.is_max() {
+        i == p.dims[k] - 1
+    } else {
+        i == 0
+    }
+}
+
+/// The facets of an image across the planes `chosen`: those on a face normal to a reflected
+/// axis move to the opposite face.
+fn mirrored_facets(facets: &[Facet], chosen: &[&Plane]) -> Vec<Facet> {
+    facets
+        .iter()
+        .map(|f| {
+            let k = f.face.axis();
+            let face = if chosen.iter().any(|pl| pl.face.axis() == k) {
+                Face::of(k, !f.face.is_max())
+            } else {
+                f.face
+            };
+            Facet {
+                face,
+                normal: face.normal(),
+                share: f.share,
+            }
+        })
+        .collect()
+}
+
+/// The boundary lists of the unfolded particles (`boundary_index`, `boundary`, `facets` of
+/// [`Particles`]), equal shares over each particle's remaining facets.
+fn boundary_lists(facets: Vec<Vec<Facet>>) -> (Vec<Option<u32>>, Vec<usize>, Vec<Vec<Facet>>) {
+    let mut boundary_index = Vec::with_capacity(facets.len());
     let mut boundary = Vec::new();
     let mut boundary_facets = Vec::new();
     for (a, mut f) in facets.into_iter().enumerate() {
@@ -194,23 +260,7 @@ pub fn unfold(p: &Particles, faces: &BoundarySection, radius: f64) -> Result<Unf
         boundary.push(a);
         boundary_facets.push(f);
     }
-    let n_real = p.len();
-    Ok(Unfolded {
-        particles: Particles {
-            domain,
-            dims: p.dims,
-            spacing: p.spacing,
-            positions,
-            boundary_index,
-            boundary,
-            facets: boundary_facets,
-        },
-        source,
-        sign,
-        faces: unfolded_faces,
-        n_real,
-        planes,
-    })
+    (boundary_index, boundary, boundary_facets)
 }
 
 fn set_face(b: &mut BoundarySection, f: Face, t: FaceType) {
