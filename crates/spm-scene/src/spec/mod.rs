@@ -7,6 +7,7 @@
 mod case;
 
 pub use crate::geometry::{BoundarySection, FaceType};
+use crate::keys::{Repaired, Unrepairable};
 use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
 pub use case::*;
 use serde::{Deserialize, Serialize};
@@ -771,8 +772,9 @@ impl SceneSpec {
                     }
                     problems.push(failure.problem.clone());
                     match crate::keys::repair(&mut table, &failure) {
-                        Ok(list) => shifted.extend(list),
-                        Err(()) => break,
+                        Ok(Repaired::InPlace) => {}
+                        Ok(Repaired::EntryRemoved(list)) => shifted.push(list),
+                        Err(Unrepairable) => break,
                     }
                 }
             }
@@ -1073,7 +1075,7 @@ impl SceneSpec {
 /// and `time.safety` of `generalized_alpha` (0 and [`case::GENERALIZED_ALPHA_SAFETY`]),
 /// so that
 /// switching the variant alone switches to that formulation's documented setup. An unknown variant is left for deserialisation to report.
-fn fill_variant_defaults(table: &mut toml::Table) {
+pub(crate) fn fill_variant_defaults(table: &mut toml::Table) {
     let variant = match table
         .get("formulation")
         .and_then(|f| f.get("variant"))
