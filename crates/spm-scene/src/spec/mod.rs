@@ -229,6 +229,20 @@ impl MaterialSection {
     /// The material, from whichever pair of constants is given (exactly one pair).
     pub fn material(&self) -> Result<Material, SceneError> {
         let rho = self.rho;
+        let (which, x, y) = self.given_pair()?;
+        let (lambda, mu) = match which {
+            0 => (x, y),
+            1 => lame_of_engineering(x, y)?,
+            _ => lame_of_wave_speeds(x, y, rho)?,
+        };
+        let m = Material::new(lambda, mu, rho)?;
+        moduli_in_range(&m, which, [x, y, rho])?;
+        Ok(m)
+    }
+
+    /// The one pair of constants given, with both its members: its index in the order
+    /// (lambda, mu), (young, poisson), (c_p, c_s) and its two values.
+    fn given_pair(&self) -> Result<(usize, f64, f64), SceneError> {
         let pairs = [
             (self.lambda, self.mu),
             (self.young, self.poisson),
@@ -269,95 +283,103 @@ impl MaterialSection {
                 PAIRS,
             ));
         };
-        let finite = |key: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                Err(SceneError::invalid(
-                    format!("material.{key}"),
-                    v,
-                    "a finite number",
-                ))
-            }
-        };
-        let (lambda, mu) = match which {
-            0 => (x, y),
-            1 => {
-                finite("young", x)?;
-                finite("poisson", y)?;
-                if x <= 0.0 {
-                    return Err(SceneError::invalid("material.young", x, "a number > 0"));
-                }
-                if !(y > -1.0 && y < 0.5) {
-                    return Err(SceneError::invalid(
-                        "material.poisson",
-                        y,
-                        "a number in (-1, 0.5) (positive shear and bulk moduli)",
-                    ));
-                }
-                (x * y / ((1.0 + y) * (1.0 - 2.0 * y)), x / (2.0 * (1.0 + y)))
-            }
-            _ => {
-                finite("c_p", x)?;
-                finite("c_s", y)?;
-                if y <= 0.0 {
-                    return Err(SceneError::invalid("material.c_s", y, "a number > 0"));
-                }
-                let bound = 2.0 / 3.0f64.sqrt() * y;
-                if x <= bound {
-                    return Err(SceneError::invalid(
-                        "material.c_p",
-                        x,
-                        format!(
-                            "a number > 2 c_s/sqrt(3) = {} (a positive bulk modulus)",
-                            Num(bound)
-                        ),
-                    ));
-                }
-                (rho * (x * x - 2.0 * y * y), rho * y * y)
-            }
-        };
-        let m = Material::new(lambda, mu, rho)?;
-        // The key a user changes to bring each modulus into range: the given constant it
-        // grows with (the first of the pair when both do).
-        let keys = [
-            ("lambda", "mu", "rho"),
-            ("young", "young", "rho"),
-            ("c_p", "c_s", "rho"),
-        ][which];
-        let given = |k: &str| match k {
-            "lambda" => x,
-            "young" | "c_p" if which > 0 => x,
-            "rho" => rho,
-            _ => y,
-        };
-        let [lo, hi] = MATERIAL_RANGE;
-        for (key, what, v) in [
-            (keys.1, "shear modulus mu", m.mu),
-            (
-                keys.0,
-                "P-wave modulus lambda + 2 mu",
-                m.lambda + 2.0 * m.mu,
-            ),
-            (keys.2, "density rho", m.rho),
-        ] {
-            if !(lo..=hi).contains(&v) {
-                return Err(SceneError::invalid(
-                    format!("material.{key}"),
-                    given(key),
-                    format!(
-                        "a value that makes the {what} (here {}) lie in [{}, {}] (the \
-                         operators are computed in the scene's units, and beyond this range f64 \
-                         cannot hold the squares of the moduli; change the units)",
-                        Num(v),
-                        Num(lo),
-                        Num(hi)
-                    ),
-                ));
-            }
-        }
-        Ok(m)
+        Ok((which, x, y))
     }
+}
+
+/// `material.KEY` = `v` when it is finite.
+fn finite(key: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(SceneError::invalid(
+            format!("material.{key}"),
+            v,
+            "a finite number",
+        ))
+    }
+}
+
+/// λ and μ of Young's modulus `x` and Poisson's ratio `y`.
+fn lame_of_engineering(x: f64, y: f64) -> Result<(f64, f64), SceneError> {
+    finite("young", x)?;
+    finite("poisson", y)?;
+    if x <= 0.0 {
+        return Err(SceneError::invalid("material.young", x, "a number > 0"));
+    }
+    if !(y > -1.0 && y < 0.5) {
+        return Err(SceneError::invalid(
+            "material.poisson",
+            y,
+            "a number in (-1, 0.5) (positive shear and bulk moduli)",
+        ));
+    }
+    Ok((x * y / ((1.0 + y) * (1.0 - 2.0 * y)), x / (2.0 * (1.0 + y))))
+}
+
+/// λ and μ of the wave speeds `x` = c_p and `y` = c_s at density `rho`.
+fn lame_of_wave_speeds(x: f64, y: f64, rho: f64) -> Result<(f64, f64), SceneError> {
+    finite("c_p", x)?;
+    finite("c_s", y)?;
+    if y <= 0.0 {
+        return Err(SceneError::invalid("material.c_s", y, "a number > 0"));
+    }
+    let bound = 2.0 / 3.0f64.sqrt() * y;
+    if x <= bound {
+        return Err(SceneError::invalid(
+            "material.c_p",
+            x,
+            format!(
+                "a number > 2 c_s/sqrt(3) = {} (a positive bulk modulus)",
+                Num(bound)
+            ),
+        ));
+    }
+    Ok((rho * (x * x - 2.0 * y * y), rho * y * y))
+}
+
+/// The shear modulus, the P-wave modulus and the density of `m` in [`MATERIAL_RANGE`], each
+/// refused at the key a user changes to bring it into range: the given constant it grows
+/// with (the first of the pair when both do). `which` is the pair given (as in
+/// `given_pair`), `[x, y, rho]` its two values and the density.
+fn moduli_in_range(m: &Material, which: usize, [x, y, rho]: [f64; 3]) -> Result<(), SceneError> {
+    let keys = [
+        ("lambda", "mu", "rho"),
+        ("young", "young", "rho"),
+        ("c_p", "c_s", "rho"),
+    ][which];
+    let given = |k: &str| match k {
+        "lambda" => x,
+        "young" | "c_p" if which > 0 => x,
+        "rho" => rho,
+        _ => y,
+    };
+    let [lo, hi] = MATERIAL_RANGE;
+    for (key, what, v) in [
+        (keys.1, "shear modulus mu", m.mu),
+        (
+            keys.0,
+            "P-wave modulus lambda + 2 mu",
+            m.lambda + 2.0 * m.mu,
+        ),
+        (keys.2, "density rho", m.rho),
+    ] {
+        if !(lo..=hi).contains(&v) {
+            return Err(SceneError::invalid(
+                format!("material.{key}"),
+                given(key),
+                format!(
+                    "a value that makes the {what} (here {}) lie in [{}, {}] (the \
+                     operators are computed in the scene's units, and beyond this range f64 \
+                     cannot hold the squares of the moduli; change the units)",
+                    Num(v),
+                    Num(lo),
+                    Num(hi)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The shear modulus μ, the P-wave modulus λ + 2μ and the density ρ a scene may have, in its
