@@ -17,6 +17,7 @@
 mod error;
 mod geometry;
 mod keys;
+mod parse;
 pub mod spec;
 
 pub use error::SceneError;
