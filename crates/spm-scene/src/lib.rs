@@ -19,6 +19,7 @@ mod geometry;
 mod keys;
 mod parse;
 pub mod spec;
+mod validate;
 
 pub use error::SceneError;
 pub use geometry::{surface, symmetry};

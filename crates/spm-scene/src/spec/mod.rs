@@ -7,7 +7,7 @@
 mod case;
 
 pub use crate::geometry::{BoundarySection, FaceType};
-use crate::{AxisBox, Face, LatticeSpec, Particles, SceneError};
+use crate::{AxisBox, LatticeSpec, Particles, SceneError};
 pub use case::*;
 use serde::{Deserialize, Serialize};
 use spm_core::{Material, Num, Vec3};
@@ -426,6 +426,13 @@ impl Variant {
         }
     }
 
+    /// The variant of a scene-file word (`None` for a word that names none).
+    pub(crate) fn from_name(word: &str) -> Option<Variant> {
+        [Variant::Paper, Variant::Difference, Variant::Galerkin]
+            .into_iter()
+            .find(|v| v.name() == word)
+    }
+
     /// The default of `filter.alpha`: the paper's 0.1 for the paper's operator (its
     /// growing modes need damping, docs/spectra), none for `galerkin` (stable without).
     pub fn default_filter_alpha(self) -> f64 {
@@ -476,6 +483,55 @@ impl Variant {
         match self {
             Variant::Paper | Variant::Difference => DeconvolutionMethod::Eq38,
             Variant::Galerkin => DeconvolutionMethod::Interpolate,
+        }
+    }
+
+    /// Whether the operator needs a neighbour within the support 2h along the finest lattice
+    /// axis (else L couples no particle and nothing propagates): the paper's and the
+    /// difference operators. galerkin's moment matrices are checked at every quadrature point
+    /// by its assembly instead (which `spm check` runs), a bound no lattice rule states.
+    pub fn needs_neighbour_in_support(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => true,
+            Variant::Galerkin => false,
+        }
+    }
+
+    /// Whether `formulation.volume_factor`, `shepard`, `traction` and `deconvolution_kernel`
+    /// mean anything: options of the paper's operator (`paper`, `difference`); `galerkin`
+    /// integrates volumes, areas and tractions by its own cells.
+    pub fn reads_paper_options(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => true,
+            Variant::Galerkin => false,
+        }
+    }
+
+    /// Whether `formulation.basis`, `subcells` and `reciprocal_mass` mean anything: options
+    /// of `galerkin`.
+    pub fn reads_galerkin_options(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => false,
+            Variant::Galerkin => true,
+        }
+    }
+
+    /// Whether the particle values are coefficients of shape functions ψ_I (`galerkin`), so
+    /// that a receiver's field is Σ ψ_I u_I (`deconvolution.method = "interpolate"`), not a
+    /// de-convolution of a smoothed field (eq. 38, Van Cittert: the paper's operator).
+    pub fn has_shape_functions(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => false,
+            Variant::Galerkin => true,
+        }
+    }
+
+    /// Whether the formulation implements `fixed`, `symmetry` and `antisymmetry` faces
+    /// (`galerkin` does not yet: free and transmitting faces only).
+    pub fn supports_fixed_and_mirror_faces(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => true,
+            Variant::Galerkin => false,
         }
     }
 }
@@ -723,241 +779,6 @@ impl SceneSpec {
         Ok((dims, spacing, dx))
     }
 
-    /// Checks every value range that the types do not (the first problem found).
-    pub fn validate(&self) -> Result<(), SceneError> {
-        match self.problems().into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
-    }
-
-    /// Every group of value checks that fails, each with its first problem, in the order
-    /// [`SceneSpec::validate`] reports them: the geometry (box and lattice), the kernel,
-    /// the material, the filter and de-convolution, the formulation, the load cases.
-    pub fn problems(&self) -> Vec<SceneError> {
-        let groups: [&dyn Fn() -> Result<(), SceneError>; 5] = [
-            &|| {
-                Particles::lattice_dims(&self.domain()?, self.lattice_spec()?, self.lattice.jitter)
-                    .map(|_| ())
-            },
-            &|| {
-                let h = self.kernel.h_over_dx;
-                if !(h.is_finite() && h > 0.0) {
-                    return Err(SceneError::invalid(
-                        "kernel.h_over_dx",
-                        h,
-                        "a finite number > 0",
-                    ));
-                }
-                // (A lattice out of range is its own group's problem.)
-                if let Ok((_, _, dx)) = self.lattice_geometry() {
-                    let [lo, hi] = crate::LENGTH_RANGE;
-                    if !(lo..=hi).contains(&(h * dx)) {
-                        return Err(SceneError::invalid(
-                            "kernel.h_over_dx",
-                            h,
-                            format!(
-                                "a number that makes the smoothing length h = kernel.h_over_dx \
-                                 dx (here {}) lie in [{}, {}] (the operators are computed in the \
-                                 scene's units, and beyond this range f64 cannot hold the \
-                                 kernel's derivatives, which divide by h^5)",
-                                Num(h * dx),
-                                Num(lo),
-                                Num(hi)
-                            ),
-                        ));
-                    }
-                }
-                self.validate_support()
-            },
-            &|| self.material().map(|_| ()),
-            &|| self.validate_smoothing(),
-            &|| self.validate_formulation(),
-        ];
-        let mut v: Vec<SceneError> = groups.iter().filter_map(|g| g().err()).collect();
-        // The cases need a valid box and lattice.
-        if groups[0]().is_ok() {
-            // Each load, body force, displacement and receiver of each case on its own.
-            v.extend(self.case_problems());
-        }
-        // A problem the cases meet again (the material, which the reference reads) is
-        // listed once, where it was found first.
-        let mut once: Vec<SceneError> = Vec::with_capacity(v.len());
-        for e in v {
-            if !once.contains(&e) {
-                once.push(e);
-            }
-        }
-        once
-    }
-
-    /// The smallest support 2h the regular lattice allows (jitter aside): the paper's and the
-    /// difference operators need a neighbour along the finest axis (2h > min spacing, else L
-    /// couples no particle and nothing propagates; a far smaller h also makes the boundary
-    /// quadrature, which resolves h, unaffordable). galerkin's moment matrices are checked by
-    /// its assembly, point by point.
-    fn validate_support(&self) -> Result<(), SceneError> {
-        let Ok((_, s, dx)) = self.lattice_geometry() else {
-            return Ok(()); // the geometry group reports it
-        };
-        let h = self.kernel.h_over_dx;
-        let (needed, why) = match (self.formulation.variant, self.formulation.basis) {
-            // Its moment matrices are checked at every quadrature point by the assembly
-            // (which `spm check` runs): the bound depends on the quadrature.
-            (Variant::Galerkin, _) => return Ok(()),
-            _ => (
-                s.iter().cloned().fold(f64::INFINITY, f64::min),
-                "the operator needs a neighbour in the support 2h (else L couples no \
-                 particle), and the nearest lattice neighbours are",
-            ),
-        };
-        if 2.0 * h * dx > needed {
-            return Ok(());
-        }
-        Err(SceneError::invalid(
-            "kernel.h_over_dx",
-            h,
-            format!(
-                "a number > {:.4} on this lattice: {why} {:.4}·dx away",
-                0.5 * needed / dx,
-                needed / dx
-            ),
-        ))
-    }
-
-    /// `[filter]` and `[deconvolution]`.
-    fn validate_smoothing(&self) -> Result<(), SceneError> {
-        let a = self.filter.alpha;
-        if !(a.is_finite() && (0.0..=1.0).contains(&a)) {
-            return Err(SceneError::invalid("filter.alpha", a, "a number in [0, 1]"));
-        }
-        let d = &self.deconvolution;
-        if !(1..=16).contains(&d.iterations) {
-            return Err(SceneError::invalid(
-                "deconvolution.iterations",
-                d.iterations,
-                "an integer in [1, 16] (sweeps of eq38 or van_cittert)",
-            ));
-        }
-        if d.iterations != 1
-            && !matches!(
-                d.method,
-                DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
-            )
-        {
-            return Err(SceneError::invalid(
-                "deconvolution.iterations",
-                d.iterations,
-                format!(
-                    "1 or no value: deconvolution.method = \"{}\" does not iterate (only \
-                     eq38 and van_cittert do)",
-                    d.method.name()
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// The options that only one formulation reads, refused where they would do nothing.
-    fn validate_formulation(&self) -> Result<(), SceneError> {
-        let f = &self.formulation;
-        let method = self.deconvolution.method;
-        if f.variant == Variant::Galerkin {
-            let paper_only: [(&str, bool, &str); 4] = [
-                (
-                    "volume_factor",
-                    f.volume_factor != VolumeFactor::default(),
-                    "boundary",
-                ),
-                ("shepard", f.shepard != Shepard::default(), "boundary"),
-                ("traction", f.traction != Traction::default(), "lumped"),
-                (
-                    "deconvolution_kernel",
-                    f.deconvolution_kernel != DeconvolutionKernel::default(),
-                    "shepard",
-                ),
-            ];
-            for (key, set, default) in paper_only {
-                if set {
-                    return Err(SceneError::invalid(
-                        format!("formulation.{key}"),
-                        "a non-default value",
-                        format!(
-                            "the default ({default}) or no value: it is an option of the paper's \
-                             operator (variant = paper or difference); galerkin integrates \
-                             volumes, areas and tractions by its own cells (docs/galerkin.md)"
-                        ),
-                    ));
-                }
-            }
-            if matches!(
-                method,
-                DeconvolutionMethod::Eq38 | DeconvolutionMethod::VanCittert
-            ) {
-                return Err(SceneError::invalid(
-                    "deconvolution.method",
-                    method.name(),
-                    "interpolate or none: eq. (38) and Van Cittert de-convolve the paper's \
-                     smoothed field; galerkin's receivers are its field Σ ψ_I u_I (interpolate)",
-                ));
-            }
-            for face in Face::ALL {
-                let t = self.boundary.of(face);
-                if matches!(
-                    t,
-                    FaceType::Fixed | FaceType::Symmetry | FaceType::Antisymmetry
-                ) {
-                    return Err(SceneError::invalid(
-                        format!("boundary.{}", face.name()),
-                        format!("{t:?}").to_lowercase(),
-                        "free or transmitting: variant = galerkin does not implement fixed or \
-                         mirror faces yet (use variant = paper)",
-                    ));
-                }
-            }
-            if !(2..=8).contains(&f.subcells) {
-                return Err(SceneError::invalid(
-                    "formulation.subcells",
-                    f.subcells,
-                    "an integer in [2, 8] (sub-cells per cell and axis; 1 leaves the \
-                     checkerboard mode without energy)",
-                ));
-            }
-            let g = f.reciprocal_mass;
-            if !(g.is_finite() && (0.0..=0.5).contains(&g)) {
-                return Err(SceneError::invalid(
-                    "formulation.reciprocal_mass",
-                    g,
-                    "a number in [0, 0.5] (γ of the reciprocal mass; 0 is the lumped mass, \
-                     0.13 the default)",
-                ));
-            }
-        } else if f.basis != Basis::default()
-            || f.subcells != DEFAULT_SUBCELLS
-            || f.reciprocal_mass != 0.0
-        {
-            return Err(SceneError::invalid(
-                if f.basis != Basis::default() {
-                    "formulation.basis"
-                } else if f.subcells != DEFAULT_SUBCELLS {
-                    "formulation.subcells"
-                } else {
-                    "formulation.reciprocal_mass"
-                },
-                "a non-default value",
-                "no value: basis, subcells and reciprocal_mass are options of variant = galerkin",
-            ));
-        } else if method == DeconvolutionMethod::Interpolate {
-            return Err(SceneError::invalid(
-                "deconvolution.method",
-                "interpolate",
-                "none or eq38: interpolate evaluates galerkin's shape functions \
-                 (formulation.variant = galerkin)",
-            ));
-        }
-        Ok(())
-    }
-
     /// The box.
     pub fn domain(&self) -> Result<AxisBox, SceneError> {
         AxisBox::new(Vec3::from(self.domain.min), Vec3::from(self.domain.max))
@@ -1018,10 +839,10 @@ pub(crate) fn fill_variant_defaults(table: &mut toml::Table) {
         .and_then(|v| v.as_str())
     {
         None => Variant::default(),
-        Some("paper") => Variant::Paper,
-        Some("difference") => Variant::Difference,
-        Some("galerkin") => Variant::Galerkin,
-        Some(_) => return,
+        Some(word) => match Variant::from_name(word) {
+            Some(v) => v,
+            None => return,
+        },
     };
     let section = |table: &mut toml::Table, name: &str| -> Option<toml::Table> {
         match table.get(name) {
@@ -1040,7 +861,7 @@ pub(crate) fn fill_variant_defaults(table: &mut toml::Table) {
             .or_insert(toml::Value::Float(variant.default_filter_alpha()));
         table.insert("filter".into(), toml::Value::Table(f));
     }
-    if variant == Variant::Galerkin {
+    if variant.reads_galerkin_options() {
         if let Some(mut f) = section(table, "formulation") {
             f.entry("reciprocal_mass")
                 .or_insert(toml::Value::Float(variant.default_reciprocal_mass()));
