@@ -1,0 +1,209 @@
+//! The scene file's types: TOML, every key documented, unknown keys rejected.
+//!
+//! One file per part of a scene: [`SceneSpec`] and `[domain]` here; `[lattice]` and
+//! `[kernel]` in `lattice.rs`; `[material]` in `material.rs`; `[formulation]`, `[filter]`,
+//! `[deconvolution]` and every per-variant default in `formulation.rs`; `[operators]` in
+//! `operators.rs`; the load case (loads, body forces, displacements, receivers,
+//! `[[cases]]`) in `case.rs`; `[time]` in `time.rs`; `[output]` in `output.rs`;
+//! `[reference]` in `reference.rs`. `[boundary]` ([`BoundarySection`], [`FaceType`]) is the
+//! geometry's (`crate::geometry`), re-exported here.
+//!
+//! Errors name the dotted key path (`lattice.n`, `kernel.h_over_dx`) and what was expected.
+//! [`SceneSpec::parse_with_overrides`] applies `KEY=VALUE` overrides (the CLI's `--set`) to
+//! any key by its dotted path before validation.
+
+mod case;
+mod formulation;
+mod lattice;
+mod material;
+mod operators;
+mod output;
+mod reference;
+mod time;
+
+pub use crate::geometry::{BoundarySection, FaceType};
+pub use case::*;
+pub use formulation::*;
+pub use lattice::*;
+pub use material::*;
+pub use operators::*;
+pub use output::*;
+pub use reference::*;
+pub use time::*;
+
+pub(crate) use formulation::fill_variant_defaults;
+
+use crate::error::SceneError;
+use crate::geometry::{AxisBox, LatticeSpec, Particles};
+use serde::{Deserialize, Serialize};
+use spm_core::{Material, Vec3};
+
+/// The embedded default scene: the paper's Section 7 test.
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../scenes/paper_lamb.toml");
+
+/// A whole scene file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    pub domain: DomainSpec,
+    pub lattice: LatticeSection,
+    pub kernel: KernelSection,
+    pub material: MaterialSection,
+    #[serde(default)]
+    pub boundary: BoundarySection,
+    #[serde(default)]
+    pub formulation: Formulation,
+    #[serde(default)]
+    pub filter: FilterSection,
+    #[serde(default)]
+    pub deconvolution: DeconvolutionSection,
+    #[serde(default)]
+    pub operators: OperatorsSection,
+    /// Tractions on face rectangles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<LoadSpec>,
+    /// Body forces per unit volume.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub body_forces: Vec<BodyForceSpec>,
+    /// Prescribed displacements of `fixed` faces (zero where none is given).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub displacements: Vec<DisplacementSpec>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub receivers: Vec<ReceiverSpec>,
+    /// Several load cases on this geometry, stepped together (each with its own loads,
+    /// body forces, displacements and receivers); when given, those top-level lists must be
+    /// empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<CaseSpec>,
+    #[serde(default)]
+    pub time: TimeSection,
+    #[serde(default)]
+    pub output: OutputSection,
+    #[serde(default)]
+    pub reference: ReferenceSection,
+}
+
+/// `[domain]`: the box `[min, max]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl SceneSpec {
+    /// The lattice's points per axis, spacing per axis and largest spacing dx, from the box
+    /// and `[lattice]` alone (nothing allocated).
+    pub fn lattice_geometry(&self) -> Result<([usize; 3], [f64; 3], f64), SceneError> {
+        let domain = self.domain()?;
+        let dims = Particles::lattice_dims(&domain, self.lattice_spec()?, self.lattice.jitter)?;
+        let size = domain.size();
+        let spacing: [f64; 3] = std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64);
+        let dx = spacing.iter().cloned().fold(0.0, f64::max);
+        Ok((dims, spacing, dx))
+    }
+
+    /// The box.
+    pub fn domain(&self) -> Result<AxisBox, SceneError> {
+        AxisBox::new(Vec3::from(self.domain.min), Vec3::from(self.domain.max))
+    }
+
+    /// The lattice description.
+    pub fn lattice_spec(&self) -> Result<LatticeSpec, SceneError> {
+        match (&self.lattice.n, self.lattice.spacing) {
+            (Some(PointsPerSide::Same(n)), None) => Ok(LatticeSpec::PointsPerSide([*n; 3])),
+            (Some(PointsPerSide::PerAxis(n)), None) => Ok(LatticeSpec::PointsPerSide(*n)),
+            (None, Some(dx)) => Ok(LatticeSpec::Spacing(dx)),
+            (Some(_), Some(_)) => Err(SceneError::invalid(
+                "lattice",
+                "n and spacing",
+                "exactly one of lattice.n or lattice.spacing",
+            )),
+            (None, None) => Err(SceneError::invalid(
+                "lattice",
+                "neither n nor spacing",
+                "exactly one of lattice.n or lattice.spacing",
+            )),
+        }
+    }
+
+    /// The material.
+    pub fn material(&self) -> Result<Material, SceneError> {
+        self.material.material()
+    }
+
+    /// The particles of the scene.
+    pub fn particles(&self) -> Result<Particles, SceneError> {
+        Particles::lattice(
+            self.domain()?,
+            self.lattice_spec()?,
+            self.lattice.jitter,
+            self.lattice.seed,
+        )
+    }
+
+    /// Smoothing length h = h_over_dx · dx of the scene's lattice.
+    pub fn smoothing_length(&self, particles: &Particles) -> f64 {
+        self.kernel.h_over_dx * particles.dx()
+    }
+
+    /// The load cases: the scene itself when it has no `[[cases]]` (name `""`), else one
+    /// scene per case with that case's loads, body forces, displacements and receivers.
+    pub fn load_cases(&self) -> Vec<(String, SceneSpec)> {
+        if self.cases.is_empty() {
+            return vec![(String::new(), self.clone())];
+        }
+        self.cases
+            .iter()
+            .map(|c| {
+                let mut s = self.clone();
+                s.cases.clear();
+                s.loads = c.loads.clone();
+                s.body_forces = c.body_forces.clone();
+                s.displacements = c.displacements.clone();
+                s.receivers = c.receivers.clone();
+                (c.name.clone(), s)
+            })
+            .collect()
+    }
+
+    /// The dominant frequency of the loads of every load case: the highest among their
+    /// triangles (1/(2 t₁)) and Rickers (the peak frequency); steps and tables have none.
+    pub fn dominant_frequency(&self) -> Option<f64> {
+        self.load_cases()
+            .iter()
+            .flat_map(|(_, c)| c.loads.clone())
+            .filter_map(|l| {
+                let LoadSpec::Traction { time, .. } = l;
+                match time {
+                    TimeFunctionSpec::Triangle { peak_time } => Some(0.5 / peak_time),
+                    TimeFunctionSpec::Ricker { frequency, .. } => Some(frequency),
+                    _ => None,
+                }
+            })
+            .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))))
+    }
+
+    /// How receivers are compared with the reference, the defaults of `[reference]` resolved
+    /// ([`ReferenceSection`]).
+    pub fn comparison(&self) -> Result<Comparison, SceneError> {
+        let r = &self.reference;
+        let (_, _, dx) = self.lattice_geometry()?;
+        let c_s = self.material()?.c_s();
+        let sample_interval = r.sample_interval.unwrap_or_else(|| {
+            self.dominant_frequency().map_or(
+                self.time.duration / ReferenceSection::SAMPLES_PER_RUN,
+                |f| 1.0 / (ReferenceSection::SAMPLES_PER_PERIOD * f),
+            )
+        });
+        let ppw = r
+            .lowpass_ppw
+            .unwrap_or(ReferenceSection::DEFAULT_LOWPASS_PPW);
+        Ok(Comparison {
+            sample_interval,
+            window_end: r.window_end.unwrap_or(6.0),
+            lowpass_hz: r.lowpass_hz.unwrap_or(c_s / (ppw * dx)),
+            lowpass_ppw: r.lowpass_hz.is_none().then_some(ppw),
+        })
+    }
+}
