@@ -13,8 +13,8 @@
 //!   either as such or per component (after folding symmetry planes);
 //! - [`Num`]: numbers in messages, shortest round trip (scientific beyond 1e16 or below
 //!   1e-5);
-//! - [`SplitMix64`]: a tiny seeded generator, so jittered lattices are reproducible
-//!   without pulling a random-number crate into the numerics.
+//! - [`SplitMix64`]: the seeded generator (`rand_xoshiro`'s) of jittered lattices, the
+//!   reference stream of `splitmix64.c`, so lattices and store keys are reproducible.
 
 pub mod blob;
 mod block_csr;
