@@ -35,9 +35,12 @@ pub mod weights;
 
 pub use kernel::{CubicSpline, Kernel};
 pub use operator_set::{
-    assemble_scene, available_memory, check_memory_limit, estimate_bytes, memory_estimate,
-    AssemblyError, AssemblyParams, Dirichlet, Discretization, MemoryEstimate, OperatorSet,
+    assemble_scene, check_memory_limit, estimate_bytes, memory_estimate, AssemblyError,
+    AssemblyParams, Dirichlet, Discretization, MemoryEstimate, OperatorSet,
 };
+/// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
+/// (now in spm-core, beside the other facts about the machine).
+pub use spm_core::memory::available_memory;
 pub use run_operators::{assemble_run, LocalContext, RunOperators};
 pub use weights::Weights;
 

@@ -2,6 +2,7 @@ use crate::kernel::{kernel_of, Kernel};
 use crate::{
     boundary_conditions as bc, deconvolution, filter, operators, symmetry as sym, Weights,
 };
+use spm_core::memory::available_memory;
 use spm_core::{BlockCsr, ComponentOperator, Material, Par, ScalarCsr};
 use spm_scene::spec::{BoundarySection, DeconvolutionMethod, FaceType, Formulation};
 use spm_scene::{Neighbors, Particles, SceneError, SceneSpec};
@@ -123,14 +124,6 @@ pub fn estimate_bytes(dims: [usize; 3], spacing: [f64; 3], radius: f64) -> (u64,
     let bytes =
         pairs * (4.0 + 3.0 * 76.0 + 2.0 * 12.0) + boundary_pairs * (76.0 + 12.0) + n * 200.0;
     (bytes as u64, ball)
-}
-
-/// Bytes the machine can give, from /proc/meminfo's `MemAvailable`.
-pub fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
 }
 
 /// What assembling a scene is expected to need, computed before anything is allocated.

@@ -14,7 +14,8 @@
 //! - [`Num`]: numbers in messages, shortest round trip (scientific beyond 1e16 or below
 //!   1e-5);
 //! - [`SplitMix64`]: the seeded generator (`rand_xoshiro`'s) of jittered lattices, the
-//!   reference stream of `splitmix64.c`, so lattices and store keys are reproducible.
+//!   reference stream of `splitmix64.c`, so lattices and store keys are reproducible;
+//! - [`memory`]: the machine's total and available memory.
 
 pub mod blob;
 mod block_csr;
@@ -22,6 +23,7 @@ mod component;
 mod diag_csr;
 mod kernels;
 mod material;
+pub mod memory;
 mod num_fmt;
 mod par;
 mod rng;
