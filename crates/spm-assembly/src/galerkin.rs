@@ -153,6 +153,35 @@ pub struct ShapeFunctions<'a> {
     degree: usize,
 }
 
+/// Why the shape functions cannot be evaluated at a point: its moment matrix M(x) cannot be
+/// inverted safely (too few particles, or too flat a set, in the support for the basis).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "the moment matrix at ({:.6}, {:.6}, {:.6}) {trouble} ({particles} particles in the \
+     support, basis of degree {degree})",
+    .point[0], .point[1], .point[2]
+)]
+pub struct MomentError {
+    /// The point x.
+    pub point: [f64; 3],
+    pub trouble: MomentTrouble,
+    /// Particles whose support holds x.
+    pub particles: usize,
+    /// Degree of the reproduced polynomials.
+    pub degree: usize,
+}
+
+/// What is wrong with a moment matrix.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum MomentTrouble {
+    /// No Cholesky factor.
+    #[error("is singular")]
+    Singular,
+    /// The squared ratio of the factor's extreme pivots is 1e10 or more (or not finite).
+    #[error("is nearly singular (pivot ratio² {cond:.3e})")]
+    NearlySingular { cond: f64 },
+}
+
 /// Lattice coordinate bound of the particles' offsets from their lattice planes.
 const JITTER_BOUND: f64 = spm_scene::MAX_JITTER;
 
@@ -179,14 +208,18 @@ impl<'a> ShapeFunctions<'a> {
     /// ψ_I(x) for every particle I whose support covers x, increasing I, into `out`;
     /// `Err` with the moment matrix's trouble when too few particles (or too flat a set)
     /// cover x for the basis.
-    pub fn eval(&self, x: &Vec3, out: &mut Vec<(u32, f64)>) -> Result<(), String> {
+    pub fn eval(&self, x: &Vec3, out: &mut Vec<(u32, f64)>) -> Result<(), MomentError> {
         match self.degree {
             1 => self.eval_with::<4>(x, out),
             _ => self.eval_with::<10>(x, out),
         }
     }
 
-    fn eval_with<const D: usize>(&self, x: &Vec3, out: &mut Vec<(u32, f64)>) -> Result<(), String> {
+    fn eval_with<const D: usize>(
+        &self,
+        x: &Vec3,
+        out: &mut Vec<(u32, f64)>,
+    ) -> Result<(), MomentError> {
         out.clear();
         let p = self.p;
         let [nx, ny, _] = p.dims;
@@ -218,19 +251,14 @@ impl<'a> ShapeFunctions<'a> {
                 }
             }
         }
-        let trouble = |what: String| {
-            format!(
-                "the moment matrix at ({:.6}, {:.6}, {:.6}) {what} ({} particles in the \
-                 support, basis of degree {})",
-                x[0],
-                x[1],
-                x[2],
-                out.len(),
-                self.degree
-            )
+        let trouble = |trouble: MomentTrouble| MomentError {
+            point: [x[0], x[1], x[2]],
+            trouble,
+            particles: out.len(),
+            degree: self.degree,
         };
         let Some(chol) = m.cholesky() else {
-            return Err(trouble("is singular".into()));
+            return Err(trouble(MomentTrouble::Singular));
         };
         // Reject near-singular moments (the corrected kernel would amplify rounding): the
         // squared ratio of the Cholesky factor's extreme pivots bounds the condition number
@@ -243,9 +271,7 @@ impl<'a> ShapeFunctions<'a> {
         }
         let cond = (pmax / pmin).powi(2);
         if !(cond.is_finite() && cond < 1e10) {
-            return Err(trouble(format!(
-                "is nearly singular (pivot ratio² {cond:.3e})"
-            )));
+            return Err(trouble(MomentTrouble::NearlySingular { cond }));
         }
         let mut e0 = SVector::<f64, D>::zeros();
         e0[0] = 1.0;
@@ -290,7 +316,7 @@ struct SubcellGradients {
     volume: Vec<f64>,
 }
 
-fn shape_error(h_over_dx: f64, e: String) -> AssemblyError {
+fn shape_error(h_over_dx: f64, e: MomentError) -> AssemblyError {
     AssemblyError::Scene(spm_scene::SceneError::Invalid {
         key: "kernel.h_over_dx".into(),
         value: format!("{h_over_dx}"),
@@ -309,7 +335,7 @@ fn subcell_gradients(
 ) -> Result<SubcellGradients, AssemblyError> {
     let [mx, my, mz] = cells.dims.map(|n| cells.split * n);
     let e = &cells.sub_edges;
-    let one = |s: usize| -> Result<SubcellRow, String> {
+    let one = |s: usize| -> Result<SubcellRow, MomentError> {
         let idx = [s % mx, (s / mx) % my, s / (mx * my)];
         let lo = Vec3::from_fn(|k, _| e[k][idx[k]]);
         let hi = Vec3::from_fn(|k, _| e[k][idx[k] + 1]);

@@ -41,7 +41,7 @@ pub use operator_set::{
 /// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
 /// (now in spm-core, beside the other facts about the machine).
 pub use spm_core::memory::available_memory;
-pub use run_operators::{assemble_run, LocalContext, RunOperators};
+pub use run_operators::{assemble_run, LocalContext, MismatchError, RunOperators};
 pub use weights::Weights;
 
 pub use spm_core::{BlockCsr, ScalarCsr};

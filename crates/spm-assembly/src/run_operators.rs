@@ -90,8 +90,8 @@ impl RunOperators {
 
     /// Checks the sizes of a loaded entry against the scene's particle count, so stale or
     /// corrupt data never reaches the stepping.
-    pub fn check(&self, n: usize) -> Result<(), String> {
-        let bad = |what: &str| Err(format!("{what} does not fit {n} particles"));
+    pub fn verify(&self, n: usize) -> Result<(), MismatchError> {
+        let bad = |part: &'static str| Err(MismatchError::Part { part, n });
         if self.particles != n || !self.weights.is_consistent(n) {
             return bad("weights");
         }
@@ -114,9 +114,14 @@ impl RunOperators {
             }
         }
         if !(self.h.is_finite() && self.h > 0.0) {
-            return Err(format!("h = {} is not a positive number", self.h));
+            return Err(MismatchError::SmoothingLength { h: self.h });
         }
         Ok(())
+    }
+
+    /// [`RunOperators::verify`] with the reason as text.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        self.verify(n).map_err(|e| e.to_string())
     }
 
     /// Bytes of the stored arrays.
@@ -127,6 +132,18 @@ impl RunOperators {
             + self.prescribed.as_ref().map_or(0, |p| 8 * p.len())
             + 6 * 8 * self.particles
     }
+}
+
+/// Why loaded [`RunOperators`] do not fit a scene ([`RunOperators::verify`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MismatchError {
+    /// A part's size (or a value: negative dashpots, points out of range) does not fit.
+    #[error("{part} does not fit {n} particles")]
+    Part { part: &'static str, n: usize },
+    /// h is not a positive number.
+    #[error("h = {h} is not a positive number")]
+    SmoothingLength { h: f64 },
 }
 
 /// The particle set operators are evaluated on: the scene's, or its unfolded set when the
