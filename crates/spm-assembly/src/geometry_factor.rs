@@ -2,7 +2,7 @@
 //! F^V (eq. 24), the fraction of the ball's volume inside Ω, and F^A (eq. 26), the area of
 //! the ball's intersection with ∂Ω over the area of a plane section through its centre.
 
-use crate::quadrature::GaussLegendre;
+use spm_core::quadrature::GaussLegendre;
 use spm_core::Vec3;
 use spm_scene::{AxisBox, Face};
 

@@ -159,7 +159,7 @@ mod tests {
         // Radial integral ∫₀^2h W(r) 2πr dr by Gauss–Legendre on each polynomial piece (exact).
         let h = 1.3;
         let k = CubicSpline;
-        let gl = crate::quadrature::GaussLegendre::new(8);
+        let gl = spm_core::quadrature::GaussLegendre::new(8);
         let f = |r: f64| k.value(&Vec3::new(r, 0.0, 0.0), h) * 2.0 * std::f64::consts::PI * r;
         let s = gl.integrate(0.0, h, f) + gl.integrate(h, 2.0 * h, f);
         assert!(

@@ -15,7 +15,8 @@
 //!   1e-5);
 //! - [`SplitMix64`]: the seeded generator (`rand_xoshiro`'s) of jittered lattices, the
 //!   reference stream of `splitmix64.c`, so lattices and store keys are reproducible;
-//! - [`memory`]: the machine's total and available memory.
+//! - [`memory`]: the machine's total and available memory;
+//! - [`quadrature`]: Gauss–Legendre rules for the assembly's integrals.
 
 pub mod blob;
 mod block_csr;
@@ -26,6 +27,7 @@ mod material;
 pub mod memory;
 mod num_fmt;
 mod par;
+pub mod quadrature;
 mod rng;
 mod scalar_csr;
 mod step_matrix;
