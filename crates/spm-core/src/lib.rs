@@ -1,47 +1,43 @@
 //! # spm-core
 //!
-//! The vocabulary shared by every spm crate, and nothing that knows about kernels or particles:
+//! The vocabulary shared by every spm crate, and nothing that knows about kernels or particles.
+//! In the order data flows through a run:
 //!
-//! - [`Real`] (= `f64`), [`Vec3`], [`Mat3`]: 3-D only, as in the paper;
-//! - [`dof`]: the unknown index `3a + i` of component `i` of particle `a`;
+//! - [`Real`] (= `f64`), [`Vec3`], [`Mat3`]: 3-D only, as in the paper; [`dof`]: the unknown
+//!   index `3a + i` of component `i` of particle `a`;
 //! - [`Material`]: Lamé constants λ, μ and density ρ, validated (μ > 0, λ > −2μ/3, ρ > 0);
-//! - [`BlockCsr`]: the canonical sparse operator of spm, compressed rows of 3×3 blocks, with a
-//!   rayon mat-vec whose result is bit-identical at any thread count ([`Par`]), and
-//!   conversions to `sprs` (CSR) and `faer` (CSC) matrices used as oracles and solvers;
-//! - [`ScalarCsr`]: the scalar (one value per particle pair) sparse operators
-//!   (traction trace, filter, de-convolution), and [`ComponentOperator`], which holds them
-//!   either as such or per component (after folding symmetry planes);
-//! - [`Num`]: numbers in messages, shortest round trip (scientific beyond 1e16 or below
-//!   1e-5);
 //! - [`SplitMix64`]: the seeded generator (`rand_xoshiro`'s) of jittered lattices, the
 //!   reference stream of `splitmix64.c`, so lattices and store keys are reproducible;
-//! - [`memory`]: the machine's total and available memory;
-//! - [`quadrature`]: Gauss–Legendre rules for the assembly's integrals.
+//! - [`quadrature`]: the Gauss–Legendre rule of the assembly's integrals;
+//! - [`memory`]: the machine's total and available memory, which bounds what is assembled;
+//! - [`sparse`]: the operators the assembly produces and the stepping multiplies: one
+//!   compressed-row matrix [`Csr`] over the value of an entry — [`BlockCsr`] (3×3 blocks,
+//!   the canonical operator, with conversions to `sprs` and `faer` used as oracles and
+//!   solvers), [`ScalarCsr`] and [`DiagCsr`] (traction trace, filter, de-convolution; held
+//!   as a [`ComponentOperator`]) — the one block mat-vec kernel, bit-identical at any thread
+//!   count ([`Par`]), and the leaner storages of the stepping operator ([`StepMatrix`]);
+//! - [`blob`]: the large arrays as byte strings, for the operator store;
+//! - [`Num`]: numbers in messages, shortest round trip (scientific beyond 1e16 or below
+//!   1e-5).
 
 pub mod blob;
-mod block_csr;
-mod component;
-mod diag_csr;
-mod kernels;
 mod material;
 pub mod memory;
 mod num_fmt;
 mod par;
 pub mod quadrature;
 mod rng;
-mod scalar_csr;
-mod step_matrix;
+pub mod sparse;
 
-pub use block_csr::{BlockCsr, BlockCsrError, BlockCsrF32, BlockCsrParts};
-pub use component::ComponentOperator;
-pub use diag_csr::{DiagCsr, DiagCsrParts};
-pub use kernels::BlockValue;
 pub use material::{Material, MaterialError};
 pub use num_fmt::{Num, Num3};
 pub use par::Par;
 pub use rng::SplitMix64;
-pub use scalar_csr::{ScalarCsr, ScalarCsrParts};
-pub use step_matrix::{StencilBlockCsr, StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE};
+pub use sparse::{
+    BlockCsr, BlockCsrError, BlockCsrF32, BlockCsrParts, BlockValue, ComponentOperator, Csr,
+    CsrError, CsrValue, DiagCsr, DiagCsrParts, ScalarCsr, ScalarCsrParts, StencilBlockCsr,
+    StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE,
+};
 
 /// The floating-point type of every computation in spm.
 pub type Real = f64;

@@ -1,7 +1,7 @@
 //! The one block mat-vec kernel every storage of a 3×3-block operator goes through.
 //!
-//! A storage ([`crate::BlockCsr`], [`crate::BlockCsrF32`], [`crate::SymBlockCsr`],
-//! [`crate::StencilBlockCsr`]) only says which blocks a row has, in which order
+//! A storage ([`super::BlockCsr`], [`super::BlockCsrF32`], [`super::SymBlockCsr`],
+//! [`super::StencilBlockCsr`]) only says which blocks a row has, in which order
 //! ([`RowBlocks`]); the arithmetic is here, once. So two storages that hand the same block
 //! values in the same order give the same bits, and any storage gives the same bits at any
 //! thread count (rows are split into fixed tasks, one writer per row).

@@ -14,9 +14,10 @@
 //!
 //! [`StepMatrix`] is the one type the time stepping reads, whatever the storage.
 
-use crate::block_csr::BlockCsrF32;
-use crate::kernels::{product_rows, BlockSink, BlockValue, RowBlocks};
-use crate::{BlockCsr, Par, Real};
+use super::kernels::{prefetch, product_rows, BlockSink, BlockValue, RowBlocks};
+use super::kernels::{PREFETCH_AHEAD, ROWS};
+use super::{BlockCsr, BlockCsrF32};
+use crate::{Par, Real};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -150,7 +151,7 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
         if self.uniform {
             let vals = &v[6 * s..6 * e];
             for (j, (&c, u)) in self.cols[s..e].iter().zip(vals.chunks_exact(6)).enumerate() {
-                crate::kernels::prefetch(v, 6 * (s + j + crate::kernels::PREFETCH_AHEAD));
+                prefetch(v, 6 * (s + j + PREFETCH_AHEAD));
                 let u: [Real; 6] = std::array::from_fn(|i| u[i].into());
                 f.block(
                     c as usize,
@@ -360,7 +361,7 @@ unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
             let e = e as usize;
             let (s, t) = (self.row_ptr[e], self.row_ptr[e + 1]);
             for (j, (&c, b)) in self.cols[s..t].iter().zip(&self.blocks[s..t]).enumerate() {
-                crate::kernels::prefetch(&self.blocks, s + j + crate::kernels::PREFETCH_AHEAD);
+                prefetch(&self.blocks, s + j + PREFETCH_AHEAD);
                 f.block(c as usize, b.map(Into::into));
             }
         }
@@ -368,7 +369,7 @@ unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
 
     #[inline(always)]
     fn shared_rows(&self, a: usize) -> Option<(&[i64], &[[Real; 9]])> {
-        self.row_map[a..a + crate::kernels::ROWS]
+        self.row_map[a..a + ROWS]
             .iter()
             .all(|&m| m == STENCIL_ROW)
             .then_some((&self.offsets[..], &self.stencil[..]))
