@@ -17,75 +17,62 @@
 //! operator is assembled row by row (one writer per row), in parallel with rayon when asked,
 //! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`.
 
+mod assemble;
 pub mod boundary_conditions;
 pub mod deconvolution;
+mod discretization;
 pub mod export;
 pub mod filter;
+pub mod formulation;
 pub mod galerkin;
+mod galerkin_set;
 pub mod geometry_factor;
 pub mod kernel;
+mod local;
+mod memory;
 pub mod npz;
 mod operator_set;
-pub mod operators;
+mod paper_set;
 pub mod patch;
 pub mod quadrature;
+mod rows;
 pub mod run_operators;
+pub mod stiffness;
 pub mod symmetry;
 pub mod weights;
 
+pub use assemble::{assemble, assemble_run, assemble_scene};
+pub use discretization::{AssemblyError, AssemblyParams, Discretization};
 pub use kernel::{CubicSpline, Kernel};
-pub use operator_set::{
-    assemble_scene, check_memory_limit, estimate_bytes, memory_estimate, AssemblyError,
-    AssemblyParams, Dirichlet, Discretization, MemoryEstimate, OperatorSet,
-};
+pub use local::LocalContext;
+pub use memory::{check_memory_limit, estimate_bytes, memory_estimate, MemoryEstimate};
+pub use operator_set::{Dirichlet, OperatorSet};
+pub use run_operators::{MismatchError, RunOperators};
 /// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
 /// (now in spm-core, beside the other facts about the machine).
 pub use spm_core::memory::available_memory;
-pub use run_operators::{assemble_run, LocalContext, MismatchError, RunOperators};
 pub use weights::Weights;
 
 pub use spm_core::{BlockCsr, ScalarCsr};
 pub use spm_scene::spec::Formulation;
 pub use spm_scene::{Neighbors, Particles, SceneSpec};
 
-use rayon::prelude::*;
-use spm_core::{Mat3, Par};
+pub(crate) use rows::{block_rows, map_rows, scalar_rows};
 
-/// Assembles a block matrix row by row: `row(a)` returns the strictly increasing
-/// `(column, block)` list of row `a`. One writer per row, so `Par::Rayon` equals `Par::Seq`
-/// bit for bit.
-pub(crate) fn block_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> BlockCsr
-where
-    F: Fn(usize) -> Vec<(u32, Mat3)> + Sync + Send,
-{
-    let rows: Vec<_> = match par {
-        Par::Seq => (0..n).map(row).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
+/// The paper's operators under their former path ([`stiffness`]); [`operators::system`]
+/// takes the diagonal of L from the variant of the discretisation's formulation.
+pub mod operators {
+    pub use crate::stiffness::{
+        boundary, boundary_block, stiffness, stiffness_block, stress_forcing, traction, Diagonal,
     };
-    BlockCsr::from_rows(ncols, rows)
-}
+    use crate::{Discretization, Weights};
+    use spm_core::{BlockCsr, Par};
 
-/// The scalar counterpart of [`block_rows`].
-pub(crate) fn scalar_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> ScalarCsr
-where
-    F: Fn(usize) -> Vec<(u32, f64)> + Sync + Send,
-{
-    let rows: Vec<_> = match par {
-        Par::Seq => (0..n).map(row).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
-    };
-    ScalarCsr::from_rows(ncols, rows)
-}
-
-/// Maps `f` over `0..n`, serially or with rayon, preserving order.
-pub(crate) fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(
-    n: usize,
-    par: Par,
-    f: F,
-) -> Vec<T> {
-    match par {
-        Par::Seq => (0..n).map(f).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(f).collect(),
+    /// L = α (K·V + Γ·A) (eqs. 23, 28–29), with `difference`'s zero row sums when the
+    /// formulation asks for them ([`crate::stiffness::system`]).
+    pub fn system(d: &Discretization, w: &Weights, par: Par) -> BlockCsr {
+        let diagonal = crate::formulation::formulation(d.formulation.variant).diagonal();
+        crate::stiffness::system(d, w, diagonal, par)
     }
 }
 

@@ -12,6 +12,7 @@
 //! The paper's formulation fails all three (FORMULATION.md); the numbers are pinned by the
 //! tests so that any change of the operators shows.
 
+use crate::formulation::formulation;
 use crate::OperatorSet;
 use serde::{Deserialize, Serialize};
 use spm_core::{Mat3, Material, Par, Vec3};
@@ -96,16 +97,7 @@ pub fn patch_tests(
     radius: f64,
 ) -> PatchReport {
     let sigma = material.stress(&patch_strain());
-    let t: Vec<f64> = p
-        .facets
-        .iter()
-        .flat_map(|fs| {
-            let t: Vec3 = fs.iter().map(|f| sigma * f.normal * f.share).sum();
-            [t.x, t.y, t.z]
-        })
-        .collect();
-    let mut bt = vec![0.0; 3 * p.len()];
-    ops.traction.mul_vec3(&t, &mut bt, Par::Seq);
+    let bt = crate::stiffness::stress_forcing(p, &ops.traction, &sigma);
     patch_residuals(p, ops.h, &ops.system, &bt, material, radius)
 }
 
@@ -120,24 +112,7 @@ pub fn galerkin_strain_forcing(
     faces: &spm_scene::spec::BoundarySection,
 ) -> Result<Vec<f64>, crate::AssemblyError> {
     let sigma = material.stress(&patch_strain());
-    let mut y = vec![0.0; 3 * p.len()];
-    for face in spm_scene::Face::ALL {
-        let (u, v) = spm_scene::surface::tangential_axes(face);
-        let rect = spm_scene::surface::FaceRect {
-            u: [p.domain.min[u], p.domain.max[u]],
-            v: [p.domain.min[v], p.domain.max[v]],
-        };
-        let t = sigma * face.normal();
-        let f = crate::galerkin::traction_forcing(p, kernel, h, face, &rect, &|_| t, rk)?;
-        for (a, b) in y.iter_mut().zip(&f) {
-            *a += b;
-        }
-    }
-    if rk.gamma > 0.0 {
-        let fixed = crate::galerkin::transmitting_points(p, faces);
-        y = crate::galerkin::Reciprocal::new(p, rk.gamma, &fixed).apply(&y);
-    }
-    Ok(y)
+    crate::galerkin_set::stress_forcing(p, kernel, h, rk, &sigma, faces)
 }
 
 /// The patch tests of the scene's formulation on its assembled `ops`.
@@ -148,27 +123,16 @@ pub fn patch_tests_of_scene(
     radius: f64,
 ) -> Result<PatchReport, crate::AssemblyError> {
     let material = spec.material()?;
-    if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
-        let kernel = crate::kernel::kernel_of(spec.kernel.kind);
-        let f = galerkin_strain_forcing(
-            p,
-            kernel.as_ref(),
-            ops.h,
-            crate::galerkin::Rk::of(&spec.formulation),
-            &material,
-            &spec.boundary,
-        )?;
-        Ok(patch_residuals(
-            p,
-            ops.h,
-            &ops.system,
-            &f,
-            &material,
-            radius,
-        ))
-    } else {
-        Ok(patch_tests(p, ops, &material, radius))
-    }
+    let sigma = material.stress(&patch_strain());
+    let f = formulation(spec.formulation.variant).stress_forcing(spec, p, ops, &sigma)?;
+    Ok(patch_residuals(
+        p,
+        ops.h,
+        &ops.system,
+        &f,
+        &material,
+        radius,
+    ))
 }
 
 /// The patch-test residuals of a system operator L given the constant-strain patch's

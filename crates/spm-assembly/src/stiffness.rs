@@ -1,5 +1,5 @@
-//! The stiffness term K·V (eq. 21), the boundary term Γ·A (eq. 22), the system operator
-//! L = α(K·V + Γ·A) (eqs. 23, 28–29) and the traction trace B (eq. 19).
+//! The paper's stiffness term K·V (eq. 21), boundary term Γ·A (eq. 22), system operator
+//! L = α(K·V + Γ·A) (eqs. 23, 28–29) and traction trace B (eq. 19).
 //!
 //! Unknown `3a + i` is component i of particle a (lattice order, x fastest). Block (a, b)
 //! is evaluated at x_ab = x_a − x_b; n is the outward unit normal of a facet of the
@@ -7,7 +7,7 @@
 
 use crate::{block_rows, scalar_rows, Discretization, Weights};
 use spm_core::{Mat3, Par, Vec3};
-use spm_scene::spec::{Traction, Variant};
+use spm_scene::spec::Traction;
 
 /// K_ik(x) = μ δ_ik W_,jj(x) + (λ + μ) W_,ik(x), eq. (15) ("W_,ji" there is a typo for the
 /// Laplacian W_,jj; FORMULATION.md).
@@ -68,13 +68,21 @@ pub fn boundary(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr
     })
 }
 
-/// L = α (K·V + Γ·A): row a of both terms, scaled by α_a (eqs. 23, 28–29). With
-/// `variant = "difference"` the diagonal block of each row is then replaced by minus the sum
-/// of the row's other blocks (summed in column order), so Σ_b L_ab = 0 and rigid translations
-/// are in the kernel of L.
-pub fn system(d: &Discretization, w: &Weights, par: Par) -> spm_core::BlockCsr {
+/// How the diagonal block of each row of L is formed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Diagonal {
+    /// As assembled (`variant = "paper"`).
+    Assembled,
+    /// Minus the sum of the row's other blocks, summed in column order
+    /// (`variant = "difference"`): Σ_b L_ab = 0, so rigid translations are in the kernel of L.
+    RowSumZero,
+}
+
+/// L = α (K·V + Γ·A): row a of both terms, scaled by α_a (eqs. 23, 28–29), the diagonal
+/// block as `diagonal` says.
+pub fn system(d: &Discretization, w: &Weights, diagonal: Diagonal, par: Par) -> spm_core::BlockCsr {
     let p = d.particles;
-    let difference = d.formulation.variant == Variant::Difference;
+    let difference = diagonal == Diagonal::RowSumZero;
     block_rows(p.len(), p.len(), par, |a| {
         let mut row: Vec<(u32, Mat3)> = d
             .neighbors
@@ -139,4 +147,24 @@ pub fn traction(d: &Discretization, w: &Weights, par: Par) -> spm_core::ScalarCs
             }
         }),
     }
+}
+
+/// (B ⊗ I₃) T for the tractions of a uniform stress σ, T_j = Σ_f s_f σ n_f over the facets
+/// of boundary point j (3N values): the traction forcing of the constant-strain patch test.
+pub fn stress_forcing(
+    p: &spm_scene::Particles,
+    traction: &spm_core::ComponentOperator,
+    sigma: &Mat3,
+) -> Vec<f64> {
+    let t: Vec<f64> = p
+        .facets
+        .iter()
+        .flat_map(|fs| {
+            let t: Vec3 = fs.iter().map(|f| sigma * f.normal * f.share).sum();
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    let mut bt = vec![0.0; 3 * p.len()];
+    traction.mul_vec3(&t, &mut bt, Par::Seq);
+    bt
 }

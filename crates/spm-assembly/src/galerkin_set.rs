@@ -1,0 +1,123 @@
+//! The operators of `galerkin` for a whole scene (crate::galerkin): the operator set of
+//! `spm export` and the patch tests, the run operators, and the traction forcing of a
+//! uniform stress. [`crate::formulation`] calls these for `galerkin`.
+
+use crate::galerkin;
+use crate::kernel::Kernel;
+use crate::{AssemblyError, OperatorSet, RunOperators};
+use spm_core::{BlockCsr, ComponentOperator, Mat3, Par};
+use spm_scene::spec::{BoundarySection, DeconvolutionMethod, SceneSpec};
+use spm_scene::Particles;
+use std::time::Instant;
+
+/// The `galerkin` operator set (crate::galerkin): `stiffness` is −K (so that, as for the
+/// paper, ρ ü = V⁻¹·stiffness·u + …), `boundary` is empty (the free surface is natural),
+/// `system` is L = −V⁻¹K, `traction` the trace of [`crate::galerkin::traction_trace`],
+/// `deconvolution` the interpolation rows ψ_I(x_a) when `deconvolution.method = interpolate`.
+pub(crate) fn operator_set(
+    particles: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    spec: &SceneSpec,
+    par: Par,
+) -> Result<OperatorSet, AssemblyError> {
+    let t1 = Instant::now();
+    let weights = galerkin::weights(particles, kernel);
+    let t2 = Instant::now();
+    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
+    let n = particles.len();
+    let stiffness = BlockCsr::from_rows(
+        n,
+        (0..n)
+            .map(|a| g.stiffness.row(a).map(|(j, m)| (j as u32, -m)).collect())
+            .collect(),
+    );
+    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?;
+    let deconvolution = match spec.deconvolution.method {
+        DeconvolutionMethod::Interpolate => Some(galerkin::interpolation_rows(
+            particles,
+            kernel,
+            h,
+            &(0..n).collect::<Vec<_>>(),
+            galerkin::Rk::of(&spec.formulation),
+        )?),
+        _ => None,
+    };
+    let traction =
+        galerkin::traction_trace(particles, kernel, h, galerkin::Rk::of(&spec.formulation))?;
+
+    let t3 = Instant::now();
+    Ok(OperatorSet {
+        h,
+        weights,
+        stiffness,
+        boundary: BlockCsr::from_rows(n, vec![Vec::new(); n]),
+        system: g.system,
+        traction: ComponentOperator::Scalar(traction),
+        filter: filter.map(ComponentOperator::Scalar),
+        deconvolution: deconvolution.map(ComponentOperator::Scalar),
+        dashpot,
+        dirichlet: None,
+        seconds: [0.0, (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()],
+    })
+}
+
+/// The `galerkin` run operators: L = −V⁻¹K, the cell-volume weights, Φ when asked, the
+/// nodal dashpots (crate::galerkin).
+pub(crate) fn run_operators(
+    spec: &SceneSpec,
+    particles: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    par: Par,
+) -> Result<RunOperators, AssemblyError> {
+    let t0 = Instant::now();
+    let weights = galerkin::weights(particles, kernel);
+    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?
+        .map(ComponentOperator::Scalar);
+    let t1 = Instant::now();
+    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
+    let t2 = Instant::now();
+    Ok(RunOperators {
+        h,
+        particles: particles.len(),
+        weights,
+        system: g.system,
+        filter,
+        dashpot,
+        prescribed: None,
+        seconds: [0.0, (t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64()],
+    })
+}
+
+/// The forcing per unit volume of the tractions σ n of a uniform stress σ on the six faces:
+/// Σ over the faces of (1/V_I) ∫_face ψ_I σ n dS, each face with its own normal
+/// ([`galerkin::traction_forcing`]), times the reciprocal-mass factor when γ > 0 (the
+/// constant-strain patch test's forcing).
+pub fn stress_forcing(
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    rk: galerkin::Rk,
+    sigma: &Mat3,
+    faces: &BoundarySection,
+) -> Result<Vec<f64>, AssemblyError> {
+    let mut y = vec![0.0; 3 * p.len()];
+    for face in spm_scene::Face::ALL {
+        let (u, v) = spm_scene::surface::tangential_axes(face);
+        let rect = spm_scene::surface::FaceRect {
+            u: [p.domain.min[u], p.domain.max[u]],
+            v: [p.domain.min[v], p.domain.max[v]],
+        };
+        let t = sigma * face.normal();
+        let f = galerkin::traction_forcing(p, kernel, h, face, &rect, &|_| t, rk)?;
+        for (a, b) in y.iter_mut().zip(&f) {
+            *a += b;
+        }
+    }
+    if rk.gamma > 0.0 {
+        let fixed = galerkin::transmitting_points(p, faces);
+        y = galerkin::Reciprocal::new(p, rk.gamma, &fixed).apply(&y);
+    }
+    Ok(y)
+}
