@@ -1,4 +1,9 @@
 //! Gauss–Legendre nodes and the end-point clustering map used by the patch quadrature.
+//!
+//! A rule of its own, not `spm_core::quadrature`: the analytic references are the
+//! independent check of the operators and depend on no operator crate (spm-core holds the
+//! operator types and their products). The two rules agree to rounding; some weights differ
+//! in the last bits (here P_n' is taken at the last Newton iterate).
 
 /// n-point Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n, ~1e-16 accurate).
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {

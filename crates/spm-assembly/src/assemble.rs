@@ -2,10 +2,12 @@
 //! or only what a run steps with ([`assemble_run`]), after the memory check; the scene's
 //! formulation ([`crate::formulation`]) says what is assembled.
 
+use crate::discretization::{AssemblyError, AssemblyParams};
 use crate::formulation::formulation;
 use crate::kernel::Kernel;
 use crate::memory::check_memory;
-use crate::{AssemblyError, AssemblyParams, OperatorSet, RunOperators};
+use crate::operator_set::OperatorSet;
+use crate::run_operators::RunOperators;
 use spm_core::{Material, Par};
 use spm_scene::{Particles, SceneSpec};
 

@@ -6,10 +6,15 @@
 //! reciprocal mass does to a forcing and to the energy, and the properties of L that a run's
 //! warnings and its dispersion report depend on.
 
+use crate::discretization::AssemblyError;
+use crate::galerkin::set as galerkin_set;
 use crate::galerkin::{self, Reciprocal, Rk};
 use crate::kernel::Kernel;
-use crate::stiffness::Diagonal;
-use crate::{galerkin_set, paper_set, AssemblyError, LocalContext, OperatorSet, RunOperators};
+use crate::local::LocalContext;
+use crate::operator_set::OperatorSet;
+use crate::paper::set as paper_set;
+use crate::paper::stiffness::Diagonal;
+use crate::run_operators::RunOperators;
 use spm_core::{Mat3, Material, Par, Vec3};
 use spm_scene::spec::{SceneSpec, Variant};
 use spm_scene::surface::FaceRect;
@@ -178,7 +183,11 @@ impl Formulation for Paper {
         ops: &OperatorSet,
         sigma: &Mat3,
     ) -> Result<Vec<f64>, AssemblyError> {
-        Ok(crate::stiffness::stress_forcing(p, &ops.traction, sigma))
+        Ok(crate::paper::stiffness::stress_forcing(
+            p,
+            &ops.traction,
+            sigma,
+        ))
     }
     fn traction_forcing(
         &self,

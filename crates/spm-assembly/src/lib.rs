@@ -15,30 +15,47 @@
 //! The semi-discrete system is ρ ü = L u + (B ⊗ I₃) T + f. Inputs: a [`SceneSpec`] (or the
 //! [`Particles`], [`Neighbors`], kernel, h, material and [`Formulation`] directly). Every
 //! operator is assembled row by row (one writer per row), in parallel with rayon when asked,
-//! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`.
+//! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`; the
+//! `galerkin` variant: docs/galerkin.md.
+//!
+//! The modules, in the order data flows through them:
+//!
+//! - [`memory`]: a scene's operator bytes, estimated before anything is
+//!   allocated, against the machine's available memory;
+//! - [`kernel`]: the smoothing kernel W and its derivatives; [`Discretization`]: particles,
+//!   neighbours, kernel, h, material and formulation, what every operator is evaluated from;
+//! - [`formulation`]: the one place where `formulation.variant` is dispatched — the
+//!   [`Formulation`](formulation::Formulation) of `paper`/`difference` or `galerkin` says
+//!   what is assembled and how a run treats it;
+//! - [`paper`]: the paper's formulation — geometric factors, the [`Weights`] V, A, α, the
+//!   operators K·V, Γ·A, L and B, the filter Φ and the de-convolution D, and a scene's set of
+//!   them;
+//! - [`galerkin`]: reproducing-kernel Galerkin — cells, shape functions, smoothed strains,
+//!   mass (lumped or reciprocal), its boundary integrals, and a scene's set;
+//! - [`boundary`]: what both formulations' sets share at the boundary — the transmitting
+//!   faces' dashpots, the displacement boundary and the folding of symmetry planes;
+//! - the results: [`OperatorSet`] (every operator, for export and the patch tests) from
+//!   [`assemble_scene`], [`RunOperators`] (what a run steps with, stored by spm-store) from
+//!   [`assemble_run`], and [`LocalContext`], what one load case adds from the stored weights;
+//! - [`patch`]: the patch tests of an operator set; [`export`] and [`npz`]: the operators
+//!   written for scipy.
 
 mod assemble;
-pub mod boundary_conditions;
-pub mod deconvolution;
+pub mod boundary;
 mod discretization;
 pub mod export;
-pub mod filter;
 pub mod formulation;
 pub mod galerkin;
-mod galerkin_set;
-pub mod geometry_factor;
 pub mod kernel;
 mod local;
-mod memory;
+pub mod memory;
 pub mod npz;
 mod operator_set;
-mod paper_set;
+pub mod paper;
 pub mod patch;
 pub mod quadrature;
 mod rows;
 pub mod run_operators;
-pub mod stiffness;
-pub mod symmetry;
 pub mod weights;
 
 pub use assemble::{assemble, assemble_run, assemble_scene};
@@ -57,22 +74,26 @@ pub use spm_core::{BlockCsr, ScalarCsr};
 pub use spm_scene::spec::Formulation;
 pub use spm_scene::{Neighbors, Particles, SceneSpec};
 
-pub(crate) use rows::{block_rows, map_rows, scalar_rows};
+// The modules under their former paths.
+pub use boundary as boundary_conditions;
+pub use boundary::symmetry;
+pub use paper::{deconvolution, filter, geometry_factor, stiffness};
 
 /// The paper's operators under their former path ([`stiffness`]); [`operators::system`]
 /// takes the diagonal of L from the variant of the discretisation's formulation.
 pub mod operators {
-    pub use crate::stiffness::{
+    use crate::discretization::Discretization;
+    pub use crate::paper::stiffness::{
         boundary, boundary_block, stiffness, stiffness_block, stress_forcing, traction, Diagonal,
     };
-    use crate::{Discretization, Weights};
+    use crate::weights::Weights;
     use spm_core::{BlockCsr, Par};
 
     /// L = α (K·V + Γ·A) (eqs. 23, 28–29), with `difference`'s zero row sums when the
-    /// formulation asks for them ([`crate::stiffness::system`]).
+    /// formulation asks for them ([`crate::paper::stiffness::system`]).
     pub fn system(d: &Discretization, w: &Weights, par: Par) -> BlockCsr {
         let diagonal = crate::formulation::formulation(d.formulation.variant).diagonal();
-        crate::stiffness::system(d, w, diagonal, par)
+        crate::paper::stiffness::system(d, w, diagonal, par)
     }
 }
 

@@ -6,16 +6,19 @@
 //! order as a full assembly; and, for `galerkin`, the loads' integrals over their
 //! rectangles, the receivers' interpolation rows and the reciprocal mass.
 
+use crate::boundary::symmetry as sym;
+use crate::boundary::symmetry::evaluation_set;
+use crate::boundary::{self as bc};
+use crate::discretization::{AssemblyError, Discretization};
 use crate::kernel::{kernel_of, Kernel};
-use crate::paper_set::evaluation_set;
-use crate::{
-    boundary_conditions as bc, deconvolution, symmetry as sym, AssemblyError, Discretization,
-    RunOperators, Weights,
-};
+use crate::paper::deconvolution;
+use crate::run_operators::RunOperators;
+use crate::weights::Weights;
 use spm_core::{ComponentOperator, Par};
-use spm_scene::spec::{SceneSpec, Traction};
+use spm_scene::spec::{DeconvolutionMethod, SceneSpec, Traction};
 use spm_scene::symmetry::Unfolded;
 use spm_scene::{Face, Neighbors, Particles};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The scene's evaluation set with the stored weights, for the parts of a load case.
 pub struct LocalContext {
@@ -237,12 +240,10 @@ impl LocalContext {
     pub fn iterated_deconvolution_rows(
         &self,
         rows: &[usize],
-        method: spm_scene::spec::DeconvolutionMethod,
+        method: DeconvolutionMethod,
         iterations: usize,
     ) -> ComponentOperator {
-        use spm_scene::spec::DeconvolutionMethod as M;
-        use std::collections::{BTreeMap, BTreeSet};
-        if method == M::Eq38 && iterations == 1 {
+        if method == DeconvolutionMethod::Eq38 && iterations == 1 {
             return self.deconvolution_rows(rows);
         }
         // The rows of D needed: particles within iterations − 1 supports of the receivers.
@@ -260,65 +261,18 @@ impl LocalContext {
             needed = grown;
             d = self.deconvolution_rows(&needed.iter().copied().collect::<Vec<_>>());
         }
+        let sweeps = Sweeps {
+            d_rows: needed.iter().map(|&a| (a, d.row(a))).collect(),
+            method,
+            iterations,
+        };
         let n = d.nrows();
-        let d_rows: BTreeMap<usize, Vec<(usize, [f64; 3])>> =
-            needed.iter().map(|&a| (a, d.row(a))).collect();
-        let diag = |a: usize, c: usize| -> f64 {
-            d_rows[&a]
-                .iter()
-                .find(|(b, _)| *b == a)
-                .map(|(_, v)| v[c])
-                .expect("every row of D holds its diagonal")
-        };
-        let row_of = |r: usize, c: usize| -> BTreeMap<usize, f64> {
-            let mut acc: BTreeMap<usize, f64> = BTreeMap::new();
-            let add = |acc: &mut BTreeMap<usize, f64>, b: usize, x: f64| {
-                *acc.entry(b).or_insert(0.0) += x;
-            };
-            // q = e_rᵀ (times J^j or (I − S)^j as j goes).
-            let mut q: BTreeMap<usize, f64> = BTreeMap::from([(r, 1.0)]);
-            match method {
-                M::Eq38 => {
-                    for _ in 0..iterations {
-                        let mut next = BTreeMap::new();
-                        for (&a, &x) in &q {
-                            add(&mut acc, a, x * diag(a, c));
-                            for &(b, v) in &d_rows[&a] {
-                                if b != a {
-                                    add(&mut next, b, x * v[c]);
-                                }
-                            }
-                        }
-                        q = next;
-                    }
-                }
-                _ => {
-                    for _ in 0..iterations {
-                        let mut next = BTreeMap::new();
-                        for (&a, &x) in &q {
-                            add(&mut acc, a, x);
-                            let daa = diag(a, c);
-                            // (q (I − S))_b = q_b − Σ_a q_a S_ab.
-                            add(&mut next, a, x);
-                            for &(b, v) in &d_rows[&a] {
-                                let s_ab = if b == a { 1.0 / daa } else { -v[c] / daa };
-                                add(&mut next, b, -x * s_ab);
-                            }
-                        }
-                        q = next;
-                    }
-                }
-            }
-            for (b, x) in q {
-                add(&mut acc, b, x);
-            }
-            acc
-        };
         match &d {
             ComponentOperator::Scalar(_) => {
                 let mut out = vec![Vec::new(); n];
                 for &r in rows {
-                    out[r] = row_of(r, 0)
+                    out[r] = sweeps
+                        .row(r, 0)
                         .into_iter()
                         .map(|(b, x)| (b as u32, x))
                         .collect();
@@ -328,7 +282,7 @@ impl LocalContext {
             ComponentOperator::Diagonal(_) => {
                 let mut out = vec![Vec::new(); n];
                 for &r in rows {
-                    let per: Vec<BTreeMap<usize, f64>> = (0..3).map(|c| row_of(r, c)).collect();
+                    let per: Vec<BTreeMap<usize, f64>> = (0..3).map(|c| sweeps.row(r, c)).collect();
                     let cols: BTreeSet<usize> =
                         per.iter().flat_map(|m| m.keys().copied()).collect();
                     out[r] = cols
@@ -353,5 +307,62 @@ impl LocalContext {
             on_face[a] = self.set.facets_of(a).iter().any(|f| f.face == face);
         }
         bc::eq30_factors(&d, &self.weights, points, &on_face)
+    }
+}
+
+/// The rows of D a receiver's iterated row needs, and the iteration
+/// ([`LocalContext::iterated_deconvolution_rows`]).
+struct Sweeps {
+    d_rows: BTreeMap<usize, Vec<(usize, [f64; 3])>>,
+    method: DeconvolutionMethod,
+    iterations: usize,
+}
+
+impl Sweeps {
+    /// Component `c` of D_aa.
+    fn diag(&self, a: usize, c: usize) -> f64 {
+        self.d_rows[&a]
+            .iter()
+            .find(|(b, _)| *b == a)
+            .map(|(_, v)| v[c])
+            .expect("every row of D holds its diagonal")
+    }
+
+    /// Component `c` of receiver `r`'s row: Σ_{j<k} e_rᵀJ^j D_d + e_rᵀJ^k (eq. 38's
+    /// sweeps) or Σ_{j≤k} e_rᵀ(I − S)^j (Van Cittert), every sum in the order of the maps.
+    fn row(&self, r: usize, c: usize) -> BTreeMap<usize, f64> {
+        let mut acc: BTreeMap<usize, f64> = BTreeMap::new();
+        let add = |acc: &mut BTreeMap<usize, f64>, b: usize, x: f64| {
+            *acc.entry(b).or_insert(0.0) += x;
+        };
+        // q = e_rᵀ (times J^j or (I − S)^j as j goes).
+        let mut q: BTreeMap<usize, f64> = BTreeMap::from([(r, 1.0)]);
+        for _ in 0..self.iterations {
+            let mut next = BTreeMap::new();
+            for (&a, &x) in &q {
+                if self.method == DeconvolutionMethod::Eq38 {
+                    add(&mut acc, a, x * self.diag(a, c));
+                    for &(b, v) in &self.d_rows[&a] {
+                        if b != a {
+                            add(&mut next, b, x * v[c]);
+                        }
+                    }
+                } else {
+                    add(&mut acc, a, x);
+                    let daa = self.diag(a, c);
+                    // (q (I − S))_b = q_b − Σ_a q_a S_ab.
+                    add(&mut next, a, x);
+                    for &(b, v) in &self.d_rows[&a] {
+                        let s_ab = if b == a { 1.0 / daa } else { -v[c] / daa };
+                        add(&mut next, b, -x * s_ab);
+                    }
+                }
+            }
+            q = next;
+        }
+        for (b, x) in q {
+            add(&mut acc, b, x);
+        }
+        acc
     }
 }

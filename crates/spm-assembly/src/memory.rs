@@ -1,9 +1,9 @@
 //! What assembling a scene needs, estimated before anything is allocated, and the refusal of
 //! a scene whose operators would not fit ([`check_memory_limit`]).
 
+use crate::discretization::{AssemblyError, AssemblyParams};
 use crate::formulation::formulation;
 use crate::kernel::{kernel_of, Kernel};
-use crate::{AssemblyError, AssemblyParams};
 use spm_core::memory::available_memory;
 use spm_scene::SceneSpec;
 

@@ -1,7 +1,7 @@
 //! The assembled operators of one geometry ([`OperatorSet`]: what `spm export` writes and the
 //! patch tests read).
 
-use crate::Weights;
+use crate::weights::Weights;
 use spm_core::{BlockCsr, ComponentOperator};
 
 /// The displacement boundary (eq. 30): the prescribed points and, for each entry of the

@@ -13,7 +13,7 @@
 //! tests so that any change of the operators shows.
 
 use crate::formulation::formulation;
-use crate::OperatorSet;
+use crate::operator_set::OperatorSet;
 use serde::{Deserialize, Serialize};
 use spm_core::{Mat3, Material, Par, Vec3};
 use spm_scene::Particles;
@@ -97,7 +97,7 @@ pub fn patch_tests(
     radius: f64,
 ) -> PatchReport {
     let sigma = material.stress(&patch_strain());
-    let bt = crate::stiffness::stress_forcing(p, &ops.traction, &sigma);
+    let bt = crate::paper::stiffness::stress_forcing(p, &ops.traction, &sigma);
     patch_residuals(p, ops.h, &ops.system, &bt, material, radius)
 }
 
@@ -105,14 +105,14 @@ pub fn patch_tests(
 /// (1/V_I) ∫_face ψ_I σ n dS, each face with its own normal (crate::galerkin).
 pub fn galerkin_strain_forcing(
     p: &Particles,
-    kernel: &dyn crate::Kernel,
+    kernel: &dyn crate::kernel::Kernel,
     h: f64,
     rk: crate::galerkin::Rk,
     material: &Material,
     faces: &spm_scene::spec::BoundarySection,
-) -> Result<Vec<f64>, crate::AssemblyError> {
+) -> Result<Vec<f64>, crate::discretization::AssemblyError> {
     let sigma = material.stress(&patch_strain());
-    crate::galerkin_set::stress_forcing(p, kernel, h, rk, &sigma, faces)
+    crate::galerkin::set::stress_forcing(p, kernel, h, rk, &sigma, faces)
 }
 
 /// The patch tests of the scene's formulation on its assembled `ops`.
@@ -121,7 +121,7 @@ pub fn patch_tests_of_scene(
     p: &Particles,
     ops: &OperatorSet,
     radius: f64,
-) -> Result<PatchReport, crate::AssemblyError> {
+) -> Result<PatchReport, crate::discretization::AssemblyError> {
     let material = spec.material()?;
     let sigma = material.stress(&patch_strain());
     let f = formulation(spec.formulation.variant).stress_forcing(spec, p, ops, &sigma)?;

@@ -5,7 +5,7 @@
 //! computed from the stored weights on demand ([`crate::LocalContext`]); the assembly is
 //! [`crate::assemble_run`].
 
-use crate::Weights;
+use crate::weights::Weights;
 use serde::{Deserialize, Serialize};
 use spm_core::{BlockCsr, ComponentOperator};
 use spm_scene::spec::SceneSpec;

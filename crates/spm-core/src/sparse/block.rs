@@ -1,8 +1,8 @@
 //! The 3×3-block matrices: [`BlockCsr`], the canonical operator type of spm, and
 //! [`BlockCsrF32`], the same with `f32` values; their products go through the one block
-//! kernel ([`super::kernels`]).
+//! kernel (`sparse::kernels`).
 
-use super::csr::Csr;
+use super::csr::{Csr, CsrValue};
 use super::kernels::{prefetch, product_rows, BlockSink, BlockValue, RowBlocks, PREFETCH_AHEAD};
 use crate::{Mat3, Par, Real};
 
@@ -29,7 +29,7 @@ pub type BlockCsrF32 = Csr<[f32; 9]>;
 
 impl<T: BlockValue> Csr<[T; 9]>
 where
-    [T; 9]: super::CsrValue,
+    [T; 9]: CsrValue,
 {
     /// Number of stored scalar entries (9 per block).
     pub fn nnz(&self) -> usize {
@@ -59,7 +59,7 @@ where
     /// `Y = s · A X`: [`Csr::mul_multi`] with each row sum multiplied by `s` as it is
     /// stored (the result equals `mul_multi` followed by `y *= s` bit for bit, in one pass).
     pub fn mul_multi_scaled(&self, x: &[Real], y: &mut [Real], k: usize, s: Real, par: Par) {
-        let what = <[T; 9] as super::CsrValue>::NAME;
+        let what = <[T; 9] as CsrValue>::NAME;
         product_rows(what, (self.nrows, self.ncols), self, x, y, k, s, par);
     }
 }
@@ -145,7 +145,7 @@ impl BlockCsr {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{BlockCsrError, BlockCsrParts};
+    use super::super::csr::{BlockCsrParts, CsrError as BlockCsrError};
     use super::*;
 
     fn sample() -> BlockCsr {
@@ -213,13 +213,21 @@ mod tests {
         assert_eq!(bytes, parts);
         let (back, _): (BlockCsr, usize) = bincode::serde::decode_from_slice(&bytes, cfg).unwrap();
         assert_eq!(back, a);
-        let s = crate::ScalarCsr::from_rows(2, vec![vec![(0, 1.5)], vec![(0, 2.0), (1, -1.0)]]);
+        let s = super::super::component::ScalarCsr::from_rows(
+            2,
+            vec![vec![(0, 1.5)], vec![(0, 2.0), (1, -1.0)]],
+        );
         let bytes = bincode::serde::encode_to_vec(&s, cfg).unwrap();
-        let parts = bincode::serde::encode_to_vec(crate::ScalarCsrParts::from(s.clone()), cfg);
+        let parts =
+            bincode::serde::encode_to_vec(super::super::csr::ScalarCsrParts::from(s.clone()), cfg);
         assert_eq!(bytes, parts.unwrap());
-        let d = crate::DiagCsr::from_rows(2, vec![vec![(1, [1.0, -1.0, 2.0])], vec![]]);
+        let d = super::super::component::DiagCsr::from_rows(
+            2,
+            vec![vec![(1, [1.0, -1.0, 2.0])], vec![]],
+        );
         let bytes = bincode::serde::encode_to_vec(&d, cfg).unwrap();
-        let parts = bincode::serde::encode_to_vec(crate::DiagCsrParts::from(d.clone()), cfg);
+        let parts =
+            bincode::serde::encode_to_vec(super::super::csr::DiagCsrParts::from(d.clone()), cfg);
         assert_eq!(bytes, parts.unwrap());
         let json = serde_json::to_string(&a).unwrap();
         assert_eq!(

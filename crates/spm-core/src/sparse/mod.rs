@@ -5,7 +5,7 @@
 //! - [`block`]: 3×3 blocks, [`BlockCsr`] (the canonical operator) and [`BlockCsrF32`];
 //! - [`component`]: [`ScalarCsr`] and [`DiagCsr`], which act on each displacement component
 //!   alone, and [`ComponentOperator`], either of them;
-//! - [`kernels`]: the one block mat-vec every block storage goes through (one writer per
+//! - `kernels`: the one block mat-vec every block storage goes through (one writer per
 //!   row: the same bits at any thread count);
 //! - [`step_matrix`]: the storages of the stepping operator L that move fewer bytes per
 //!   mat-vec (symmetric blocks, a shared stencil, `f32` values) and [`StepMatrix`], any of
@@ -14,7 +14,7 @@
 pub mod block;
 pub mod component;
 pub mod csr;
-pub mod kernels;
+mod kernels;
 pub mod step_matrix;
 
 pub use block::{BlockCsr, BlockCsrF32};

@@ -14,9 +14,9 @@
 //!
 //! [`StepMatrix`] is the one type the time stepping reads, whatever the storage.
 
+use super::block::{BlockCsr, BlockCsrF32};
 use super::kernels::{prefetch, product_rows, BlockSink, BlockValue, RowBlocks};
 use super::kernels::{PREFETCH_AHEAD, ROWS};
-use super::{BlockCsr, BlockCsrF32};
 use crate::{Par, Real};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -219,71 +219,9 @@ impl<T: BlockValue> StencilBlockCsr<T> {
                 .reduce(|| 0.0, f64::max),
         };
         let bound = tolerance * scale;
-        let significant = |r: usize| {
-            let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
-            a.cols()[s..e]
-                .iter()
-                .zip(&a.blocks()[s..e])
-                .filter(move |(_, b)| b.iter().any(|&v| !(T::from_real(v).into().abs() <= bound)))
-                .map(move |(&c, b)| (c as i64 - r as i64, b))
-        };
-        // FNV-1a of the offsets: groups rows by pattern (equality is checked below).
-        let hash = |r: usize| {
-            significant(r).fold(0xcbf2_9ce4_8422_2325_u64, |h, (o, _)| {
-                (h ^ o as u64).wrapping_mul(0x0000_0100_0000_01b3)
-            })
-        };
-        let hashes: Vec<u64> = match par {
-            Par::Seq => (0..n).map(hash).collect(),
-            Par::Rayon => (0..n).into_par_iter().map(hash).collect(),
-        };
-        let mut groups: HashMap<u64, (usize, usize)> = HashMap::new();
-        for (r, &h) in hashes.iter().enumerate() {
-            groups.entry(h).or_insert((0, r)).0 += 1;
-        }
-        // The largest group; ties go to the one that starts first (deterministic).
-        let best = groups
-            .values()
-            .max_by(|x, y| x.0.cmp(&y.0).then(y.1.cmp(&x.1)))
-            .copied();
-        let (offsets, stencil): (Vec<i64>, Vec<[Real; 9]>) = match best {
-            Some((count, first)) => {
-                let h = hashes[first];
-                let middle = (first..n)
-                    .filter(|&r| hashes[r] == h)
-                    .nth(count / 2)
-                    .expect("the group has count members");
-                significant(middle)
-                    .map(|(o, b)| (o, b.map(|v| T::from_real(v).into())))
-                    .unzip()
-            }
-            None => (Vec::new(), Vec::new()),
-        };
+        let (offsets, stencil) = Self::stencil_of(a, bound, par);
         // Per row: None (explicit) or Some(largest deviation from the stencil).
-        let matches = |r: usize| -> Option<Real> {
-            if stencil.is_empty() {
-                return None;
-            }
-            let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
-            let mut dev = 0.0_f64;
-            let mut j = 0;
-            for (&c, b) in a.cols()[s..e].iter().zip(&a.blocks()[s..e]) {
-                let o = c as i64 - r as i64;
-                let t = b.map(T::from_real);
-                if j < offsets.len() && offsets[j] == o {
-                    for (v, w) in t.iter().zip(&stencil[j]) {
-                        dev = dev.max(((*v).into() - *w).abs());
-                    }
-                    j += 1;
-                } else {
-                    dev = dev.max(t.iter().fold(0.0, |m, &v| m.max(v.into().abs())));
-                }
-                if !(dev <= bound) {
-                    return None;
-                }
-            }
-            (j == offsets.len()).then_some(dev)
-        };
+        let matches = |r: usize| Self::deviation_of(a, r, &offsets, &stencil, bound);
         let found: Vec<Option<Real>> = match par {
             Par::Seq => (0..n).map(matches).collect(),
             Par::Rayon => (0..n).into_par_iter().map(matches).collect(),
@@ -318,6 +256,87 @@ impl<T: BlockValue> StencilBlockCsr<T> {
             blocks,
             deviation: if scale > 0.0 { deviation / scale } else { 0.0 },
         }
+    }
+
+    /// The stencil of `a` for the bound of negligible values: the most frequent pattern of
+    /// column offsets of the non-negligible blocks of a row (ties to the pattern that starts
+    /// first), with the values of the middle row of that pattern (rounded to `T`, widened).
+    fn stencil_of(a: &BlockCsr, bound: Real, par: Par) -> (Vec<i64>, Vec<[Real; 9]>) {
+        let n = a.nrows();
+        let significant = |r: usize| {
+            let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
+            a.cols()[s..e]
+                .iter()
+                .zip(&a.blocks()[s..e])
+                .filter(move |(_, b)| b.iter().any(|&v| !(T::from_real(v).into().abs() <= bound)))
+                .map(move |(&c, b)| (c as i64 - r as i64, b))
+        };
+        // FNV-1a of the offsets: groups rows by pattern (equality is checked by the caller).
+        let hash = |r: usize| {
+            significant(r).fold(0xcbf2_9ce4_8422_2325_u64, |h, (o, _)| {
+                (h ^ o as u64).wrapping_mul(0x0000_0100_0000_01b3)
+            })
+        };
+        let hashes: Vec<u64> = match par {
+            Par::Seq => (0..n).map(hash).collect(),
+            Par::Rayon => (0..n).into_par_iter().map(hash).collect(),
+        };
+        let mut groups: HashMap<u64, (usize, usize)> = HashMap::new();
+        for (r, &h) in hashes.iter().enumerate() {
+            groups.entry(h).or_insert((0, r)).0 += 1;
+        }
+        // The largest group; ties go to the one that starts first (deterministic).
+        let best = groups
+            .values()
+            .max_by(|x, y| x.0.cmp(&y.0).then(y.1.cmp(&x.1)))
+            .copied();
+        match best {
+            Some((count, first)) => {
+                let h = hashes[first];
+                let middle = (first..n)
+                    .filter(|&r| hashes[r] == h)
+                    .nth(count / 2)
+                    .expect("the group has count members");
+                significant(middle)
+                    .map(|(o, b)| (o, b.map(|v| T::from_real(v).into())))
+                    .unzip()
+            }
+            None => (Vec::new(), Vec::new()),
+        }
+    }
+
+    /// Whether row `r` of `a` uses the stencil: its non-negligible blocks have the
+    /// stencil's offsets and values within `bound` of the stencil's; then the largest
+    /// deviation (or dropped negligible value), else `None`.
+    fn deviation_of(
+        a: &BlockCsr,
+        r: usize,
+        offsets: &[i64],
+        stencil: &[[Real; 9]],
+        bound: Real,
+    ) -> Option<Real> {
+        if stencil.is_empty() {
+            return None;
+        }
+        let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
+        let mut dev = 0.0_f64;
+        let mut j = 0;
+        for (&c, b) in a.cols()[s..e].iter().zip(&a.blocks()[s..e]) {
+            let o = c as i64 - r as i64;
+            let t = b.map(T::from_real);
+            if j < offsets.len() && offsets[j] == o {
+                for (v, w) in t.iter().zip(&stencil[j]) {
+                    dev = dev.max(((*v).into() - *w).abs());
+                }
+                j += 1;
+            } else {
+                dev = dev.max(t.iter().fold(0.0, |m, &v| m.max(v.into().abs())));
+            }
+            if !(dev <= bound) {
+                return None;
+            }
+        }
+        (j == offsets.len()).then_some(dev)
     }
 
     /// Number of block rows.

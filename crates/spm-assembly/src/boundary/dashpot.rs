@@ -1,10 +1,13 @@
-//! Per-point data of the transmitting (eqs. 31–34) and displacement (eq. 30) boundaries.
+//! The transmitting boundary (eqs. 31–34): the lumped boundary weights and the dashpot
+//! coefficients of the points on transmitting faces.
 //!
 //! On a box every facet normal is a coordinate axis, so the local frame R_a of eq. (33) is a
 //! permutation of the global one and the paper's local 3×3 solve is diagonal in global
 //! components; the dashpot acts per facet with the facet's share.
 
-use crate::{map_rows, Discretization, Weights};
+use crate::discretization::Discretization;
+use crate::rows::map_rows;
+use crate::weights::Weights;
 use spm_core::Par;
 use spm_scene::spec::{BoundarySection, FaceType};
 
@@ -51,47 +54,4 @@ pub fn dashpots(d: &Discretization, faces: &BoundarySection, lumped: &[f64]) -> 
         }
     }
     c
-}
-
-/// The points whose displacement is prescribed (any facet on a `fixed` face), increasing.
-pub fn prescribed_points(d: &Discretization, faces: &BoundarySection) -> Vec<usize> {
-    let p = d.particles;
-    p.boundary
-        .iter()
-        .copied()
-        .filter(|&a| {
-            p.facets_of(a)
-                .iter()
-                .any(|f| faces.of(f.face) == FaceType::Fixed)
-        })
-        .collect()
-}
-
-/// Eq. (30) for a displacement g uniform over the prescribed points of one face: u_a =
-/// g Σ_{b} W_ab S A_a over the prescribed boundary neighbours b on that face; returns the
-/// factor S A_a Σ_b W_ab for each point in `points` (eq. 30 as printed: A_a, not A_b — so
-/// the factor is F^A_a times the share of a's boundary kernel sum that lies on the face).
-pub fn eq30_factors(
-    d: &Discretization,
-    w: &Weights,
-    points: &[usize],
-    on_face: &[bool],
-) -> Vec<f64> {
-    let p = d.particles;
-    points
-        .iter()
-        .map(|&a| {
-            let s: f64 = d
-                .neighbors
-                .of(a)
-                .iter()
-                .filter(|&&b| on_face[b as usize])
-                .map(|&b| {
-                    d.kernel
-                        .value(&(p.positions[a] - p.positions[b as usize]), d.h)
-                })
-                .sum();
-            w.s * w.area[a] * s
-        })
-        .collect()
 }

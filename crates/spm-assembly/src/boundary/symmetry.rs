@@ -2,9 +2,10 @@
 //! `spm_scene::symmetry`) onto the real particles: the column of a mirror particle g adds
 //! to its source s as `block · diag(sign_g)`, since u_g = sign_g ⊙ u_s.
 
+use crate::discretization::AssemblyError;
 use spm_core::{BlockCsr, DiagCsr, Mat3, ScalarCsr};
-use spm_scene::symmetry::Unfolded;
-use spm_scene::Particles;
+use spm_scene::symmetry::{unfold, Unfolded};
+use spm_scene::{Particles, SceneSpec};
 
 /// Sums the entries of one row that share a column, in their original order (so the
 /// result is deterministic), returning strictly increasing columns.
@@ -91,4 +92,19 @@ pub fn fold_traction(m: &ScalarCsr, u: &Unfolded, real: &Particles) -> DiagCsr {
         })
         .collect();
     DiagCsr::from_rows(real.boundary.len(), rows)
+}
+
+/// The particle set operators are evaluated on: the scene's, or its unfolded set when the
+/// scene has mirror faces.
+pub(crate) fn evaluation_set(
+    spec: &SceneSpec,
+    particles: &Particles,
+    radius: f64,
+) -> Result<Option<Unfolded>, AssemblyError> {
+    let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
+    Ok(if planes.is_empty() {
+        None
+    } else {
+        Some(unfold(particles, &spec.boundary, radius)?)
+    })
 }

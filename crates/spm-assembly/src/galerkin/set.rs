@@ -2,10 +2,16 @@
 //! `spm export` and the patch tests, the run operators, and the traction forcing of a
 //! uniform stress. [`crate::formulation`] calls these for `galerkin`.
 
-use crate::galerkin;
+use super::boundary::{dashpots, traction_forcing, traction_trace};
+use super::mass::{transmitting_points, weights, Reciprocal};
+use super::shape::{interpolation_rows, Rk};
+use super::strains::{assemble, Assembled};
+use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
-use crate::{AssemblyError, OperatorSet, RunOperators};
-use spm_core::{BlockCsr, ComponentOperator, Mat3, Par};
+use crate::operator_set::OperatorSet;
+use crate::run_operators::RunOperators;
+use crate::weights::Weights;
+use spm_core::{BlockCsr, ComponentOperator, Mat3, Par, ScalarCsr};
 use spm_scene::spec::{BoundarySection, DeconvolutionMethod, SceneSpec};
 use spm_scene::Particles;
 use std::time::Instant;
@@ -22,9 +28,9 @@ pub(crate) fn operator_set(
     par: Par,
 ) -> Result<OperatorSet, AssemblyError> {
     let t1 = Instant::now();
-    let weights = galerkin::weights(particles, kernel);
+    let weights = weights(particles, kernel);
     let t2 = Instant::now();
-    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
+    let (g, dashpot) = assemble_for_scene(spec, particles, kernel, h, par)?;
     let n = particles.len();
     let stiffness = BlockCsr::from_rows(
         n,
@@ -32,19 +38,18 @@ pub(crate) fn operator_set(
             .map(|a| g.stiffness.row(a).map(|(j, m)| (j as u32, -m)).collect())
             .collect(),
     );
-    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?;
+    let filter = filter_for_scene(spec, particles, kernel, h, &weights, par)?;
     let deconvolution = match spec.deconvolution.method {
-        DeconvolutionMethod::Interpolate => Some(galerkin::interpolation_rows(
+        DeconvolutionMethod::Interpolate => Some(interpolation_rows(
             particles,
             kernel,
             h,
             &(0..n).collect::<Vec<_>>(),
-            galerkin::Rk::of(&spec.formulation),
+            Rk::of(&spec.formulation),
         )?),
         _ => None,
     };
-    let traction =
-        galerkin::traction_trace(particles, kernel, h, galerkin::Rk::of(&spec.formulation))?;
+    let traction = traction_trace(particles, kernel, h, Rk::of(&spec.formulation))?;
 
     let t3 = Instant::now();
     Ok(OperatorSet {
@@ -72,11 +77,11 @@ pub(crate) fn run_operators(
     par: Par,
 ) -> Result<RunOperators, AssemblyError> {
     let t0 = Instant::now();
-    let weights = galerkin::weights(particles, kernel);
-    let filter = galerkin::filter_for_scene(spec, particles, kernel, h, &weights, par)?
-        .map(ComponentOperator::Scalar);
+    let weights = weights(particles, kernel);
+    let filter =
+        filter_for_scene(spec, particles, kernel, h, &weights, par)?.map(ComponentOperator::Scalar);
     let t1 = Instant::now();
-    let (g, dashpot) = galerkin::assemble_for_scene(spec, particles, kernel, h, par)?;
+    let (g, dashpot) = assemble_for_scene(spec, particles, kernel, h, par)?;
     let t2 = Instant::now();
     Ok(RunOperators {
         h,
@@ -92,13 +97,13 @@ pub(crate) fn run_operators(
 
 /// The forcing per unit volume of the tractions σ n of a uniform stress σ on the six faces:
 /// Σ over the faces of (1/V_I) ∫_face ψ_I σ n dS, each face with its own normal
-/// ([`galerkin::traction_forcing`]), times the reciprocal-mass factor when γ > 0 (the
+/// ([`traction_forcing`]), times the reciprocal-mass factor when γ > 0 (the
 /// constant-strain patch test's forcing).
 pub fn stress_forcing(
     p: &Particles,
     kernel: &dyn Kernel,
     h: f64,
-    rk: galerkin::Rk,
+    rk: Rk,
     sigma: &Mat3,
     faces: &BoundarySection,
 ) -> Result<Vec<f64>, AssemblyError> {
@@ -110,14 +115,72 @@ pub fn stress_forcing(
             v: [p.domain.min[v], p.domain.max[v]],
         };
         let t = sigma * face.normal();
-        let f = galerkin::traction_forcing(p, kernel, h, face, &rect, &|_| t, rk)?;
+        let f = traction_forcing(p, kernel, h, face, &rect, &|_| t, rk)?;
         for (a, b) in y.iter_mut().zip(&f) {
             *a += b;
         }
     }
     if rk.gamma > 0.0 {
-        let fixed = galerkin::transmitting_points(p, faces);
-        y = galerkin::Reciprocal::new(p, rk.gamma, &fixed).apply(&y);
+        let fixed = transmitting_points(p, faces);
+        y = Reciprocal::new(p, rk.gamma, &fixed).apply(&y);
     }
     Ok(y)
+}
+
+/// K and L of a scene's particles with its `[formulation]` options (the reciprocal mass off
+/// its transmitting faces), and the dashpots when a face is transmitting: what a run and a
+/// full operator set both build.
+pub fn assemble_for_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    par: Par,
+) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
+    let material = spec.material()?;
+    let fixed = transmitting_points(p, &spec.boundary);
+    let g = assemble(
+        p,
+        kernel,
+        h,
+        &material,
+        Rk::of(&spec.formulation),
+        &fixed,
+        par,
+    )?;
+    let dashpot = spec
+        .boundary
+        .any(spm_scene::spec::FaceType::Transmitting)
+        .then(|| dashpots(p, &spec.boundary, &material));
+    Ok((g, dashpot))
+}
+
+/// The filter Φ of eq. (35) on a `galerkin` scene's particles and cell volumes, when
+/// `filter.alpha > 0` (not needed for stability; available as for the paper).
+pub fn filter_for_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    weights: &Weights,
+    par: Par,
+) -> Result<Option<ScalarCsr>, AssemblyError> {
+    if spec.filter.alpha <= 0.0 {
+        return Ok(None);
+    }
+    let neighbors = spm_scene::Neighbors::build(&p.positions, kernel.support() * h, par);
+    let d = crate::discretization::Discretization {
+        particles: p,
+        neighbors: &neighbors,
+        kernel,
+        h,
+        material: spec.material()?,
+        formulation: spec.formulation,
+    };
+    Ok(Some(crate::paper::filter::filter(
+        &d,
+        weights,
+        spec.filter.alpha,
+        par,
+    )))
 }

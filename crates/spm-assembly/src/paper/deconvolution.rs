@@ -1,6 +1,8 @@
 //! The de-convolution of eq. (38) as a sparse matrix.
 
-use crate::{scalar_rows, Discretization, Weights};
+use crate::discretization::Discretization;
+use crate::rows::scalar_rows;
+use crate::weights::Weights;
 use spm_core::{Par, ScalarCsr};
 use spm_scene::spec::DeconvolutionKernel;
 

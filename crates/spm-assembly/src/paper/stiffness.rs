@@ -5,7 +5,9 @@
 //! is evaluated at x_ab = x_a − x_b; n is the outward unit normal of a facet of the
 //! boundary point b.
 
-use crate::{block_rows, scalar_rows, Discretization, Weights};
+use crate::discretization::Discretization;
+use crate::rows::{block_rows, scalar_rows};
+use crate::weights::Weights;
 use spm_core::{Mat3, Par, Vec3};
 use spm_scene::spec::Traction;
 

@@ -1,6 +1,8 @@
 //! The smoothing filter of eq. (35) as a sparse matrix.
 
-use crate::{scalar_rows, Discretization, Weights};
+use crate::discretization::Discretization;
+use crate::rows::scalar_rows;
+use crate::weights::Weights;
 use spm_core::{Par, ScalarCsr};
 
 /// Φ = (1 − α_f) I + α_f N with N_ab = W_ab V_b / Σ_{c≠a} W_ac V_c for b ≠ a (eq. 35; its

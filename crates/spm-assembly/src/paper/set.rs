@@ -4,12 +4,15 @@
 //! folded onto the real particles. [`crate::formulation`] calls these for `paper` and
 //! `difference`.
 
+use crate::boundary::symmetry::{self as sym, evaluation_set};
+use crate::boundary::{self as bc};
+use crate::discretization::{AssemblyError, Discretization};
 use crate::kernel::Kernel;
-use crate::stiffness::{self, Diagonal};
-use crate::{
-    boundary_conditions as bc, deconvolution, filter, symmetry as sym, AssemblyError, Dirichlet,
-    Discretization, OperatorSet, RunOperators, Weights,
-};
+use crate::operator_set::{Dirichlet, OperatorSet};
+use crate::paper::stiffness::{self, Diagonal};
+use crate::paper::{deconvolution, filter};
+use crate::run_operators::RunOperators;
+use crate::weights::Weights;
 use spm_core::{BlockCsr, ComponentOperator, Material, Par, ScalarCsr};
 use spm_scene::spec::{BoundarySection, DeconvolutionMethod, FaceType, SceneSpec};
 use spm_scene::symmetry::{unfold, Unfolded};
@@ -268,20 +271,5 @@ pub(crate) fn run_operators(
             (t2 - t1).as_secs_f64(),
             (t3 - t2).as_secs_f64(),
         ],
-    })
-}
-
-/// The particle set operators are evaluated on: the scene's, or its unfolded set when the
-/// scene has mirror faces.
-pub(crate) fn evaluation_set(
-    spec: &SceneSpec,
-    particles: &Particles,
-    radius: f64,
-) -> Result<Option<Unfolded>, AssemblyError> {
-    let planes = spm_scene::symmetry::planes(&particles.domain, &spec.boundary)?;
-    Ok(if planes.is_empty() {
-        None
-    } else {
-        Some(unfold(particles, &spec.boundary, radius)?)
     })
 }

@@ -1,0 +1,182 @@
+//! The mass of `galerkin`: the weights a run stores (cell volumes, the lumped mass over ρ),
+//! and the reciprocal mass R = I − γ dx² V⁻¹ D that sharpens it.
+
+use super::cells::Cells;
+use crate::kernel::Kernel;
+use crate::weights::Weights;
+use rayon::prelude::*;
+use spm_core::{Mat3, Par};
+use spm_scene::Particles;
+
+/// The weights a `galerkin` run stores: V = the cell volumes, A = the cell-face areas of the
+/// boundary points (summed over their faces), α = 1; the paper's other weights are not used
+/// (kernel sums 0, F^V = 1, F^A = 0).
+pub fn weights(p: &Particles, kernel: &dyn Kernel) -> Weights {
+    let cells = Cells::of(p, 1);
+    let n = p.len();
+    let mut area = vec![0.0; n];
+    for &a in &p.boundary {
+        let idx = p.lattice_index(a);
+        area[a] = p
+            .facets_of(a)
+            .iter()
+            .map(|f| cells.face_area(idx, f.face))
+            .sum();
+    }
+    Weights {
+        kernel_sum: vec![0.0; n],
+        fv: vec![1.0; n],
+        volume: cells.volumes(),
+        fa: vec![0.0; n],
+        area,
+        alpha: vec![1.0; n],
+        s: 1.0 / kernel.plane_integral_times_h(),
+    }
+}
+
+/// The reciprocal-mass factor R = I − γ dx² V⁻¹ D (docs/galerkin.md), i.e. the sparse inverse
+/// mass M⁻¹ = V⁻¹(V − γ dx² D)V⁻¹/ρ written down directly (not the variational reciprocal
+/// mass of Tkachuk & Bischoff 2014, only its idea of prescribing M⁻¹): D is the finite-volume
+/// Laplacian of the cells, D_IJ = A_IJ / |x_J − x_I| between face neighbours (A_IJ their
+/// shared face), D_II = −Σ_J D_IJ, with no coupling to the particles of `fixed` (those on
+/// transmitting faces keep their lumped mass, so that the dashpots stay diagonal and the
+/// energy of central differences with the mass V(V − γ dx² D)⁻¹V never grows). R multiplies L
+/// and every forcing,
+/// so a static patch stays static (R multiplies the residual); V⁻¹(V − γdx²D)V⁻¹ is
+/// positive definite, so the spectrum of R L stays real and non-positive.
+pub struct Reciprocal {
+    /// Rows of −γ dx² V⁻¹ D (the off-identity part), increasing columns.
+    rows: Vec<Vec<(u32, f64)>>,
+}
+
+impl Reciprocal {
+    pub fn new(p: &Particles, gamma: f64, fixed: &[bool]) -> Self {
+        let cells = Cells::of(p, 1);
+        let vol = cells.volumes();
+        let [nx, ny, _] = p.dims;
+        let dx2 = p.dx() * p.dx();
+        let rows = (0..p.len())
+            .map(|a| {
+                if fixed[a] {
+                    return Vec::new();
+                }
+                let idx = p.lattice_index(a);
+                let mut row = Vec::new();
+                let mut diag = 0.0;
+                for k in 0..3 {
+                    for side in [-1i64, 1] {
+                        let j = idx[k] as i64 + side;
+                        if j < 0 || j >= p.dims[k] as i64 {
+                            continue;
+                        }
+                        let mut jdx = idx;
+                        jdx[k] = j as usize;
+                        let b = jdx[0] + nx * (jdx[1] + ny * jdx[2]);
+                        if fixed[b] {
+                            continue;
+                        }
+                        let area: f64 = (0..3)
+                            .filter(|&q| q != k)
+                            .map(|q| cells.cell_edges[q][idx[q] + 1] - cells.cell_edges[q][idx[q]])
+                            .product();
+                        let w = area / (p.positions[b] - p.positions[a]).norm();
+                        row.push((b as u32, -gamma * dx2 * w / vol[a]));
+                        diag -= w;
+                    }
+                }
+                row.push((a as u32, -gamma * dx2 * diag / vol[a]));
+                row.sort_by_key(|e| e.0);
+                row
+            })
+            .collect();
+        Self { rows }
+    }
+
+    /// R y for a 3N vector.
+    pub fn apply(&self, y: &[f64]) -> Vec<f64> {
+        let mut out = y.to_vec();
+        for (a, row) in self.rows.iter().enumerate() {
+            for &(b, w) in row {
+                for k in 0..3 {
+                    out[3 * a + k] += w * y[3 * b as usize + k];
+                }
+            }
+        }
+        out
+    }
+
+    /// P y = V ⊙ (R y) = V y − γ dx² D y (3N, per component): the symmetric positive definite
+    /// matrix of the mass M = ρ V P⁻¹ V (`vol` the cell volumes).
+    pub fn mass_apply(&self, vol: &[f64], y: &[f64]) -> Vec<f64> {
+        let mut r = self.apply(y);
+        for (i, x) in r.iter_mut().enumerate() {
+            *x *= vol[i / 3];
+        }
+        r
+    }
+
+    /// P⁻¹ b by conjugate gradients from zero (P is diagonally dominant, so a few tens of
+    /// iterations reach the relative residual 1e-14; serial, deterministic).
+    pub fn mass_solve(&self, vol: &[f64], b: &[f64]) -> Vec<f64> {
+        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        let mut x = vec![0.0; b.len()];
+        let mut r = b.to_vec();
+        let mut p = r.clone();
+        let mut rr = dot(&r, &r);
+        let stop = 1e-28 * rr;
+        for _ in 0..500 {
+            if rr <= stop || rr == 0.0 {
+                break;
+            }
+            let ap = self.mass_apply(vol, &p);
+            let alpha = rr / dot(&p, &ap);
+            for i in 0..x.len() {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * ap[i];
+            }
+            let next = dot(&r, &r);
+            let beta = next / rr;
+            rr = next;
+            for i in 0..p.len() {
+                p[i] = r[i] + beta * p[i];
+            }
+        }
+        x
+    }
+
+    /// The rows of R L from the rows of L (columns increasing, one writer per row).
+    pub(crate) fn rows(&self, l: &[Vec<(u32, Mat3)>], par: Par) -> Vec<Vec<(u32, Mat3)>> {
+        let one = |a: usize| -> Vec<(u32, Mat3)> {
+            if self.rows[a].is_empty() {
+                return l[a].clone();
+            }
+            let mut acc: std::collections::BTreeMap<u32, Mat3> = Default::default();
+            for (j, m) in &l[a] {
+                *acc.entry(*j).or_insert_with(Mat3::zeros) += m;
+            }
+            for &(b, w) in &self.rows[a] {
+                for (j, m) in &l[b as usize] {
+                    *acc.entry(*j).or_insert_with(Mat3::zeros) += m * w;
+                }
+            }
+            acc.into_iter().collect()
+        };
+        match par {
+            Par::Seq => (0..l.len()).map(one).collect(),
+            Par::Rayon => (0..l.len()).into_par_iter().map(one).collect(),
+        }
+    }
+}
+
+/// The particles that keep their lumped mass under the reciprocal mass: those on a
+/// transmitting face.
+pub fn transmitting_points(p: &Particles, faces: &spm_scene::spec::BoundarySection) -> Vec<bool> {
+    let mut fixed = vec![false; p.len()];
+    for &a in &p.boundary {
+        fixed[a] = p
+            .facets_of(a)
+            .iter()
+            .any(|f| faces.of(f.face) == spm_scene::spec::FaceType::Transmitting);
+    }
+    fixed
+}

@@ -1,0 +1,247 @@
+//! The reproducing-kernel shape functions ψ_I(x) (Liu, Jun & Zhang 1995; Chen et al. 1999):
+//! the paper's kernel corrected to reproduce polynomials of degree 1 or 2, their evaluation
+//! at any point, and the interpolation rows of receivers.
+
+use super::cells::Cells;
+use crate::discretization::AssemblyError;
+use crate::kernel::Kernel;
+use nalgebra::{SMatrix, SVector};
+use spm_core::{ScalarCsr, Vec3};
+use spm_scene::Particles;
+
+/// The discretisation choices of `galerkin`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rk {
+    /// Degree of the polynomials the shape functions reproduce (1 or 2).
+    pub degree: usize,
+    /// Sub-cells per cell and axis of the strain smoothing.
+    pub split: usize,
+    /// γ of the reciprocal mass (0: lumped).
+    pub gamma: f64,
+}
+
+impl Rk {
+    /// The choices of a scene's `[formulation]`.
+    pub fn of(f: &spm_scene::spec::Formulation) -> Self {
+        Self {
+            degree: f.basis.degree(),
+            split: f.subcells as usize,
+            gamma: f.reciprocal_mass,
+        }
+    }
+}
+
+/// Evaluates the reproducing-kernel shape functions ψ_I(x) of a lattice.
+pub struct ShapeFunctions<'a> {
+    p: &'a Particles,
+    kernel: &'a dyn Kernel,
+    h: f64,
+    /// V_I: the cell volumes (the RK weights).
+    weight: &'a [f64],
+    /// How many lattice steps a support radius (plus the largest jitter) spans, per axis.
+    reach: [usize; 3],
+    /// Degree of the reproduced polynomials (1 or 2).
+    degree: usize,
+}
+
+/// Why the shape functions cannot be evaluated at a point: its moment matrix M(x) cannot be
+/// inverted safely (too few particles, or too flat a set, in the support for the basis).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "the moment matrix at ({:.6}, {:.6}, {:.6}) {trouble} ({particles} particles in the \
+     support, basis of degree {degree})",
+    .point[0], .point[1], .point[2]
+)]
+pub struct MomentError {
+    /// The point x.
+    pub point: [f64; 3],
+    pub trouble: MomentTrouble,
+    /// Particles whose support holds x.
+    pub particles: usize,
+    /// Degree of the reproduced polynomials.
+    pub degree: usize,
+}
+
+/// What is wrong with a moment matrix.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum MomentTrouble {
+    /// No Cholesky factor.
+    #[error("is singular")]
+    Singular,
+    /// The squared ratio of the factor's extreme pivots is 1e10 or more (or not finite).
+    #[error("is nearly singular (pivot ratio² {cond:.3e})")]
+    NearlySingular { cond: f64 },
+}
+
+/// Lattice coordinate bound of the particles' offsets from their lattice planes.
+const JITTER_BOUND: f64 = spm_scene::MAX_JITTER;
+
+impl<'a> ShapeFunctions<'a> {
+    pub fn new(
+        p: &'a Particles,
+        kernel: &'a dyn Kernel,
+        h: f64,
+        weight: &'a [f64],
+        degree: usize,
+    ) -> Self {
+        let r = kernel.support() * h;
+        let reach = [0, 1, 2].map(|k| (r / p.spacing[k] + JITTER_BOUND).ceil() as usize + 1);
+        Self {
+            p,
+            kernel,
+            h,
+            weight,
+            reach,
+            degree,
+        }
+    }
+
+    /// ψ_I(x) for every particle I whose support covers x, increasing I, into `out`;
+    /// `Err` with the moment matrix's trouble when too few particles (or too flat a set)
+    /// cover x for the basis.
+    pub fn eval(&self, x: &Vec3, out: &mut Vec<(u32, f64)>) -> Result<(), MomentError> {
+        match self.degree {
+            1 => self.eval_with::<4>(x, out),
+            _ => self.eval_with::<10>(x, out),
+        }
+    }
+
+    fn eval_with<const D: usize>(
+        &self,
+        x: &Vec3,
+        out: &mut Vec<(u32, f64)>,
+    ) -> Result<(), MomentError> {
+        out.clear();
+        let p = self.p;
+        let [nx, ny, _] = p.dims;
+        let mut lo = [0usize; 3];
+        let mut hi = [0usize; 3];
+        for k in 0..3 {
+            let t = (x[k] - p.domain.min[k]) / p.spacing[k];
+            let c = t.round().clamp(0.0, (p.dims[k] - 1) as f64) as usize;
+            lo[k] = c.saturating_sub(self.reach[k]);
+            hi[k] = (c + self.reach[k]).min(p.dims[k] - 1);
+        }
+        let r = self.kernel.support() * self.h;
+        let mut m = SMatrix::<f64, D, D>::zeros();
+        for iz in lo[2]..=hi[2] {
+            for iy in lo[1]..=hi[1] {
+                for ix in lo[0]..=hi[0] {
+                    let a = ix + nx * (iy + ny * iz);
+                    let d = p.positions[a] - x;
+                    if d.norm() >= r {
+                        continue;
+                    }
+                    let w = self.kernel.value(&d, self.h) * self.weight[a];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let q = basis::<D>(&d, self.h);
+                    m += q * q.transpose() * w;
+                    out.push((a as u32, w));
+                }
+            }
+        }
+        let trouble = |trouble: MomentTrouble| MomentError {
+            point: [x[0], x[1], x[2]],
+            trouble,
+            particles: out.len(),
+            degree: self.degree,
+        };
+        let Some(chol) = m.cholesky() else {
+            return Err(trouble(MomentTrouble::Singular));
+        };
+        // Reject near-singular moments (the corrected kernel would amplify rounding): the
+        // squared ratio of the Cholesky factor's extreme pivots bounds the condition number
+        // from below.
+        let l = chol.l_dirty();
+        let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
+        for i in 0..D {
+            pmin = pmin.min(l[(i, i)].abs());
+            pmax = pmax.max(l[(i, i)].abs());
+        }
+        let cond = (pmax / pmin).powi(2);
+        if !(cond.is_finite() && cond < 1e10) {
+            return Err(trouble(MomentTrouble::NearlySingular { cond }));
+        }
+        let mut e0 = SVector::<f64, D>::zeros();
+        e0[0] = 1.0;
+        let c = chol.solve(&e0);
+        for e in out.iter_mut() {
+            let d = p.positions[e.0 as usize] - x;
+            e.1 *= c.dot(&basis::<D>(&d, self.h));
+        }
+        Ok(())
+    }
+}
+
+/// The polynomial basis p(y/h): 1, y (D = 4) and the quadratic terms (D = 10).
+#[inline]
+fn basis<const D: usize>(d: &Vec3, h: f64) -> SVector<f64, D> {
+    let y = d / h;
+    let mut q = SVector::<f64, D>::zeros();
+    q[0] = 1.0;
+    q[1] = y[0];
+    q[2] = y[1];
+    q[3] = y[2];
+    if D == 10 {
+        q[4] = y[0] * y[0];
+        q[5] = y[1] * y[1];
+        q[6] = y[2] * y[2];
+        q[7] = y[0] * y[1];
+        q[8] = y[1] * y[2];
+        q[9] = y[2] * y[0];
+    }
+    q
+}
+
+pub(crate) fn shape_error(h_over_dx: f64, e: MomentError) -> AssemblyError {
+    AssemblyError::Scene(spm_scene::SceneError::Invalid {
+        key: "kernel.h_over_dx".into(),
+        value: format!("{h_over_dx}"),
+        expected: format!(
+            "a support that covers every point by at least four non-coplanar particles \
+             (formulation.variant = galerkin): {e}"
+        ),
+    })
+}
+
+/// The interpolation rows of the particles `rows`: row a holds ψ_I(x_a) (the Galerkin field
+/// at the particle's position), other rows are empty. N × N.
+pub fn interpolation_rows(
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    rows: &[usize],
+    rk: Rk,
+) -> Result<ScalarCsr, AssemblyError> {
+    let at: Vec<Vec3> = rows.iter().map(|&a| p.positions[a]).collect();
+    let mut out: Vec<Vec<(u32, f64)>> = vec![Vec::new(); p.len()];
+    for (&a, row) in rows.iter().zip(interpolation_at(p, kernel, h, &at, rk)?) {
+        out[a] = row;
+    }
+    Ok(ScalarCsr::from_rows(p.len(), out))
+}
+
+/// The interpolation rows at given points, one per point in their order: ψ_I(x) for every
+/// particle I whose support holds x (the Galerkin field Σ_I ψ_I(x) u_I at x), columns
+/// ascending.
+pub fn interpolation_at(
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    points: &[Vec3],
+    rk: Rk,
+) -> Result<Vec<Vec<(u32, f64)>>, AssemblyError> {
+    let volume = Cells::of(p, rk.split).volumes();
+    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
+    let mut buf = Vec::new();
+    points
+        .iter()
+        .map(|x| {
+            sf.eval(x, &mut buf)
+                .map_err(|m| shape_error(h / p.dx(), m))?;
+            Ok(buf.clone())
+        })
+        .collect()
+}
