@@ -15,72 +15,83 @@
 //! The semi-discrete system is ρ ü = L u + (B ⊗ I₃) T + f. Inputs: a [`SceneSpec`] (or the
 //! [`Particles`], [`Neighbors`], kernel, h, material and [`Formulation`] directly). Every
 //! operator is assembled row by row (one writer per row), in parallel with rayon when asked,
-//! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`.
+//! bit-identical to the serial assembly. Conventions and options: `FORMULATION.md`; the
+//! `galerkin` variant: docs/galerkin.md.
+//!
+//! The modules, in the order data flows through them:
+//!
+//! - [`memory`]: a scene's operator bytes, estimated before anything is
+//!   allocated, against the machine's available memory;
+//! - [`kernel`]: the smoothing kernel W and its derivatives; [`Discretization`]: particles,
+//!   neighbours, kernel, h, material and formulation, what every operator is evaluated from;
+//! - [`formulation`]: the one place where `formulation.variant` is dispatched — the
+//!   [`Formulation`](formulation::Formulation) of `paper`/`difference` or `galerkin` says
+//!   what is assembled and how a run treats it;
+//! - [`paper`]: the paper's formulation — geometric factors, the [`Weights`] V, A, α, the
+//!   operators K·V, Γ·A, L and B, the filter Φ and the de-convolution D, and a scene's set of
+//!   them;
+//! - [`galerkin`]: reproducing-kernel Galerkin — cells, shape functions, smoothed strains,
+//!   mass (lumped or reciprocal), its boundary integrals, and a scene's set;
+//! - [`boundary`]: what both formulations' sets share at the boundary — the transmitting
+//!   faces' dashpots, the displacement boundary and the folding of symmetry planes;
+//! - the results: [`OperatorSet`] (every operator, for export and the patch tests) from
+//!   [`assemble_scene`], [`RunOperators`] (what a run steps with, stored by spm-store) from
+//!   [`assemble_run`], and [`LocalContext`], what one load case adds from the stored weights;
+//! - [`patch`]: the patch tests of an operator set. Writing operators to files (Matrix
+//!   Market, scipy `.npz`) is spm-output's.
 
-pub mod boundary_conditions;
-pub mod deconvolution;
-pub mod filter;
+mod assemble;
+pub mod boundary;
+mod discretization;
+pub mod formulation;
 pub mod galerkin;
-pub mod geometry_factor;
 pub mod kernel;
+mod local;
+pub mod memory;
 mod operator_set;
-pub mod operators;
+pub mod paper;
 pub mod patch;
 pub mod quadrature;
+mod rows;
 pub mod run_operators;
-pub mod symmetry;
 pub mod weights;
 
+pub use assemble::{assemble, assemble_run, assemble_scene};
+pub use discretization::{AssemblyError, AssemblyParams, Discretization};
 pub use kernel::{CubicSpline, Kernel};
-pub use operator_set::{
-    assemble_scene, available_memory, check_memory_limit, estimate_bytes, memory_estimate,
-    AssemblyError, AssemblyParams, Dirichlet, Discretization, MemoryEstimate, OperatorSet,
-};
-pub use run_operators::{assemble_run, LocalContext, RunOperators};
+pub use local::LocalContext;
+pub use memory::{check_memory_limit, estimate_bytes, memory_estimate, MemoryEstimate};
+pub use operator_set::{Dirichlet, OperatorSet};
+pub use run_operators::{MismatchError, RunOperators};
+/// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
+/// (now in spm-core, beside the other facts about the machine).
+pub use spm_core::memory::available_memory;
 pub use weights::Weights;
 
 pub use spm_core::{BlockCsr, ScalarCsr};
 pub use spm_scene::spec::Formulation;
 pub use spm_scene::{Neighbors, Particles, SceneSpec};
 
-use rayon::prelude::*;
-use spm_core::{Mat3, Par};
+// The modules under their former paths.
+pub use boundary as boundary_conditions;
+pub use boundary::symmetry;
+pub use paper::{deconvolution, filter, geometry_factor, stiffness};
 
-/// Assembles a block matrix row by row: `row(a)` returns the strictly increasing
-/// `(column, block)` list of row `a`. One writer per row, so `Par::Rayon` equals `Par::Seq`
-/// bit for bit.
-pub(crate) fn block_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> BlockCsr
-where
-    F: Fn(usize) -> Vec<(u32, Mat3)> + Sync + Send,
-{
-    let rows: Vec<_> = match par {
-        Par::Seq => (0..n).map(row).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
+/// The paper's operators under their former path ([`stiffness`]); [`operators::system`]
+/// takes the diagonal of L from the variant of the discretisation's formulation.
+pub mod operators {
+    use crate::discretization::Discretization;
+    pub use crate::paper::stiffness::{
+        boundary, boundary_block, stiffness, stiffness_block, stress_forcing, traction, Diagonal,
     };
-    BlockCsr::from_rows(ncols, rows)
-}
+    use crate::weights::Weights;
+    use spm_core::{BlockCsr, Par};
 
-/// The scalar counterpart of [`block_rows`].
-pub(crate) fn scalar_rows<F>(n: usize, ncols: usize, par: Par, row: F) -> ScalarCsr
-where
-    F: Fn(usize) -> Vec<(u32, f64)> + Sync + Send,
-{
-    let rows: Vec<_> = match par {
-        Par::Seq => (0..n).map(row).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(row).collect(),
-    };
-    ScalarCsr::from_rows(ncols, rows)
-}
-
-/// Maps `f` over `0..n`, serially or with rayon, preserving order.
-pub(crate) fn map_rows<T: Send, F: Fn(usize) -> T + Sync + Send>(
-    n: usize,
-    par: Par,
-    f: F,
-) -> Vec<T> {
-    match par {
-        Par::Seq => (0..n).map(f).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(f).collect(),
+    /// L = α (K·V + Γ·A) (eqs. 23, 28–29), with `difference`'s zero row sums when the
+    /// formulation asks for them ([`crate::paper::stiffness::system`]).
+    pub fn system(d: &Discretization, w: &Weights, par: Par) -> BlockCsr {
+        let diagonal = crate::formulation::formulation(d.formulation.variant).diagonal();
+        crate::paper::stiffness::system(d, w, diagonal, par)
     }
 }
 

@@ -42,7 +42,7 @@ pub fn patch_markdown(
     set: &[String],
     variant: spm_scene::spec::Variant,
 ) -> String {
-    if variant == spm_scene::spec::Variant::Galerkin {
+    if variant.has_shape_functions() {
         return galerkin_patch_markdown(table, set);
     }
     let mut s = String::new();
