@@ -7,9 +7,10 @@
 
 use crate::time_function::TimeFunction;
 use crate::RunError;
+use spm_assembly::formulation::TractionLoad;
 use spm_assembly::{LocalContext, RunOperators};
 use spm_core::Vec3;
-use spm_scene::spec::{LoadSpec, SceneSpec, Variant};
+use spm_scene::spec::{LoadSpec, SceneSpec};
 use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
 use spm_scene::{Face, Particles};
 use std::path::Path;
@@ -94,6 +95,7 @@ pub fn forcing(
     base_dir: &Path,
 ) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
     let rho = spec.material()?.rho;
+    let formulation = spm_assembly::formulation::formulation(spec.formulation.variant);
     let n = p.len();
     let mut terms = Vec::new();
     let mut reports = Vec::new();
@@ -101,14 +103,19 @@ pub fn forcing(
         let LoadSpec::Traction { time, .. } = load;
         let time = TimeFunction::from_spec(time, base_dir, &format!("loads[{l}].time"))?;
         let (t, exact, sampled, points) = sample_traction(p, load);
-        let y = match spec.formulation.variant {
-            Variant::Galerkin => {
-                // ∫ ψ_I T dS over the rectangle itself (docs/galerkin.md).
-                let (face, rect, traction) = load_rect(load);
-                local.galerkin_traction(face, &rect, Vec3::from(traction))?
-            }
-            Variant::Paper | Variant::Difference => local.traction_forcing(p, &t),
-        };
+        // The paper's columns of B of the sampled points, or galerkin's ∫ ψ_I T dS over the
+        // rectangle itself (docs/galerkin.md).
+        let (face, rect, traction) = load_rect(load);
+        let y = formulation.traction_forcing(
+            local,
+            p,
+            &TractionLoad {
+                sampled: &t,
+                face,
+                rect: &rect,
+                traction: Vec3::from(traction),
+            },
+        )?;
         // Σ_a V_a y_a over some particles.
         let resultant = |points: &mut dyn Iterator<Item = usize>| {
             let mut r = [0.0; 3];
@@ -151,24 +158,8 @@ pub fn forcing(
                 }
             }
         }
-        let entries = if spec.formulation.variant == Variant::Galerkin
-            && spec.formulation.reciprocal_mass > 0.0
-        {
-            // The reciprocal mass multiplies every forcing (docs/galerkin.md).
-            let mut y = vec![0.0; 3 * n];
-            for &(k, v) in &entries {
-                y[k as usize] = v;
-            }
-            local
-                .galerkin_reciprocal(y)
-                .into_iter()
-                .enumerate()
-                .filter(|(_, v)| *v != 0.0)
-                .map(|(k, v)| (k as u32, v))
-                .collect()
-        } else {
-            entries
-        };
+        // galerkin's reciprocal mass multiplies every forcing (docs/galerkin.md).
+        let entries = formulation.body_force_entries(local, entries);
         terms.push(ForcingTerm { time, entries });
     }
     Ok((terms, reports))

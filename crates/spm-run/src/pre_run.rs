@@ -16,55 +16,33 @@ pub(crate) fn pre_run(
     dt: f64,
     deconvolution_gain: f64,
 ) -> Result<PreRun, RunError> {
-    use spm_scene::spec::Variant;
+    let formulation = spm_assembly::formulation::formulation(spec.formulation.variant);
     let m = spec.material()?;
     let f = spec.dominant_frequency();
     let ppw = f.map(|f| m.c_s() / (f * particles.dx()));
-    let stencil = dispersion::paper_stencil(
-        spec.kernel.kind,
-        spec.kernel.h_over_dx,
-        &m,
-        dispersion::Form::Paper,
-    );
-    let need = match spec.formulation.variant {
-        Variant::Galerkin => None,
-        _ => dispersion::ppw_for(&stencil, &m, 0.05),
+    // The paper's stencil has a dispersion analysis; galerkin's is measured.
+    let need = if formulation.kernel_stencil() {
+        let stencil = dispersion::paper_stencil(
+            spec.kernel.kind,
+            spec.kernel.h_over_dx,
+            &m,
+            dispersion::Form::Paper,
+        );
+        dispersion::ppw_for(&stencil, &m, 0.05)
+    } else {
+        None
     };
     let mut warnings = Vec::new();
-    if spec.formulation.variant == Variant::Galerkin {
-        let (text, lag) =
-            dispersion::galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx);
-        // Warn where the lag may pass 5 %: below 4 points per wavelength, below 8 when the
-        // lag at 4 exceeds 5 % or is not tabulated.
-        let coarse = |p: f64| p < 4.0 || (p < 8.0 && lag.is_none_or(|(_, at4)| 1.0 - at4 > 0.05));
-        if let Some(p) = ppw.filter(|&p| coarse(p)) {
-            warnings.push(format!(
-                "{p:.1} points per S wavelength at the load's dominant frequency; {text}"
-            ));
-        }
+    if formulation.kernel_stencil() {
+        warnings.extend(stencil_resolution_warning(spec, ppw, need));
     } else {
-        match (ppw, need) {
-            (Some(p), Some(n)) if p < n => warnings.push(format!(
-                "{p:.1} points per S wavelength at the load's dominant frequency; the interior \
-                 operator needs {n:.1} for 5 % phase error (spm dispersion)"
-            )),
-            (_, None) => warnings.push(format!(
-                "the interior operator at h/dx = {} misses 5 % phase error even at 40 points \
-                 per wavelength (spm dispersion: its constant term K0/dx^2 makes long waves too \
-                 fast)",
-                spec.kernel.h_over_dx
-            )),
-            _ => {}
-        }
+        warnings.extend(measured_resolution_warning(spec, ppw));
     }
-    if matches!(
-        spec.formulation.variant,
-        Variant::Paper | Variant::Difference
-    ) {
+    if !formulation.symmetric() {
         warnings.push(format!(
             "formulation.variant = {:?}: L is not symmetric and has complex eigenvalues (spm \
              spectrum); without enough filtering its modes grow exponentially",
-            format!("{:?}", spec.formulation.variant).to_lowercase()
+            formulation.name()
         ));
         if spec.filter.alpha == 0.0 {
             warnings.push(
@@ -74,25 +52,8 @@ pub(crate) fn pre_run(
             );
         }
     }
-    if spec.kernel.h_over_dx < 1.0 && spec.formulation.variant != Variant::Galerkin {
-        // Lattice neighbours strictly inside the support 2h (the kernel vanishes at 2h).
-        let r2 = (2.0 * spec.kernel.h_over_dx).powi(2);
-        let inside = |o: [i32; 3]| ((o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) as f64) < r2;
-        let mut n = 0;
-        for i in -2..=2 {
-            for j in -2..=2 {
-                for k in -2..=2 {
-                    n += usize::from((i, j, k) != (0, 0, 0) && inside([i, j, k]));
-                }
-            }
-        }
-        warnings.push(format!(
-            "kernel.h_over_dx = {} < 1: the support 2h = {:.2} dx holds {n} of a lattice \
-             particle's 26 nearest neighbours; the scheme still runs (bounded by its filter), \
-             but with a coarser stencil its error grows (docs/stability, case h_0.8_paper)",
-            spec.kernel.h_over_dx,
-            2.0 * spec.kernel.h_over_dx
-        ));
+    if spec.kernel.h_over_dx < 1.0 && formulation.kernel_stencil() {
+        warnings.push(small_support_warning(spec.kernel.h_over_dx));
     }
     // The load's time function must be resolved by the step: at least 10 steps per period
     // of the dominant frequency. A smooth operator (large h/dx) allows a step that is not.
@@ -185,7 +146,7 @@ pub(crate) fn print(
             (Some(f), Some(p)) => format!("{p:.1} points per S wavelength at f = {f:.3}"),
             _ => "no dominant load frequency".into(),
         },
-        if spec.formulation.variant == spm_scene::spec::Variant::Galerkin {
+        if !spm_assembly::formulation::formulation(spec.formulation.variant).kernel_stencil() {
             dispersion::galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx).0
         } else {
             format!(
@@ -218,4 +179,59 @@ pub(crate) fn row_gain(rows: &[recorder::ReceiverRow]) -> f64 {
                 .fold(0.0, f64::max)
         })
         .fold(0.0, f64::max)
+}
+
+/// Points per S wavelength below what the paper's interior stencil needs for 5 % phase
+/// error (`need`, none when 40 are not enough).
+fn stencil_resolution_warning(
+    spec: &SceneSpec,
+    ppw: Option<f64>,
+    need: Option<f64>,
+) -> Option<String> {
+    match (ppw, need) {
+        (Some(p), Some(n)) if p < n => Some(format!(
+            "{p:.1} points per S wavelength at the load's dominant frequency; the interior \
+             operator needs {n:.1} for 5 % phase error (spm dispersion)"
+        )),
+        (_, None) => Some(format!(
+            "the interior operator at h/dx = {} misses 5 % phase error even at 40 points \
+             per wavelength (spm dispersion: its constant term K0/dx^2 makes long waves too \
+             fast)",
+            spec.kernel.h_over_dx
+        )),
+        _ => None,
+    }
+}
+
+/// Points per S wavelength where the measured phase lag of `galerkin` along a lattice axis
+/// may pass 5 %: below 4, or below 8 when the lag at 4 exceeds 5 % or is not tabulated.
+fn measured_resolution_warning(spec: &SceneSpec, ppw: Option<f64>) -> Option<String> {
+    let (text, lag) =
+        dispersion::galerkin_axis_dispersion(&spec.formulation, spec.kernel.h_over_dx);
+    let coarse = |p: f64| p < 4.0 || (p < 8.0 && lag.is_none_or(|(_, at4)| 1.0 - at4 > 0.05));
+    let p = ppw.filter(|&p| coarse(p))?;
+    Some(format!(
+        "{p:.1} points per S wavelength at the load's dominant frequency; {text}"
+    ))
+}
+
+/// A support 2h that leaves lattice neighbours out of the paper's stencil (h/dx < 1).
+fn small_support_warning(h_over_dx: f64) -> String {
+    // Lattice neighbours strictly inside the support 2h (the kernel vanishes at 2h).
+    let r2 = (2.0 * h_over_dx).powi(2);
+    let inside = |o: [i32; 3]| ((o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) as f64) < r2;
+    let mut n = 0;
+    for i in -2..=2 {
+        for j in -2..=2 {
+            for k in -2..=2 {
+                n += usize::from((i, j, k) != (0, 0, 0) && inside([i, j, k]));
+            }
+        }
+    }
+    format!(
+        "kernel.h_over_dx = {h_over_dx} < 1: the support 2h = {:.2} dx holds {n} of a lattice \
+         particle's 26 nearest neighbours; the scheme still runs (bounded by its filter), \
+         but with a coarser stencil its error grows (docs/stability, case h_0.8_paper)",
+        2.0 * h_over_dx
+    )
 }

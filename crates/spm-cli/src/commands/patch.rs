@@ -14,19 +14,24 @@ pub(crate) fn patch(
     markdown: Option<&Path>,
 ) -> Result<()> {
     let mut table = Vec::new();
-    let mut variant = spm_scene::spec::Variant::default();
+    let mut variant = None;
     for &hdx in h_over_dx {
         let (spec, _) = load_scene(args, &[format!("kernel.h_over_dx={hdx}")])?;
         let (p, ops) = assemble_scene(&spec, params(args))?;
         let report = patch::patch_tests_of_scene(&spec, &p, &ops, 2.0 * ops.h)?;
-        variant = spec.formulation.variant;
+        variant = Some(spec.formulation.variant);
         table.push(PatchRow {
             h_over_dx: hdx,
             lattice: p.dims,
             report,
         });
     }
-    let md = patch_markdown(&table, args.scene.as_deref(), &args.set, variant);
+    let md = patch_markdown(
+        &table,
+        args.scene.as_deref(),
+        &args.set,
+        variant.unwrap_or_default(),
+    );
     println!("{md}");
     if let Some(path) = json {
         std::fs::write(path, serde_json::to_string_pretty(&table)? + "\n")

@@ -321,15 +321,8 @@ impl CaseSetup<'_> {
     /// The energy log of a load case (`output.energy_every > 0`).
     fn energy_log(&self, dir: &Path, every: u64) -> Result<energy::EnergyLog, RunError> {
         let spec = self.spec;
-        let reciprocal = (spec.formulation.variant == spm_scene::spec::Variant::Galerkin
-            && spec.formulation.reciprocal_mass > 0.0)
-            .then(|| {
-                spm_assembly::galerkin::Reciprocal::new(
-                    self.particles,
-                    spec.formulation.reciprocal_mass,
-                    &spm_assembly::galerkin::transmitting_points(self.particles, &spec.boundary),
-                )
-            });
+        let reciprocal = spm_assembly::formulation::formulation(spec.formulation.variant)
+            .reciprocal_mass(spec, self.particles);
         energy::EnergyLog::new(
             &dir.join("energy.csv"),
             every,
