@@ -279,7 +279,9 @@ fn damaged_entries_are_refused_with_the_reason_and_a_run_rebuilds_them() {
         "too large",
     );
     match store.load(&key, n + 1, u64::MAX) {
-        Err(StoreError::Mismatch { why, .. }) => assert!(why.contains("particles"), "{why}"),
+        Err(StoreError::Mismatch { why, .. }) => {
+            assert!(why.to_string().contains("particles"), "{why}")
+        }
         _ => panic!("a wrong particle count was accepted"),
     }
 }
@@ -357,7 +359,7 @@ fn fuzz_regressions_are_refused() {
         assert!(format::decode::<spm::assembly::RunOperators>(&data, &key, 1 << 28).is_err());
         let payload = format::decode_payload::<spm::assembly::RunOperators>(&data);
         assert!(
-            payload.map_or(true, |ops| ops.check(ops.particles).is_err()),
+            payload.map_or(true, |ops| ops.verify(ops.particles).is_err()),
             "{}: accepted",
             path.display()
         );

@@ -107,11 +107,6 @@ impl RunOperators {
         Ok(())
     }
 
-    /// [`RunOperators::verify`] with the reason as text.
-    pub fn check(&self, n: usize) -> Result<(), String> {
-        self.verify(n).map_err(|e| e.to_string())
-    }
-
     /// Bytes of the stored arrays.
     pub fn bytes(&self) -> usize {
         self.system.bytes()

@@ -34,7 +34,7 @@ pub enum RunError {
         integrator: &'static str,
         omega_crit: f64,
     },
-    /// SIGINT or SIGTERM ([`RunOptions::interrupt`]): the step was finished, the outputs
+    /// SIGINT or SIGTERM ([`crate::RunOptions::interrupt`]): the step was finished, the outputs
     /// and a checkpoint written.
     #[error(
         "interrupted at step {step} of {steps} (t = {t}); the receivers' rows so far, \

@@ -17,7 +17,7 @@ pub struct ReceiverSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub component: Option<&'static str>,
     /// The recorded series (de-convolved or interpolated when that is on); none without a
-    /// reference, or where the reference is zero over the window ([`metrics::metrics`]).
+    /// reference, or where the reference is zero over the window ([`crate::metrics::metrics`]).
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
     /// The raw particle values (the nearest particle's; the paper's smoothed field), with

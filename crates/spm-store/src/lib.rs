@@ -44,7 +44,10 @@ pub enum StoreError {
     #[error("{}: {error}", path.display())]
     Format { path: PathBuf, error: FormatError },
     #[error("{}: the operators do not fit the scene: {why}", path.display())]
-    Mismatch { path: PathBuf, why: String },
+    Mismatch {
+        path: PathBuf,
+        why: spm_assembly::MismatchError,
+    },
 }
 
 /// What a load took.
@@ -122,7 +125,7 @@ impl Store {
                 path: path.clone(),
                 error,
             })?;
-        ops.check(particles).map_err(|why| StoreError::Mismatch {
+        ops.verify(particles).map_err(|why| StoreError::Mismatch {
             path: path.clone(),
             why,
         })?;

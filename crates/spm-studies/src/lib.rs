@@ -12,7 +12,7 @@
 //!   (docs/stability);
 //! - [`spectra`]: spectra, amplification factors and dispersion pages (docs/spectra);
 //! - [`patch_page`]: the patch-test tables (docs/patch-tests.md);
-//! - [`bench`]: mat-vec, step, assembly and store timings against the machine's triad
+//! - [`bench`](mod@bench): mat-vec, step, assembly and store timings against the machine's triad
 //!   bandwidth (`spm bench`).
 //!
 //! Errors are `anyhow` errors: every study reports to a person at the command line and

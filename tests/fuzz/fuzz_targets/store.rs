@@ -10,6 +10,6 @@ fuzz_target!(|data: &[u8]| {
     let key = Key([0; 32]);
     let _ = format::decode::<RunOperators>(data, &key, 1 << 28);
     if let Ok(ops) = format::decode_payload::<RunOperators>(data) {
-        let _ = ops.check(ops.particles);
+        let _ = ops.verify(ops.particles);
     }
 });
