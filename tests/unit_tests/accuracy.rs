@@ -72,7 +72,7 @@ fn the_readme_s_lamb_errors_hold_at_every_receiver() {
     let mut off = Vec::new();
     for (name, receiver, want) in &table {
         let (s, _) = &runs()[name.as_str()];
-        let r = &s.receivers[receiver.as_str()];
+        let r = &s.results.receivers[receiver.as_str()];
         assert_eq!(
             r.distance, 0.0,
             "{name} {receiver}: the receivers sit on particles here"
@@ -131,7 +131,7 @@ fn the_band_limited_error_falls_under_refinement_where_the_lattice_holds_the_rec
     // The table's values at the default band are the runs' own (the recomputation is the
     // run's metric).
     let (s, _) = &runs()["galerkin 29³"];
-    let m = s.receivers["x6"].metrics.as_ref().unwrap();
+    let m = s.results.receivers["x6"].metrics.as_ref().unwrap();
     assert_eq!(
         lowpassed_at("galerkin 29³", "x6", m.lowpass_hz),
         m.rel_l2_lowpass

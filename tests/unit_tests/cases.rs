@@ -230,7 +230,7 @@ fn load_cases_share_the_scene_s_comparison_grid() {
         let sa = run(&alone, &ao).unwrap();
         let together = s.cases[&name].receivers["c"].metrics.clone().unwrap();
         assert_eq!(
-            sa.receivers["c"].metrics.clone().unwrap(),
+            sa.results.receivers["c"].metrics.clone().unwrap(),
             together,
             "{name}"
         );

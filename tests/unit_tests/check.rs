@@ -216,7 +216,7 @@ fn a_load_reaching_a_fixed_edge_is_noted_with_its_share() {
         let mut opts = spm::run::RunOptions::new(super::common::scratch("check-fixed-edge"));
         opts.quiet = true;
         let s = spm::run::run(&spec, &opts).unwrap();
-        let l = &s.loads[0];
+        let l = &s.results.loads[0];
         l.resultant_on_prescribed[2] / l.resultant_applied[2]
     };
     let share = on_prescribed("boundary={x_min=\"fixed\"}");

@@ -202,7 +202,7 @@ fn end_to_end_small_scene_writes_finite_outputs_of_the_right_shape() {
         assert_eq!(ds, 0.005, "1/400 of the triangle's period 2");
         assert_eq!(rows.len(), (3.0 / ds).round() as usize + 1);
         assert!(rows.iter().enumerate().all(|(k, r)| r[0] == k as f64 * ds));
-        let m = s.receivers[name].metrics.as_ref().unwrap();
+        let m = s.results.receivers[name].metrics.as_ref().unwrap();
         assert!(m.rel_l2.is_finite() && m.peak_ratio > 0.0);
     }
     // The load pushes into the medium: the centre first moves in +x3.
@@ -392,7 +392,7 @@ fn energy_is_sampled_when_asked() {
     assert!(rows
         .iter()
         .all(|r| r.iter().all(|x| x.is_finite()) && r[1] >= 0.0));
-    assert_eq!(s.energy.unwrap().samples, rows.len());
+    assert_eq!(s.results.energy.unwrap().samples, rows.len());
 }
 
 #[test]
@@ -426,7 +426,7 @@ fn plane_wave_reference_is_dalembert() {
     for r in num.iter().filter(|r| r[0] < (2.5 - 1.0) / c - s.dt) {
         assert!(r[6].abs() < 1e-3, "t = {}: v_z = {}", r[0], r[6]);
     }
-    assert!(s.receivers["z2.5"]
+    assert!(s.results.receivers["z2.5"]
         .metrics
         .as_ref()
         .unwrap()
@@ -541,7 +541,7 @@ fn exact_receivers_sharing_a_nearest_particle_record_their_own_fields() {
         ],
     );
     let s = run(&spec, &opts).unwrap();
-    let (a, b) = (&s.receivers["a"], &s.receivers["b"]);
+    let (a, b) = (&s.results.receivers["a"], &s.results.receivers["b"]);
     assert_eq!(a.particle, b.particle);
     assert_eq!(b.position, [2.1, 2.05, 0.0]);
     let (_, ra) = read_csv(&opts.out.join("receivers/a.csv"));

@@ -92,7 +92,7 @@ fn snapshots_parse_list_their_times_and_hold_the_fields() {
             .skip(1)
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect();
-    let particle = s.receivers["centre"].particle;
+    let particle = s.results.receivers["centre"].particle;
     for ((t, file), &level) in listed.iter().zip(&levels) {
         assert_eq!(*file, format!("snapshots/step_{level:06}.vtp"));
         assert!(

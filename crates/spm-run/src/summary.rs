@@ -121,17 +121,14 @@ pub struct Summary {
     pub peak_memory_bytes: Option<u64>,
     /// Where the operators came from.
     pub operators: OperatorSource,
-    /// The single load case's results (empty with `[[cases]]`).
-    pub loads: Vec<forcing::LoadReport>,
-    pub receivers: BTreeMap<String, ReceiverSummary>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub reference: Option<String>,
+    /// The single load case's results (empty with `[[cases]]`), at the top level of
+    /// `summary.json`.
+    #[serde(flatten)]
+    pub results: CaseSummary,
     /// How receivers were compared with the reference: the comparison grid's Δs, the error
     /// window and the low-pass frequency (`[reference]` with its defaults resolved).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub comparison: Option<spm_scene::spec::Comparison>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub energy: Option<EnergySummary>,
     /// With `[[cases]]`: each case's results by name.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub cases: BTreeMap<String, CaseSummary>,

@@ -93,7 +93,7 @@ fn run_one(sets: &[String], dir: &Path) -> Result<Summary> {
 
 /// A metric of receiver `r` of a run (NaN where the run has none).
 fn metric(s: &Summary, r: &str, f: impl Fn(&spm_run::Metrics) -> f64) -> f64 {
-    s.receivers[r].metrics.as_ref().map_or(f64::NAN, f)
+    s.results.receivers[r].metrics.as_ref().map_or(f64::NAN, f)
 }
 
 /// The raw error of receiver `r`.

@@ -177,7 +177,7 @@ impl Table<'_> {
                     };
                     for dec in [true, false] {
                         let m = |name: &str| {
-                            let r = &s.receivers[name];
+                            let r = &s.results.receivers[name];
                             if dec {
                                 r.metrics.clone()
                             } else {
@@ -359,7 +359,7 @@ impl Table<'_> {
             };
             let (mx, last, growth) = match &res {
                 Ok(s) => {
-                    let e = s.energy.as_ref().expect("energy asked for");
+                    let e = s.results.energy.as_ref().expect("energy asked for");
                     (e.max, e.last, e.growth)
                 }
                 Err(_) => (f64::NAN, f64::NAN, f64::NAN),
@@ -421,7 +421,7 @@ impl Table<'_> {
                     .map(|(r, q)| (r[comp] - q[comp]).abs())
                     .fold(0.0, f64::max)
                     * c;
-                let r = &s.receivers[name];
+                let r = &s.results.receivers[name];
                 let (m, sm) = (r.metrics.as_ref().unwrap(), r.smoothed.as_ref().unwrap());
                 writeln!(
                     md,

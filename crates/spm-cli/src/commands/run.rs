@@ -112,7 +112,7 @@ pub(crate) fn run(
             summary.wall_seconds.assembly,
             out.display()
         );
-        for (name, r) in &summary.receivers {
+        for (name, r) in &summary.results.receivers {
             match (&r.metrics, &summary.comparison) {
                 (Some(m), Some(cmp)) => eprintln!(
                     "  {name:>8}: particle {} at ({}, {}, {}), distance {:.3e}; v_{c} rel. L2 [0, {w}] = {:.4} (whole run {:.4}), low-passed at {:.4} = {:.4}, TF envelope / phase misfit = {:.4} / {:.4}, peak ratio = {:.4}, peak time error = {:+.4}",

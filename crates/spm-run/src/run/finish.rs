@@ -194,11 +194,8 @@ fn summary(
         wall_seconds: info.wall.clone(),
         peak_memory_bytes: peak_memory(),
         operators: info.source.clone(),
-        loads: main.loads,
-        receivers: main.receivers,
-        reference: main.reference,
+        results: main,
         comparison: *comparison,
-        energy: main.energy,
         cases,
     }
 }

@@ -620,16 +620,18 @@ fn fill(o: &mut Outcome, s: &Summary, dir: &Path) {
     o.dt_over_critical = s.dt_over_critical;
     o.warnings = s.pre_run.warnings.clone();
     o.centre_error = s
+        .results
         .receivers
         .get("centre")
         .and_then(|r| r.metrics.as_ref())
         .map(|m| m.rel_l2);
     o.centre_error_smoothed = s
+        .results
         .receivers
         .get("centre")
         .and_then(|r| r.smoothed.as_ref())
         .map(|m| m.rel_l2);
-    let names: Vec<String> = s.receivers.keys().cloned().collect();
+    let names: Vec<String> = s.results.receivers.keys().cloned().collect();
     o.max_abs_v = receivers(dir, &names).0;
 }
 
@@ -705,7 +707,7 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
             let base = run(&spec, &opts(&dir.join("unscaled")))?;
             let s = run(&scaled(&spec, scale), &opts(dir))?;
             o.dt_c_cp_over_dx = s.dt_critical * m.c_p() / (p.dx() * scale);
-            let names: Vec<String> = base.receivers.keys().cloned().collect();
+            let names: Vec<String> = base.results.receivers.keys().cloned().collect();
             let (_, a) = receivers(&dir.join("unscaled"), &names);
             let (_, b) = receivers(dir, &names);
             let mut dev = 0.0f64;
