@@ -62,7 +62,7 @@
 
 pub mod patch;
 pub mod pekeris;
-mod quad;
+pub mod quad;
 
 pub use patch::{inv_r_integral, RectPatch};
 

@@ -1,5 +1,6 @@
 //! Checks of the Lamb/Pekeris reference solution (see docs/lamb-analytic.md).
 
+use spm_analytic::quad::{clustered_rule, gauss_legendre};
 use spm_analytic::{pekeris, LambHalfSpace, RectPatch, Triangle};
 use std::f64::consts::PI;
 
@@ -12,47 +13,16 @@ const RECEIVERS: [[f64; 2]; 3] = [[3.5, 3.5], [5.0, 3.5], [6.0, 3.5]];
 
 // ------------------------------------------------------------------ helpers
 
-fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for i in 0..n.div_ceil(2) {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let kf = k as f64;
-                let p2 = ((2.0 * kf - 1.0) * z * p1 - (kf - 1.0) * p0) / kf;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-16 {
-                break;
-            }
-        }
-        x[i] = -z;
-        x[n - 1 - i] = z;
-        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-        w[n - 1 - i] = w[i];
-    }
-    (x, w)
-}
-
 /// ∫_a^b f with Gauss–Legendre composed with the cubic end-point map (handles √ and 1/√
 /// behaviour at either end), on `sub` equal sub-intervals.
 fn quad(f: &dyn Fn(f64) -> f64, a: f64, b: f64, n: usize, sub: usize) -> f64 {
-    let (x, w) = gauss_legendre(n);
+    let rule = clustered_rule(n);
     let h = (b - a) / sub as f64;
     let mut s = 0.0;
     for k in 0..sub {
         let lo = a + h * k as f64;
-        for (xi, wi) in x.iter().zip(&w) {
-            let u = 0.5 * (xi + 1.0);
-            let m = u * u * (3.0 - 2.0 * u);
-            s += 0.5 * wi * 6.0 * u * (1.0 - u) * h * f(lo + h * m);
+        for &(m, w) in &rule {
+            s += w * h * f(lo + h * m);
         }
     }
     s
