@@ -153,17 +153,12 @@ fn probe_assembly(spec: &SceneSpec, problems: &mut Vec<String>, notes: &mut Vec<
         return;
     };
     let m: [usize; 3] = std::array::from_fn(|i| dims[i].min(PROBE_POINTS));
-    let mut probe = spec.clone();
+    let mut probe = spec.with_case(&spm_scene::spec::CaseSpec::default());
     probe.lattice.n = Some(spm_scene::spec::PointsPerSide::PerAxis(m));
     probe.lattice.spacing = None;
     for i in 0..3 {
         probe.domain.max[i] = probe.domain.min[i] + spacing[i] * (m[i] - 1) as f64;
     }
-    probe.loads.clear();
-    probe.body_forces.clear();
-    probe.displacements.clear();
-    probe.receivers.clear();
-    probe.cases.clear();
     probe.reference.kind = spm_scene::spec::ReferenceKind::None;
     let params = spm_assembly::AssemblyParams {
         par: spm_core::Par::Rayon,

@@ -88,8 +88,17 @@ pub struct DisplacementSpec {
     pub time: TimeFunctionSpec,
 }
 
-/// One load case of a scene with several (`[[cases]]`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One load case of a scene with several (`[[cases]]`); a scene without `[[cases]]` is one
+/// unnamed case ([`SceneSpec::top_level_case`](super::SceneSpec::top_level_case)).
+///
+/// The file holds a case's lists in two places, at the top level and in each `[[cases]]`
+/// entry, so [`SceneSpec`](super::SceneSpec) and this struct both name them. They are not one struct
+/// `#[serde(flatten)]`-ed into both: flatten buffers its fields before deserialising them,
+/// which loses the key path of an error inside them (`loads[0].min` would read as the
+/// scene's root; dtolnay/path-to-error#9) and does not combine with `deny_unknown_fields`.
+/// In code, a case moves between the two only through `SceneSpec::top_level_case` and
+/// `SceneSpec::with_case`, the one place a new list of a case is added beside the field.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseSpec {
     /// File-name safe, unique: the case's outputs go to `OUT/NAME/`.
@@ -102,6 +111,23 @@ pub struct CaseSpec {
     pub displacements: Vec<DisplacementSpec>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub receivers: Vec<ReceiverSpec>,
+}
+
+impl CaseSpec {
+    /// No load, body force, displacement or receiver.
+    pub fn is_empty(&self) -> bool {
+        let CaseSpec {
+            name: _,
+            loads,
+            body_forces,
+            displacements,
+            receivers,
+        } = self;
+        loads.is_empty()
+            && body_forces.is_empty()
+            && displacements.is_empty()
+            && receivers.is_empty()
+    }
 }
 
 /// How a receiver position maps to particles. Either way the reference is evaluated at the

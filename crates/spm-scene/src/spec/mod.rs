@@ -155,16 +155,40 @@ impl SceneSpec {
         }
         self.cases
             .iter()
-            .map(|c| {
-                let mut s = self.clone();
-                s.cases.clear();
-                s.loads = c.loads.clone();
-                s.body_forces = c.body_forces.clone();
-                s.displacements = c.displacements.clone();
-                s.receivers = c.receivers.clone();
-                (c.name.clone(), s)
-            })
+            .map(|c| (c.name.clone(), self.with_case(c)))
             .collect()
+    }
+
+    /// The scene's top-level loads, body forces, displacements and receivers as one unnamed
+    /// case (empty when the scene has `[[cases]]`).
+    pub fn top_level_case(&self) -> CaseSpec {
+        CaseSpec {
+            name: String::new(),
+            loads: self.loads.clone(),
+            body_forces: self.body_forces.clone(),
+            displacements: self.displacements.clone(),
+            receivers: self.receivers.clone(),
+        }
+    }
+
+    /// This scene with `case`'s lists at the top level and no `[[cases]]`: the scene of one
+    /// load case (with an empty case: the geometry and its settings alone).
+    pub fn with_case(&self, case: &CaseSpec) -> SceneSpec {
+        let CaseSpec {
+            name: _,
+            loads,
+            body_forces,
+            displacements,
+            receivers,
+        } = case.clone();
+        SceneSpec {
+            loads,
+            body_forces,
+            displacements,
+            receivers,
+            cases: Vec::new(),
+            ..self.clone()
+        }
     }
 
     /// The dominant frequency of the loads of every load case: the highest among their

@@ -20,11 +20,7 @@ impl SceneSpec {
         if self.cases.is_empty() {
             return self.one_case_problems();
         }
-        if !(self.loads.is_empty()
-            && self.body_forces.is_empty()
-            && self.displacements.is_empty()
-            && self.receivers.is_empty())
-        {
+        if !self.top_level_case().is_empty() {
             return vec![SceneError::invalid(
                 "cases",
                 format!("{} cases", self.cases.len()),
