@@ -3,6 +3,7 @@
 //! a doc page with its CSV and PNG files.
 
 use crate::lamb_table::{column as col, read_rows};
+use crate::table::Table;
 use anyhow::Result;
 use spm_plot::{Color, Figure, Marker, Panel, Series};
 use spm_run::Summary;
@@ -132,10 +133,10 @@ fn fitted_order(pts: &[(usize, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// The spectrum summary of (variant, h) at 7³: free faces without filter (real? rigid
-/// modes?), and the default faces with the variant's filter (one step's spectral radius,
-/// damped growth).
-fn spectrum_line(c: Config) -> Result<String> {
+/// The spectrum summary of (variant, h) at 7³ as the cells of its table row: free faces
+/// without filter (real? rigid modes?), and the default faces with the variant's filter (one
+/// step's spectral radius, damped growth).
+fn spectrum_row(c: Config) -> Result<Vec<String>> {
     use spm_spectra::spectrum::{dense_eigenvalues, stats, Tolerances};
     let mut s = c.sets(7);
     s.push("boundary={}".into());
@@ -154,21 +155,23 @@ fn spectrum_line(c: Config) -> Result<String> {
     );
     let dflt = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &c.sets(7))?;
     let d = crate::spectra::spectrum(&dflt, &spm_store::StorePolicy::Off, None, 0)?;
-    Ok(format!(
-        "| {} | {} | {} | {} | {} | {} | {:.3e} | {:.3e} | {:.6} | {:.3e} |",
+    Ok(vec![
         c.label(),
-        c.h,
-        f.n,
-        f.n_complex,
-        f.n_positive_real,
-        f.n_near_zero,
-        f.max_growth_rate,
-        d.amplification_spectral_radius_no_filter
-            .or(d.amplification_spectral_radius)
-            .unwrap_or(f64::NAN),
-        d.amplification_spectral_radius.unwrap_or(f64::NAN),
-        d.damped_max_real.unwrap_or(f64::NAN),
-    ))
+        c.h.to_string(),
+        f.n.to_string(),
+        f.n_complex.to_string(),
+        f.n_positive_real.to_string(),
+        f.n_near_zero.to_string(),
+        format!("{:.3e}", f.max_growth_rate),
+        format!(
+            "{:.3e}",
+            d.amplification_spectral_radius_no_filter
+                .or(d.amplification_spectral_radius)
+                .unwrap_or(f64::NAN)
+        ),
+        format!("{:.6}", d.amplification_spectral_radius.unwrap_or(f64::NAN)),
+        format!("{:.3e}", d.damped_max_real.unwrap_or(f64::NAN)),
+    ])
 }
 
 /// The page's title and its description of the scene and the measures.
@@ -220,12 +223,19 @@ fn error_table(
     // "Heading: what it measures".
     let (heading, what) = title.split_once(": ").unwrap_or((title, ""));
     writeln!(md, "## {heading}\n\n{what}.\n")?;
-    writeln!(
-        md,
-        "| variant | h/dx | integrator | n | centre | x5 | x6 | order centre | order x5 | order x6 |\n\
-         |---|---|---|---|---|---|---|---|---|---|"
-    )?;
-    let mut orders = String::new();
+    let mut table = Table::new([
+        "variant",
+        "h/dx",
+        "integrator",
+        "n",
+        "centre",
+        "x5",
+        "x6",
+        "order centre",
+        "order x5",
+        "order x6",
+    ]);
+    let mut orders = Table::new(["variant", "h/dx", "centre", "x5", "x6"]);
     for &c in configs {
         let group: Vec<&Row> = rows.iter().filter(|r| r.config == c).collect();
         for (i, r) in group.iter().enumerate() {
@@ -238,37 +248,34 @@ fn error_table(
                     format!("{o:.2}")
                 }
             };
-            writeln!(
-                md,
-                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {} |",
+            table.row([
                 c.label(),
-                c.h,
-                c.integrator(),
-                r.n,
-                m(r, "centre"),
-                m(r, "x5"),
-                m(r, "x6"),
+                c.h.to_string(),
+                c.integrator().to_string(),
+                r.n.to_string(),
+                format!("{:.3}", m(r, "centre")),
+                format!("{:.3}", m(r, "x5")),
+                format!("{:.3}", m(r, "x6")),
                 order("centre"),
                 order("x5"),
                 order("x6"),
-            )?;
+            ]);
         }
         let fit =
             |rec: &str| fitted_order(&group.iter().map(|r| (r.n, m(r, rec))).collect::<Vec<_>>());
-        writeln!(
-            orders,
-            "| {} | {} | {:.2} | {:.2} | {:.2} |",
+        orders.row([
             c.label(),
-            c.h,
-            fit("centre"),
-            fit("x5"),
-            fit("x6")
-        )?;
+            c.h.to_string(),
+            format!("{:.2}", fit("centre")),
+            format!("{:.2}", fit("x5")),
+            format!("{:.2}", fit("x6")),
+        ]);
     }
+    md.push_str(&table.render());
     let ns: Vec<String> = n.iter().map(|n| n.to_string()).collect();
     writeln!(
         md,
-        "\nLeast-squares order over n = {}:\n\n| variant | h/dx | centre | x5 | x6 |\n|---|---|---|---|---|\n{orders}",
+        "\nLeast-squares order over n = {}:\n\n{orders}",
         ns.join(", ")
     )?;
     Ok(())
@@ -280,28 +287,34 @@ fn cost_table(md: &mut String, configs: &[Config], rows: &[Row]) -> Result<()> {
         md,
         "## Cost\n\nWall seconds on this machine (2 cores, all runs in one process, one after \
          the other), blocks of L, bytes of the operators a run holds (the process's peak memory \
-         is in each run's `summary.json` when it runs alone).\n\n\
-         | variant | h/dx | n | assembly s | s/step | steps | blocks of L | operator MB |\n\
-         |---|---|---|---|---|---|---|---|"
+         is in each run's `summary.json` when it runs alone).\n"
     )?;
+    let mut table = Table::new([
+        "variant",
+        "h/dx",
+        "n",
+        "assembly s",
+        "s/step",
+        "steps",
+        "blocks of L",
+        "operator MB",
+    ]);
     for &c in configs {
         for r in rows.iter().filter(|r| r.config == c) {
             let s = &r.s;
-            writeln!(
-                md,
-                "| {} | {} | {} | {:.2} | {:.2e} | {} | {} | {:.1} |",
+            table.row([
                 c.label(),
-                c.h,
-                r.n,
-                s.wall_seconds.assembly,
-                s.wall_seconds.stepping / s.steps as f64,
-                s.steps,
-                s.nnz_blocks,
-                s.operator_bytes as f64 / 1e6,
-            )?;
+                c.h.to_string(),
+                r.n.to_string(),
+                format!("{:.2}", s.wall_seconds.assembly),
+                format!("{:.2e}", s.wall_seconds.stepping / s.steps as f64),
+                s.steps.to_string(),
+                s.nnz_blocks.to_string(),
+                format!("{:.1}", s.operator_bytes as f64 / 1e6),
+            ]);
         }
     }
-    writeln!(md)?;
+    writeln!(md, "{table}")?;
     Ok(())
 }
 
@@ -571,13 +584,23 @@ fn spectra_section(configs: &[Config], md: &mut String) -> Result<()> {
          of one step of the setup's integrator at its Δt without filter and with the \
          variant's default filter (paper α = 0.1, galerkin none), and the largest Re s of the \
          damped system ü + C u̇ = A u (docs/spectra). A radius of exactly 1 is the rigid \
-         translation that dashpots do not hold.\n\n\
-         | variant | h/dx | unknowns | complex | positive | near zero | growth rate | ρ(G), no filter | ρ(G), default filter | damped max Re s |\n\
-         |---|---|---|---|---|---|---|---|---|---|"
+         translation that dashpots do not hold.\n"
     )?;
+    let mut table = Table::new([
+        "variant",
+        "h/dx",
+        "unknowns",
+        "complex",
+        "positive",
+        "near zero",
+        "growth rate",
+        "ρ(G), no filter",
+        "ρ(G), default filter",
+        "damped max Re s",
+    ]);
     for &c in configs {
         let t = std::time::Instant::now();
-        writeln!(md, "{}", spectrum_line(c)?)?;
+        table.row(spectrum_row(c)?);
         eprintln!(
             "  spectra of {} at h/dx {}: {:.1} s",
             c.label(),
@@ -585,5 +608,6 @@ fn spectra_section(configs: &[Config], md: &mut String) -> Result<()> {
             t.elapsed().as_secs_f64()
         );
     }
+    md.push_str(&table.render());
     Ok(())
 }

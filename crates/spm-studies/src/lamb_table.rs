@@ -3,6 +3,7 @@
 //! with free faces, the 1-D plane-wave sanity case and the quarter model — written as a doc
 //! page with its CSV and PNG files.
 
+use crate::table::Table;
 use anyhow::{Context, Result};
 use spm_plot::{Color, Figure, Panel, Series};
 use spm_run::{run, RunOptions, Summary};
@@ -56,30 +57,30 @@ pub(crate) use spm_output::csv::column;
 pub fn lamb_table(args: &TableArgs) -> Result<()> {
     // The paper's formulation, whatever the embedded scene's default; `--set` may still
     // choose another variant (`formulation.variant=difference`).
-    let table = Table {
+    let sweep = Sweep {
         args,
         base: [vec![PAPER.to_string()], args.set.clone()].concat(),
     };
     std::fs::create_dir_all(&args.out)?;
     let mut md = String::new();
-    table.head(&mut md)?;
-    table.error_table(&mut md)?;
-    table.paper_figures(&mut md)?;
-    table.energy(&mut md)?;
-    table.columns(&mut md)?;
-    table.quarter_model(&mut md)?;
+    sweep.head(&mut md)?;
+    sweep.error_table(&mut md)?;
+    sweep.paper_figures(&mut md)?;
+    sweep.energy(&mut md)?;
+    sweep.columns(&mut md)?;
+    sweep.quarter_model(&mut md)?;
     std::fs::write(args.out.join("README.md"), &md)?;
     println!("{md}");
     Ok(())
 }
 
 /// The sweep of one `spm lamb-table`: its arguments and the overrides of every run.
-struct Table<'a> {
+struct Sweep<'a> {
     args: &'a TableArgs,
     base: Vec<String>,
 }
 
-impl Table<'_> {
+impl Sweep<'_> {
     /// One run of `text` with the table's overrides, then `sets`.
     fn run_one(&self, text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
         run_one(&self.base, text, sets, dir)
@@ -130,20 +131,28 @@ impl Table<'_> {
              excursion. *De-convolved* is eq. (38) applied to the recorded fields \
              (`NAME.csv`), *smoothed* the raw fields (`NAME.smoothed.csv`) of the same run.\n"
         )?;
-        writeln!(
-            md,
-            "| n | h/dx | filter α | de-convolution | centre L2 raw / low-passed | x5 | x6 | centre peak | x5 peak | x6 peak | Δt | steps | assembly s | stepping s |"
-        )?;
-        writeln!(
-            md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        )?;
         Ok(())
     }
 
     /// The error table over lattices, h/dx and filter, with the convergence figure.
     fn error_table(&self, md: &mut String) -> Result<()> {
         let args = self.args;
+        let mut table = Table::new([
+            "n",
+            "h/dx",
+            "filter α",
+            "de-convolution",
+            "centre L2 raw / low-passed",
+            "x5",
+            "x6",
+            "centre peak",
+            "x5 peak",
+            "x6 peak",
+            "Δt",
+            "steps",
+            "assembly s",
+            "stepping s",
+        ]);
         let mut csv = String::from(
             "n,h_over_dx,filter_alpha,deconvolution,particles,dt,steps,assembly_s,stepping_s,\
              centre_l2_0_6,x5_l2_0_6,x6_l2_0_6,centre_l2_lowpass,x5_l2_lowpass,x6_l2_lowpass,\
@@ -167,11 +176,11 @@ impl Table<'_> {
                     ) {
                         Ok(s) => s,
                         Err(e) => {
-                            writeln!(
-                                md,
-                                "| {n} | {h} | {alpha} | — | failed: {} | | | | | | | | | |",
-                                format!("{e:#}").replace('|', "/").replace('\n', " ")
-                            )?;
+                            let failed = format!("failed: {}", format!("{e:#}").replace('|', "/"));
+                            let mut cells = vec![n.to_string(), h.to_string(), alpha.to_string()];
+                            cells.extend(["—".to_string(), failed]);
+                            cells.resize(14, String::new());
+                            table.row(cells);
                             continue;
                         }
                     };
@@ -186,24 +195,23 @@ impl Table<'_> {
                             .expect("the default scene has a reference and de-convolution")
                         };
                         let (c, a, b) = (m("centre"), m("x5"), m("x6"));
-                        writeln!(
-                            md,
-                            "| {n} | {h} | {alpha} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {} | {:.2} | {:.2} |",
-                            if dec { "eq. 38" } else { "none" },
-                            c.rel_l2,
-                            c.rel_l2_lowpass,
-                            a.rel_l2,
-                            a.rel_l2_lowpass,
-                            b.rel_l2,
-                            b.rel_l2_lowpass,
-                            c.peak_ratio,
-                            a.peak_ratio,
-                            b.peak_ratio,
-                            s.dt,
-                            s.steps,
-                            s.wall_seconds.assembly,
-                            s.wall_seconds.stepping
-                        )?;
+                        let l2 = |x: f64, y: f64| format!("{x:.3} / {y:.3}");
+                        table.row([
+                            n.to_string(),
+                            h.to_string(),
+                            alpha.to_string(),
+                            (if dec { "eq. 38" } else { "none" }).to_string(),
+                            l2(c.rel_l2, c.rel_l2_lowpass),
+                            l2(a.rel_l2, a.rel_l2_lowpass),
+                            l2(b.rel_l2, b.rel_l2_lowpass),
+                            format!("{:.3}", c.peak_ratio),
+                            format!("{:.3}", a.peak_ratio),
+                            format!("{:.3}", b.peak_ratio),
+                            format!("{:.4}", s.dt),
+                            s.steps.to_string(),
+                            format!("{:.2}", s.wall_seconds.assembly),
+                            format!("{:.2}", s.wall_seconds.stepping),
+                        ]);
                         writeln!(
                             csv,
                             "{n},{h},{alpha},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -235,6 +243,7 @@ impl Table<'_> {
                 conv.push((format!("h/dx {h}, α {alpha}, smoothed"), curve_raw));
             }
         }
+        md.push_str(&table.render());
         std::fs::write(args.out.join("lamb-errors.csv"), &csv)?;
         let mut fig =
             Figure::grid(1, 1, 900, 520).title("v_{z} error at the load centre, t in [0, 6]");
@@ -317,9 +326,17 @@ impl Table<'_> {
              E^{{n+1/2}} = ½ Σ m ((uⁿ⁺¹ − uⁿ)/Δt)² − ½ Σ m uⁿ⁺¹ (L uⁿ/ρ), m = ρV (conserved by central \
              differences when M L is symmetric; the paper's L is not). The paper's load, t ∈ [0, 100], \
              15³, `filter.alpha = 0`, `output.energy_every = 1`; all faces free (`boundary = {{}}`), \
-             and the default transmitting faces for comparison (their dashpots take energy out).\n\n\
-             | faces | h/dx | E after the load (t = 2) | max E | E at t = 100 | growth (max \\|E\\| / max \\|E\\| over the first 10 %) | status |\n|---|---|---|---|---|---|---|"
+             and the default transmitting faces for comparison (their dashpots take energy out).\n"
         )?;
+        let mut table = Table::new([
+            "faces",
+            "h/dx",
+            "E after the load (t = 2)",
+            "max E",
+            "E at t = 100",
+            "growth (max |E| / max |E| over the first 10 %)",
+            "status",
+        ]);
         let mut efig = Figure::grid(1, 1, 900, 420).title("discrete energy, no filter, 15^{3}");
         let mut ep = Panel::new().x_label("t").y_label("|E|").log_y();
         for (faces, h) in [
@@ -355,7 +372,7 @@ impl Table<'_> {
                 .unwrap_or(f64::NAN);
             let status = match &res {
                 Ok(_) => "completed".to_string(),
-                Err(e) => format!("{e:#}").replace('|', "/").replace('\n', " "),
+                Err(e) => format!("{e:#}").replace('|', "/"),
             };
             let (mx, last, growth) = match &res {
                 Ok(s) => {
@@ -364,14 +381,20 @@ impl Table<'_> {
                 }
                 Err(_) => (f64::NAN, f64::NAN, f64::NAN),
             };
-            writeln!(
-                md,
-                "| {faces} | {h} | {after:.4e} | {mx:.4e} | {last:.4e} | {growth:.3e} | {status} |"
-            )?;
+            table.row([
+                faces.to_string(),
+                h.to_string(),
+                format!("{after:.4e}"),
+                format!("{mx:.4e}"),
+                format!("{last:.4e}"),
+                format!("{growth:.3e}"),
+                status,
+            ]);
             let t = column(&rows, 0);
             let e: Vec<f64> = column(&rows, 3).iter().map(|x| x.abs()).collect();
             ep = ep.plot(Series::line(format!("{faces} faces, h/dx {h}"), &t, &e));
         }
+        md.push_str(&table.render());
         efig.add_panel(ep);
         efig.write_png(args.out.join("energy.png"))?;
         writeln!(md, "\n![energy](energy.png)\n")?;
@@ -393,9 +416,17 @@ impl Table<'_> {
              the paper's options. Exact: v(x3, t) = f(t − x3/c)/(ρc) (d'Alembert). Reflection \
              coefficient at normal incidence: the largest |v(L=10) − v(L=20)| at the receiver in the \
              window of the reflected arrival, over the exact peak (the longer column reflects \
-             nothing into that window).\n\n\
-             | wave | receiver | L2 [0,6] (eq. 38) | peak ratio (eq. 38) | L2 [0,6] (smoothed) | peak ratio (smoothed) | reflection coefficient |\n|---|---|---|---|---|---|---|"
+             nothing into that window).\n"
         )?;
+        let mut table = Table::new([
+            "wave",
+            "receiver",
+            "L2 [0,6] (eq. 38)",
+            "peak ratio (eq. 38)",
+            "L2 [0,6] (smoothed)",
+            "peak ratio (smoothed)",
+            "reflection coefficient",
+        ]);
         for (wave, text, c) in [("P", COLUMN_P, 3f64.sqrt()), ("S", COLUMN_S, 1.0)] {
             let short = args.runs.join(format!("column_{wave}"));
             let long = args.runs.join(format!("column_{wave}_long"));
@@ -423,17 +454,22 @@ impl Table<'_> {
                     * c;
                 let r = &s.results.receivers[name];
                 let (m, sm) = (r.metrics.as_ref().unwrap(), r.smoothed.as_ref().unwrap());
-                writeln!(
-                    md,
-                    "| {wave} | x3 = {z} | {:.3} | {:.3} | {:.3} | {:.3} | {refl:.4} |",
-                    m.rel_l2, m.peak_ratio, sm.rel_l2, sm.peak_ratio
-                )?;
+                table.row([
+                    wave.to_string(),
+                    format!("x3 = {z}"),
+                    format!("{:.3}", m.rel_l2),
+                    format!("{:.3}", m.peak_ratio),
+                    format!("{:.3}", sm.rel_l2),
+                    format!("{:.3}", sm.peak_ratio),
+                    format!("{refl:.4}"),
+                ]);
             }
             std::fs::copy(
                 short.join(if wave == "P" { "vz.png" } else { "vx.png" }),
                 args.out.join(format!("column_{wave}.png")),
             )?;
         }
+        md.push_str(&table.render());
         writeln!(
             md,
             "\n![P column](column_P.png)\n\n![S column](column_S.png)\n"
@@ -496,19 +532,20 @@ impl Table<'_> {
             "## Quarter model (symmetry faces x1 = 3.5, x2 = 3.5)\n\n\
              The default scene at n = {n} (Δt = 0.05 fixed, so both runs take the same steps) against its \
              quarter x1, x2 ≥ 3.5 ({q}×{q}×{n} particles) with two symmetry faces and the quarter of the \
-             load: largest receiver difference {:.2e} relative to the largest value.\n\n\
-             | model | particles | L blocks | assembly s | stepping s |\n|---|---|---|---|---|\n\
-             | full | {} | {} | {:.2} | {:.2} |\n| quarter | {} | {} | {:.2} | {:.2} |\n",
+             load: largest receiver difference {:.2e} relative to the largest value.\n",
             diff / size,
-            full.particles,
-            full.nnz_blocks,
-            full.wall_seconds.assembly,
-            full.wall_seconds.stepping,
-            quarter.particles,
-            quarter.nnz_blocks,
-            quarter.wall_seconds.assembly,
-            quarter.wall_seconds.stepping
         )?;
+        let mut table = Table::new(["model", "particles", "L blocks", "assembly s", "stepping s"]);
+        for (model, s) in [("full", &full), ("quarter", &quarter)] {
+            table.row([
+                model.to_string(),
+                s.particles.to_string(),
+                s.nnz_blocks.to_string(),
+                format!("{:.2}", s.wall_seconds.assembly),
+                format!("{:.2}", s.wall_seconds.stepping),
+            ]);
+        }
+        writeln!(md, "{table}")?;
         Ok(())
     }
 }

@@ -26,3 +26,4 @@ pub mod patch_page;
 pub mod spectra;
 pub mod stability;
 pub mod study;
+mod table;

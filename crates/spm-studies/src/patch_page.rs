@@ -1,6 +1,7 @@
 //! The patch-test pages (docs/patch-tests.md, docs/galerkin-patch-tests.md) of `spm
 //! patch-test`: the residuals of exact static fields per row class and h/dx.
 
+use crate::table::Table;
 use spm_assembly::patch;
 use std::path::Path;
 
@@ -73,18 +74,24 @@ fn patch_tables(table: &[PatchRow], digits: usize) -> String {
             "## h/dx = {} (lattice {}×{}×{})\n\n",
             row.h_over_dx, row.lattice[0], row.lattice[1], row.lattice[2]
         );
-        s += "| row class | rows | translation | rotation | constant strain |\n|---|---:|---:|---:|---:|\n";
+        let mut t = Table::new([
+            "row class",
+            "rows",
+            "translation",
+            "rotation",
+            "constant strain",
+        ])
+        .right(1..5);
         for c in &row.report.classes {
-            s += &format!(
-                "| {} | {} | {:.d$e} | {:.d$e} | {:.d$e} |\n",
-                c.class.name(),
-                c.rows,
-                c.translation,
-                c.rotation,
-                c.constant_strain,
-                d = digits
-            );
+            t.row([
+                c.class.name().to_string(),
+                c.rows.to_string(),
+                format!("{:.digits$e}", c.translation),
+                format!("{:.digits$e}", c.rotation),
+                format!("{:.digits$e}", c.constant_strain),
+            ]);
         }
+        s += &t.render();
         s += "\n";
     }
     s

@@ -1,5 +1,6 @@
 //! `spm spectrum` (one scene) and `spm spectra-report` (the baseline doc page).
 
+use crate::table::Table;
 use anyhow::{Context, Result};
 use spm_plot::{Color, Figure, Panel, Series};
 use spm_scene::spec::{DtSpec, SceneSpec, DEFAULT_SCENE_TOML};
@@ -214,10 +215,19 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
          or positive eigenvalue, growth 0).\n",
         3 * n * n * n
     )?;
-    writeln!(
-        md,
-        "| h/dx | max\\|λ\\| | Δt_c | complex | positive real | near zero | growth rate max Re√λ | max \\|Im λ\\| | max Re s with dashpots | ρ(G), dashpots | ρ(G), dashpots + filter |\n|---|---|---|---|---|---|---|---|---|---|---|"
-    )?;
+    let mut table = Table::new([
+        "h/dx",
+        "max|λ|",
+        "Δt_c",
+        "complex",
+        "positive real",
+        "near zero",
+        "growth rate max Re√λ",
+        "max |Im λ|",
+        "max Re s with dashpots",
+        "ρ(G), dashpots",
+        "ρ(G), dashpots + filter",
+    ]);
     let mut fig = Figure::grid(h_over_dx.len().div_ceil(2), 2, 600, 420)
         .title("eigenvalues of L/ρ, paper formulation");
     for &h in h_over_dx {
@@ -239,23 +249,21 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             .full
             .as_ref()
             .expect("a small scene gets its full spectrum");
-        writeln!(
-            md,
-            "| {h} | {:.4} | {:.4} | {} of {} | {} | {} | {:.4} | {:.4} | {} | {} | {} |",
-            s.lambda_max_abs,
-            s.dt_critical,
-            s.n_complex,
-            s.n,
-            s.n_positive_real,
-            s.n_near_zero,
-            s.max_growth_rate,
-            s.max_imag,
+        table.row([
+            h.to_string(),
+            format!("{:.4}", s.lambda_max_abs),
+            format!("{:.4}", s.dt_critical),
+            format!("{} of {}", s.n_complex, s.n),
+            s.n_positive_real.to_string(),
+            s.n_near_zero.to_string(),
+            format!("{:.4}", s.max_growth_rate),
+            format!("{:.4}", s.max_imag),
             r.damped_max_real.map_or("—".into(), |x| format!("{x:.4}")),
             r.amplification_spectral_radius_no_filter
                 .map_or("—".into(), |x| format!("{x:.6}")),
             r.amplification_spectral_radius
                 .map_or("—".into(), |x| format!("{x:.6}")),
-        )?;
+        ]);
         let rows = crate::lamb_table::read_rows(&dir.join("spectrum.csv"))?;
         let (re, im) = (
             crate::lamb_table::column(&rows, 0),
@@ -271,6 +279,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
                 .plot(Series::hline(0.0)),
         );
     }
+    md.push_str(&table.render());
     fig.write_png(out.join("spectra.png"))?;
     writeln!(
         md,
@@ -307,10 +316,18 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
         out.display(),
         h_over_dx.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(",")
     )?;
-    writeln!(
-        md,
-        "| h/dx | form | direction | P at 40 ppw | S at 40 ppw | P at 10 ppw | S at 10 ppw | P at 5 ppw | S at 5 ppw | ppw for 5 % P/S error |\n|---|---|---|---|---|---|---|---|---|---|"
-    )?;
+    let mut table = Table::new([
+        "h/dx",
+        "form",
+        "direction",
+        "P at 40 ppw",
+        "S at 40 ppw",
+        "P at 10 ppw",
+        "S at 10 ppw",
+        "P at 5 ppw",
+        "S at 5 ppw",
+        "ppw for 5 % P/S error",
+    ]);
     let mut fig = Figure::grid(h_over_dx.len(), 2, 560, 360)
         .title("phase velocity / exact (paper left, difference form right)");
     for &h in h_over_dx {
@@ -355,17 +372,18 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
                     Some(p) if (at(40.0).p_ratio - 1.0).abs() <= 0.05 => format!("{p:.1}"),
                     _ => "not reached (> 5 % at 40 ppw)".into(),
                 };
-                writeln!(
-                    md,
-                    "| {h} | {} | [{name}] | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {need} |",
+                table.row([
+                    h.to_string(),
                     format!("{form:?}").to_lowercase(),
-                    a.p_ratio,
-                    a.s1_ratio,
-                    b.p_ratio,
-                    b.s1_ratio,
-                    c.p_ratio,
-                    c.s1_ratio
-                )?;
+                    format!("[{name}]"),
+                    format!("{:.4}", a.p_ratio),
+                    format!("{:.4}", a.s1_ratio),
+                    format!("{:.4}", b.p_ratio),
+                    format!("{:.4}", b.s1_ratio),
+                    format!("{:.4}", c.p_ratio),
+                    format!("{:.4}", c.s1_ratio),
+                    need,
+                ]);
                 let x: Vec<f64> = pts.iter().map(|q| q.points_per_wavelength).collect();
                 panel = panel
                     .plot(Series::line(
@@ -385,6 +403,7 @@ pub fn dispersion(out: &Path, h_over_dx: &[f64]) -> Result<()> {
             fig.add_panel(panel.plot(Series::hline(1.0)));
         }
     }
+    md.push_str(&table.render());
     fig.write_png(out.join("dispersion.png"))?;
     std::fs::write(out.join("dispersion.csv"), &csv)?;
     writeln!(md, "\n![dispersion](dispersion.png)\n")?;

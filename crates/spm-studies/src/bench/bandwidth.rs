@@ -16,6 +16,7 @@
 //! with the paper's formulation at n³ and h/dx (the bench scene), filter off.
 
 use super::timing::bench_scene;
+use crate::table::Table;
 use rayon::prelude::*;
 use serde::Serialize;
 use spm_assembly::{assemble_run, available_memory, AssemblyParams, LocalContext};
@@ -542,54 +543,87 @@ fn utc_date() -> String {
 
 /// The report's tables as Markdown.
 pub fn markdown(r: &BandwidthReport) -> String {
-    let mut md = String::from("| threads | triad GB/s |\n|---|---|\n");
+    let mut triad = Table::new(["threads", "triad GB/s"]);
     for t in &r.triad {
-        md += &format!("| {} | {:.2} |\n", t.threads, t.gb_s);
+        triad.row([t.threads.to_string(), format!("{:.2}", t.gb_s)]);
     }
-    md += "\n| n | h/dx | storage | threads | MB moved | mat-vec s | GB/s | of triad | × sprs | step / mat-vec | speed-up 1→2 | max rel. diff |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    let mut kernels = Table::new([
+        "n",
+        "h/dx",
+        "storage",
+        "threads",
+        "MB moved",
+        "mat-vec s",
+        "GB/s",
+        "of triad",
+        "× sprs",
+        "step / mat-vec",
+        "speed-up 1→2",
+        "max rel. diff",
+    ]);
     for k in &r.kernels {
-        md += &format!(
-            "| {}³ | {} | {} | {} | {:.1} | {:.3e} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {:.1e} |\n",
-            k.n,
-            k.h_over_dx,
-            k.storage,
-            k.threads,
-            k.matvec_bytes as f64 / 1e6,
-            k.matvec_s,
-            k.gb_s,
-            k.of_triad,
-            k.vs_sprs,
-            k.step_over_matvec,
+        kernels.row([
+            format!("{}³", k.n),
+            k.h_over_dx.to_string(),
+            k.storage.clone(),
+            k.threads.to_string(),
+            format!("{:.1}", k.matvec_bytes as f64 / 1e6),
+            format!("{:.3e}", k.matvec_s),
+            format!("{:.2}", k.gb_s),
+            format!("{:.2}", k.of_triad),
+            format!("{:.2}", k.vs_sprs),
+            format!("{:.2}", k.step_over_matvec),
             if k.threads == 1 || !k.speedup.is_finite() {
                 "".into()
             } else {
                 format!("{:.2}", k.speedup)
             },
-            k.max_rel_diff
-        );
+            format!("{:.1e}", k.max_rel_diff),
+        ]);
     }
-    md += "\n| n | h/dx | k | mat-vec s per case | step s per case | per case / k = 1 |\n|---|---|---|---|---|---|\n";
+    let mut cases = Table::new([
+        "n",
+        "h/dx",
+        "k",
+        "mat-vec s per case",
+        "step s per case",
+        "per case / k = 1",
+    ]);
     for c in &r.cases {
-        md += &format!(
-            "| {}³ | {} | {} | {:.3e} | {:.3e} | {:.2} |\n",
-            c.n, c.h_over_dx, c.k, c.matvec_per_case_s, c.step_per_case_s, c.relative
-        );
+        cases.row([
+            format!("{}³", c.n),
+            c.h_over_dx.to_string(),
+            c.k.to_string(),
+            format!("{:.3e}", c.matvec_per_case_s),
+            format!("{:.3e}", c.step_per_case_s),
+            format!("{:.2}", c.relative),
+        ]);
     }
-    md += "\n| n | h/dx | particles | blocks | estimate MB | L MB | threads | assembly s | blocks/s |\n|---|---|---|---|---|---|---|---|---|\n";
+    let mut assembly = Table::new([
+        "n",
+        "h/dx",
+        "particles",
+        "blocks",
+        "estimate MB",
+        "L MB",
+        "threads",
+        "assembly s",
+        "blocks/s",
+    ]);
     for a in &r.assembly {
-        md += &format!(
-            "| {}³ | {} | {} | {} | {:.0} | {:.0} | {} | {:.2} | {:.2e} |\n",
-            a.n,
-            a.h_over_dx,
-            a.particles,
-            a.blocks,
-            a.estimate_mb,
-            a.l_mb,
-            a.threads,
-            a.seconds,
-            a.blocks_per_s
-        );
+        assembly.row([
+            format!("{}³", a.n),
+            a.h_over_dx.to_string(),
+            a.particles.to_string(),
+            a.blocks.to_string(),
+            format!("{:.0}", a.estimate_mb),
+            format!("{:.0}", a.l_mb),
+            a.threads.to_string(),
+            format!("{:.2}", a.seconds),
+            format!("{:.2e}", a.blocks_per_s),
+        ]);
     }
+    let mut md = format!("{triad}\n{kernels}\n{cases}\n{assembly}");
     for s in &r.skipped {
         md += &format!(
             "\nSkipped {}³ at h/dx {}: {}.\n",

@@ -4,6 +4,7 @@
 pub mod bandwidth;
 pub mod timing;
 
+use crate::table::Table;
 use anyhow::{Context, Result};
 use bandwidth::{bandwidth, csv, machine, markdown, BandwidthPlan};
 use spm_core::Par;
@@ -62,9 +63,17 @@ pub fn store_page(
     std::fs::create_dir_all(out)?;
     let mut csv =
         String::from("n,h_over_dx,particles,blocks,file_bytes,assemble_s,save_s,load_s,speedup\n");
-    let mut md = String::from(
-        "| n | h/dx | particles | L blocks | file MB | assemble s | save s | load s | assemble / load |\n|---|---|---|---|---|---|---|---|---|\n",
-    );
+    let mut table = Table::new([
+        "n",
+        "h/dx",
+        "particles",
+        "L blocks",
+        "file MB",
+        "assemble s",
+        "save s",
+        "load s",
+        "assemble / load",
+    ]);
     for &n in sizes {
         for &h in h_over_dx {
             let dir = store.join(format!("n{n}_h{h}"));
@@ -82,25 +91,30 @@ pub fn store_page(
                 t.load_s,
                 t.speedup
             );
-            let row = format!(
-                "| {} | {} | {} | {} | {:.1} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
-                t.n,
-                t.h_over_dx,
-                t.particles,
-                t.blocks,
-                t.file_bytes as f64 / 1e6,
-                t.assemble_s,
-                t.save_s,
-                t.load_s,
-                t.speedup
-            );
-            eprint!("{row}");
-            md += &row;
+            table.row([
+                t.n.to_string(),
+                t.h_over_dx.to_string(),
+                t.particles.to_string(),
+                t.blocks.to_string(),
+                format!("{:.1}", t.file_bytes as f64 / 1e6),
+                format!("{:.3}", t.assemble_s),
+                format!("{:.3}", t.save_s),
+                format!("{:.3}", t.load_s),
+                format!("{:.1}", t.speedup),
+            ]);
+            eprint!("{}", table.last_row());
         }
     }
     std::fs::write(out.join("store.csv"), &csv)?;
     let mut csv2 = String::from("n,h_over_dx,k,step_s,per_case_s,relative\n");
-    md += "\n| n | h/dx | k | s per step (all k) | s per step per case | relative to k = 1 |\n|---|---|---|---|---|---|\n";
+    let mut cases_table = Table::new([
+        "n",
+        "h/dx",
+        "k",
+        "s per step (all k)",
+        "s per step per case",
+        "relative to k = 1",
+    ]);
     for &n in sizes {
         for &h in h_over_dx {
             for t in case_timings(n, h, cases, steps, Par::Rayon)? {
@@ -108,16 +122,19 @@ pub fn store_page(
                     "{},{},{},{},{},{}\n",
                     t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
                 );
-                let row = format!(
-                    "| {} | {} | {} | {:.4e} | {:.4e} | {:.3} |\n",
-                    t.n, t.h_over_dx, t.k, t.step_s, t.per_case_s, t.relative
-                );
-                eprint!("{row}");
-                md += &row;
+                cases_table.row([
+                    t.n.to_string(),
+                    t.h_over_dx.to_string(),
+                    t.k.to_string(),
+                    format!("{:.4e}", t.step_s),
+                    format!("{:.4e}", t.per_case_s),
+                    format!("{:.3}", t.relative),
+                ]);
+                eprint!("{}", cases_table.last_row());
             }
         }
     }
     std::fs::write(out.join("cases.csv"), &csv2)?;
-    println!("{md}");
+    println!("{table}\n{cases_table}");
     Ok(())
 }

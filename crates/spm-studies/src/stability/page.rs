@@ -1,6 +1,7 @@
 //! `spm stability`: the stability cases of `spm_studies::stability` as a doc page with CSV.
 
 use crate::stability::{cases, run_case, Outcome};
+use crate::table::Table;
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -89,35 +90,44 @@ pub fn stability(out: &Path, runs: &Path, only: &[String]) -> Result<()> {
          dimensionless receivers (t/s, u/s, v) from the unscaled run's, relative to each \
          receiver's peak.\n"
     )?;
-    writeln!(
-        md,
-        "| case | what | outcome | as expected | particles | steps | Δt/Δt_c | Δt_c c_p/dx | max \\|v\\| | energy drift | centre error | scale deviation |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
-    )?;
+    let mut table = Table::new([
+        "case",
+        "what",
+        "outcome",
+        "as expected",
+        "particles",
+        "steps",
+        "Δt/Δt_c",
+        "Δt_c c_p/dx",
+        "max |v|",
+        "energy drift",
+        "centre error",
+        "scale deviation",
+    ]);
     for o in &rows {
-        writeln!(
-            md,
-            "| `{}` | {} | {} | {} | {} | {} | {:.3} | {:.4} | {:.3e} | {} | {} | {} |",
-            o.name,
-            o.what,
-            o.status,
+        table.row([
+            format!("`{}`", o.name),
+            o.what.clone(),
+            o.status.clone(),
             if o.as_expected {
                 format!("yes: {}", o.verdict)
             } else {
                 format!("**no**: {}", o.verdict)
             },
-            o.particles,
-            o.steps,
-            o.dt_over_critical,
-            o.dt_c_cp_over_dx,
-            o.max_abs_v,
+            o.particles.to_string(),
+            o.steps.to_string(),
+            format!("{:.3}", o.dt_over_critical),
+            format!("{:.4}", o.dt_c_cp_over_dx),
+            format!("{:.3e}", o.max_abs_v),
             opt(o.energy_drift),
             match (o.centre_error, o.centre_error_smoothed) {
                 (Some(e), Some(sm)) => format!("{e:.2e} (smoothed {sm:.2e})"),
                 (e, _) => opt(e),
             },
             opt(o.scale_deviation),
-        )?;
+        ]);
     }
+    md.push_str(&table.render());
     writeln!(md, "\n## Overrides of each case\n")?;
     for o in &rows {
         writeln!(md, "- `{}`: `{}`", o.name, o.sets.join("` `"))?;

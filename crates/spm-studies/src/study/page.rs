@@ -1,6 +1,7 @@
 //! The outputs of `spm study`: `study.csv`, `pareto.png` and `study.md`.
 
 use super::{Point, Row, StudyArgs};
+use crate::table::Table;
 use anyhow::Result;
 use spm_plot::{Figure, Marker, Panel, Series};
 use std::fmt::Write as _;
@@ -246,35 +247,33 @@ fn front_table(
     md: &mut String,
 ) -> Result<()> {
     writeln!(md, "## The Pareto front\n")?;
-    writeln!(
-        md,
-        "| point | cost s | error (mean) | {} | steps | blocks of L | MB per step | peak MB |",
-        receivers.join(" | ")
-    )?;
-    writeln!(
-        md,
-        "|---|---|---|{}---|---|---|---|",
-        "---|".repeat(receivers.len())
-    )?;
+    let mut table = Table::new(
+        ["point", "cost s", "error (mean)"]
+            .into_iter()
+            .chain(receivers.iter().map(String::as_str))
+            .chain(["steps", "blocks of L", "MB per step", "peak MB"]),
+    );
     for &i in front {
         let (p, r) = &rows[i];
-        write!(md, "| `{}` | {:.2} | {:.3} |", p.name, r.cost(), r.error())?;
-        for name in receivers {
-            write!(
-                md,
-                " {} |",
-                r.errors.get(name).map_or("—".into(), |e| format!("{e:.3}"))
-            )?;
-        }
-        writeln!(
-            md,
-            " {} | {} | {:.1} | {:.0} |",
-            r.steps,
-            r.nnz_blocks,
-            r.bytes_per_step as f64 / 1e6,
-            r.peak_memory_mb
-        )?;
+        let mut cells = vec![
+            format!("`{}`", p.name),
+            format!("{:.2}", r.cost()),
+            format!("{:.3}", r.error()),
+        ];
+        cells.extend(
+            receivers
+                .iter()
+                .map(|name| r.errors.get(name).map_or("—".into(), |e| format!("{e:.3}"))),
+        );
+        cells.extend([
+            r.steps.to_string(),
+            r.nnz_blocks.to_string(),
+            format!("{:.1}", r.bytes_per_step as f64 / 1e6),
+            format!("{:.0}", r.peak_memory_mb),
+        ]);
+        table.row(cells);
     }
+    md.push_str(&table.render());
     Ok(())
 }
 
@@ -290,10 +289,7 @@ fn budget_table(rows: &[(&Point, Row)], front: &[usize], md: &mut String) -> Res
             .filter(|c| c.is_finite())
             .fold(0.0, f64::max)
     )?;
-    writeln!(
-        md,
-        "| budget | point | cost s | error (mean) | overrides |\n|---|---|---|---|---|"
-    )?;
+    let mut table = Table::new(["budget", "point", "cost s", "error (mean)", "overrides"]);
     for (label, budget) in [
         ("seconds (≤ 5 s)", 5.0),
         ("a minute", 60.0),
@@ -306,22 +302,23 @@ fn budget_table(rows: &[(&Point, Row)], front: &[usize], md: &mut String) -> Res
         match best {
             Some(&i) => {
                 let (p, r) = &rows[i];
-                writeln!(
-                    md,
-                    "| {label} | `{}` | {:.2} | {:.3} | `{}` |",
-                    p.name,
-                    r.cost(),
-                    r.error(),
-                    p.sets()
-                        .into_iter()
-                        .filter(|s| !s.starts_with("output."))
-                        .collect::<Vec<_>>()
-                        .join("` `")
-                )?;
+                let sets: Vec<String> = p
+                    .sets()
+                    .into_iter()
+                    .filter(|s| !s.starts_with("output."))
+                    .collect();
+                table.row([
+                    label.to_string(),
+                    format!("`{}`", p.name),
+                    format!("{:.2}", r.cost()),
+                    format!("{:.3}", r.error()),
+                    format!("`{}`", sets.join("` `")),
+                ]);
             }
-            None => writeln!(md, "| {label} | none of the grid fits | | | |")?,
+            None => table.row([label, "none of the grid fits", "", "", ""]),
         }
     }
+    md.push_str(&table.render());
     Ok(())
 }
 
@@ -343,29 +340,34 @@ fn storage_table(rows: &[(&Point, Row)], md: &mut String) -> Result<()> {
              the largest change of a receiver's error, the bytes per step and the stepping \
              time (one process each, so the times carry the machine's noise).\n"
         )?;
-        writeln!(
-            md,
-            "| point | storage | precision | max Δ error | MB per step | of blocks f64 | stepping s | of blocks f64 |\n|---|---|---|---|---|---|---|---|"
-        )?;
+        let mut table = Table::new([
+            "point",
+            "storage",
+            "precision",
+            "max Δ error",
+            "MB per step",
+            "of blocks f64",
+            "stepping s",
+            "of blocks f64",
+        ]);
         for (p, r, b) in twins {
             let d = r
                 .errors
                 .iter()
                 .filter_map(|(k, e)| b.errors.get(k).map(|f| (e - f).abs()))
                 .fold(0.0f64, f64::max);
-            writeln!(
-                md,
-                "| `{}` | {} | {} | {:.1e} | {:.1} | {:.2} | {:.2} | {:.2} |",
-                p.name,
-                p.storage,
-                p.precision,
-                d,
-                r.bytes_per_step as f64 / 1e6,
-                r.bytes_per_step as f64 / b.bytes_per_step as f64,
-                r.stepping_s,
-                r.stepping_s / b.stepping_s
-            )?;
+            table.row([
+                format!("`{}`", p.name),
+                p.storage.to_string(),
+                p.precision.to_string(),
+                format!("{d:.1e}"),
+                format!("{:.1}", r.bytes_per_step as f64 / 1e6),
+                format!("{:.2}", r.bytes_per_step as f64 / b.bytes_per_step as f64),
+                format!("{:.2}", r.stepping_s),
+                format!("{:.2}", r.stepping_s / b.stepping_s),
+            ]);
         }
+        md.push_str(&table.render());
     }
     Ok(())
 }
