@@ -2,14 +2,14 @@
 //! test (errors at the three receivers, observed orders, spectrum summary, cost), written as
 //! a doc page with its CSV and PNG files.
 
-use crate::lamb_table::{column as col, read_rows};
+use crate::runs::{column as col, read_rows, run_scene};
 use crate::table::Table;
 use anyhow::Result;
 use spm_plot::{Color, Figure, Marker, Panel, Series};
 use spm_run::Summary;
 use spm_scene::spec::{SceneSpec, Variant, DEFAULT_SCENE_TOML};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// What to compare.
 pub struct CompareArgs {
@@ -86,10 +86,6 @@ struct Row {
     n: usize,
     s: Summary,
     dir: PathBuf,
-}
-
-fn run_one(sets: &[String], dir: &Path) -> Result<Summary> {
-    crate::lamb_table::run_one(&[], DEFAULT_SCENE_TOML, sets, dir)
 }
 
 /// A metric of receiver `r` of a run (NaN where the run has none).
@@ -329,7 +325,7 @@ pub fn compare(args: &CompareArgs) -> Result<()> {
     for &c in &configs {
         for &n in &args.n {
             let dir = args.runs.join(c.dir_name(n));
-            let s = run_one(&c.sets(n), &dir)?;
+            let s = run_scene(&[], DEFAULT_SCENE_TOML, &c.sets(n), &dir)?;
             rows.push(Row {
                 config: c,
                 n,
@@ -547,7 +543,7 @@ fn vz_figure(args: &CompareArgs, md: &mut String) -> Result<()> {
     );
     let gal_dir = args.runs.join(gal.dir_name(n29));
     if !gal_dir.exists() {
-        run_one(&gal.sets(n29), &gal_dir)?;
+        run_scene(&[], DEFAULT_SCENE_TOML, &gal.sets(n29), &gal_dir)?;
     }
     for rec in RECEIVERS {
         let mut p = Panel::new().title(rec).x_label("t").y_label("v_{z}");

@@ -3,11 +3,12 @@
 //! with free faces, the 1-D plane-wave sanity case and the quarter model — written as a doc
 //! page with its CSV and PNG files.
 
+use crate::runs::{column, read_rows, run_scene, PAPER};
 use crate::table::Table;
 use anyhow::{Context, Result};
 use spm_plot::{Color, Figure, Panel, Series};
-use spm_run::{run, RunOptions, Summary};
-use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
+use spm_run::Summary;
+use spm_scene::spec::DEFAULT_SCENE_TOML;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -23,36 +24,6 @@ pub struct TableArgs {
     /// Overrides applied to every run (e.g. `formulation.variant=difference`).
     pub set: Vec<String>,
 }
-
-/// The override that selects the paper's formulation in the embedded scene.
-pub(crate) const PAPER: &str = "formulation.variant=paper";
-
-/// One run of `text` with the table's overrides `base`, then the run's own `sets`.
-pub(crate) fn run_one(base: &[String], text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
-    let all = [base, sets].concat();
-    let spec = SceneSpec::parse_with_overrides(text, &all)?;
-    let mut opts = RunOptions::new(dir);
-    opts.quiet = true;
-    // The page's runs directory is its own: a rerun replaces whatever ran there before.
-    opts.overwrite = true;
-    let s = run(&spec, &opts).with_context(|| format!("run {} ({sets:?})", dir.display()))?;
-    eprintln!(
-        "  {}: {} particles, {} steps, assembly {:.2} s, stepping {:.2} s",
-        dir.display(),
-        s.particles,
-        s.steps,
-        s.wall_seconds.assembly,
-        s.wall_seconds.stepping
-    );
-    Ok(s)
-}
-
-/// The rows of a numeric CSV file spm wrote (after its header line).
-pub(crate) fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>> {
-    Ok(spm_output::csv::read_rows(path)?)
-}
-
-pub(crate) use spm_output::csv::column;
 
 pub fn lamb_table(args: &TableArgs) -> Result<()> {
     // The paper's formulation, whatever the embedded scene's default; `--set` may still
@@ -83,7 +54,7 @@ struct Sweep<'a> {
 impl Sweep<'_> {
     /// One run of `text` with the table's overrides, then `sets`.
     fn run_one(&self, text: &str, sets: &[String], dir: &Path) -> Result<Summary> {
-        run_one(&self.base, text, sets, dir)
+        run_scene(&self.base, text, sets, dir)
     }
 
     /// The page's title, the command that regenerates it, and the scene.

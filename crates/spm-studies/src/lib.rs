@@ -23,6 +23,7 @@ pub mod bench;
 pub mod compare;
 pub mod lamb_table;
 pub mod patch_page;
+mod runs;
 pub mod spectra;
 pub mod stability;
 pub mod study;

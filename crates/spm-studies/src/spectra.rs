@@ -234,7 +234,7 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
         let spec = SceneSpec::parse_with_overrides(
             DEFAULT_SCENE_TOML,
             &[
-                crate::lamb_table::PAPER.to_string(),
+                crate::runs::PAPER.to_string(),
                 format!("lattice.n={n}"),
                 format!("domain.max=[{side},{side},{side}]"),
                 format!("kernel.h_over_dx={h}"),
@@ -264,11 +264,8 @@ pub fn spectra_report(out: &Path, n: usize, h_over_dx: &[f64]) -> Result<()> {
             r.amplification_spectral_radius
                 .map_or("—".into(), |x| format!("{x:.6}")),
         ]);
-        let rows = crate::lamb_table::read_rows(&dir.join("spectrum.csv"))?;
-        let (re, im) = (
-            crate::lamb_table::column(&rows, 0),
-            crate::lamb_table::column(&rows, 1),
-        );
+        let rows = crate::runs::read_rows(&dir.join("spectrum.csv"))?;
+        let (re, im) = (crate::runs::column(&rows, 0), crate::runs::column(&rows, 1));
         fig.add_panel(
             Panel::new()
                 .title(format!("h/dx = {h}"))
