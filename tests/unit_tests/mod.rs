@@ -16,6 +16,7 @@ mod properties;
 mod python;
 mod run;
 mod snapshots;
+mod sources;
 mod spectrum;
 mod stability;
 mod storage;

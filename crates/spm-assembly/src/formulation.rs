@@ -108,6 +108,16 @@ pub trait Formulation: Sync {
     fn body_force_entries(&self, local: &LocalContext, entries: Vec<(u32, f64)>)
         -> Vec<(u32, f64)>;
 
+    /// A point source's forcing per unit volume (3N values; the run divides by ρ): its
+    /// nodal forces over V_I, times the reciprocal-mass factor (`galerkin`,
+    /// [`crate::galerkin::point_source_forcing`]). The paper's formulation has none yet
+    /// (validation refuses `[[sources]]` there, `Variant::supports_point_sources`).
+    fn point_source_forcing(
+        &self,
+        local: &LocalContext,
+        source: &galerkin::PointSource,
+    ) -> Result<Vec<f64>, AssemblyError>;
+
     /// The reciprocal mass of the energy balance (the mass is ρ V P⁻¹ V), when the variant
     /// uses one (`galerkin` with `formulation.reciprocal_mass > 0`); `None`: the lumped mass
     /// ρ V.
@@ -200,6 +210,19 @@ impl Formulation for Paper {
     fn body_force_entries(&self, _: &LocalContext, entries: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
         entries
     }
+    fn point_source_forcing(
+        &self,
+        _: &LocalContext,
+        _: &galerkin::PointSource,
+    ) -> Result<Vec<f64>, AssemblyError> {
+        Err(AssemblyError::Scene(spm_scene::SceneError::Invalid {
+            key: "sources".into(),
+            value: format!("point sources with formulation.variant = \"{}\"", self.name),
+            expected: "formulation.variant = \"galerkin\" (the formulation that distributes \
+                       point sources)"
+                .into(),
+        }))
+    }
     fn reciprocal_mass(&self, _: &SceneSpec, _: &Particles) -> Option<Reciprocal> {
         None
     }
@@ -283,6 +306,13 @@ impl Formulation for Galerkin {
             .filter(|(_, v)| *v != 0.0)
             .map(|(k, v)| (k as u32, v))
             .collect()
+    }
+    fn point_source_forcing(
+        &self,
+        local: &LocalContext,
+        source: &galerkin::PointSource,
+    ) -> Result<Vec<f64>, AssemblyError> {
+        local.galerkin_point_source(source)
     }
     fn reciprocal_mass(&self, spec: &SceneSpec, p: &Particles) -> Option<Reciprocal> {
         let gamma = spec.formulation.reciprocal_mass;

@@ -216,6 +216,22 @@ impl LocalContext {
         .map(|y| self.galerkin_reciprocal(y))
     }
 
+    /// `galerkin`: the forcing per unit volume (3N) of a point source,
+    /// ([`crate::galerkin::point_source_forcing`]), times the reciprocal-mass factor.
+    pub fn galerkin_point_source(
+        &self,
+        source: &crate::galerkin::PointSource,
+    ) -> Result<Vec<f64>, AssemblyError> {
+        crate::galerkin::point_source_forcing(
+            &self.set,
+            self.kernel.as_ref(),
+            self.h,
+            crate::galerkin::Rk::of(&self.spec.formulation),
+            source,
+        )
+        .map(|y| self.galerkin_reciprocal(y))
+    }
+
     /// The rows of D (eq. 38) of the particles `rows` (other rows empty), N × N.
     pub fn deconvolution_rows(&self, rows: &[usize]) -> ComponentOperator {
         let nb = self.neighbors(rows);

@@ -10,7 +10,7 @@ use crate::RunError;
 use spm_assembly::formulation::TractionLoad;
 use spm_assembly::{LocalContext, RunOperators};
 use spm_core::Vec3;
-use spm_scene::spec::{LoadSpec, SceneSpec};
+use spm_scene::spec::{LoadSpec, SceneSpec, SourceSpec};
 use spm_scene::surface::{face_cell, patch_overlaps, tangential_axes, FaceRect};
 use spm_scene::{Face, Particles};
 use std::path::Path;
@@ -86,7 +86,8 @@ pub fn sample_traction(p: &Particles, load: &LoadSpec) -> (Vec<f64>, [f64; 3], [
     (t, exact, sampled, overlaps.len())
 }
 
-/// The forcing terms of a scene (loads, then body forces) and a report per traction load.
+/// The forcing terms of a scene (loads, then body forces, then point sources) and a report
+/// per traction load.
 pub fn forcing(
     spec: &SceneSpec,
     p: &Particles,
@@ -160,6 +161,25 @@ pub fn forcing(
         }
         // galerkin's reciprocal mass multiplies every forcing (docs/galerkin.md).
         let entries = formulation.body_force_entries(local, entries);
+        terms.push(ForcingTerm { time, entries });
+    }
+    for (k, src) in spec.sources.iter().enumerate() {
+        let time = TimeFunction::from_spec(src.time(), base_dir, &format!("sources[{k}].time"))?;
+        let source = spm_assembly::galerkin::PointSource {
+            position: Vec3::from(src.position()),
+            force: match src {
+                SourceSpec::Force { force, .. } => Some(Vec3::from(*force)),
+                SourceSpec::MomentTensor { .. } => None,
+            },
+            moment: src.moment(),
+        };
+        let entries = formulation
+            .point_source_forcing(local, &source)?
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(k, v)| (k as u32, v / rho))
+            .collect();
         terms.push(ForcingTerm { time, entries });
     }
     Ok((terms, reports))

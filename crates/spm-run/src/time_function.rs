@@ -16,6 +16,12 @@ pub enum TimeFunction {
     Step { t0: f64 },
     /// Linear interpolation of (t, f) samples; 0 before the first, the last value held after.
     Table { t: Vec<f64>, f: Vec<f64> },
+    /// SW4's Gaussian ω/√(2π) e^{−ω²(t−t0)²/2}.
+    Gaussian { omega: f64, t0: f64 },
+    /// SW4's Brune 1 − (1 + ωτ) e^{−ωτ}, τ = t − t0 ≥ 0.
+    Brune { omega: f64, t0: f64 },
+    /// The derivative of a function that has one everywhere (not a step, not a derivative).
+    Derivative(Box<TimeFunction>),
 }
 
 impl TimeFunction {
@@ -32,6 +38,31 @@ impl TimeFunction {
                 t0: delay.unwrap_or(1.5 / frequency),
             },
             TimeFunctionSpec::Step { start } => TimeFunction::Step { t0: start },
+            TimeFunctionSpec::Gaussian { frequency, delay } => TimeFunction::Gaussian {
+                omega: frequency,
+                t0: delay.unwrap_or(Self::GAUSSIAN_DELAY / frequency),
+            },
+            TimeFunctionSpec::Brune { frequency, delay } => TimeFunction::Brune {
+                omega: frequency,
+                t0: delay,
+            },
+            TimeFunctionSpec::Derivative { ref of } => {
+                let inner = Self::from_spec(of, base_dir, &format!("{key}.of"))?;
+                if matches!(
+                    inner,
+                    TimeFunction::Step { .. } | TimeFunction::Derivative(_)
+                ) {
+                    return Err(RunError::Input {
+                        key: format!("{key}.of.type"),
+                        message: format!(
+                            "`{}` has no derivative here (a step's is an impulse; one \
+                             derivative only)",
+                            of.type_name()
+                        ),
+                    });
+                }
+                TimeFunction::Derivative(Box::new(inner))
+            }
             TimeFunctionSpec::Csv { ref file } => {
                 let path = base_dir.join(file);
                 let text = read_table(&path).map_err(|e| RunError::Input {
@@ -47,9 +78,26 @@ impl TimeFunction {
         })
     }
 
+    /// The default delay of a Gaussian, in units of 1/ω: f(0) is e^{−18} ≈ 1.5e-8 of the
+    /// peak, so a run from t = 0 starts at rest.
+    pub const GAUSSIAN_DELAY: f64 = 6.0;
+
     /// f(t).
     pub fn value(&self, t: f64) -> f64 {
         match *self {
+            TimeFunction::Gaussian { omega, t0 } => {
+                let tau = t - t0;
+                omega / (2.0 * PI).sqrt() * (-0.5 * (omega * tau).powi(2)).exp()
+            }
+            TimeFunction::Brune { omega, t0 } => {
+                let wt = omega * (t - t0);
+                if wt <= 0.0 {
+                    0.0
+                } else {
+                    1.0 - (1.0 + wt) * (-wt).exp()
+                }
+            }
+            TimeFunction::Derivative(ref f) => f.derivative(t),
             TimeFunction::Triangle { t1 } => {
                 if t <= 0.0 || t >= 2.0 * t1 {
                     0.0
@@ -82,6 +130,48 @@ impl TimeFunction {
                 let k = ts.partition_point(|&x| x <= t);
                 let w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
                 f[k - 1] + w * (f[k] - f[k - 1])
+            }
+        }
+    }
+}
+
+impl TimeFunction {
+    /// f′(t), in closed form; one-sided where f has a kink (the triangle's corners, a
+    /// table's samples: the slope of the segment that starts at t). A step's derivative is
+    /// an impulse: 0 here, and `from_spec` refuses it as the function of a `derivative`.
+    pub fn derivative(&self, t: f64) -> f64 {
+        match *self {
+            TimeFunction::Triangle { t1 } => {
+                if t < 0.0 || t >= 2.0 * t1 {
+                    0.0
+                } else if t < t1 {
+                    1.0 / t1
+                } else {
+                    -1.0 / t1
+                }
+            }
+            TimeFunction::Ricker { f, t0 } => {
+                let tau = t - t0;
+                let a = (PI * f * tau).powi(2);
+                let da = 2.0 * (PI * f).powi(2) * tau;
+                -da * (3.0 - 2.0 * a) * (-a).exp()
+            }
+            TimeFunction::Step { .. } | TimeFunction::Derivative(_) => 0.0,
+            TimeFunction::Table { t: ref ts, ref f } => {
+                if t < ts[0] || t >= ts[ts.len() - 1] {
+                    return 0.0;
+                }
+                let k = ts.partition_point(|&x| x <= t);
+                (f[k] - f[k - 1]) / (ts[k] - ts[k - 1])
+            }
+            TimeFunction::Gaussian { omega, t0 } => -omega * omega * (t - t0) * self.value(t),
+            TimeFunction::Brune { omega, t0 } => {
+                let wt = omega * (t - t0);
+                if wt <= 0.0 {
+                    0.0
+                } else {
+                    omega * wt * (-wt).exp()
+                }
             }
         }
     }
@@ -164,6 +254,9 @@ pub fn problems(spec: &spm_scene::SceneSpec, base_dir: &Path) -> Vec<RunError> {
         for (i, b) in c.body_forces.iter().enumerate() {
             add(&b.time, format!("{at}body_forces[{i}].time"));
         }
+        for (i, src) in c.sources.iter().enumerate() {
+            add(src.time(), format!("{at}sources[{i}].time"));
+        }
         for (i, d) in c.displacements.iter().enumerate() {
             add(&d.time, format!("{at}displacements[{i}].time"));
         }
@@ -240,6 +333,72 @@ fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), TableError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every closed form's derivative against a centred difference of its value, away
+    /// from kinks; the Gaussian's integral is 1 and Brune rises from 0 to 1.
+    #[test]
+    fn derivatives_match_differences_and_sw4_normalisations() {
+        let fs = [
+            TimeFunction::Triangle { t1: 0.7 },
+            TimeFunction::Ricker { f: 2.0, t0: 0.75 },
+            TimeFunction::Gaussian {
+                omega: 10.0,
+                t0: 0.6,
+            },
+            TimeFunction::Brune {
+                omega: 10.0,
+                t0: 0.1,
+            },
+            TimeFunction::Table {
+                t: vec![0.0, 0.5, 1.5],
+                f: vec![0.0, 2.0, -1.0],
+            },
+        ];
+        let h = 1e-6;
+        for f in &fs {
+            for k in 0..200 {
+                let t = 0.013 + k as f64 * 0.0101;
+                let kink = [0.0, 0.5, 0.7, 1.4, 1.5]
+                    .iter()
+                    .any(|&c| (t - c).abs() < 2.0 * h);
+                if kink {
+                    continue;
+                }
+                let fd = (f.value(t + h) - f.value(t - h)) / (2.0 * h);
+                let d = f.derivative(t);
+                assert!(
+                    (fd - d).abs() <= 1e-6 * (1.0 + d.abs()),
+                    "{f:?} at {t}: {d} vs {fd}"
+                );
+                let df = TimeFunction::Derivative(Box::new(f.clone()));
+                assert_eq!(df.value(t), d);
+            }
+        }
+        let g = TimeFunction::Gaussian {
+            omega: 10.0,
+            t0: 0.6,
+        };
+        let n = 20000;
+        let dt = 1.2 / n as f64;
+        let integral: f64 = (0..n).map(|i| g.value((i as f64 + 0.5) * dt) * dt).sum();
+        assert!((integral - 1.0).abs() < 1e-7, "{integral}");
+        let b = TimeFunction::Brune {
+            omega: 10.0,
+            t0: 0.1,
+        };
+        assert_eq!(b.value(0.1), 0.0);
+        assert!((b.value(10.0) - 1.0).abs() < 1e-15);
+        assert!(g.value(0.0) < 2e-8 * g.value(0.6));
+    }
+
+    #[test]
+    fn the_derivative_of_a_step_is_refused_with_its_key() {
+        let spec = TimeFunctionSpec::Derivative {
+            of: Box::new(TimeFunctionSpec::Step { start: 0.0 }),
+        };
+        let e = TimeFunction::from_spec(&spec, Path::new("."), "sources[0].time").unwrap_err();
+        assert!(e.to_string().contains("sources[0].time.of.type"), "{e}");
+    }
 
     #[test]
     fn triangle_is_eq_43() {

@@ -30,7 +30,8 @@
 //! [`Cells`]); the shape functions and the interpolation rows of receivers (`shape`:
 //! [`ShapeFunctions`], [`Rk`]); the smoothed strains and K, L (`strains`: [`assemble`]); the
 //! mass, lumped or reciprocal (`mass`: [`weights`], [`Reciprocal`]); the boundary integrals
-//! — dashpots, traction loads, traction trace (`boundary`); and a scene's whole set
+//! — dashpots, traction loads, traction trace (`boundary`); point sources (`source`:
+//! [`point_source_forcing`]); and a scene's whole set
 //! (`set`: [`assemble_for_scene`]).
 
 mod boundary;
@@ -38,6 +39,7 @@ mod cells;
 mod mass;
 pub(crate) mod set;
 mod shape;
+mod source;
 mod strains;
 
 pub use boundary::{dashpots, traction_forcing, traction_trace};
@@ -47,4 +49,5 @@ pub use set::{assemble_for_scene, filter_for_scene, stress_forcing};
 pub use shape::{
     interpolation_at, interpolation_rows, MomentError, MomentTrouble, Rk, ShapeFunctions,
 };
+pub use source::{point_source_forces, point_source_forcing, PointSource};
 pub use strains::{assemble, Assembled};

@@ -137,6 +137,16 @@ impl Variant {
         }
     }
 
+    /// Whether the formulation distributes point sources (`[[sources]]`): `galerkin` by its
+    /// shape functions, f_I = ψ_I(x_s) F and f_I = −∇ψ_I(x_s)·M; the paper's formulation and
+    /// `difference` not yet.
+    pub fn supports_point_sources(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => false,
+            Variant::Galerkin => true,
+        }
+    }
+
     /// Whether the formulation implements `fixed`, `symmetry` and `antisymmetry` faces
     /// (`galerkin` does not yet: free and transmitting faces only).
     pub fn supports_fixed_and_mirror_faces(self) -> bool {

@@ -65,6 +65,9 @@ pub struct SceneSpec {
     /// Body forces per unit volume.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub body_forces: Vec<BodyForceSpec>,
+    /// Point sources (forces and moment tensors) anywhere inside the domain.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sources: Vec<SourceSpec>,
     /// Prescribed displacements of `fixed` faces (zero where none is given).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub displacements: Vec<DisplacementSpec>,
@@ -166,6 +169,7 @@ impl SceneSpec {
             name: String::new(),
             loads: self.loads.clone(),
             body_forces: self.body_forces.clone(),
+            sources: self.sources.clone(),
             displacements: self.displacements.clone(),
             receivers: self.receivers.clone(),
         }
@@ -178,12 +182,14 @@ impl SceneSpec {
             name: _,
             loads,
             body_forces,
+            sources,
             displacements,
             receivers,
         } = case.clone();
         SceneSpec {
             loads,
             body_forces,
+            sources,
             displacements,
             receivers,
             cases: Vec::new(),
@@ -191,19 +197,21 @@ impl SceneSpec {
         }
     }
 
-    /// The dominant frequency of the loads of every load case: the highest among their
-    /// triangles (1/(2 t₁)) and Rickers (the peak frequency); steps and tables have none.
+    /// The dominant frequency of the loads and point sources of every load case: the
+    /// highest of their time functions' ([`TimeFunctionSpec::dominant_frequency`]); steps
+    /// and tables have none.
     pub fn dominant_frequency(&self) -> Option<f64> {
         self.load_cases()
             .iter()
-            .flat_map(|(_, c)| c.loads.clone())
-            .filter_map(|l| {
-                let LoadSpec::Traction { time, .. } = l;
-                match time {
-                    TimeFunctionSpec::Triangle { peak_time } => Some(0.5 / peak_time),
-                    TimeFunctionSpec::Ricker { frequency, .. } => Some(frequency),
-                    _ => None,
-                }
+            .flat_map(|(_, c)| {
+                let loads = c.loads.iter().map(|l| {
+                    let LoadSpec::Traction { time, .. } = l;
+                    time
+                });
+                loads
+                    .chain(c.sources.iter().map(|s| s.time()))
+                    .filter_map(|t| t.dominant_frequency())
+                    .collect::<Vec<_>>()
             })
             .fold(None, |m: Option<f64>, f| Some(m.map_or(f, |m| m.max(f))))
     }

@@ -84,9 +84,15 @@ impl SceneSpec {
                         key,
                         value,
                         expected,
-                    } if ["loads", "receivers", "body_forces", "displacements"]
-                        .iter()
-                        .any(|k| key.starts_with(k)) =>
+                    } if [
+                        "loads",
+                        "receivers",
+                        "body_forces",
+                        "sources",
+                        "displacements",
+                    ]
+                    .iter()
+                    .any(|k| key.starts_with(k)) =>
                     {
                         problems.push(SceneError::Invalid {
                             key: format!("cases[{i}].{key}"),
@@ -139,6 +145,9 @@ impl SceneSpec {
         }
         for (i, b) in self.body_forces.iter().enumerate() {
             problems.extend(body_force_problem(i, b).err());
+        }
+        for (i, src) in self.sources.iter().enumerate() {
+            problems.extend(self.source_problem(i, src, &domain, tol).err());
         }
         for (i, d) in self.displacements.iter().enumerate() {
             problems.extend(self.displacement_problem(i, d).err());
@@ -347,7 +356,7 @@ fn body_force_problem(i: usize, b: &BodyForceSpec) -> Result<(), SceneError> {
 }
 
 /// The time function at `key`: its parameters in range.
-fn time_function_problem(f: &TimeFunctionSpec, key: &str) -> Result<(), SceneError> {
+pub(super) fn time_function_problem(f: &TimeFunctionSpec, key: &str) -> Result<(), SceneError> {
     let positive = |k: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -383,6 +392,40 @@ fn time_function_problem(f: &TimeFunctionSpec, key: &str) -> Result<(), SceneErr
                 ))
             }
         }
+        TimeFunctionSpec::Gaussian { frequency, delay } => {
+            positive("frequency", *frequency)?;
+            match delay {
+                Some(d) if !d.is_finite() => Err(SceneError::invalid(
+                    format!("{key}.delay"),
+                    d,
+                    "a finite number",
+                )),
+                _ => Ok(()),
+            }
+        }
+        TimeFunctionSpec::Brune { frequency, delay } => {
+            positive("frequency", *frequency)?;
+            if delay.is_finite() {
+                Ok(())
+            } else {
+                Err(SceneError::invalid(
+                    format!("{key}.delay"),
+                    delay,
+                    "a finite number",
+                ))
+            }
+        }
+        TimeFunctionSpec::Derivative { of } => match **of {
+            TimeFunctionSpec::Step { .. } | TimeFunctionSpec::Derivative { .. } => {
+                Err(SceneError::invalid(
+                    format!("{key}.of.type"),
+                    of.type_name(),
+                    "a time function other than `step` (its derivative is an impulse) and \
+                     `derivative` (one derivative only): triangle, ricker, gaussian, brune or csv",
+                ))
+            }
+            _ => time_function_problem(of, &format!("{key}.of")),
+        },
         TimeFunctionSpec::Csv { file } => {
             if file.trim().is_empty() {
                 Err(SceneError::invalid(
@@ -397,7 +440,7 @@ fn time_function_problem(f: &TimeFunctionSpec, key: &str) -> Result<(), SceneErr
     }
 }
 
-fn finite3(key: &str, v: &[f64; 3]) -> Result<(), SceneError> {
+pub(super) fn finite3(key: &str, v: &[f64; 3]) -> Result<(), SceneError> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(i) => Err(SceneError::invalid(
             format!("{key}[{i}]"),

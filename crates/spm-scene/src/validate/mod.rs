@@ -15,6 +15,7 @@ mod edges;
 mod notes;
 mod ranges;
 mod reference;
+mod sources;
 
 use crate::error::SceneError;
 use crate::spec::SceneSpec;

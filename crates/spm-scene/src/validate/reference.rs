@@ -112,12 +112,7 @@ impl SceneSpec {
         let TimeFunctionSpec::Triangle { peak_time } = time else {
             return Err(SceneError::invalid(
                 "loads[0].time.type",
-                match time {
-                    TimeFunctionSpec::Triangle { .. } => "triangle",
-                    TimeFunctionSpec::Ricker { .. } => "ricker",
-                    TimeFunctionSpec::Step { .. } => "step",
-                    TimeFunctionSpec::Csv { .. } => "csv",
-                },
+                time.type_name(),
                 format!("a triangle time function {WHAT}"),
             ));
         };

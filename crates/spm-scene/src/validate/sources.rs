@@ -1,0 +1,129 @@
+//! `sources[i]`: a point force or moment tensor inside the box, off fixed faces, in a
+//! formulation that distributes point sources, with one form of its moment tensor.
+
+use super::cases::{finite3, time_function_problem};
+use crate::error::SceneError;
+use crate::geometry::{AxisBox, Face, FaceType};
+use crate::spec::{DoubleCoupleSpec, SceneSpec, SourceSpec};
+use spm_core::Num;
+
+impl SceneSpec {
+    /// `sources[i]`: every check of one source, the first problem.
+    pub(super) fn source_problem(
+        &self,
+        i: usize,
+        s: &SourceSpec,
+        domain: &AxisBox,
+        tol: f64,
+    ) -> Result<(), SceneError> {
+        let key = format!("sources[{i}]");
+        let variant = self.formulation.variant;
+        if !variant.supports_point_sources() {
+            return Err(SceneError::invalid(
+                format!("{key}"),
+                format!(
+                    "a point source with formulation.variant = \"{}\"",
+                    variant.name()
+                ),
+                "formulation.variant = \"galerkin\" (the formulation that distributes point \
+                 sources by its shape functions)",
+            ));
+        }
+        let position = s.position();
+        finite3(&format!("{key}.position"), &position)?;
+        for a in 0..3 {
+            let x = position[a];
+            if x < domain.min[a] - tol || x > domain.max[a] + tol {
+                return Err(SceneError::invalid(
+                    format!("{key}.position[{a}]"),
+                    x,
+                    format!(
+                        "a coordinate inside the box, [{}, {}] (outside by {})",
+                        Num(domain.min[a]),
+                        Num(domain.max[a]),
+                        Num((domain.min[a] - x).max(x - domain.max[a]))
+                    ),
+                ));
+            }
+        }
+        for f in Face::ALL {
+            let on = (position[f.axis()] - domain.face_coordinate(f)).abs() <= tol;
+            if on && self.boundary.of(f) == FaceType::Fixed {
+                return Err(SceneError::invalid(
+                    format!("{key}.position"),
+                    format!("{position:?}"),
+                    format!(
+                        "a point off the fixed face {} (a source there moves nothing)",
+                        f.name()
+                    ),
+                ));
+            }
+        }
+        match s {
+            SourceSpec::Force { force, .. } => finite3(&format!("{key}.force"), force)?,
+            SourceSpec::MomentTensor {
+                moment,
+                double_couple,
+                ..
+            } => match (moment, double_couple) {
+                (Some(m), None) => {
+                    for (name, v) in [
+                        ("xx", m.xx),
+                        ("yy", m.yy),
+                        ("zz", m.zz),
+                        ("xy", m.xy),
+                        ("xz", m.xz),
+                        ("yz", m.yz),
+                    ] {
+                        if !v.is_finite() {
+                            return Err(SceneError::invalid(
+                                format!("{key}.moment.{name}"),
+                                v,
+                                "a finite number (N·m)",
+                            ));
+                        }
+                    }
+                }
+                (None, Some(d)) => double_couple_problem(&format!("{key}.double_couple"), d)?,
+                (m, _) => {
+                    return Err(SceneError::invalid(
+                        format!("{key}"),
+                        if m.is_some() {
+                            "both moment and double_couple"
+                        } else {
+                            "neither moment nor double_couple"
+                        },
+                        "exactly one of `moment = { xx, yy, zz, xy, xz, yz }` and \
+                         `double_couple = { strike, dip, rake, m0 }`",
+                    ));
+                }
+            },
+        }
+        time_function_problem(s.time(), &format!("{key}.time"))
+    }
+}
+
+/// The angles of a double couple in their ranges (degrees) and M₀ > 0.
+fn double_couple_problem(key: &str, d: &DoubleCoupleSpec) -> Result<(), SceneError> {
+    for (name, v, lo, hi) in [
+        ("strike", d.strike, 0.0, 360.0),
+        ("dip", d.dip, 0.0, 90.0),
+        ("rake", d.rake, -180.0, 180.0),
+    ] {
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(SceneError::invalid(
+                format!("{key}.{name}"),
+                v,
+                format!("an angle in [{lo}, {hi}] degrees"),
+            ));
+        }
+    }
+    if !(d.m0.is_finite() && d.m0 > 0.0) {
+        return Err(SceneError::invalid(
+            format!("{key}.m0"),
+            d.m0,
+            "a scalar moment > 0 (N·m)",
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,148 @@
+//! Point sources (`[[sources]]`): the nodal forces of galerkin's consistent distribution
+//! against the moments they must reproduce, and the scene's refusals of bad sources.
+
+use spm::assembly::galerkin::{point_source_forces, PointSource, Rk};
+use spm::assembly::CubicSpline;
+use spm::core::Vec3;
+use spm::scene::SceneSpec;
+
+/// A galerkin scene of the embedded Lamb box at 11³, with `extra` overrides.
+fn galerkin(extra: &[&str]) -> SceneSpec {
+    let mut o = vec!["formulation.variant=galerkin", "lattice.n=11"];
+    o.extend_from_slice(extra);
+    super::common::scene(&o)
+}
+
+/// Σ_I f_I and Σ_I x_I ⊗ f_I (component [p][l] = Σ_I f_Ip x_Il) of nodal forces.
+fn moments(positions: &[Vec3], f: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
+    let mut sum = [0.0; 3];
+    let mut first = [[0.0; 3]; 3];
+    for (i, x) in positions.iter().enumerate() {
+        for p in 0..3 {
+            sum[p] += f[3 * i + p];
+            for l in 0..3 {
+                first[p][l] += f[3 * i + p] * x[l];
+            }
+        }
+    }
+    (sum, first)
+}
+
+/// ψ_I(x_s) F sums to F, its first moment is F ⊗ x_s (ψ reproduces 1 and x); M ∇ψ_I(x_s)
+/// sums to 0 and its first moment is M — at a point between particles, near a face and
+/// at a corner cell, both bases.
+#[test]
+fn consistent_point_forces_reproduce_the_force_and_the_moment_tensor() {
+    for degree in [
+        &["formulation.basis=linear"][..],
+        &["formulation.basis=quadratic", "kernel.h_over_dx=1.3"],
+    ] {
+        let spec = galerkin(degree);
+        let p = spec.particles().unwrap();
+        let h = spec.smoothing_length(&p);
+        let rk = Rk::of(&spec.formulation);
+        let force = Vec3::new(0.3, -1.1, 2.0);
+        let m = [[1.0, 0.4, -0.2], [0.4, -0.7, 0.9], [-0.2, 0.9, 0.25]];
+        for x in [[3.37, 2.91, 4.13], [0.21, 3.5, 6.9], [6.95, 0.04, 0.1]] {
+            let position = Vec3::from(x);
+            let src = PointSource {
+                position,
+                force: Some(force),
+                moment: None,
+            };
+            let f = point_source_forces(&p, &CubicSpline, h, rk, &src).unwrap();
+            let (sum, first) = moments(&p.positions, &f);
+            for a in 0..3 {
+                assert!(
+                    (sum[a] - force[a]).abs() < 1e-13,
+                    "{degree:?} {x:?}: {sum:?}"
+                );
+                for l in 0..3 {
+                    let want = force[a] * x[l];
+                    assert!((first[a][l] - want).abs() < 1e-12, "{x:?}: {first:?}");
+                }
+            }
+            let src = PointSource {
+                position,
+                force: None,
+                moment: Some(m),
+            };
+            let f = point_source_forces(&p, &CubicSpline, h, rk, &src).unwrap();
+            let (sum, first) = moments(&p.positions, &f);
+            for a in 0..3 {
+                assert!(sum[a].abs() < 1e-8, "{degree:?} {x:?}: net force {sum:?}");
+                for l in 0..3 {
+                    assert!(
+                        (first[a][l] - m[a][l]).abs() < 1e-7,
+                        "{degree:?} {x:?}: first moment {first:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The key path and the expectation of every refusal of a bad source.
+#[test]
+fn bad_sources_are_refused_with_their_key() {
+    let base = "formulation.variant=galerkin";
+    let cases: [(&str, &str); 7] = [
+        (
+            r#"sources=[{type="force",position=[3.5,3.5,8.0],force=[0,0,1],time={type="gaussian",frequency=10}}]"#,
+            "sources[0].position[2]",
+        ),
+        (
+            r#"sources=[{type="moment_tensor",position=[3,3,3],moment={xy=1},double_couple={strike=0,dip=90,rake=0,m0=1},time={type="brune",frequency=10}}]"#,
+            "sources[0]",
+        ),
+        (
+            r#"sources=[{type="moment_tensor",position=[3,3,3],time={type="brune",frequency=10}}]"#,
+            "sources[0]",
+        ),
+        (
+            r#"sources=[{type="moment_tensor",position=[3,3,3],double_couple={strike=0,dip=95,rake=0,m0=1},time={type="brune",frequency=10}}]"#,
+            "sources[0].double_couple.dip",
+        ),
+        (
+            r#"sources=[{type="force",position=[3,3,3],force=[0,0,1],time={type="derivative",of={type="step"}}}]"#,
+            "sources[0].time.of.type",
+        ),
+        (
+            r#"sources=[{type="force",position=[3,3,3],force=[0,0,1],time={type="gaussian",frequency=-1}}]"#,
+            "sources[0].time.frequency",
+        ),
+        (
+            r#"sources=[{type="force",position=[3,3,3],force=[0,0,1],time={type="gaussian",frequency=10}}]"#,
+            "",
+        ),
+    ];
+    for (set, key) in cases {
+        let r = SceneSpec::parse_with_overrides(
+            spm::scene::spec::DEFAULT_SCENE_TOML,
+            &[base.to_string(), set.to_string()],
+        );
+        match (key, r) {
+            ("", Ok(s)) => assert_eq!(s.sources.len(), 1),
+            ("", Err(e)) => panic!("{set}: refused: {e}"),
+            (_, Ok(_)) => panic!("{set}: accepted"),
+            (key, Err(e)) => {
+                let text = e.to_string();
+                assert!(
+                    text.starts_with(&format!("{key}:"))
+                        || text.contains(&format!("`{key}`"))
+                        || text.contains(key),
+                    "{set}: {text}"
+                );
+            }
+        }
+    }
+    let paper = SceneSpec::parse_with_overrides(
+        spm::scene::spec::DEFAULT_SCENE_TOML,
+        &[
+            "formulation.variant=paper".to_string(),
+            r#"sources=[{type="force",position=[3,3,3],force=[0,0,1],time={type="gaussian",frequency=10}}]"#.to_string(),
+        ],
+    )
+    .unwrap_err();
+    assert!(paper.to_string().contains("galerkin"), "{paper}");
+}
