@@ -1,6 +1,19 @@
-//! Analytic reference solutions: Lamb's problem for a Poisson solid (ν = 1/4).
+//! Analytic reference solutions: Lamb's problem for a Poisson solid (ν = 1/4), Stokes'
+//! point-force and moment-tensor solutions in a whole space, and plane pulses through a
+//! layered column at normal incidence.
 //!
-//! # Problem and conventions
+//! The crate depends on no other crate of the workspace: it is the independent check of the
+//! numerical operators.
+//!
+//! | module | reference | API |
+//! | --- | --- | --- |
+//! | crate root, [`pekeris`], [`patch`] | Lamb's problem: surface response of a half-space to a point force and to a uniformly loaded rectangle (Pekeris 1955) | [`LambHalfSpace`] |
+//! | [`stokes`] | point force (Aki & Richards 2002, eq. 4.23) and point moment tensor (eq. 4.29) in an infinite homogeneous isotropic medium, displacement and particle velocity; Kelvin's static limit | [`Stokes`] |
+//! | [`layered`] | 1-D column of welded layers, plane P or S pulse at normal incidence: reflection R = (Z₁−Z₂)/(Z₁+Z₂), transmission T = 2Z₁/(Z₁+Z₂) of displacement, multiple bounces by ray tracing | [`Column`], [`Layer`] |
+//! | [`source_time`] | source time functions X₀(t) of the last two: Gaussian, Ricker, erf step, or the caller's own | [`SourceTime`] |
+//! | [`quad`] | the Gauss–Legendre rule all of them use | |
+//!
+//! # Lamb's problem: problem and conventions
 //!
 //! Homogeneous isotropic half-space x₃ ≥ 0 (x₃ points **into** the medium), Lamé constants
 //! λ = μ (Poisson's ratio ν = 1/4), density ρ; c_s = √(μ/ρ), c_p = √3 c_s,
@@ -60,41 +73,78 @@
 //! assert!(uv[1999].0.abs() < 1e-12 && uv[1999].1.abs() < 1e-12);
 //! ```
 
+pub mod layered;
 pub mod patch;
 pub mod pekeris;
 pub mod quad;
+pub mod source_time;
+pub mod stokes;
 
+pub use layered::{Column, Layer, Wave};
 pub use patch::{inv_r_integral, RectPatch};
+pub use source_time::{ErfStep, Gaussian, Ricker, SourceTime};
+pub use stokes::{Field, ForceTerms, MomentTerms, Stokes};
 
 use patch::{patch_sums, Want};
 use std::f64::consts::PI;
 use std::fmt;
 
-/// Error of [`LambHalfSpace::new`].
+/// Error of the constructors: [`LambHalfSpace::new`], [`Stokes::new`],
+/// [`Stokes::from_speeds`], [`Layer::new`], [`Layer::from_lame`], [`Column::new`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum AnalyticError {
     /// A parameter is NaN or infinite.
     NonFinite { name: &'static str, value: f64 },
-    /// μ or ρ is not strictly positive.
+    /// A parameter that must be strictly positive (μ, ρ, a wave speed) is not.
     NonPositive { name: &'static str, value: f64 },
     /// λ ≠ μ: the Pekeris closed form used here is for a Poisson solid only.
     NotPoissonSolid { lambda: f64, mu: f64 },
+    /// Bulk modulus λ + 2μ/3 ≤ 0 (equivalently c_p² ≤ 4c_s²/3): not a stable solid.
+    NonPositiveBulkModulus { lambda: f64, mu: f64 },
+    /// A layered column needs one interface fewer than layers.
+    InterfaceCount { layers: usize, interfaces: usize },
+    /// The interface depths must be finite and strictly increasing; `index` is the first
+    /// interface that is not deeper than the one before it.
+    InterfacesNotIncreasing { index: usize },
+    /// More interface interactions asked of the ray tracing than its limit (the number of
+    /// rays grows like 2ⁿ).
+    TooManyInteractions { max: usize, got: usize },
 }
 
 impl fmt::Display for AnalyticError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             AnalyticError::NonFinite { name, value } => {
-                write!(f, "Lamb half-space: {name} = {value} is not finite")
+                write!(f, "analytic reference: {name} = {value} is not finite")
             }
             AnalyticError::NonPositive { name, value } => {
-                write!(f, "Lamb half-space: {name} = {value} must be > 0")
+                write!(f, "analytic reference: {name} = {value} must be > 0")
             }
             AnalyticError::NotPoissonSolid { lambda, mu } => write!(
                 f,
                 "Lamb half-space: the Pekeris closed form is for a Poisson solid, ν = 1/4 \
                  (λ = μ, |λ − μ| ≤ 1e-12 μ); got λ = {lambda}, μ = {mu} (ν = {})",
                 lambda / (2.0 * (lambda + mu))
+            ),
+            AnalyticError::NonPositiveBulkModulus { lambda, mu } => write!(
+                f,
+                "analytic reference: bulk modulus λ + 2μ/3 = {} must be > 0 (λ = {lambda}, \
+                 μ = {mu})",
+                lambda + 2.0 * mu / 3.0
+            ),
+            AnalyticError::InterfaceCount { layers, interfaces } => write!(
+                f,
+                "layered column: {layers} layers need {} interfaces, got {interfaces}",
+                layers.saturating_sub(1)
+            ),
+            AnalyticError::InterfacesNotIncreasing { index } => write!(
+                f,
+                "layered column: interface {index} is not finite or not deeper than the one \
+                 before it"
+            ),
+            AnalyticError::TooManyInteractions { max, got } => write!(
+                f,
+                "layered column: at most {max} interface interactions are traced, got {got}"
             ),
         }
     }
