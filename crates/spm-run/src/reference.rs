@@ -1,10 +1,11 @@
-//! Analytic references of receivers: Lamb's problem (Pekeris 1955, via spm-analytic) and
-//! plane waves in a column (d'Alembert).
+//! Analytic references of receivers: Lamb's problem (Pekeris 1955, via spm-analytic),
+//! plane waves in a column (d'Alembert) and Stokes' solution of a point source
+//! (Aki & Richards 2002, eqs. 4.23, 4.29, via spm-analytic).
 
 use crate::recorder::Recorder;
 use crate::RunError;
 use spm_analytic::{LambHalfSpace, RectPatch, Triangle};
-use spm_scene::spec::{LoadSpec, SceneSpec, TimeFunctionSpec};
+use spm_scene::spec::{LoadSpec, SceneSpec, SourceSpec, TimeFunctionSpec};
 use spm_scene::surface::tangential_axes;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -16,7 +17,7 @@ use std::path::Path;
 /// snaps to.
 #[derive(Clone, Debug)]
 pub struct Reference {
-    /// `lamb` or `plane_wave`.
+    /// `lamb`, `plane_wave` or `point_source`.
     pub kind: &'static str,
     /// The global displacement component compared (0, 1, 2).
     pub component: usize,
@@ -25,12 +26,133 @@ pub struct Reference {
     /// Per receiver, for plane waves: arrival time of a reflection from the far face and
     /// the pulse duration.
     pub reflected: BTreeMap<String, (f64, f64)>,
+    /// Per receiver, for a point source: the compared component (the one of its largest
+    /// reference velocity) where it differs from `component`, and the end of its window
+    /// (the first reflection's arrival).
+    pub receiver_component: BTreeMap<String, usize>,
+    pub window: BTreeMap<String, f64>,
 }
 
 impl Reference {
     pub fn get(&self, name: &str) -> Option<&Vec<[f64; 3]>> {
         self.series.get(name)
     }
+
+    /// The component compared at receiver `name`.
+    pub fn component_of(&self, name: &str) -> usize {
+        self.receiver_component
+            .get(name)
+            .copied()
+            .unwrap_or(self.component)
+    }
+}
+
+/// A run's time function as the source time of Stokes' solution.
+struct StokesTime(crate::time_function::TimeFunction, f64, f64);
+
+impl spm_analytic::SourceTime for StokesTime {
+    fn value(&self, t: f64) -> f64 {
+        self.0.value(t)
+    }
+    fn derivative(&self, t: f64) -> f64 {
+        self.0.derivative(t)
+    }
+    fn second_derivative(&self, t: f64) -> f64 {
+        self.0.second_derivative(t).unwrap_or(f64::NAN)
+    }
+    fn support_start(&self) -> f64 {
+        self.1
+    }
+    fn time_scale(&self) -> f64 {
+        self.2
+    }
+}
+
+/// Stokes' solution of the case's point source at the receivers (written to
+/// `dir/NAME.csv`), each on the grid up to the first reflection from any face of the box
+/// (min over faces of the distance from the receiver to the source's mirror image, over
+/// c_p), on the component of its largest velocity.
+pub fn point_source(
+    spec: &SceneSpec,
+    rec: &Recorder,
+    dir: &Path,
+    sample_interval: f64,
+) -> Result<Reference, RunError> {
+    let m = spec.material()?;
+    let input = |message: String| RunError::Input {
+        key: "reference".into(),
+        message,
+    };
+    let stokes = spm_analytic::Stokes::new(m.lambda, m.mu, m.rho)
+        .map_err(|e| input(format!("point-source reference: {e}")))?;
+    let src = &spec.sources[0];
+    let f = crate::time_function::TimeFunction::from_spec(
+        src.time(),
+        Path::new("."),
+        "sources[0].time",
+    )?;
+    let (start, scale) = f
+        .support_and_scale()
+        .ok_or_else(|| input("a point-source reference needs a smooth time function".into()))?;
+    let time = StokesTime(f, start, scale);
+    let xs = src.position();
+    let domain = spec.domain()?;
+    let all = times(spec, rec, sample_interval);
+    let mut out = Reference {
+        kind: "point_source",
+        component: 2,
+        series: BTreeMap::new(),
+        reflected: BTreeMap::new(),
+        receiver_component: BTreeMap::new(),
+        window: BTreeMap::new(),
+    };
+    for (k, r) in rec.receivers.iter().enumerate() {
+        let x = r.requested;
+        let first_reflection = spm_scene::Face::ALL
+            .iter()
+            .map(|&face| {
+                let a = face.axis();
+                let mut image = xs;
+                image[a] = 2.0 * domain.face_coordinate(face) - xs[a];
+                (0..3)
+                    .map(|i| (x[i] - image[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+                    / m.c_p()
+            })
+            .fold(f64::INFINITY, f64::min);
+        let rel = [x[0] - xs[0], x[1] - xs[1], x[2] - xs[2]];
+        let field = |t: f64| match (src, src.moment()) {
+            (SourceSpec::Force { force, .. }, _) => (
+                stokes.force_displacement(*force, &time, rel, t),
+                stokes.force_velocity(*force, &time, rel, t),
+            ),
+            (_, Some(mt)) => (
+                stokes.moment_displacement(mt, &time, rel, t),
+                stokes.moment_velocity(mt, &time, rel, t),
+            ),
+            _ => unreachable!("a moment-tensor source has a moment tensor"),
+        };
+        let rows: Vec<(f64, [f64; 3], [f64; 3])> = all
+            .iter()
+            .take_while(|&&t| t < first_reflection)
+            .map(|&t| {
+                let (u, v) = field(t);
+                (t, u, v)
+            })
+            .collect();
+        let peak = |c: usize| rows.iter().map(|r| r.2[c].abs()).fold(0.0, f64::max);
+        let c = (0..3).fold(0, |best, c| if peak(c) > peak(best) { c } else { best });
+        let series: Vec<[f64; 3]> = rows.iter().map(|(t, u, v)| [*t, u[c], v[c]]).collect();
+        write_series(dir, &r.name, c, &series)?;
+        if k == 0 {
+            out.component = c;
+        }
+        out.receiver_component.insert(r.name.clone(), c);
+        out.window.insert(r.name.clone(), first_reflection);
+        out.series.insert(r.name.clone(), series);
+    }
+    Ok(out)
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -115,6 +237,8 @@ pub fn lamb(
         component: k,
         series,
         reflected: BTreeMap::new(),
+        receiver_component: BTreeMap::new(),
+        window: BTreeMap::new(),
     })
 }
 
@@ -220,5 +344,7 @@ pub fn plane_wave(
         component,
         series,
         reflected,
+        receiver_component: BTreeMap::new(),
+        window: BTreeMap::new(),
     })
 }

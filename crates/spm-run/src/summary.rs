@@ -16,6 +16,10 @@ pub struct ReceiverSummary {
     /// The compared component (`x`, `y`, `z`), with a reference.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub component: Option<&'static str>,
+    /// A point-source reference: the end of the receiver's window, the arrival of the first
+    /// reflection from any face of the box (the reference and the metrics stop there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window_end: Option<f64>,
     /// The recorded series (de-convolved or interpolated when that is on); none without a
     /// reference, or where the reference is zero over the window ([`crate::metrics::metrics`]).
     #[serde(flatten)]

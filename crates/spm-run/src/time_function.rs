@@ -177,6 +177,47 @@ impl TimeFunction {
     }
 }
 
+impl TimeFunction {
+    /// f″(t) of the smooth functions (Gaussian, Ricker, Brune), in closed form; `None` for
+    /// the others (a triangle's, a step's and a table's are impulses at their kinks).
+    pub fn second_derivative(&self, t: f64) -> Option<f64> {
+        match *self {
+            TimeFunction::Gaussian { omega, t0 } => {
+                let w2 = omega * omega;
+                let tau = t - t0;
+                Some((w2 * w2 * tau * tau - w2) * self.value(t))
+            }
+            TimeFunction::Ricker { f, t0 } => {
+                let b = (PI * f).powi(2);
+                let a = b * (t - t0).powi(2);
+                Some(-2.0 * b * (-a).exp() * (3.0 - 12.0 * a + 4.0 * a * a))
+            }
+            TimeFunction::Brune { omega, t0 } => {
+                let wt = omega * (t - t0);
+                Some(if wt <= 0.0 {
+                    0.0
+                } else {
+                    omega * omega * (1.0 - wt) * (-wt).exp()
+                })
+            }
+            _ => None,
+        }
+    }
+
+    /// Before this time f, f′ and f″ are 0 to the last bit (the Gaussian's and Ricker's
+    /// tails: e^{−800}), and the shortest time over which f varies: what Stokes'
+    /// near-field quadrature needs (`spm_analytic::SourceTime`). `None` for the functions
+    /// without a closed-form second derivative.
+    pub fn support_and_scale(&self) -> Option<(f64, f64)> {
+        match *self {
+            TimeFunction::Gaussian { omega, t0 } => Some((t0 - 40.0 / omega, 1.0 / omega)),
+            TimeFunction::Ricker { f, t0 } => Some((t0 - 9.0 / (PI * f), 0.2 / f)),
+            TimeFunction::Brune { omega, t0 } => Some((t0, 1.0 / omega)),
+            _ => None,
+        }
+    }
+}
+
 /// The largest time-function table read: 256 MiB of text (10⁷ samples take ~0.5 GB).
 const MAX_TABLE_BYTES: u64 = 256 << 20;
 
@@ -389,6 +430,38 @@ mod tests {
         assert_eq!(b.value(0.1), 0.0);
         assert!((b.value(10.0) - 1.0).abs() < 1e-15);
         assert!(g.value(0.0) < 2e-8 * g.value(0.6));
+    }
+
+    /// f″ against a centred difference of f′ for the smooth functions.
+    #[test]
+    fn second_derivatives_match_differences() {
+        let fs = [
+            TimeFunction::Ricker { f: 2.0, t0: 0.75 },
+            TimeFunction::Gaussian {
+                omega: 10.0,
+                t0: 0.6,
+            },
+            TimeFunction::Brune {
+                omega: 10.0,
+                t0: 0.1,
+            },
+        ];
+        let h = 1e-6;
+        for f in &fs {
+            for k in 0..200 {
+                let t = 0.013 + k as f64 * 0.0101;
+                if (t - 0.1).abs() < 2.0 * h {
+                    continue;
+                }
+                let fd = (f.derivative(t + h) - f.derivative(t - h)) / (2.0 * h);
+                let d = f.second_derivative(t).unwrap();
+                let scale = 1.0
+                    + (0..50)
+                        .map(|i| f.second_derivative(i as f64 * 0.04).unwrap().abs())
+                        .fold(0.0, f64::max);
+                assert!((fd - d).abs() <= 1e-6 * scale, "{f:?} at {t}: {d} vs {fd}");
+            }
+        }
     }
 
     #[test]

@@ -90,6 +90,12 @@ fn references(
             (ReferenceKind::Lamb, Some(cmp)) => {
                 Some(reference::lamb(&c.spec, &c.rec, &dir, cmp.sample_interval)?)
             }
+            (ReferenceKind::PointSource, Some(cmp)) => Some(reference::point_source(
+                &c.spec,
+                &c.rec,
+                &dir,
+                cmp.sample_interval,
+            )?),
             (ReferenceKind::PlaneWave, Some(cmp)) => Some(reference::plane_wave(
                 &c.spec,
                 &c.rec,
@@ -112,7 +118,7 @@ fn case_summary(
     let mut receivers = BTreeMap::new();
     for (r, s) in c.snapped.iter().zip(&c.rec.series) {
         let exact = reference.and_then(|x| x.get(&r.name));
-        let comp = reference.map_or(2, |x| x.component);
+        let comp = reference.map_or(2, |x| x.component_of(&r.name));
         let reflected = reference.and_then(|x| x.reflected.get(&r.name).copied());
         let measure = |rows: Option<&Vec<recorder::Row>>| match (rows, exact, comparison) {
             (Some(rows), Some(e), Some(cmp)) => {
@@ -127,7 +133,8 @@ fn case_summary(
                 requested: r.requested,
                 position: r.position,
                 distance: r.distance,
-                component: reference.map(|x| ["x", "y", "z"][x.component]),
+                component: reference.map(|_| ["x", "y", "z"][comp]),
+                window_end: reference.and_then(|x| x.window.get(&r.name).copied()),
                 metrics: measure(Some(&s.main))?,
                 smoothed: measure(s.smoothed.as_ref())?,
             },
@@ -142,6 +149,10 @@ fn case_summary(
         reference: reference.map(|r| {
             match r.kind {
                 "lamb" => "lamb (Pekeris 1955, nu = 1/4, integrated over the patch)",
+                "point_source" => {
+                    "point_source (Stokes: Aki & Richards 2002, eqs. 4.23, 4.29; each receiver \
+                     before the first reflection, window_end)"
+                }
                 _ => "plane_wave (d'Alembert)",
             }
             .to_string()

@@ -17,6 +17,13 @@ pub enum ReferenceKind {
     /// whole free face whose four neighbouring faces are symmetry or antisymmetry faces;
     /// triangle or step time function.
     PlaneWave,
+    /// Stokes' solution of a point force or moment tensor in an unbounded homogeneous
+    /// medium (Aki & Richards 2002, eqs. 4.23, 4.29; `spm_analytic::stokes`): the single
+    /// point source of the case, a gaussian, ricker or brune time function, no load; every
+    /// receiver compared before the first reflection from any face of the box can arrive
+    /// (its window ends at min over faces of |x_r − x̃_s|/c_p, x̃_s the source's mirror image
+    /// in the face), on the component of its largest reference velocity.
+    PointSource,
 }
 
 /// `[reference]`: the analytic solution and how a receiver is compared with it.

@@ -338,6 +338,9 @@ impl SceneSpec {
         if self.reference.kind == ReferenceKind::PlaneWave {
             self.plane_wave_problem()?;
         }
+        if self.reference.kind == ReferenceKind::PointSource {
+            self.point_source_reference_problem()?;
+        }
         Ok(())
     }
 }

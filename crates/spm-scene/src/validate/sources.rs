@@ -4,7 +4,7 @@
 use super::cases::{finite3, time_function_problem};
 use crate::error::SceneError;
 use crate::geometry::{AxisBox, Face, FaceType};
-use crate::spec::{DoubleCoupleSpec, SceneSpec, SourceSpec};
+use crate::spec::{DoubleCoupleSpec, SceneSpec, SourceSpec, TimeFunctionSpec};
 use spm_core::Num;
 
 impl SceneSpec {
@@ -126,4 +126,65 @@ fn double_couple_problem(key: &str, d: &DoubleCoupleSpec) -> Result<(), SceneErr
         ));
     }
     Ok(())
+}
+
+impl SceneSpec {
+    /// `reference.kind = "point_source"`: one point source with a smooth time function, no
+    /// other load, every receiver away from the source (Stokes' field is singular there).
+    pub(super) fn point_source_reference_problem(&self) -> Result<(), SceneError> {
+        const WHAT: &str = "for reference.kind = \"point_source\" (Stokes' solution)";
+        if self.sources.len() != 1 {
+            return Err(SceneError::invalid(
+                "sources",
+                format!("{} sources", self.sources.len()),
+                format!("exactly one point source {WHAT}"),
+            ));
+        }
+        let others = [
+            ("loads", self.loads.len()),
+            ("body_forces", self.body_forces.len()),
+            ("displacements", self.displacements.len()),
+        ];
+        for (key, n) in others {
+            if n > 0 {
+                return Err(SceneError::invalid(
+                    key,
+                    format!("{n} entries"),
+                    format!("none {WHAT}: the point source is the only load"),
+                ));
+            }
+        }
+        let src = &self.sources[0];
+        if !matches!(
+            src.time(),
+            TimeFunctionSpec::Gaussian { .. }
+                | TimeFunctionSpec::Ricker { .. }
+                | TimeFunctionSpec::Brune { .. }
+        ) {
+            return Err(SceneError::invalid(
+                "sources[0].time.type",
+                src.time().type_name(),
+                format!("gaussian, ricker or brune {WHAT} (smooth, with closed-form derivatives)"),
+            ));
+        }
+        let (_, _, dx) = self.lattice_geometry()?;
+        let xs = src.position();
+        for (i, r) in self.receivers.iter().enumerate() {
+            let d = (0..3)
+                .map(|a| (r.position[a] - xs[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if d < dx {
+                return Err(SceneError::invalid(
+                    format!("receivers[{i}].position"),
+                    format!("{:?}, {} from the source", r.position, Num(d)),
+                    format!(
+                        "a receiver at least one lattice spacing ({}) from the source {WHAT}",
+                        Num(dx)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
