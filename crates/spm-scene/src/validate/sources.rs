@@ -20,7 +20,7 @@ impl SceneSpec {
         let variant = self.formulation.variant;
         if !variant.supports_point_sources() {
             return Err(SceneError::invalid(
-                format!("{key}"),
+                key.clone(),
                 format!(
                     "a point source with formulation.variant = \"{}\"",
                     variant.name()
@@ -87,7 +87,7 @@ impl SceneSpec {
                 (None, Some(d)) => double_couple_problem(&format!("{key}.double_couple"), d)?,
                 (m, _) => {
                     return Err(SceneError::invalid(
-                        format!("{key}"),
+                        key.clone(),
                         if m.is_some() {
                             "both moment and double_couple"
                         } else {
