@@ -10,6 +10,7 @@ mod free_cube;
 mod galerkin;
 mod hostile;
 mod integrator;
+mod materials;
 mod operators;
 mod patch_tests;
 mod properties;

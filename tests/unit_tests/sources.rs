@@ -146,3 +146,136 @@ fn bad_sources_are_refused_with_their_key() {
     .unwrap_err();
     assert!(paper.to_string().contains("galerkin"), "{paper}");
 }
+
+/// A point-source run against Stokes' solution: each receiver's window ends at the first
+/// reflection (the source's nearest mirror image over c_p), the compared component is the
+/// one of the largest reference velocity, and the reference written is Stokes' at the
+/// requested position.
+#[test]
+fn point_source_reference_windows_and_components() {
+    use spm::analytic::{SourceTime, Stokes};
+    let text = r#"
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [6.0, 6.0, 6.0]
+[lattice]
+n = 13
+[kernel]
+type = "cubic_spline"
+[material]
+c_p = 1.5
+c_s = 1.0
+rho = 1.0
+[formulation]
+variant = "galerkin"
+[[sources]]
+type = "force"
+position = [3.0, 3.0, 3.0]
+force = [0.0, 0.0, 1.0]
+time = { type = "gaussian", frequency = 3.0 }
+[[receivers]]
+name = "axial"
+position = [3.0, 3.0, 4.5]
+[[receivers]]
+name = "transverse"
+position = [4.5, 3.0, 3.0]
+[time]
+duration = 4.0
+[reference]
+kind = "point_source"
+"#;
+    let spec = SceneSpec::parse(text).unwrap();
+    let dir = super::common::scratch("point_source_reference");
+    let mut opts = spm::run::RunOptions::new(&dir);
+    opts.quiet = true;
+    opts.overwrite = true;
+    let s = spm::run::run(&spec, &opts).unwrap();
+    // The nearest mirror image of the source is in the face beyond each receiver (axial:
+    // z = 6, image at z = 9, 4.5 from the receiver; transverse likewise in x): 4.5 / c_p.
+    for name in ["axial", "transverse"] {
+        let r = &s.results.receivers[name];
+        assert!(
+            (r.window_end.unwrap() - 4.5 / 1.5).abs() < 1e-12,
+            "{name}: {:?}",
+            r.window_end
+        );
+        assert_eq!(r.component, Some("z"), "{name}");
+        assert!(r.metrics.is_some(), "{name}: no metrics");
+    }
+    // The reference CSV is Stokes' velocity at the requested position.
+    struct G;
+    impl SourceTime for G {
+        fn value(&self, t: f64) -> f64 {
+            let w = 3.0;
+            w / (2.0 * std::f64::consts::PI).sqrt() * (-0.5 * (w * (t - 2.0)).powi(2)).exp()
+        }
+        fn derivative(&self, t: f64) -> f64 {
+            -9.0 * (t - 2.0) * self.value(t)
+        }
+        fn second_derivative(&self, t: f64) -> f64 {
+            (81.0 * (t - 2.0).powi(2) - 9.0) * self.value(t)
+        }
+        fn support_start(&self) -> f64 {
+            2.0 - 40.0 / 3.0
+        }
+        fn time_scale(&self) -> f64 {
+            1.0 / 3.0
+        }
+    }
+    let stokes = Stokes::from_speeds(1.5, 1.0, 1.0).unwrap();
+    let text = std::fs::read_to_string(dir.join("analytic/transverse.csv")).unwrap();
+    let mut checked = 0;
+    for line in text.lines().skip(1).step_by(97) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let want = stokes.force_velocity([0.0, 0.0, 1.0], &G, [1.5, 0.0, 0.0], v[0])[2];
+        assert!(
+            (v[2] - want).abs() <= 1e-12 * (1.0 + want.abs()),
+            "t = {}: {} vs {want}",
+            v[0],
+            v[2]
+        );
+        assert!(v[0] < 3.0);
+        checked += 1;
+    }
+    assert!(checked > 5);
+}
+
+/// What `reference.kind = "point_source"` refuses, each with its key.
+#[test]
+fn point_source_reference_refusals() {
+    let src = r#"sources=[{type="force",position=[3.5,3.5,3.5],force=[0,0,1],time={type="gaussian",frequency=3}}]"#;
+    let two = r#"sources=[{type="force",position=[3.5,3.5,3.5],force=[0,0,1],time={type="gaussian",frequency=3}},{type="force",position=[2,2,2],force=[0,0,1],time={type="gaussian",frequency=3}}]"#;
+    let step = r#"sources=[{type="force",position=[3.5,3.5,3.5],force=[0,0,1],time={type="brune",frequency=3}}]"#;
+    let table = r#"sources=[{type="force",position=[3.5,3.5,3.5],force=[0,0,1],time={type="triangle",peak_time=1}}]"#;
+    let near = r#"receivers=[{name="r",position=[3.5,3.5,3.7]}]"#;
+    let cases: [(&[&str], &str); 4] = [
+        (&[src], "loads"),
+        (&[two, "loads=[]"], "sources"),
+        (&[table, "loads=[]"], "sources[0].time.type"),
+        (&[src, "loads=[]", near], "receivers[0].position"),
+    ];
+    for (sets, key) in cases {
+        let mut o = vec![
+            "formulation.variant=galerkin".to_string(),
+            "reference.kind=point_source".to_string(),
+        ];
+        o.extend(sets.iter().map(|s| s.to_string()));
+        let e = SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &o)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("{key} "))
+                || e.starts_with(&format!("{key}:"))
+                || e.contains(&format!("{key} =")),
+            "{sets:?}: {e}"
+        );
+    }
+    let mut o = vec![
+        "formulation.variant=galerkin".to_string(),
+        "reference.kind=point_source".to_string(),
+        "loads=[]".to_string(),
+        step.to_string(),
+    ];
+    o.push(r#"receivers=[{name="r",position=[5,3.5,3.5]}]"#.to_string());
+    SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &o).unwrap();
+}

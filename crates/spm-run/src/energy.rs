@@ -46,7 +46,7 @@ impl EnergyLog {
         path: &Path,
         every: u64,
         volume: &[f64],
-        rho: f64,
+        rho: &[f64],
         create: bool,
         reciprocal: Option<spm_assembly::galerkin::Reciprocal>,
     ) -> Result<Self, RunError> {
@@ -57,7 +57,11 @@ impl EnergyLog {
                 Sink::placeholder(path.to_path_buf())
             },
             every,
-            mass: volume.iter().flat_map(|&v| [rho * v; 3]).collect(),
+            mass: volume
+                .iter()
+                .zip(rho)
+                .flat_map(|(&v, &r)| [r * v; 3])
+                .collect(),
             totals: vec![],
             reciprocal: reciprocal.map(|r| (r, volume.to_vec())),
         })

@@ -95,7 +95,9 @@ pub fn forcing(
     local: &LocalContext,
     base_dir: &Path,
 ) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
-    let rho = spec.material()?.rho;
+    let rho = densities(spec, p)?;
+    // Each entry's particle's density (entries are dofs 3a + i).
+    let per_mass = |k: usize, v: f64| v / rho[k / 3];
     let formulation = spm_assembly::formulation::formulation(spec.formulation.variant);
     let n = p.len();
     let mut terms = Vec::new();
@@ -133,7 +135,7 @@ pub fn forcing(
             .iter()
             .enumerate()
             .filter(|(_, v)| **v != 0.0)
-            .map(|(k, v)| (k as u32, v / rho))
+            .map(|(k, v)| (k as u32, per_mass(k, *v)))
             .collect();
         terms.push(ForcingTerm { time, entries });
         reports.push(LoadReport {
@@ -154,7 +156,7 @@ pub fn forcing(
             if (0..3).all(|i| x[i] >= lo[i] - tol && x[i] <= hi[i] + tol) {
                 for i in 0..3 {
                     if b.force[i] != 0.0 {
-                        entries.push(((3 * a + i) as u32, b.force[i] / rho));
+                        entries.push(((3 * a + i) as u32, b.force[i] / rho[a]));
                     }
                 }
             }
@@ -178,9 +180,18 @@ pub fn forcing(
             .iter()
             .enumerate()
             .filter(|(_, v)| **v != 0.0)
-            .map(|(k, v)| (k as u32, v / rho))
+            .map(|(k, v)| (k as u32, per_mass(k, *v)))
             .collect();
         terms.push(ForcingTerm { time, entries });
     }
     Ok((terms, reports))
+}
+
+/// The density of every particle: its cell's mean in a heterogeneous scene
+/// ([`spm_assembly::galerkin::cell_densities`], the ρ_I of its mass ρ_I V_I), else the
+/// material's.
+pub fn densities(spec: &SceneSpec, p: &Particles) -> Result<Vec<f64>, RunError> {
+    let field = spec.material_field()?;
+    Ok(spm_assembly::galerkin::cell_densities(p, &field)
+        .unwrap_or_else(|| vec![field.background.rho; p.len()]))
 }

@@ -19,7 +19,9 @@ pub(crate) fn pre_run(
     let formulation = spm_assembly::formulation::formulation(spec.formulation.variant);
     let m = spec.material()?;
     let f = spec.dominant_frequency();
-    let ppw = f.map(|f| m.c_s() / (f * particles.dx()));
+    // The slowest shear speed of the material field sets the resolution.
+    let c_s = spec.material_field()?.slowest_c_s();
+    let ppw = f.map(|f| c_s / (f * particles.dx()));
     // The paper's stencil has a dispersion analysis; galerkin's is measured.
     let need = if formulation.kernel_stencil() {
         let stencil = dispersion::paper_stencil(

@@ -190,7 +190,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut o = vec![format!("lattice.n={n}")];
             o.extend(extra.iter().map(|s| s.to_string()));
             let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o)?;
-            let rho = spec.material()?.rho;
+            let rho = spec.operator_density()?;
             let ops = spm_assembly::assemble_run(&spec, Default::default())?.1;
             let l = &ops.system;
             let dim = 3 * l.nrows();

@@ -68,7 +68,17 @@ pub struct KeyInputs {
     pub boundary: BoundarySection,
     /// α_f of the filter (0: no filter operator).
     pub filter_alpha: u64,
+    /// The `[[materials]]` regions, in order: the region's kind (0 layer, 1 box, 2 sphere)
+    /// and its numbers' bits (layer z_min, z_max; box min, max; sphere centre, radius;
+    /// unused slots 0), then λ, μ, ρ. Left out of the encoding when empty, so the keys of
+    /// homogeneous scenes are those before `[[materials]]` existed.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub materials: Vec<MaterialRegionKey>,
 }
+
+/// A `[[materials]]` entry in a key: the region's kind (0 layer, 1 box, 2 sphere), its
+/// numbers' bits, and λ, μ, ρ's bits.
+pub type MaterialRegionKey = (u8, [u64; 6], [u64; 3]);
 
 /// Version of the operators' definition; part of every key.
 pub const OPERATORS_VERSION: u32 = 2;
@@ -105,6 +115,7 @@ impl KeyInputs {
             reciprocal_mass: bits(spec.formulation.reciprocal_mass),
             boundary: spec.boundary,
             filter_alpha: bits(spec.filter.alpha),
+            materials: material_regions(spec)?,
         })
     }
 
@@ -114,6 +125,28 @@ impl KeyInputs {
             .expect("key inputs encode");
         Key(*blake3::hash(&bytes).as_bytes())
     }
+}
+
+/// The key's entries of the scene's `[[materials]]` ([`KeyInputs::materials`]).
+fn material_regions(spec: &SceneSpec) -> Result<Vec<MaterialRegionKey>, SceneError> {
+    use spm_scene::spec::RegionSpec;
+    let field = spec.material_field()?;
+    Ok(field
+        .regions
+        .iter()
+        .map(|(r, m)| {
+            let (kind, v): (u8, [f64; 6]) = match *r {
+                RegionSpec::Layer { z_min, z_max } => (0, [z_min, z_max, 0.0, 0.0, 0.0, 0.0]),
+                RegionSpec::Box { min, max } => {
+                    (1, [min[0], min[1], min[2], max[0], max[1], max[2]])
+                }
+                RegionSpec::Sphere { centre, radius } => {
+                    (2, [centre[0], centre[1], centre[2], radius, 0.0, 0.0])
+                }
+            };
+            (kind, v.map(bits), [bits(m.lambda), bits(m.mu), bits(m.rho)])
+        })
+        .collect())
 }
 
 /// The key of a scene.

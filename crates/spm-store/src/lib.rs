@@ -344,7 +344,21 @@ fn meta_toml(
             .map(|t| format!("{{ {} }}", t.trim().replace('\n', ", ")))
             .unwrap_or_default()
     );
-    s += &format!("filter_alpha = {:?}\n\n", spec.filter.alpha);
+    s += &format!("filter_alpha = {:?}\n", spec.filter.alpha);
+    for (i, r) in spec.materials.iter().enumerate() {
+        let m = r
+            .material
+            .material_at(&format!("materials[{i}].material"))
+            .expect("a validated scene");
+        s += &format!(
+            "materials_{i} = {{ region = {:?}, lambda = {:?}, mu = {:?}, rho = {:?} }}\n",
+            format!("{:?}", r.region),
+            m.lambda,
+            m.mu,
+            m.rho
+        );
+    }
+    s += "\n";
     s += "[sizes]\n";
     s += &format!("particles = {}\n", ops.particles);
     s += &format!("system_blocks = {}\n", ops.system.nnz_blocks());

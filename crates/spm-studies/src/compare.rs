@@ -145,7 +145,7 @@ fn spectrum_row(c: Config) -> Result<Vec<String>> {
         true,
     )?;
     let f = stats(
-        &dense_eigenvalues(&ops.system, free.material()?.rho),
+        &dense_eigenvalues(&ops.system, free.operator_density()?),
         Tolerances::default(),
         spm_run::scheme_of(&free),
     );

@@ -60,7 +60,7 @@ pub fn spectrum(
     modes: usize,
 ) -> Result<SpectrumReport> {
     let (particles, ops, _) = spm_store::obtain_operators(spec, store, Default::default(), true)?;
-    let rho = spec.material()?.rho;
+    let rho = spec.operator_density()?;
     let n = 3 * ops.particles;
     let ex = arnoldi_extreme(&ops.system, rho, 1e-10, 400, spm_core::Par::Rayon);
     let ((re, im), dim) = (ex.eigenvalue, ex.dimension);

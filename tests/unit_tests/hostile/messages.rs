@@ -440,7 +440,7 @@ fn a_bad_key_inside_a_load_or_a_time_function_is_named() {
         &["loads[0].time.type=7"],
         &[
             "scene file: loads[0].time.type: invalid type: integer `7`, expected one of \
-           `triangle`, `ricker`, `step`, `csv` (a string)",
+           `triangle`, `ricker`, `step`, `csv`, `gaussian`, `brune`, `derivative` (a string)",
         ],
     );
     reports(

@@ -6,7 +6,8 @@ use super::shape::Rk;
 use super::shape::{shape_error, ShapeFunctions};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
-use spm_core::{Material, ScalarCsr, Vec3};
+use spm_core::{ScalarCsr, Vec3};
+use spm_scene::spec::MaterialField;
 use spm_scene::surface::FaceRect;
 use spm_scene::{Face, Particles};
 
@@ -14,17 +15,29 @@ use spm_scene::{Face, Particles};
 /// transmitting face f, c_{3I+i} += (A_If / V_I)(c_p n_i² + c_s (1 − n_i²)) with A_If its cell's
 /// area on f: the lumped (nodal) boundary integral of the Lysmer–Kuhlemeyer dashpot traction
 /// −ρ(c_p v_n n + c_s v_t) (eqs. 31–34). Non-negative: they only remove energy.
+///
+/// In a heterogeneous field each particle's wave speeds are those of its cell's mean
+/// material ([`MaterialField::cell_average`]).
 pub fn dashpots(
     p: &Particles,
     faces: &spm_scene::spec::BoundarySection,
-    material: &Material,
+    field: &MaterialField,
 ) -> Vec<f64> {
     let cells = Cells::of(p, 1);
     let vol = cells.volumes();
-    let (cp, cs) = (material.c_p(), material.c_s());
+    let uniform = (field.background.c_p(), field.background.c_s());
     let mut c = vec![0.0; 3 * p.len()];
     for &a in &p.boundary {
         let idx = p.lattice_index(a);
+        let (cp, cs) = if field.is_homogeneous() {
+            uniform
+        } else {
+            let e = &cells.cell_edges;
+            let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
+            let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+            let m = field.cell_average(lo, hi);
+            (m.c_p(), m.c_s())
+        };
         for f in p.facets_of(a) {
             if faces.of(f.face) != spm_scene::spec::FaceType::Transmitting {
                 continue;

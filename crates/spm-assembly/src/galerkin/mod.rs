@@ -50,4 +50,4 @@ pub use shape::{
     interpolation_at, interpolation_rows, MomentError, MomentTrouble, Rk, ShapeFunctions,
 };
 pub use source::{point_source_forces, point_source_forcing, PointSource};
-pub use strains::{assemble, Assembled};
+pub use strains::{assemble, assemble_in, cell_densities, Assembled};

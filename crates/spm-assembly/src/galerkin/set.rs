@@ -5,7 +5,7 @@
 use super::boundary::{dashpots, traction_forcing, traction_trace};
 use super::mass::{transmitting_points, weights, Reciprocal};
 use super::shape::{interpolation_rows, Rk};
-use super::strains::{assemble, Assembled};
+use super::strains::{assemble_in, Assembled};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use crate::operator_set::OperatorSet;
@@ -137,21 +137,13 @@ pub fn assemble_for_scene(
     h: f64,
     par: Par,
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
-    let material = spec.material()?;
+    let field = spec.material_field()?;
     let fixed = transmitting_points(p, &spec.boundary);
-    let g = assemble(
-        p,
-        kernel,
-        h,
-        &material,
-        Rk::of(&spec.formulation),
-        &fixed,
-        par,
-    )?;
+    let g = assemble_in(p, kernel, h, &field, Rk::of(&spec.formulation), &fixed, par)?;
     let dashpot = spec
         .boundary
         .any(spm_scene::spec::FaceType::Transmitting)
-        .then(|| dashpots(p, &spec.boundary, &material));
+        .then(|| dashpots(p, &spec.boundary, &field));
     Ok((g, dashpot))
 }
 

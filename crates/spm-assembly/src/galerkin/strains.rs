@@ -9,6 +9,7 @@ use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use rayon::prelude::*;
 use spm_core::{BlockCsr, Csr, Mat3, Material, Par, Vec3};
+use spm_scene::spec::MaterialField;
 use spm_scene::Particles;
 
 /// The smoothed gradients (particle, g_sI) of one sub-cell and its volume.
@@ -136,8 +137,8 @@ pub struct Assembled {
     pub volume: Vec<f64>,
 }
 
-/// Assembles K and L = −V⁻¹K of a lattice, row by row (one writer per row, bit-identical
-/// for any thread count; K bit-symmetric).
+/// Assembles K and L = −V⁻¹K of a lattice of one material, row by row (one writer per row,
+/// bit-identical for any thread count; K bit-symmetric).
 pub fn assemble(
     p: &Particles,
     kernel: &dyn Kernel,
@@ -147,17 +148,46 @@ pub fn assemble(
     fixed_mass: &[bool],
     par: Par,
 ) -> Result<Assembled, AssemblyError> {
+    assemble_in(
+        p,
+        kernel,
+        h,
+        &MaterialField::uniform(*material),
+        rk,
+        fixed_mass,
+        par,
+    )
+}
+
+/// Assembles K and L of a lattice in a material field: λ and μ per sub-cell
+/// ([`MaterialField::cell_average`] of the sub-cell), and, in a heterogeneous field,
+/// L = −(ρV)⁻¹K with ρ_I its cell's mean density ([`cell_densities`]); in a homogeneous
+/// one L = −V⁻¹K as [`assemble`] (ρ applied when stepping), the same bits.
+pub fn assemble_in(
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    field: &MaterialField,
+    rk: Rk,
+    fixed_mass: &[bool],
+    par: Par,
+) -> Result<Assembled, AssemblyError> {
     let cells = Cells::of(p, rk.split);
     let volume = cells.volumes();
     let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
     let g = subcell_gradients(&cells, &sf, h / p.dx(), par)?;
     let n = p.len();
-    let rows = stiffness_rows(p, &g, material, par);
+    let lame = subcell_lame(&cells, field);
+    let rows = stiffness_rows(p, &g, &lame, par);
+    let density = cell_densities(p, field);
     let system_rows: Vec<Vec<(u32, Mat3)>> = rows
         .iter()
         .enumerate()
         .map(|(a, r)| {
-            let s = -1.0 / volume[a];
+            let s = match &density {
+                None => -1.0 / volume[a],
+                Some(rho) => -1.0 / (rho[a] * volume[a]),
+            };
             r.iter().map(|(j, m)| (*j, m * s)).collect()
         })
         .collect();
@@ -174,20 +204,74 @@ pub fn assemble(
     })
 }
 
+/// λ and μ of every sub-cell: one pair for a homogeneous field, else each sub-cell's
+/// [`MaterialField::cell_average`].
+enum SubcellLame {
+    Uniform(f64, f64),
+    PerSubcell(Vec<(f64, f64)>),
+}
+
+impl SubcellLame {
+    fn of(&self, s: usize) -> (f64, f64) {
+        match self {
+            SubcellLame::Uniform(l, m) => (*l, *m),
+            SubcellLame::PerSubcell(v) => v[s],
+        }
+    }
+}
+
+fn subcell_lame(cells: &Cells, field: &MaterialField) -> SubcellLame {
+    if field.is_homogeneous() {
+        return SubcellLame::Uniform(field.background.lambda, field.background.mu);
+    }
+    let [mx, my, mz] = cells.dims.map(|n| cells.split * n);
+    let e = &cells.sub_edges;
+    SubcellLame::PerSubcell(
+        (0..mx * my * mz)
+            .map(|s| {
+                let idx = [s % mx, (s / mx) % my, s / (mx * my)];
+                let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
+                let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+                let m = field.cell_average(lo, hi);
+                (m.lambda, m.mu)
+            })
+            .collect(),
+    )
+}
+
+/// Each particle's density ρ_I, its cell's mean ([`MaterialField::cell_average`]), in a
+/// heterogeneous field (the mass ρ_I V_I); `None` in a homogeneous one (ρ is one number).
+pub fn cell_densities(p: &Particles, field: &MaterialField) -> Option<Vec<f64>> {
+    if field.is_homogeneous() {
+        return None;
+    }
+    let cells = Cells::of(p, 1);
+    let e = &cells.cell_edges;
+    Some(
+        (0..p.len())
+            .map(|a| {
+                let idx = p.lattice_index(a);
+                let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
+                let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+                field.cell_average(lo, hi).rho
+            })
+            .collect(),
+    )
+}
+
 /// The rows of K = Σ_s V_s B_sᵀ C B_s: row a sums, over the sub-cells s that hold particle a
 /// (increasing s) and the particles j of each, the block of (g_sa, g_sj), into a dense
 /// scratch cube of the lattice offsets a row can reach; columns increasing.
 fn stiffness_rows(
     p: &Particles,
     g: &SubcellGradients,
-    material: &Material,
+    lame: &SubcellLame,
     par: Par,
 ) -> Vec<Vec<(u32, Mat3)>> {
     let n = p.len();
     // For each particle, the (sub-cell, entry) pairs that hold it, sub-cells increasing.
     let holders = g.grad.transpose_positions();
     let (ptr, particle, grad) = (g.grad.row_ptr(), g.grad.cols(), g.grad.values());
-    let (lambda, mu) = (material.lambda, material.mu);
     let reach = subcell_reach(p, &g.grad);
     let side = reach.map(|r| 2 * r + 1);
     let cube = side[0] * side[1] * side[2];
@@ -202,6 +286,7 @@ fn stiffness_rows(
         for (s, e) in holders.row(a) {
             let ga = &grad[e as usize];
             let v = g.volume[s];
+            let (lambda, mu) = lame.of(s);
             for f in ptr[s]..ptr[s + 1] {
                 let j = particle[f] as usize;
                 let k = slot(j);

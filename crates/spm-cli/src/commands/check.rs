@@ -199,8 +199,8 @@ fn critical_dt(
             return None;
         }
     };
-    let rho = match spec.material() {
-        Ok(m) => m.rho,
+    let rho = match spec.operator_density() {
+        Ok(rho) => rho,
         Err(e) => {
             problems.push(e.to_string());
             return None;

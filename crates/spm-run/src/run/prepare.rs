@@ -85,7 +85,7 @@ pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, R
     if resume.is_some() {
         first_problem(spec, &base_dir)?;
     }
-    let rho = spec.material()?.rho;
+    let rho = spec.operator_density()?;
     let mut wall = WallTimes::default();
 
     let t0 = Instant::now();
@@ -124,7 +124,6 @@ pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, R
         dt,
         last_row: plan.steps as i64 - 2,
         resume: resume.as_ref(),
-        rho,
     };
     let k = spec.load_cases().len();
     let mut terms = Vec::with_capacity(k);
@@ -200,7 +199,6 @@ struct CaseSetup<'a> {
     /// The last receiver row of the run.
     last_row: i64,
     resume: Option<&'a Checkpoint>,
-    rho: f64,
 }
 
 impl CaseSetup<'_> {
@@ -327,7 +325,7 @@ impl CaseSetup<'_> {
             &dir.join("energy.csv"),
             every,
             &self.ops.weights.volume,
-            self.rho,
+            &crate::forcing::densities(spec, self.particles)?,
             self.resume.is_none(),
             reciprocal,
         )

@@ -147,6 +147,16 @@ impl Variant {
         }
     }
 
+    /// Whether the formulation assembles a heterogeneous medium (`[[materials]]`):
+    /// `galerkin`, per integration sub-cell; the paper's K (eqs. 15–17) assumes constant λ,
+    /// μ, so the paper's formulation and `difference` refuse it.
+    pub fn supports_heterogeneous_media(self) -> bool {
+        match self {
+            Variant::Paper | Variant::Difference => false,
+            Variant::Galerkin => true,
+        }
+    }
+
     /// Whether the formulation implements `fixed`, `symmetry` and `antisymmetry` faces
     /// (`galerkin` does not yet: free and transmitting faces only).
     pub fn supports_fixed_and_mirror_faces(self) -> bool {

@@ -42,21 +42,27 @@ impl MaterialSection {
 
     /// The material, from whichever pair of constants is given (exactly one pair).
     pub fn material(&self) -> Result<Material, SceneError> {
+        self.material_at("material")
+    }
+
+    /// The material of a section at key `prefix` (`material`, `materials[2].material`),
+    /// its errors at keys under that prefix.
+    pub fn material_at(&self, prefix: &str) -> Result<Material, SceneError> {
         let rho = self.rho;
-        let (which, x, y) = self.given_pair()?;
+        let (which, x, y) = self.given_pair(prefix)?;
         let (lambda, mu) = match which {
             0 => (x, y),
-            1 => lame_of_engineering(x, y)?,
-            _ => lame_of_wave_speeds(x, y, rho)?,
+            1 => lame_of_engineering(prefix, x, y)?,
+            _ => lame_of_wave_speeds(prefix, x, y, rho)?,
         };
         let m = Material::new(lambda, mu, rho)?;
-        moduli_in_range(&m, which, [x, y, rho])?;
+        moduli_in_range(prefix, &m, which, [x, y, rho])?;
         Ok(m)
     }
 
     /// The one pair of constants given, with both its members: its index in the order
     /// (lambda, mu), (young, poisson), (c_p, c_s) and its two values.
-    fn given_pair(&self) -> Result<(usize, f64, f64), SceneError> {
+    fn given_pair(&self, prefix: &str) -> Result<(usize, f64, f64), SceneError> {
         let pairs = [
             (self.lambda, self.mu),
             (self.young, self.poisson),
@@ -84,15 +90,11 @@ impl MaterialSection {
             [init @ .., last] => format!("{} and {last}", init.join(", ")),
         };
         let [which] = given[..] else {
-            return Err(SceneError::invalid(
-                "material",
-                format!("{list} given"),
-                PAIRS,
-            ));
+            return Err(SceneError::invalid(prefix, format!("{list} given"), PAIRS));
         };
         let (Some(x), Some(y)) = pairs[which] else {
             return Err(SceneError::invalid(
-                "material",
+                prefix,
                 format!("half a pair ({list} given)"),
                 PAIRS,
             ));
@@ -102,12 +104,12 @@ impl MaterialSection {
 }
 
 /// `material.KEY` = `v` when it is finite.
-fn finite(key: &str, v: f64) -> Result<(), SceneError> {
+fn finite(prefix: &str, key: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() {
         Ok(())
     } else {
         Err(SceneError::invalid(
-            format!("material.{key}"),
+            format!("{prefix}.{key}"),
             v,
             "a finite number",
         ))
@@ -115,15 +117,19 @@ fn finite(key: &str, v: f64) -> Result<(), SceneError> {
 }
 
 /// λ and μ of Young's modulus `x` and Poisson's ratio `y`.
-fn lame_of_engineering(x: f64, y: f64) -> Result<(f64, f64), SceneError> {
-    finite("young", x)?;
-    finite("poisson", y)?;
+fn lame_of_engineering(prefix: &str, x: f64, y: f64) -> Result<(f64, f64), SceneError> {
+    finite(prefix, "young", x)?;
+    finite(prefix, "poisson", y)?;
     if x <= 0.0 {
-        return Err(SceneError::invalid("material.young", x, "a number > 0"));
+        return Err(SceneError::invalid(
+            format!("{prefix}.young"),
+            x,
+            "a number > 0",
+        ));
     }
     if !(y > -1.0 && y < 0.5) {
         return Err(SceneError::invalid(
-            "material.poisson",
+            format!("{prefix}.poisson"),
             y,
             "a number in (-1, 0.5) (positive shear and bulk moduli)",
         ));
@@ -132,16 +138,20 @@ fn lame_of_engineering(x: f64, y: f64) -> Result<(f64, f64), SceneError> {
 }
 
 /// λ and μ of the wave speeds `x` = c_p and `y` = c_s at density `rho`.
-fn lame_of_wave_speeds(x: f64, y: f64, rho: f64) -> Result<(f64, f64), SceneError> {
-    finite("c_p", x)?;
-    finite("c_s", y)?;
+fn lame_of_wave_speeds(prefix: &str, x: f64, y: f64, rho: f64) -> Result<(f64, f64), SceneError> {
+    finite(prefix, "c_p", x)?;
+    finite(prefix, "c_s", y)?;
     if y <= 0.0 {
-        return Err(SceneError::invalid("material.c_s", y, "a number > 0"));
+        return Err(SceneError::invalid(
+            format!("{prefix}.c_s"),
+            y,
+            "a number > 0",
+        ));
     }
     let bound = 2.0 / 3.0f64.sqrt() * y;
     if x <= bound {
         return Err(SceneError::invalid(
-            "material.c_p",
+            format!("{prefix}.c_p"),
             x,
             format!(
                 "a number > 2 c_s/sqrt(3) = {} (a positive bulk modulus)",
@@ -156,7 +166,12 @@ fn lame_of_wave_speeds(x: f64, y: f64, rho: f64) -> Result<(f64, f64), SceneErro
 /// refused at the key a user changes to bring it into range: the given constant it grows
 /// with (the first of the pair when both do). `which` is the pair given (as in
 /// `given_pair`), `[x, y, rho]` its two values and the density.
-fn moduli_in_range(m: &Material, which: usize, [x, y, rho]: [f64; 3]) -> Result<(), SceneError> {
+fn moduli_in_range(
+    prefix: &str,
+    m: &Material,
+    which: usize,
+    [x, y, rho]: [f64; 3],
+) -> Result<(), SceneError> {
     let keys = [
         ("lambda", "mu", "rho"),
         ("young", "young", "rho"),
@@ -180,7 +195,7 @@ fn moduli_in_range(m: &Material, which: usize, [x, y, rho]: [f64; 3]) -> Result<
     ] {
         if !(lo..=hi).contains(&v) {
             return Err(SceneError::invalid(
-                format!("material.{key}"),
+                format!("{prefix}.{key}"),
                 given(key),
                 format!(
                     "a value that makes the {what} (here {}) lie in [{}, {}] (the \
@@ -209,3 +224,147 @@ fn moduli_in_range(m: &Material, which: usize, [x, y, rho]: [f64; 3]) -> Result<
 /// (`unit::hostile::messages`). Steel in pascals and kilograms per cubic metre is 8e10 and
 /// 7.85e3.
 pub const MATERIAL_RANGE: [f64; 2] = [1e-60, 1e60];
+
+/// `[[materials]]`: a region of the domain with its own material, over the background
+/// `[material]`; a later entry over earlier ones where they overlap.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialRegionSpec {
+    pub region: RegionSpec,
+    /// The region's material, in any parametrisation `[material]` accepts.
+    pub material: MaterialSection,
+}
+
+/// Where a `[[materials]]` entry applies: half-open, so regions that share a face tile
+/// without overlap (a point on the shared face belongs to the upper or outer-max side).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RegionSpec {
+    /// z_min ≤ z < z_max (a layer of the whole box).
+    Layer { z_min: f64, z_max: f64 },
+    /// min ≤ x < max on every axis.
+    Box { min: [f64; 3], max: [f64; 3] },
+    /// |x − centre| < radius.
+    Sphere { centre: [f64; 3], radius: f64 },
+}
+
+impl RegionSpec {
+    /// Whether the region holds `x`.
+    pub fn contains(&self, x: [f64; 3]) -> bool {
+        match *self {
+            RegionSpec::Layer { z_min, z_max } => x[2] >= z_min && x[2] < z_max,
+            RegionSpec::Box { min, max } => (0..3).all(|a| x[a] >= min[a] && x[a] < max[a]),
+            RegionSpec::Sphere { centre, radius } => {
+                (0..3).map(|a| (x[a] - centre[a]).powi(2)).sum::<f64>() < radius * radius
+            }
+        }
+    }
+}
+
+/// The material at every point of a scene: the background and the `[[materials]]` regions
+/// over it, later ones first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialField {
+    pub background: Material,
+    pub regions: Vec<(RegionSpec, Material)>,
+}
+
+/// Samples per axis of a cell's material average (a cell cut by an interface: its volume
+/// fractions to 1/(2·SAMPLES) of the cell's width; exact for interfaces on sample planes).
+pub const CELL_SAMPLES: usize = 8;
+
+impl MaterialField {
+    /// A homogeneous field.
+    pub fn uniform(m: Material) -> Self {
+        Self {
+            background: m,
+            regions: Vec::new(),
+        }
+    }
+
+    /// No region: one material everywhere (the operators of a homogeneous scene).
+    pub fn is_homogeneous(&self) -> bool {
+        self.regions.is_empty()
+    }
+
+    /// Index of the material at `x`: 0 the background, i + 1 region i.
+    fn index_at(&self, x: [f64; 3]) -> usize {
+        self.regions
+            .iter()
+            .rposition(|(r, _)| r.contains(x))
+            .map_or(0, |i| i + 1)
+    }
+
+    fn material(&self, index: usize) -> &Material {
+        match index {
+            0 => &self.background,
+            i => &self.regions[i - 1].1,
+        }
+    }
+
+    /// The material at `x`.
+    pub fn at(&self, x: [f64; 3]) -> Material {
+        *self.material(self.index_at(x))
+    }
+
+    /// Every material of the field (the background first).
+    pub fn materials(&self) -> impl Iterator<Item = &Material> {
+        std::iter::once(&self.background).chain(self.regions.iter().map(|(_, m)| m))
+    }
+
+    /// The slowest shear speed of the field (what sets the points per wavelength).
+    pub fn slowest_c_s(&self) -> f64 {
+        self.materials()
+            .map(|m| m.c_s())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The fastest P speed of the field.
+    pub fn fastest_c_p(&self) -> f64 {
+        self.materials().map(|m| m.c_p()).fold(0.0, f64::max)
+    }
+
+    /// The effective material of the box [lo, hi] (an integration cell), from its
+    /// [`CELL_SAMPLES`]³ midpoint samples: the material itself when every sample has it
+    /// (bit for bit); else the volume-weighted harmonic means of μ and λ and the arithmetic
+    /// mean of ρ (Moczo, Kristek, Vavryčuk, Archuleta & Halada 2002) — of λ when every
+    /// sample's λ is positive; otherwise of the bulk modulus κ = λ + 2μ/3 (always positive),
+    /// λ = κ̄ − 2μ̄/3 (a harmonic mean of values of both signs is undefined).
+    pub fn cell_average(&self, lo: [f64; 3], hi: [f64; 3]) -> Material {
+        let q = CELL_SAMPLES;
+        let mut counts = vec![0usize; self.regions.len() + 1];
+        for k in 0..q {
+            for j in 0..q {
+                for i in 0..q {
+                    let at =
+                        |a: usize, s: usize| lo[a] + (hi[a] - lo[a]) * (s as f64 + 0.5) / q as f64;
+                    counts[self.index_at([at(0, i), at(1, j), at(2, k)])] += 1;
+                }
+            }
+        }
+        let total = (q * q * q) as f64;
+        if let Some(only) = counts.iter().position(|&c| c == q * q * q) {
+            return *self.material(only);
+        }
+        let mean = |f: &dyn Fn(&Material) -> f64| -> f64 {
+            counts
+                .iter()
+                .enumerate()
+                .filter(|(_, &c)| c > 0)
+                .map(|(i, &c)| c as f64 / total * f(self.material(i)))
+                .sum()
+        };
+        let rho = mean(&|m| m.rho);
+        let mu = 1.0 / mean(&|m| 1.0 / m.mu);
+        let all_positive = counts
+            .iter()
+            .enumerate()
+            .all(|(i, &c)| c == 0 || self.material(i).lambda > 0.0);
+        let lambda = if all_positive {
+            1.0 / mean(&|m| 1.0 / m.lambda)
+        } else {
+            1.0 / mean(&|m| 1.0 / (m.lambda + 2.0 * m.mu / 3.0)) - 2.0 * mu / 3.0
+        };
+        Material::new(lambda, mu, rho).expect("means of valid materials are valid")
+    }
+}

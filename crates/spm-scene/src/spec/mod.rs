@@ -49,6 +49,9 @@ pub struct SceneSpec {
     pub lattice: LatticeSection,
     pub kernel: KernelSection,
     pub material: MaterialSection,
+    /// Regions with their own material over `[material]` (later over earlier).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub materials: Vec<MaterialRegionSpec>,
     #[serde(default)]
     pub boundary: BoundarySection,
     #[serde(default)]
@@ -130,9 +133,40 @@ impl SceneSpec {
         }
     }
 
-    /// The material.
+    /// The background material (`[material]`; everywhere in a homogeneous scene).
     pub fn material(&self) -> Result<Material, SceneError> {
         self.material.material()
+    }
+
+    /// The material field: the background and the `[[materials]]` regions over it.
+    pub fn material_field(&self) -> Result<MaterialField, SceneError> {
+        let regions = self
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                Ok((
+                    r.region,
+                    r.material
+                        .material_at(&format!("materials[{i}].material"))?,
+                ))
+            })
+            .collect::<Result<Vec<_>, SceneError>>()?;
+        Ok(MaterialField {
+            background: self.material()?,
+            regions,
+        })
+    }
+
+    /// The density the system operator L is divided by when stepping: the material's in a
+    /// homogeneous scene, 1 in a heterogeneous one, whose L holds each particle's ρ_I
+    /// already (L = −(ρV)⁻¹K).
+    pub fn operator_density(&self) -> Result<f64, SceneError> {
+        Ok(if self.materials.is_empty() {
+            self.material()?.rho
+        } else {
+            1.0
+        })
     }
 
     /// The particles of the scene.

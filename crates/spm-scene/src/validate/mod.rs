@@ -12,6 +12,7 @@
 
 mod cases;
 mod edges;
+mod materials;
 mod notes;
 mod ranges;
 mod reference;
@@ -36,7 +37,7 @@ impl SceneSpec {
         let groups: [&dyn Fn() -> Result<(), SceneError>; 5] = [
             &|| self.geometry_problem(),
             &|| self.kernel_problem(),
-            &|| self.material().map(|_| ()),
+            &|| self.material_problem(),
             &|| self.smoothing_problem(),
             &|| self.formulation_problem(),
         ];

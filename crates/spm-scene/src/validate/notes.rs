@@ -14,6 +14,20 @@ impl SceneSpec {
         let (Ok(domain), Ok((_, spacing, _))) = (self.domain(), self.lattice_geometry()) else {
             return notes;
         };
+        if let Ok(field) = self.material_field() {
+            if !field.is_homogeneous() {
+                notes.push(format!(
+                    "{} material regions over the background: c_s from {} to {}, c_p up to {}; \
+                     the slowest c_s sets the points per wavelength, the fastest c_p the \
+                     critical step (L holds each particle's ρ); a cell an interface cuts takes \
+                     the harmonic means of λ and μ and the mean of ρ",
+                    field.regions.len(),
+                    spm_core::Num(field.slowest_c_s()),
+                    spm_core::Num(field.materials().map(|m| m.c_s()).fold(0.0, f64::max)),
+                    spm_core::Num(field.fastest_c_p())
+                ));
+            }
+        }
         for (case, (name, s)) in self.load_cases().into_iter().enumerate() {
             let prefix = if name.is_empty() {
                 String::new()

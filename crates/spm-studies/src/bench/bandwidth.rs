@@ -353,7 +353,7 @@ fn measure_lattice(
     let hdx = spec.kernel.h_over_dx;
     let l = &ops.system;
     let dofs = 3 * l.nrows();
-    let rho = spec.material()?.rho;
+    let rho = spec.operator_density()?;
     let local = LocalContext::new(spec, p, ops, Par::Rayon)?;
     let (terms, _) = forcing::forcing(spec, p, ops, &local, Path::new("."))?;
     drop(local);

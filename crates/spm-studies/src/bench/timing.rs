@@ -123,7 +123,7 @@ pub fn case_timings(
     let (p, ops) = assemble_run(&spec, AssemblyParams::default())?;
     let local = LocalContext::new(&spec, &p, &ops, par)?;
     let (terms, _) = forcing::forcing(&spec, &p, &ops, &local, Path::new("."))?;
-    let rho = spec.material()?.rho;
+    let rho = spec.operator_density()?;
     let crit = spm_spectra::critical::critical_step(&ops.system, rho, 1e-3, 100, par);
     let dt = 0.5 * crit.dt_critical;
     let mut out: Vec<CaseTiming> = Vec::new();
