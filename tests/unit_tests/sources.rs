@@ -279,3 +279,36 @@ fn point_source_reference_refusals() {
     o.push(r#"receivers=[{name="r",position=[5,3.5,3.5]}]"#.to_string());
     SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &o).unwrap();
 }
+
+/// The point-force scene of docs/sources-and-media.md.
+const POINT_FORCE_SCENE: &str = include_str!("../../crates/spm-scene/scenes/point_force.toml");
+
+/// The band-limited error of a point force against Stokes falls at least as dx² from
+/// dx = 0.5 to 0.375 at every receiver (measured: 0.43 → 0.099, 0.89 → 0.33, 0.11 → 0.046;
+/// at 0.25, 0.017, 0.079, 0.020: docs/sources-and-media.md).
+#[test]
+fn a_point_force_converges_to_stokes_in_the_band() {
+    let error = |n: usize| {
+        let spec = SceneSpec::parse_with_overrides(POINT_FORCE_SCENE, &[format!("lattice.n={n}")])
+            .unwrap();
+        let mut opts = spm::run::RunOptions::new(super::common::scratch(&format!("stokes_{n}")));
+        opts.quiet = true;
+        opts.overwrite = true;
+        let s = spm::run::run(&spec, &opts).unwrap();
+        ["axial", "transverse", "oblique"].map(|r| {
+            s.results.receivers[r]
+                .metrics
+                .as_ref()
+                .expect("compared")
+                .rel_l2_lowpass
+        })
+    };
+    let (coarse, fine) = (error(25), error(33));
+    let order: Vec<f64> = (0..3)
+        .map(|i| (coarse[i] / fine[i]).ln() / (0.5f64 / 0.375).ln())
+        .collect();
+    println!("point force vs Stokes, band-limited: {coarse:?} -> {fine:?}, orders {order:?}");
+    for (i, o) in order.iter().enumerate() {
+        assert!(*o >= 2.0, "receiver {i}: order {o} ({coarse:?} -> {fine:?})");
+    }
+}
