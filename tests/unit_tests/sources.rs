@@ -309,6 +309,64 @@ fn a_point_force_converges_to_stokes_in_the_band() {
         .collect();
     println!("point force vs Stokes, band-limited: {coarse:?} -> {fine:?}, orders {order:?}");
     for (i, o) in order.iter().enumerate() {
-        assert!(*o >= 2.0, "receiver {i}: order {o} ({coarse:?} -> {fine:?})");
+        assert!(
+            *o >= 2.0,
+            "receiver {i}: order {o} ({coarse:?} -> {fine:?})"
+        );
+    }
+}
+
+/// A double couple's tensor (Aki & Richards Box 4.4): a vertical strike-slip fault striking
+/// north is M_xy = M₀ alone; a 45° thrust striking north is M_yy = −M₀, M_zz = M₀; every
+/// double couple is symmetric, traceless, of norm √(Σ M_ij²/2) = M₀ and determinant 0.
+#[test]
+fn double_couples_are_aki_and_richards_box_4_4() {
+    use spm::scene::spec::DoubleCoupleSpec;
+    let dc = |strike, dip, rake| {
+        DoubleCoupleSpec {
+            strike,
+            dip,
+            rake,
+            m0: 2.0,
+        }
+        .moment()
+        .matrix()
+    };
+    let close = |a: [[f64; 3]; 3], b: [[f64; 3]; 3]| {
+        (0..3).all(|i| (0..3).all(|j| (a[i][j] - b[i][j]).abs() < 1e-14))
+    };
+    assert!(close(
+        dc(0.0, 90.0, 0.0),
+        [[0.0, 2.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    ));
+    assert!(close(
+        dc(0.0, 45.0, 90.0),
+        [[0.0, 0.0, 0.0], [0.0, -2.0, 0.0], [0.0, 0.0, 2.0]]
+    ));
+    for (s, d, r) in [
+        (33.0, 71.0, -124.0),
+        (250.0, 12.0, 45.0),
+        (359.0, 89.0, 179.0),
+    ] {
+        let m = dc(s, d, r);
+        let trace = m[0][0] + m[1][1] + m[2][2];
+        let norm = ((0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .map(|(i, j)| m[i][j] * m[i][j])
+            .sum::<f64>()
+            / 2.0)
+            .sqrt();
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        assert!(
+            trace.abs() < 1e-14 && (norm - 2.0).abs() < 1e-14 && det.abs() < 1e-13,
+            "{m:?}"
+        );
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_eq!(m[i][j], m[j][i]);
+            }
+        }
     }
 }

@@ -16,12 +16,13 @@ impl SceneSpec {
         };
         if let Ok(field) = self.material_field() {
             if !field.is_homogeneous() {
+                let n = field.regions.len();
                 notes.push(format!(
-                    "{} material regions over the background: c_s from {} to {}, c_p up to {}; \
+                    "{n} material region{} over the background: c_s from {} to {}, c_p up to {}; \
                      the slowest c_s sets the points per wavelength, the fastest c_p the \
                      critical step (L holds each particle's ρ); a cell an interface cuts takes \
                      the harmonic means of λ and μ and the mean of ρ",
-                    field.regions.len(),
+                    if n == 1 { "" } else { "s" },
                     spm_core::Num(field.slowest_c_s()),
                     spm_core::Num(field.materials().map(|m| m.c_s()).fold(0.0, f64::max)),
                     spm_core::Num(field.fastest_c_p())
