@@ -71,7 +71,9 @@ fn a_cut_cell_takes_harmonic_moduli_and_the_mean_density() {
 #[test]
 fn a_region_of_the_background_material_changes_nothing() {
     let same = r#"materials=[{region={type="box",min=[1,1,1],max=[4,4,4]},material={lambda=1,mu=1,rho=1}}]"#;
-    let (plain, with) = (galerkin(&[]), galerkin(&[same]));
+    // The lumped mass in both (the default with [[materials]]).
+    let lumped = "formulation.reciprocal_mass=0";
+    let (plain, with) = (galerkin(&[lumped]), galerkin(&[same, lumped]));
     let (_, a) = spm::assembly::assemble_scene(&plain, Default::default()).unwrap();
     let (_, b) = spm::assembly::assemble_scene(&with, Default::default()).unwrap();
     assert_eq!(a.system, b.system);
@@ -347,9 +349,11 @@ duration = 5.0
          T {t:.4} (exact {exact_t:.4}); rel. L2 above {ma:.4}, below {mb:.4}",
         1.0 / z1
     );
-    // Measured: R −0.5508 (exact −0.5520), T 0.4423 (0.4480), misfits 0.058 / 0.057. At 7
+    // Measured: R −0.5514 (exact −0.5520), T 0.4372 (0.4480), misfits 0.058 / 0.058. At 7
     // points per P wavelength the triangle's kinks disperse (the incident peak is 9 % low),
-    // which the ratios of peaks mostly cancel; the interface is smeared over one cell. 2.5 %
+    // which the ratios of peaks mostly cancel (T least: its pulse crossed 2 more units of
+    // medium 1 than the incident peak it is divided by); the interface is smeared over one
+    // cell. 2.5 %
     // on R and T and 8 % on the traces hold that with room for rounding, not for a wrong
     // impedance (Z₂ off by 10 % moves R by 6 % and T by 7 %).
     assert!(
@@ -358,4 +362,36 @@ duration = 5.0
     );
     assert!((t - exact_t).abs() < 0.025 * exact_t, "T {t} vs {exact_t}");
     assert!(ma < 0.08 && mb < 0.08, "misfits {ma} {mb}");
+}
+
+/// With a dense, stiff layer the undamped L (free faces) is real and non-positive with
+/// exactly the six rigid modes, for the lumped and the reciprocal mass: the density enters
+/// as ρ^{-1/2} R ρ^{-1/2} (with R ρ⁻¹ instead, measured at 9³: 224 complex eigenvalues and a
+/// growth rate of 0.06).
+#[test]
+fn a_layered_spectrum_is_real_for_both_masses() {
+    use spm::spectra::spectrum::{dense_eigenvalues, stats, Tolerances};
+    let dense = r#"materials=[{region={type="layer",z_min=2.2,z_max=99},material={c_p=4.0,c_s=2.0,rho=5.0}}]"#;
+    for gamma in ["0", "0.13"] {
+        let spec = galerkin(&[
+            dense,
+            "lattice.n=7",
+            "boundary={}",
+            &format!("formulation.reciprocal_mass={gamma}"),
+        ]);
+        let (_, ops) = spm::assembly::assemble_run(&spec, Default::default()).unwrap();
+        let v = dense_eigenvalues(&ops.system, spec.operator_density().unwrap());
+        let s = stats(
+            &v,
+            Tolerances::default(),
+            spm::run::Scheme::CentralDifference,
+        );
+        assert_eq!(s.n_complex, 0, "γ = {gamma}: complex eigenvalues");
+        assert_eq!(s.n_positive_real, 0, "γ = {gamma}: positive eigenvalues");
+        assert_eq!(
+            s.n_near_zero, 6,
+            "γ = {gamma}: the six rigid modes and no other"
+        );
+        assert!(s.max_growth_rate <= 1e-6 * s.lambda_max_abs.sqrt());
+    }
 }

@@ -186,13 +186,34 @@ impl LocalContext {
 
     /// `galerkin`: the reciprocal-mass factor R applied to a forcing (3N; the identity when
     /// `formulation.reciprocal_mass = 0`).
+    ///
+    /// With a varying density ρ_I the factor is ρ^{1/2} R ρ^{-1/2}, so that the run's
+    /// division by ρ_I gives the symmetric ρ^{-1/2} R ρ^{-1/2} of L
+    /// ([`crate::galerkin::assemble_in`]).
     pub fn galerkin_reciprocal(&self, y: Vec<f64>) -> Vec<f64> {
         let gamma = self.spec.formulation.reciprocal_mass;
         if gamma == 0.0 {
             return y;
         }
         let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
-        crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed).apply(&y)
+        let r = crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed);
+        let density = self
+            .spec
+            .material_field()
+            .ok()
+            .and_then(|f| crate::galerkin::cell_densities(&self.set, &f));
+        match density {
+            None => r.apply(&y),
+            Some(rho) => {
+                let q: Vec<f64> = rho.iter().map(|x| x.sqrt()).collect();
+                let scaled: Vec<f64> = y.iter().enumerate().map(|(k, v)| v / q[k / 3]).collect();
+                r.apply(&scaled)
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, v)| v * q[k / 3])
+                    .collect()
+            }
+        }
     }
 
     /// `galerkin`: the forcing per unit volume (3N) of traction `t` on the part `rect` of

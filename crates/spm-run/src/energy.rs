@@ -20,6 +20,8 @@ pub(crate) struct EnergyLog {
     sink: Sink,
     pub(crate) every: u64,
     mass: Vec<f64>,
+    /// √ρ per dof where the density varies (the symmetric mass of a heterogeneous scene).
+    sqrt_rho: Option<Vec<f64>>,
     totals: Vec<f64>,
     /// `galerkin` with a reciprocal mass: the mass is ρ V P⁻¹ V (docs/galerkin.md), and
     /// the cell volumes.
@@ -64,6 +66,10 @@ impl EnergyLog {
                 .collect(),
             totals: vec![],
             reciprocal: reciprocal.map(|r| (r, volume.to_vec())),
+            sqrt_rho: rho
+                .iter()
+                .any(|&r| r != rho[0])
+                .then(|| rho.iter().flat_map(|r| [r.sqrt(); 3]).collect()),
         })
     }
 
@@ -120,11 +126,22 @@ impl EnergyLog {
                 let pick = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..n).map(f).collect() };
                 let v = pick(&|i| vel(i * k + q));
                 let au = pick(&|i| work[i * k + q]);
-                let mv = r.mass_solve(vol, &pick(&|i| self.mass[i] * v[i]));
-                let mau = r.mass_solve(vol, &pick(&|i| self.mass[i] * au[i]));
-                for i in 0..n {
-                    kin += 0.5 * vol[i / 3] * v[i] * mv[i];
-                    pot -= 0.5 * vol[i / 3] * s.u[i * k + q] * mau[i];
+                if let Some(sq) = &self.sqrt_rho {
+                    // M = ρ^{1/2} V P⁻¹ V ρ^{1/2} (a varying density, assemble_in).
+                    let w = pick(&|i| vol[i / 3] * sq[i] * v[i]);
+                    let wa = pick(&|i| vol[i / 3] * sq[i] * au[i]);
+                    let (mv, mau) = (r.mass_solve(vol, &w), r.mass_solve(vol, &wa));
+                    for i in 0..n {
+                        kin += 0.5 * vol[i / 3] * sq[i] * v[i] * mv[i];
+                        pot -= 0.5 * vol[i / 3] * sq[i] * s.u[i * k + q] * mau[i];
+                    }
+                } else {
+                    let mv = r.mass_solve(vol, &pick(&|i| self.mass[i] * v[i]));
+                    let mau = r.mass_solve(vol, &pick(&|i| self.mass[i] * au[i]));
+                    for i in 0..n {
+                        kin += 0.5 * vol[i / 3] * v[i] * mv[i];
+                        pot -= 0.5 * vol[i / 3] * s.u[i * k + q] * mau[i];
+                    }
                 }
             }
         }

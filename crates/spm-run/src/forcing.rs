@@ -96,6 +96,10 @@ pub fn forcing(
     base_dir: &Path,
 ) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
     let rho = densities(spec, p)?;
+    let heterogeneous = !spec.materials.is_empty();
+    // A body force's entries are divided by ρ before the reciprocal mass in a homogeneous
+    // scene (as ever), after it in a heterogeneous one.
+    let body_rho = |a: usize| if heterogeneous { 1.0 } else { rho[a] };
     // Each entry's particle's density (entries are dofs 3a + i).
     let per_mass = |k: usize, v: f64| v / rho[k / 3];
     let formulation = spm_assembly::formulation::formulation(spec.formulation.variant);
@@ -156,13 +160,22 @@ pub fn forcing(
             if (0..3).all(|i| x[i] >= lo[i] - tol && x[i] <= hi[i] + tol) {
                 for i in 0..3 {
                     if b.force[i] != 0.0 {
-                        entries.push(((3 * a + i) as u32, b.force[i] / rho[a]));
+                        entries.push(((3 * a + i) as u32, b.force[i] / body_rho(a)));
                     }
                 }
             }
         }
-        // galerkin's reciprocal mass multiplies every forcing (docs/galerkin.md).
+        // galerkin's reciprocal mass multiplies every forcing (docs/galerkin.md); with a
+        // varying density it is ρ^{1/2} R ρ^{-1/2} on the force per volume, then 1/ρ.
         let entries = formulation.body_force_entries(local, entries);
+        let entries = if heterogeneous {
+            entries
+                .into_iter()
+                .map(|(k, v)| (k, per_mass(k as usize, v)))
+                .collect()
+        } else {
+            entries
+        };
         terms.push(ForcingTerm { time, entries });
     }
     for (k, src) in spec.sources.iter().enumerate() {

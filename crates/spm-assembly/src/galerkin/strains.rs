@@ -161,8 +161,9 @@ pub fn assemble(
 
 /// Assembles K and L of a lattice in a material field: λ and μ per sub-cell
 /// ([`MaterialField::cell_average`] of the sub-cell), and, in a heterogeneous field,
-/// L = −(ρV)⁻¹K with ρ_I its cell's mean density ([`cell_densities`]); in a homogeneous
-/// one L = −V⁻¹K as [`assemble`] (ρ applied when stepping), the same bits.
+/// L = −ρ^{-1/2} R ρ^{-1/2} V⁻¹ K with ρ_I its cell's mean density ([`cell_densities`]) and
+/// R the reciprocal-mass factor (the identity at γ = 0: then L = −(ρV)⁻¹K); in a homogeneous
+/// one L = −R V⁻¹K as [`assemble`] (ρ applied when stepping), the same bits.
 pub fn assemble_in(
     p: &Particles,
     kernel: &dyn Kernel,
@@ -180,13 +181,16 @@ pub fn assemble_in(
     let lame = subcell_lame(&cells, field);
     let rows = stiffness_rows(p, &g, &lame, par);
     let density = cell_densities(p, field);
+    // A varying density enters symmetrically, L = −ρ^{-1/2} R ρ^{-1/2} V⁻¹ K (the mass
+    // ρ^{1/2} V P⁻¹ V ρ^{1/2}), so that L stays similar to a symmetric matrix.
+    let sqrt_rho: Option<Vec<f64>> = density.map(|r| r.iter().map(|x| x.sqrt()).collect());
     let system_rows: Vec<Vec<(u32, Mat3)>> = rows
         .iter()
         .enumerate()
         .map(|(a, r)| {
-            let s = match &density {
+            let s = match &sqrt_rho {
                 None => -1.0 / volume[a],
-                Some(rho) => -1.0 / (rho[a] * volume[a]),
+                Some(q) => -1.0 / (q[a] * volume[a]),
             };
             r.iter().map(|(j, m)| (*j, m * s)).collect()
         })
@@ -196,6 +200,14 @@ pub fn assemble_in(
         r.rows(&system_rows, par)
     } else {
         system_rows
+    };
+    let system_rows = match &sqrt_rho {
+        None => system_rows,
+        Some(q) => system_rows
+            .into_iter()
+            .enumerate()
+            .map(|(a, r)| r.into_iter().map(|(j, m)| (j, m / q[a])).collect())
+            .collect(),
     };
     Ok(Assembled {
         stiffness: BlockCsr::from_rows(n, rows),

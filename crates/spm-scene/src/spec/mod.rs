@@ -160,7 +160,7 @@ impl SceneSpec {
 
     /// The density the system operator L is divided by when stepping: the material's in a
     /// homogeneous scene, 1 in a heterogeneous one, whose L holds each particle's ρ_I
-    /// already (L = −(ρV)⁻¹K).
+    /// already (L = −ρ^{-1/2} R ρ^{-1/2} V⁻¹K).
     pub fn operator_density(&self) -> Result<f64, SceneError> {
         Ok(if self.materials.is_empty() {
             self.material()?.rho
