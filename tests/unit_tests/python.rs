@@ -204,3 +204,72 @@ fn obspy_computes_the_run_s_misfits() {
         "{text}"
     );
 }
+
+/// `output.sac`'s files open with `obspy.read(..., format="SAC")` and hold receivers.npz's
+/// traces as float32 with their sampling, start, station, network and component
+/// (tests/python/sac_check.py): a galerkin run whose receivers come from a STATIONS file
+/// (names longer than 8 characters, networks, a buried station) recorded every 3 steps, and
+/// a paper run with two load cases (de-convolved receivers, snapped to particles).
+#[test]
+fn obspy_reads_the_sac_files() {
+    let root = std::env::temp_dir().join(format!("spm-python-sac-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    std::fs::write(
+        root.join("STATIONS"),
+        "northwest_1 XX 2.0 1.5 0.0 0.0\nsouth_2 YZ 5.5 4.0 0.0 0.0\ndeep DD 3.5 3.5 0 2.25\n",
+    )
+    .unwrap();
+    let scene = root.join("scene.toml");
+    std::fs::write(&scene, spm::scene::spec::DEFAULT_SCENE_TOML).unwrap();
+    let common = [
+        "--no-store",
+        "--quiet",
+        "--set",
+        "lattice.n=9",
+        "--set",
+        "time.duration=3",
+        "--set",
+        "output.plots=false",
+        "--set",
+        "output.sac=true",
+        "--set",
+        "receivers=[]",
+        "--set",
+        "reference.kind=\"none\"",
+    ];
+    let single = root.join("stations");
+    let mut a = vec!["spm", "run", scene.to_str().unwrap()];
+    a.extend(common);
+    a.extend(["--out", single.to_str().unwrap()]);
+    a.extend([
+        "--set",
+        "output.record_every=3",
+        "--set",
+        "receivers_file=STATIONS",
+    ]);
+    spm::cli::run(a).unwrap();
+    let cases = root.join("cases");
+    let mut b = vec!["spm", "run", scene.to_str().unwrap()];
+    b.extend(common);
+    b.extend([
+        "--out",
+        cases.to_str().unwrap(),
+        "--set",
+        "formulation.variant=paper",
+        "--set",
+        "loads=[]",
+        "--set",
+        r#"cases=[
+          {name="filed", receivers_file="STATIONS", loads=[{type="traction",face="z_min",min=[3,3,0],max=[4,4,0],traction=[0,0,1]}]},
+          {name="listed", loads=[{type="traction",face="z_min",min=[1,1,0],max=[3,2,0],traction=[1,0,0]}],
+           receivers=[{name="c",position=[3.4,3.6,0]},{name="far",position=[6,6,0],network="N1"}]}]"#,
+    ]);
+    spm::cli::run(b).unwrap();
+    let text = python("tests/python/sac_check.py", &[&single, &cases]);
+    assert!(
+        text.contains("every SAC file agrees with receivers.npz"),
+        "{text}"
+    );
+    assert_eq!(text.matches(": ok").count(), 3, "{text}");
+}

@@ -15,6 +15,12 @@ pub enum RunError {
     /// A scene input that only a run can check (a CSV table, …).
     #[error("{key}: {message}")]
     Input { key: String, message: String },
+    /// A trace `output.sac` cannot write as SAC (uneven times, a value beyond 32-bit floats).
+    #[error("output.sac: {}: {error}", file.display())]
+    Sac {
+        file: PathBuf,
+        error: spm_output::sac::SacError,
+    },
     #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,

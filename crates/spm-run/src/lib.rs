@@ -12,6 +12,7 @@
 //! | `OUT/receivers/NAME.csv` | `t,ux,uy,uz,vx,vy,vz`, de-convolved when de-convolution is on |
 //! | `OUT/receivers/NAME.smoothed.csv` | the raw (kernel-smoothed) values, with de-convolution |
 //! | `OUT/analytic/NAME.csv` | `t,uz,vz` of the reference |
+//! | `OUT/sac/NAME.C.sac` | `output.sac = true`: SAC seismograms, C = ux … vz ([`sac_files`]) |
 //! | `OUT/energy.csv` | `t,kinetic,potential,total`, when `output.energy_every > 0` |
 //! | `OUT/summary.json` | sizes, Δt, wall times, peak memory, load resultants, errors |
 //! | `OUT/vz.png`, `OUT/vz_deconvolution.png` | v_z against the reference (paper Figs. 2–4) |
@@ -28,7 +29,9 @@ mod pre_run;
 pub mod recorder;
 pub mod reference;
 mod run;
+pub mod sac_files;
 pub mod snapshots;
+pub mod stations;
 mod summary;
 pub mod system;
 pub mod time_function;

@@ -27,6 +27,8 @@ pub struct Plan {
     pub receiver_rows: u64,
     /// Receiver CSVs, `.smoothed.csv` included, and `receivers.npz`: an upper bound.
     pub receiver_bytes: u64,
+    /// SAC files (`output.sac`): six per receiver, a 632-byte header and 4 bytes a row.
+    pub sac_bytes: u64,
     /// `.vtp` files (all cases) and their bytes.
     pub snapshot_files: u64,
     pub snapshot_bytes: u64,
@@ -52,6 +54,15 @@ impl Plan {
         // A CSV row: t and six components with their commas; the npz holds 7 f64 per row.
         let row_bytes = 7 * (F64_CHARS + 1) + 7 * 8;
         let receiver_bytes = series.saturating_mul(receiver_rows.saturating_mul(row_bytes));
+        let sac_bytes = match o.sac {
+            false => 0,
+            true => {
+                let receivers: u64 = cases.iter().map(|(_, c)| c.receivers.len() as u64).sum();
+                let file = (spm_output::sac::HEADER_BYTES as u64)
+                    .saturating_add(receiver_rows.saturating_mul(4));
+                receivers.saturating_mul(6).saturating_mul(file)
+            }
+        };
         let levels = (steps - 1)
             .checked_div(o.snapshot_every)
             .map_or(0, |l| l + 1)
@@ -73,6 +84,7 @@ impl Plan {
             steps,
             receiver_rows,
             receiver_bytes,
+            sac_bytes,
             snapshot_files,
             snapshot_bytes: snapshot_files.saturating_mul(file),
             energy_bytes: (cases.len() as u64)
@@ -83,6 +95,7 @@ impl Plan {
     /// Every output byte the plan writes (an upper bound but for the snapshots' XML).
     pub fn output_bytes(&self) -> u64 {
         self.receiver_bytes
+            .saturating_add(self.sac_bytes)
             .saturating_add(self.snapshot_bytes)
             .saturating_add(self.energy_bytes)
     }
@@ -141,9 +154,12 @@ impl Plan {
         v
     }
 
-    /// "receivers 1.2 MB, snapshots 3 GB (1200 files), energy 4 KB".
+    /// "receivers 1.2 MB, SAC 0.3 MB, snapshots 3 GB (1200 files), energy 4 KB".
     pub fn breakdown(&self) -> String {
         let mut parts = vec![format!("receivers {}", bytes(self.receiver_bytes))];
+        if self.sac_bytes > 0 {
+            parts.push(format!("SAC {}", bytes(self.sac_bytes)));
+        }
         if self.snapshot_files > 0 {
             parts.push(format!(
                 "snapshots {} ({} files)",

@@ -30,8 +30,16 @@ pub(crate) fn check(
     let mut problems: Vec<String> = scene_problems.iter().map(|e| e.to_string()).collect();
     let mut notes: Vec<String> = Vec::new();
     if let (Some(spec), true) = (&spec, problems.is_empty()) {
-        notes.extend(spec.notes().into_iter().map(|n| format!("note: {n}")));
-        machine_checks(spec, args, store, &out, &mut problems, &mut notes);
+        // The stations of a receivers_file become the scene's receivers, as in the run.
+        let (spec, file_problems) = match spm_run::stations::has_receivers_files(spec) {
+            true => spm_run::stations::check(spec, &base_dir(args)),
+            false => (spec.clone(), Vec::new()),
+        };
+        problems.extend(file_problems.iter().map(|e| e.to_string()));
+        if problems.is_empty() {
+            notes.extend(spec.notes().into_iter().map(|n| format!("note: {n}")));
+            machine_checks(&spec, args, store, &out, &mut problems, &mut notes);
+        }
     }
     for n in &notes {
         eprintln!("  {n}");
@@ -51,10 +59,11 @@ pub(crate) fn check(
 }
 
 /// What the run refuses before its first step that the scene file alone does not tell, by
-/// the run's own functions: the time-function tables, the memory estimate against the
-/// limit, the assembly (when its estimate is at most [`ASSEMBLE_FOR_DT_BYTES`]: the moment
-/// matrices, every load on the particles), the critical step against a fixed `time.dt`, and
-/// the plan's steps and output bytes against `time.max_steps` and the free space at `out`.
+/// the run's own functions (after its STATIONS files, which the caller reads): the
+/// time-function tables, the memory estimate against the limit, the assembly (when its
+/// estimate is at most [`ASSEMBLE_FOR_DT_BYTES`]: the moment matrices, every load on the
+/// particles), the critical step against a fixed `time.dt`, and the plan's steps and output
+/// bytes against `time.max_steps` and the free space at `out`.
 fn machine_checks(
     spec: &SceneSpec,
     args: &SceneArgs,

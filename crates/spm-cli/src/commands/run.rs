@@ -16,8 +16,8 @@ pub(crate) fn default_out(args: &SceneArgs) -> PathBuf {
     }
 }
 
-/// The directory a scene's relative paths (time-function tables) are read from: the scene
-/// file's, else the working directory.
+/// The directory a scene's relative paths (time-function tables, STATIONS files) are read
+/// from: the scene file's, else the working directory.
 pub(crate) fn base_dir(args: &SceneArgs) -> PathBuf {
     args.scene
         .as_ref()

@@ -1,12 +1,13 @@
-//! The last phase of a run: the comparison with the reference, the receivers' files, the
-//! figures and `summary.json` (one per load case with `[[cases]]`).
+//! The last phase of a run: the comparison with the reference, the receivers' files
+//! (`receivers.npz`, and with `output.sac` the SAC files), the figures and `summary.json`
+//! (one per load case with `[[cases]]`).
 
 use super::prepare::{CaseRun, RunInfo};
 use super::stepping::Stepped;
 use crate::checkpoint::CHECKPOINT_FILE;
 use crate::reference::{self, Reference};
 use crate::summary::{CaseSummary, ReceiverSummary, Summary};
-use crate::{figures, metrics, peak_memory, recorder, write_text, RunError};
+use crate::{figures, metrics, peak_memory, recorder, sac_files, write_text, RunError};
 use spm_scene::spec::{Comparison, ReferenceKind, SceneSpec};
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -32,6 +33,14 @@ pub(crate) fn finish(
     let t1 = Instant::now();
     for c in cases {
         recorder::write_npz(&c.dir.join("receivers.npz"), &c.snapped, &c.rec.series)?;
+    }
+    // A diverged run's last rows approach the blow-up bound, beyond SAC's 32-bit floats.
+    let diverged = matches!(stepped.failure, Some(RunError::Diverged { .. }));
+    if spec.output.sac && !diverged {
+        let delta = spec.output.record_every as f64 * info.dt;
+        for c in cases {
+            sac_files::write_case(&c.dir, &c.spec, &c.snapped, &c.rec.series, delta)?;
+        }
     }
     let plots = spec.output.plots && stepped.failure.is_none();
     let mut case_summaries = BTreeMap::new();

@@ -16,8 +16,11 @@ use spm_time::{Scheme, SecondOrderSystem};
 /// On divergence the receivers recorded so far and a `summary.json` with
 /// `status = "diverged"` are kept, and the error says where it happened. With
 /// `opts.resume`, continues the run in `opts.out` from its checkpoint, with the scene saved
-/// there.
+/// there. A `receivers_file` is read first ([`crate::stations::resolve`], relative to
+/// `opts.base_dir`): the run, and its `OUT/scene.toml`, have its stations as receivers.
 pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
+    let resolved = crate::stations::resolve(spec, &opts.base_dir)?;
+    let spec = &resolved;
     let prepare::Prepared {
         mut info,
         mut ops,

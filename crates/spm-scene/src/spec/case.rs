@@ -291,10 +291,14 @@ pub struct CaseSpec {
     pub displacements: Vec<DisplacementSpec>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub receivers: Vec<ReceiverSpec>,
+    /// The case's receivers from a STATIONS file instead of `receivers`
+    /// ([`SceneSpec::receivers_file`](super::SceneSpec::receivers_file)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub receivers_file: Option<String>,
 }
 
 impl CaseSpec {
-    /// No load, body force, source, displacement or receiver.
+    /// No load, body force, source, displacement, receiver or receivers file.
     pub fn is_empty(&self) -> bool {
         let CaseSpec {
             name: _,
@@ -303,12 +307,14 @@ impl CaseSpec {
             sources,
             displacements,
             receivers,
+            receivers_file,
         } = self;
         loads.is_empty()
             && body_forces.is_empty()
             && sources.is_empty()
             && displacements.is_empty()
             && receivers.is_empty()
+            && receivers_file.is_none()
     }
 }
 
@@ -340,6 +346,10 @@ pub struct ReceiverSpec {
     /// ([`ReceiverSpec::snap_with`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub snap: Option<Snap>,
+    /// The receiver's network code (at most 8 characters), the SAC header KNETWK of its
+    /// `output.sac` files; a STATIONS file's NETWORK column. Nothing else reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<String>,
 }
 
 impl ReceiverSpec {

@@ -5,8 +5,9 @@
 //! `[deconvolution]` and every per-variant default in `formulation.rs`; `[operators]` in
 //! `operators.rs`; the load case (loads, body forces, displacements, receivers,
 //! `[[cases]]`) in `case.rs`; `[time]` in `time.rs`; `[output]` in `output.rs`;
-//! `[reference]` in `reference.rs`. `[boundary]` ([`BoundarySection`], [`FaceType`]) is the
-//! geometry's (`crate::geometry`), re-exported here.
+//! `[reference]` in `reference.rs`; the STATIONS files of `receivers_file` in [`stations`].
+//! `[boundary]` ([`BoundarySection`], [`FaceType`]) is the geometry's (`crate::geometry`),
+//! re-exported here.
 //!
 //! Errors name the dotted key path (`lattice.n`, `kernel.h_over_dx`) and what was expected.
 //! [`SceneSpec::parse_with_overrides`] applies `KEY=VALUE` overrides (the CLI's `--set`) to
@@ -19,6 +20,7 @@ mod material;
 mod operators;
 mod output;
 mod reference;
+pub mod stations;
 mod time;
 
 pub use crate::geometry::{BoundarySection, FaceType};
@@ -73,6 +75,13 @@ pub struct SceneSpec {
     pub displacements: Vec<DisplacementSpec>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub receivers: Vec<ReceiverSpec>,
+    /// The receivers from a file in SPECFEM3D Cartesian's STATIONS format ([`stations`]),
+    /// its path relative to the scene file's directory; instead of `receivers`. The scene
+    /// parser reads no file: a run reads it before its first check (`spm-run`'s
+    /// `stations::resolve`, and `spm check`), and the scene it runs — `OUT/scene.toml` —
+    /// lists the stations as `receivers` and no `receivers_file`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub receivers_file: Option<String>,
     /// Several load cases on this geometry, stepped together (each with its own loads,
     /// body forces, displacements and receivers); when given, those top-level lists must be
     /// empty.
@@ -172,6 +181,7 @@ impl SceneSpec {
             sources: self.sources.clone(),
             displacements: self.displacements.clone(),
             receivers: self.receivers.clone(),
+            receivers_file: self.receivers_file.clone(),
         }
     }
 
@@ -185,6 +195,7 @@ impl SceneSpec {
             sources,
             displacements,
             receivers,
+            receivers_file,
         } = case.clone();
         SceneSpec {
             loads,
@@ -192,6 +203,7 @@ impl SceneSpec {
             sources,
             displacements,
             receivers,
+            receivers_file,
             cases: Vec::new(),
             ..self.clone()
         }

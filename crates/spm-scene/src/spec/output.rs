@@ -35,6 +35,12 @@ pub struct OutputSection {
     /// particle tags (faces, load patch, receivers) are always written.
     #[serde(default = "all_snapshot_fields")]
     pub snapshot_fields: Vec<String>,
+    /// Write every receiver's displacement and velocity as SAC binary seismograms, one file
+    /// per component (`OUT/sac/NAME.ux.sac` … `NAME.vz.sac`, each case's in `OUT/CASE/sac/`).
+    /// Default false: six more files per receiver that only seismology tools need; the same
+    /// traces are in `receivers.npz` and the CSVs.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub sac: bool,
 }
 
 /// The fields a snapshot can hold.
@@ -62,6 +68,7 @@ impl Default for OutputSection {
             snapshot_every: 0,
             snapshot_times: Vec::new(),
             snapshot_fields: all_snapshot_fields(),
+            sac: false,
         }
     }
 }
@@ -73,13 +80,14 @@ pub const MAX_NAME_LEN: usize = 100;
 /// What a run writes at the top of its output directory: a case's directory `OUT/NAME/` must
 /// not be one of them (compared case-insensitively, as outputs are copied to file systems
 /// that do not tell `Summary.json` from `summary.json`).
-pub const RESERVED_CASE_NAMES: [&str; 15] = [
+pub const RESERVED_CASE_NAMES: [&str; 16] = [
     "summary.json",
     "scene.toml",
     "checkpoint.bin",
     "receivers",
     "analytic",
     "receivers.npz",
+    "sac",
     "energy.csv",
     "snapshots",
     "snapshots.pvd",

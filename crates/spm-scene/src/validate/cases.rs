@@ -24,8 +24,8 @@ impl SceneSpec {
             return vec![SceneError::invalid(
                 "cases",
                 format!("{} cases", self.cases.len()),
-                "loads, body_forces, displacements and receivers either at the top level or \
-                 in every [[cases]] entry, not both",
+                "loads, body_forces, displacements and receivers (or receivers_file) either \
+                 at the top level or in every [[cases]] entry, not both",
             )];
         }
         let mut problems: Vec<SceneError> = (0..self.cases.len())
@@ -153,6 +153,7 @@ impl SceneSpec {
             problems.extend(self.displacement_problem(i, d).err());
         }
         problems.extend(self.edge_problems());
+        problems.extend(self.receivers_file_problem().err());
         for (i, r) in self.receivers.iter().enumerate() {
             problems.extend(self.receiver_problem(i, r, &domain, tol).err());
         }
@@ -273,7 +274,36 @@ impl SceneSpec {
         Ok(())
     }
 
-    /// `receivers[i]`: its name, a snap the de-convolution allows, a position in the box.
+    /// `receivers_file`: a path, and no `[[receivers]]` beside it (the file lists the case's
+    /// receivers; a run reads it, `spm-run`'s `stations`).
+    fn receivers_file_problem(&self) -> Result<(), SceneError> {
+        let Some(f) = &self.receivers_file else {
+            return Ok(());
+        };
+        if f.trim().is_empty() {
+            return Err(SceneError::invalid(
+                "receivers_file",
+                "\"\"",
+                "a path to a STATIONS file (STATION NETWORK Y X ELEVATION BURIAL per line), \
+                 relative to the scene file's directory",
+            ));
+        }
+        if !self.receivers.is_empty() {
+            return Err(SceneError::invalid(
+                "receivers_file",
+                f,
+                format!(
+                    "either receivers_file or [[receivers]] entries in one case, not both (the \
+                     file lists the case's receivers; {} entries given)",
+                    self.receivers.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `receivers[i]`: its name (and with `output.sac`, its first 8 characters), its network,
+    /// a snap the de-convolution allows, a position in the box.
     fn receiver_problem(
         &self,
         i: usize,
@@ -295,6 +325,28 @@ impl SceneSpec {
                 &r.name,
                 expected,
             ));
+        }
+        if self.output.sac {
+            if let Some(expected) = station_name_collision(i, &self.receivers) {
+                return Err(SceneError::invalid(
+                    format!("{key}.name"),
+                    &r.name,
+                    expected,
+                ));
+            }
+        }
+        if let Some(n) = &r.network {
+            let safe = n
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+            if n.is_empty() || n.len() > 8 || !safe {
+                return Err(SceneError::invalid(
+                    format!("{key}.network"),
+                    format!("{n:?}"),
+                    "a network code of 1 to 8 characters: letters, digits, _, -, . (the SAC \
+                     header KNETWK holds 8)",
+                ));
+            }
         }
         finite3(&format!("{key}.position"), &r.position)?;
         let method = self.deconvolution.method;
@@ -486,4 +538,27 @@ fn receiver_name_collision(i: usize, all: &[ReceiverSpec]) -> Option<&'static st
         .iter()
         .any(|o| o.name.eq_ignore_ascii_case(&name))
         .then_some("a name no other receiver has, in upper or lower case")
+}
+
+/// With `output.sac`: why receiver `i` of `all` would share its SAC station name KSTNM (a
+/// name's first 8 characters) with an earlier receiver, compared case-insensitively as the
+/// names are, if it would.
+fn station_name_collision(i: usize, all: &[ReceiverSpec]) -> Option<String> {
+    let short = |name: &str| {
+        name.chars()
+            .take(8)
+            .collect::<String>()
+            .to_ascii_lowercase()
+    };
+    let mine = short(&all[i].name);
+    let (j, other) = all[..i]
+        .iter()
+        .enumerate()
+        .find(|(_, o)| short(&o.name) == mine)?;
+    Some(format!(
+        "a name whose first 8 characters differ from those of receivers[{j}] = {}, in upper \
+         or lower case (output.sac = true writes them as the SAC station name KSTNM, 8 \
+         characters long)",
+        other.name
+    ))
 }
