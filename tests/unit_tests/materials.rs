@@ -395,3 +395,44 @@ fn a_layered_spectrum_is_real_for_both_masses() {
         assert!(s.max_growth_rate <= 1e-6 * s.lambda_max_abs.sqrt());
     }
 }
+
+/// With free faces and central differences, a layered body's discrete energy (its mass
+/// ρ^{1/2} V P⁻¹ V ρ^{1/2}) is constant after the load ends, to rounding (measured 1.7e-14
+/// relative at 9³ with the reciprocal mass).
+#[test]
+fn a_layered_body_conserves_its_energy() {
+    let dense = r#"materials=[{region={type="layer",z_min=2.2,z_max=99},material={c_p=4.0,c_s=2.0,rho=5.0}}]"#;
+    let spec = galerkin(&[
+        dense,
+        "boundary={}",
+        "output.energy_every=1",
+        "time.integrator=central_difference",
+    ]);
+    assert!(spec.formulation.reciprocal_mass > 0.0);
+    let dir = super::common::scratch("layered_energy");
+    let mut opts = spm::run::RunOptions::new(&dir);
+    opts.quiet = true;
+    opts.overwrite = true;
+    spm::run::run(&spec, &opts).unwrap();
+    let text = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
+    let after: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .filter(|r| r[0] > 2.2)
+        .map(|r| r[3])
+        .collect();
+    let (lo, hi) = after
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &e| (a.min(e), b.max(e)));
+    assert!(after.len() > 50 && hi > 0.0);
+    assert!(
+        (hi - lo) / hi < 1e-12,
+        "energy drifts by {:e}",
+        (hi - lo) / hi
+    );
+}
