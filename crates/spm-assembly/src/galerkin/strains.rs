@@ -178,7 +178,7 @@ pub fn assemble_in(
     let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
     let g = subcell_gradients(&cells, &sf, h / p.dx(), par)?;
     let n = p.len();
-    let lame = subcell_lame(&cells, field);
+    let lame = subcell_lame(&cells, field, par);
     let rows = stiffness_rows(p, &g, &lame, par);
     let density = cell_densities(p, field);
     // A varying density enters symmetrically, L = −ρ^{-1/2} R ρ^{-1/2} V⁻¹ K (the mass
@@ -232,23 +232,24 @@ impl SubcellLame {
     }
 }
 
-fn subcell_lame(cells: &Cells, field: &MaterialField) -> SubcellLame {
+fn subcell_lame(cells: &Cells, field: &MaterialField, par: Par) -> SubcellLame {
     if field.is_homogeneous() {
         return SubcellLame::Uniform(field.background.lambda, field.background.mu);
     }
     let [mx, my, mz] = cells.dims.map(|n| cells.split * n);
     let e = &cells.sub_edges;
-    SubcellLame::PerSubcell(
-        (0..mx * my * mz)
-            .map(|s| {
-                let idx = [s % mx, (s / mx) % my, s / (mx * my)];
-                let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
-                let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
-                let m = field.cell_average(lo, hi);
-                (m.lambda, m.mu)
-            })
-            .collect(),
-    )
+    let one = |s: usize| {
+        let idx = [s % mx, (s / mx) % my, s / (mx * my)];
+        let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
+        let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+        let m = field.cell_average(lo, hi);
+        (m.lambda, m.mu)
+    };
+    // Each sub-cell's average on its own: the same values for any thread count.
+    SubcellLame::PerSubcell(match par {
+        Par::Seq => (0..mx * my * mz).map(one).collect(),
+        Par::Rayon => (0..mx * my * mz).into_par_iter().map(one).collect(),
+    })
 }
 
 /// Each particle's density ρ_I, its cell's mean ([`MaterialField::cell_average`]), in a
