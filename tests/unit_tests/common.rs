@@ -50,3 +50,13 @@ pub fn parse_paper<S: AsRef<str>>(overrides: &[S]) -> Result<SceneSpec, spm::sce
         .collect();
     SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o)
 }
+
+/// A quiet run of `spec` into the scratch directory `name` (replacing what ran there), and
+/// that directory.
+pub fn run_quiet(spec: &SceneSpec, name: &str) -> (spm::run::Summary, std::path::PathBuf) {
+    let dir = scratch(name);
+    let mut opts = spm::run::RunOptions::new(&dir);
+    opts.quiet = true;
+    opts.overwrite = true;
+    (spm::run::run(spec, &opts).expect("the run completes"), dir)
+}

@@ -166,10 +166,7 @@ fn bad_material_regions_are_refused_with_their_key() {
 fn a_layered_run_reports_the_slowest_shear_speed_and_the_fastest_step() {
     let run = |extra: &[&str], name: &str| {
         let spec = galerkin(extra);
-        let mut opts = spm::run::RunOptions::new(super::common::scratch(name));
-        opts.quiet = true;
-        opts.overwrite = true;
-        spm::run::run(&spec, &opts).unwrap()
+        super::common::run_quiet(&spec, name).0
     };
     let slow = r#"materials=[{region={type="layer",z_min=0.0,z_max=2.5},material={c_p=1.0,c_s=0.5,rho=1.0}}]"#;
     let fast = r#"materials=[{region={type="layer",z_min=0.0,z_max=2.5},material={c_p=3.5,c_s=2.0,rho=1.0}}]"#;
@@ -290,11 +287,7 @@ position = [8.0, 8.0, 6.0]
 duration = 5.0
 "#;
     let spec = SceneSpec::parse(text).unwrap();
-    let dir = super::common::scratch("layered_column");
-    let mut opts = spm::run::RunOptions::new(&dir);
-    opts.quiet = true;
-    opts.overwrite = true;
-    spm::run::run(&spec, &opts).unwrap();
+    let (_, dir) = super::common::run_quiet(&spec, "layered_column");
     let c1 = 3f64.sqrt();
     let (z1, z2) = (c1, 2.0 * 3.0);
     let column = Column::two_media(
@@ -409,11 +402,7 @@ fn a_layered_body_conserves_its_energy() {
         "time.integrator=central_difference",
     ]);
     assert!(spec.formulation.reciprocal_mass > 0.0);
-    let dir = super::common::scratch("layered_energy");
-    let mut opts = spm::run::RunOptions::new(&dir);
-    opts.quiet = true;
-    opts.overwrite = true;
-    spm::run::run(&spec, &opts).unwrap();
+    let (_, dir) = super::common::run_quiet(&spec, "layered_energy");
     let text = std::fs::read_to_string(dir.join("energy.csv")).unwrap();
     let after: Vec<f64> = text
         .lines()

@@ -185,11 +185,7 @@ duration = 4.0
 kind = "point_source"
 "#;
     let spec = SceneSpec::parse(text).unwrap();
-    let dir = super::common::scratch("point_source_reference");
-    let mut opts = spm::run::RunOptions::new(&dir);
-    opts.quiet = true;
-    opts.overwrite = true;
-    let s = spm::run::run(&spec, &opts).unwrap();
+    let (s, dir) = super::common::run_quiet(&spec, "point_source_reference");
     // The nearest mirror image of the source is in the face beyond each receiver (axial:
     // z = 6, image at z = 9, 4.5 from the receiver; transverse likewise in x): 4.5 / c_p.
     for name in ["axial", "transverse"] {
@@ -291,10 +287,7 @@ fn a_point_force_converges_to_stokes_in_the_band() {
     let error = |n: usize| {
         let spec = SceneSpec::parse_with_overrides(POINT_FORCE_SCENE, &[format!("lattice.n={n}")])
             .unwrap();
-        let mut opts = spm::run::RunOptions::new(super::common::scratch(&format!("stokes_{n}")));
-        opts.quiet = true;
-        opts.overwrite = true;
-        let s = spm::run::run(&spec, &opts).unwrap();
+        let (s, _) = super::common::run_quiet(&spec, &format!("stokes_{n}"));
         ["axial", "transverse", "oblique"].map(|r| {
             s.results.receivers[r]
                 .metrics

@@ -32,6 +32,8 @@ pub struct LocalContext {
     spec: SceneSpec,
     n_real: usize,
     par: Par,
+    /// √ρ_I of each particle of a heterogeneous scene (the symmetric reciprocal mass).
+    sqrt_density: Option<Vec<f64>>,
 }
 
 impl LocalContext {
@@ -55,7 +57,10 @@ impl LocalContext {
                 images[u.source[g] as usize].push(g as u32);
             }
         }
+        let sqrt_density = crate::galerkin::cell_densities(&set, &spec.material_field()?)
+            .map(|rho| rho.iter().map(|r| r.sqrt()).collect());
         Ok(Self {
+            sqrt_density,
             set,
             unfolded: u,
             images,
@@ -197,15 +202,9 @@ impl LocalContext {
         }
         let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
         let r = crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed);
-        let density = self
-            .spec
-            .material_field()
-            .ok()
-            .and_then(|f| crate::galerkin::cell_densities(&self.set, &f));
-        match density {
+        match &self.sqrt_density {
             None => r.apply(&y),
-            Some(rho) => {
-                let q: Vec<f64> = rho.iter().map(|x| x.sqrt()).collect();
+            Some(q) => {
                 let scaled: Vec<f64> = y.iter().enumerate().map(|(k, v)| v / q[k / 3]).collect();
                 r.apply(&scaled)
                     .into_iter()

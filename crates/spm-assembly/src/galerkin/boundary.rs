@@ -32,9 +32,7 @@ pub fn dashpots(
         let (cp, cs) = if field.is_homogeneous() {
             uniform
         } else {
-            let e = &cells.cell_edges;
-            let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
-            let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+            let (lo, hi) = cells.cell_box(idx);
             let m = field.cell_average(lo, hi);
             (m.c_p(), m.c_s())
         };

@@ -55,6 +55,26 @@ impl Cells {
         }
     }
 
+    /// The corners (min, max) of the cell of lattice index `idx`.
+    pub fn cell_box(&self, idx: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+        let e = &self.cell_edges;
+        (
+            [0, 1, 2].map(|k| e[k][idx[k]]),
+            [0, 1, 2].map(|k| e[k][idx[k] + 1]),
+        )
+    }
+
+    /// The corners (min, max) of sub-cell `s` (x fastest, as the strains number them).
+    pub fn subcell_box(&self, s: usize) -> ([f64; 3], [f64; 3]) {
+        let [mx, my, _] = self.dims.map(|n| self.split * n);
+        let idx = [s % mx, (s / mx) % my, s / (mx * my)];
+        let e = &self.sub_edges;
+        (
+            [0, 1, 2].map(|k| e[k][idx[k]]),
+            [0, 1, 2].map(|k| e[k][idx[k] + 1]),
+        )
+    }
+
     /// Volume of particle `a`'s cell (the lumped mass over ρ).
     pub fn volume(&self, idx: [usize; 3]) -> f64 {
         (0..3)

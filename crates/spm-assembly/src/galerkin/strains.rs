@@ -236,19 +236,16 @@ fn subcell_lame(cells: &Cells, field: &MaterialField, par: Par) -> SubcellLame {
     if field.is_homogeneous() {
         return SubcellLame::Uniform(field.background.lambda, field.background.mu);
     }
-    let [mx, my, mz] = cells.dims.map(|n| cells.split * n);
-    let e = &cells.sub_edges;
+    let count: usize = cells.dims.iter().map(|n| cells.split * n).product();
     let one = |s: usize| {
-        let idx = [s % mx, (s / mx) % my, s / (mx * my)];
-        let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
-        let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+        let (lo, hi) = cells.subcell_box(s);
         let m = field.cell_average(lo, hi);
         (m.lambda, m.mu)
     };
     // Each sub-cell's average on its own: the same values for any thread count.
     SubcellLame::PerSubcell(match par {
-        Par::Seq => (0..mx * my * mz).map(one).collect(),
-        Par::Rayon => (0..mx * my * mz).into_par_iter().map(one).collect(),
+        Par::Seq => (0..count).map(one).collect(),
+        Par::Rayon => (0..count).into_par_iter().map(one).collect(),
     })
 }
 
@@ -259,13 +256,10 @@ pub fn cell_densities(p: &Particles, field: &MaterialField) -> Option<Vec<f64>> 
         return None;
     }
     let cells = Cells::of(p, 1);
-    let e = &cells.cell_edges;
     Some(
         (0..p.len())
             .map(|a| {
-                let idx = p.lattice_index(a);
-                let lo = [0, 1, 2].map(|k| e[k][idx[k]]);
-                let hi = [0, 1, 2].map(|k| e[k][idx[k] + 1]);
+                let (lo, hi) = cells.cell_box(p.lattice_index(a));
                 field.cell_average(lo, hi).rho
             })
             .collect(),
