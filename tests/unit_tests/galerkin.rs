@@ -44,7 +44,7 @@ fn row_sum_norm(l: &BlockCsr) -> f64 {
 fn patch_constants(spec: &SceneSpec) -> Vec<(RowClass, f64, f64, f64)> {
     let (p, ops) = assemble_scene(spec, AssemblyParams::default()).unwrap();
     let m = spec.material().unwrap();
-    let rk = Rk::of(&spec.formulation);
+    let rk = Rk::of(&spec);
     let f = galerkin_strain_forcing(&p, &CubicSpline, ops.h, rk, &m, &spec.boundary).unwrap();
     let report = patch_residuals(&p, ops.h, &ops.system, &f, &m, 2.0 * ops.h);
     let norm = row_sum_norm(&ops.system);
@@ -162,7 +162,7 @@ fn the_stiffness_is_bit_symmetric_and_identical_for_any_thread_count() {
     let p = spec.particles().unwrap();
     let m = spec.material().unwrap();
     let h = spec.smoothing_length(&p);
-    let rk = Rk::of(&spec.formulation);
+    let rk = Rk::of(&spec);
     let none = vec![false; p.len()];
     let seq = galerkin::assemble(&p, &CubicSpline, h, &m, rk, &none, Par::Seq).unwrap();
     let par = galerkin::assemble(&p, &CubicSpline, h, &m, rk, &none, Par::Rayon).unwrap();
@@ -353,10 +353,6 @@ fn galerkin_refuses_what_it_does_not_implement_and_the_paper_refuses_its_options
                 "formulation.volume_factor=all",
             ],
             "formulation.volume_factor",
-        ),
-        (
-            vec!["formulation.variant=galerkin", "boundary.x_min=symmetry"],
-            "boundary.x_min",
         ),
         (
             vec!["formulation.variant=galerkin", "boundary.z_max=fixed"],
@@ -587,7 +583,7 @@ fn manufactured_error(variant: Variant, n: usize, extra: &[&str]) -> f64 {
         .collect();
     match variant {
         Variant::Galerkin => {
-            let rk = Rk::of(&spec.formulation);
+            let rk = Rk::of(&spec);
             for face in Face::ALL {
                 // The unit cube: every face's tangential range is [0, 1]².
                 let rect = FaceRect {
@@ -723,16 +719,7 @@ fn galerkin_long_waves_travel_at_c_p_and_the_axis_dispersion_is_as_documented() 
         ]);
         let h = s.smoothing_length(&p);
         let none = vec![false; p.len()];
-        let g = galerkin::assemble(
-            &p,
-            &CubicSpline,
-            h,
-            &m,
-            Rk::of(&s.formulation),
-            &none,
-            Par::Rayon,
-        )
-        .unwrap();
+        let g = galerkin::assemble(&p, &CubicSpline, h, &m, Rk::of(&s), &none, Par::Rayon).unwrap();
         let c = p.len() / 2;
         let mut line = format!("{basis} h/dx {hdx} reciprocal mass {gamma}:");
         let mut r = Vec::new();

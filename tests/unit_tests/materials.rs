@@ -92,7 +92,7 @@ fn a_layered_stiffness_is_symmetric_and_free_of_rigid_forces() {
     let p = spec.particles().unwrap();
     let h = spec.smoothing_length(&p);
     let field = spec.material_field().unwrap();
-    let rk = Rk::of(&spec.formulation);
+    let rk = Rk::of(&spec);
     let none = vec![false; p.len()];
     let g = galerkin::assemble_in(&p, &CubicSpline, h, &field, rk, &none, Par::Rayon).unwrap();
     let seq = galerkin::assemble_in(&p, &CubicSpline, h, &field, rk, &none, Par::Seq).unwrap();

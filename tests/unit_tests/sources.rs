@@ -40,7 +40,7 @@ fn consistent_point_forces_reproduce_the_force_and_the_moment_tensor() {
         let spec = galerkin(degree);
         let p = spec.particles().unwrap();
         let h = spec.smoothing_length(&p);
-        let rk = Rk::of(&spec.formulation);
+        let rk = Rk::of(&spec);
         let force = Vec3::new(0.3, -1.1, 2.0);
         let m = [[1.0, 0.4, -0.2], [0.4, -0.7, 0.9], [-0.2, 0.9, 0.25]];
         for x in [[3.37, 2.91, 4.13], [0.21, 3.5, 6.9], [6.95, 0.04, 0.1]] {

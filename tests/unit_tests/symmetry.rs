@@ -1,4 +1,5 @@
-//! Symmetry and antisymmetry faces: a part of a symmetric scene reproduces the whole.
+//! Symmetry and antisymmetry faces: a part of a symmetric scene reproduces the whole, for
+//! the paper's mirror particles and for galerkin's folded shape functions.
 
 use spm::run::{run, RunOptions};
 use spm::scene::spec::SceneSpec;
@@ -50,6 +51,7 @@ fn relative_difference(a: &[Vec<Vec<f64>>], b: &[Vec<Vec<f64>>]) -> f64 {
 fn common(h: f64) -> Vec<String> {
     vec![
         format!("kernel.h_over_dx={h}"),
+        "formulation.variant=paper".into(),
         "time.dt=0.05".into(),
         "time.duration=3".into(),
         "reference.kind=\"none\"".into(),
@@ -59,19 +61,28 @@ fn common(h: f64) -> Vec<String> {
 
 const RECEIVERS: &str = "receivers=[{name=\"c\",position=[2,2,0]},{name=\"a\",position=[3,2,0]},{name=\"b\",position=[3.5,3,0]},{name=\"d\",position=[2.5,3.5,1.5]}]";
 
+/// `common` with variant = galerkin (its defaults: generalized-α, reciprocal mass 0.13).
+fn galerkin(h: f64) -> Vec<String> {
+    let mut o = common(h);
+    o.push("formulation.variant=galerkin".into());
+    o
+}
+
 #[test]
 fn quarter_model_reproduces_the_full_model() {
-    // Full: [0,4]^3, 9^3 points, the paper's options, load on [1.5,2.5]^2 of x3 = 0.
+    // Full: [0,4]^3, 9^3 points, load on [1.5,2.5]^2 of x3 = 0.
     // Quarter: x1, x2 >= 2 with symmetry faces there, the quarter of the load.
-    for h in [1.0, 1.5] {
-        let mut full = common(h);
+    let cases: [(fn(f64) -> Vec<String>, f64); 4] =
+        [(common, 1.0), (common, 1.5), (galerkin, 0.65), (galerkin, 1.0)];
+    for (base, h) in cases {
+        let mut full = base(h);
         full.extend([
             "lattice.n=9".to_string(),
             "domain.max=[4,4,4]".into(),
             "loads=[{type=\"traction\",face=\"z_min\",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1]}]".into(),
             RECEIVERS.into(),
         ]);
-        let mut quarter = common(h);
+        let mut quarter = base(h);
         quarter.extend([
             "lattice.n=[5,5,9]".to_string(),
             "domain.min=[2,2,0]".into(),
@@ -81,12 +92,14 @@ fn quarter_model_reproduces_the_full_model() {
             "loads=[{type=\"traction\",face=\"z_min\",min=[2,2,0],max=[2.5,2.5,0],traction=[0,0,1]}]".into(),
             RECEIVERS.into(),
         ]);
-        let a = run_rows(&format!("quarter-{h}"), &scene(&quarter));
-        let b = run_rows(&format!("full-{h}"), &scene(&full));
+        let (q, f) = (scene(&quarter), scene(&full));
+        let name = f.formulation.variant.name();
+        let a = run_rows(&format!("quarter-{name}-{h}"), &q);
+        let b = run_rows(&format!("full-{name}-{h}"), &f);
         let d = relative_difference(&a, &b);
         // Only the order of summation differs (folded columns): rounding, amplified by the
         // run's 60 steps, far below 1e-11 (measured 1e-14).
-        assert!(d < 1e-11, "h/dx {h}: relative difference {d:e}");
+        assert!(d < 1e-11, "{name}, h/dx {h}: relative difference {d:e}");
     }
 }
 
@@ -94,14 +107,20 @@ fn quarter_model_reproduces_the_full_model() {
 fn antisymmetry_face_reproduces_a_tangential_load() {
     // A load T = (1, 0, 0) on a patch symmetric about x1 = 2 makes u1 even and u2, u3 odd
     // across that plane: an antisymmetry face.
-    let mut full = common(1.0);
+    for base in [common, galerkin] {
+        antisymmetry_case(base);
+    }
+}
+
+fn antisymmetry_case(base: fn(f64) -> Vec<String>) {
+    let mut full = base(1.0);
     full.extend([
         "lattice.n=9".to_string(),
         "domain.max=[4,4,4]".into(),
         "loads=[{type=\"traction\",face=\"z_min\",min=[1.5,1.0,0],max=[2.5,2.5,0],traction=[1,0,0]}]".into(),
         RECEIVERS.into(),
     ]);
-    let mut half = common(1.0);
+    let mut half = base(1.0);
     half.extend([
         "lattice.n=[5,9,9]".to_string(),
         "domain.min=[2,0,0]".into(),
@@ -111,10 +130,104 @@ fn antisymmetry_face_reproduces_a_tangential_load() {
             .into(),
         RECEIVERS.into(),
     ]);
-    let a = run_rows("anti-half", &scene(&half));
-    let b = run_rows("anti-full", &scene(&full));
+    let (h, f) = (scene(&half), scene(&full));
+    let name = f.formulation.variant.name();
+    let a = run_rows(&format!("anti-half-{name}"), &h);
+    let b = run_rows(&format!("anti-full-{name}"), &f);
+    let d = relative_difference(&a, &b);
+    assert!(d < 1e-11, "{name}: relative difference {d:e}");
+}
+
+#[test]
+fn a_quarter_model_with_antisymmetry_planes_reproduces_a_double_couple() {
+    // M_xy at the box's centre: u_x even and u_y, u_z odd across x = 2 (and the same with x,
+    // y swapped across y = 2), so both planes are antisymmetry faces; the quarter takes a
+    // quarter of the source. Receivers in the quarter, on and off the planes.
+    let source = "sources=[{type=\"moment_tensor\",position=[2,2,2],moment={xx=0,yy=0,zz=0,xy=1,xz=0,yz=0},time={type=\"gaussian\",frequency=1.0}}]";
+    let receivers = "receivers=[{name=\"a\",position=[3,2.5,2]},{name=\"b\",position=[2,3,1.5]},{name=\"c\",position=[3.5,3,0]},{name=\"d\",position=[2.25,2.75,2.75]}]";
+    let mut full = galerkin(0.65);
+    full.extend([
+        "lattice.n=9".to_string(),
+        "domain.max=[4,4,4]".into(),
+        "loads=[]".into(),
+        source.into(),
+        receivers.into(),
+    ]);
+    let mut quarter = galerkin(0.65);
+    quarter.extend([
+        "lattice.n=[5,5,9]".to_string(),
+        "domain.min=[2,2,0]".into(),
+        "domain.max=[4,4,4]".into(),
+        "boundary.x_min=\"antisymmetry\"".into(),
+        "boundary.y_min=\"antisymmetry\"".into(),
+        "loads=[]".into(),
+        source.into(),
+        receivers.into(),
+    ]);
+    let a = run_rows("dc-quarter", &scene(&quarter));
+    let b = run_rows("dc-full", &scene(&full));
     let d = relative_difference(&a, &b);
     assert!(d < 1e-11, "relative difference {d:e}");
+}
+
+#[test]
+fn a_source_that_is_not_its_own_mirror_image_is_refused() {
+    let base = |extra: &str| {
+        let mut o = galerkin(0.65);
+        o.extend([
+            "domain.min=[2,0,0]".to_string(),
+            "domain.max=[4,4,4]".into(),
+            "lattice.n=[5,9,9]".into(),
+            "loads=[]".into(),
+            "receivers=[]".into(),
+            extra.into(),
+        ]);
+        o
+    };
+    for (face, source, key) in [
+        (
+            "antisymmetry",
+            "sources=[{type=\"moment_tensor\",position=[2,2,2],moment={xx=1,yy=0,zz=0,xy=1,xz=0,yz=0},time={type=\"gaussian\",frequency=1.0}}]",
+            "sources[0].moment.xx",
+        ),
+        (
+            "symmetry",
+            "sources=[{type=\"moment_tensor\",position=[2,2,2],moment={xx=1,yy=0,zz=0,xy=1,xz=0,yz=0},time={type=\"gaussian\",frequency=1.0}}]",
+            "sources[0].moment.xy",
+        ),
+        (
+            "symmetry",
+            "sources=[{type=\"force\",position=[2,2,2],force=[1,0,0],time={type=\"gaussian\",frequency=1.0}}]",
+            "sources[0].force[0]",
+        ),
+        (
+            "antisymmetry",
+            "sources=[{type=\"moment_tensor\",position=[2,2,2],double_couple={strike=45,dip=90,rake=0,m0=1},time={type=\"gaussian\",frequency=1.0}}]",
+            "sources[0].double_couple",
+        ),
+    ] {
+        let mut o = base(source);
+        o.push(format!("boundary.x_min=\"{face}\""));
+        let e = super::common::parse_paper(&o).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains("mirror image"), "{face}: {e}");
+    }
+    // Off the plane the source stands for itself and its image: accepted.
+    let mut o = base("sources=[{type=\"force\",position=[2.5,2,2],force=[1,0,0],time={type=\"gaussian\",frequency=1.0}}]");
+    o.push("boundary.x_min=\"symmetry\"".into());
+    super::common::parse_paper(&o).unwrap();
+}
+
+#[test]
+fn galerkin_mirror_faces_refuse_an_odd_sub_cell_split_and_the_filter() {
+    for (extra, key) in [
+        ("formulation.subcells=3", "formulation.subcells"),
+        ("filter.alpha=0.1", "filter.alpha"),
+    ] {
+        let mut o = galerkin(0.65);
+        o.extend(["boundary.x_min=\"symmetry\"".to_string(), extra.into()]);
+        let e = super::common::parse_paper(&o).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains("symmetry"), "{extra}: {e}");
+    }
 }
 
 #[test]

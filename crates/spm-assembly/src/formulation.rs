@@ -276,7 +276,7 @@ impl Formulation for Galerkin {
         sigma: &Mat3,
     ) -> Result<Vec<f64>, AssemblyError> {
         let kernel = crate::kernel::kernel_of(spec.kernel.kind);
-        let rk = Rk::of(&spec.formulation);
+        let rk = Rk::of(spec);
         galerkin_set::stress_forcing(p, kernel.as_ref(), ops.h, rk, sigma, &spec.boundary)
     }
     fn traction_forcing(

@@ -45,7 +45,12 @@ impl LocalContext {
         par: Par,
     ) -> Result<Self, AssemblyError> {
         let kernel = kernel_of(spec.kernel.kind);
-        let u = evaluation_set(spec, particles, kernel.support() * ops.h)?;
+        // galerkin folds its shape functions across mirror faces on the real lattice.
+        let u = if spec.formulation.variant.has_shape_functions() {
+            None
+        } else {
+            evaluation_set(spec, particles, kernel.support() * ops.h)?
+        };
         let n = particles.len();
         let (set, weights) = match &u {
             None => (particles.clone(), ops.weights.clone()),
@@ -174,18 +179,18 @@ impl LocalContext {
         y
     }
 
-    /// The receiver rows of `galerkin` at given points, one per point: ψ_I(x) for the
-    /// particles I whose support holds x.
+    /// The receiver rows of `galerkin` at given points, one per point: ψ̃_I^c(x) for the
+    /// particles I whose support (or an image's) holds x, per component.
     pub fn interpolation_at(
         &self,
         points: &[spm_core::Vec3],
-    ) -> Result<Vec<Vec<(u32, f64)>>, AssemblyError> {
+    ) -> Result<Vec<Vec<(u32, [f64; 3])>>, AssemblyError> {
         crate::galerkin::interpolation_at(
             &self.set,
             self.kernel.as_ref(),
             self.h,
             points,
-            crate::galerkin::Rk::of(&self.spec.formulation),
+            crate::galerkin::Rk::of(&self.spec),
         )
     }
 
@@ -202,7 +207,7 @@ impl LocalContext {
         }
         let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
         let r = crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed);
-        match &self.sqrt_density {
+        let y = match &self.sqrt_density {
             None => r.apply(&y),
             Some(q) => {
                 let scaled: Vec<f64> = y.iter().enumerate().map(|(k, v)| v / q[k / 3]).collect();
@@ -212,7 +217,23 @@ impl LocalContext {
                     .map(|(k, v)| v * q[k / 3])
                     .collect()
             }
+        };
+        self.galerkin_mask(y)
+    }
+
+    /// `galerkin` with mirror faces: the components of a forcing that particles on a mirror
+    /// plane do not have set to zero (crate::galerkin::mirror; R would fill them in).
+    fn galerkin_mask(&self, mut y: Vec<f64>) -> Vec<f64> {
+        let m = crate::galerkin::Mirrors::of(&self.spec.boundary);
+        if !m.is_empty() {
+            for (a, chunk) in y.chunks_mut(3).enumerate() {
+                let keep = m.mask(&self.set, self.set.lattice_index(a));
+                for c in 0..3 {
+                    chunk[c] *= keep[c];
+                }
+            }
         }
+        y
     }
 
     /// `galerkin`: the forcing per unit volume (3N) of traction `t` on the part `rect` of
@@ -231,7 +252,7 @@ impl LocalContext {
             face,
             rect,
             &|_| t,
-            crate::galerkin::Rk::of(&self.spec.formulation),
+            crate::galerkin::Rk::of(&self.spec),
         )
         .map(|y| self.galerkin_reciprocal(y))
     }
@@ -246,7 +267,7 @@ impl LocalContext {
             &self.set,
             self.kernel.as_ref(),
             self.h,
-            crate::galerkin::Rk::of(&self.spec.formulation),
+            crate::galerkin::Rk::of(&self.spec),
             source,
         )
         .map(|y| self.galerkin_reciprocal(y))

@@ -6,7 +6,7 @@ use super::shape::Rk;
 use super::shape::{shape_error, ShapeFunctions};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
-use spm_core::{ScalarCsr, Vec3};
+use spm_core::{ComponentOperator, ScalarCsr, Vec3};
 use spm_scene::spec::MaterialField;
 use spm_scene::surface::FaceRect;
 use spm_scene::{Face, Particles};
@@ -63,9 +63,9 @@ pub fn traction_forcing(
     traction: &dyn Fn(&Vec3) -> Vec3,
     rk: Rk,
 ) -> Result<Vec<f64>, AssemblyError> {
-    let cells = Cells::of(p, rk.split);
+    let cells = Cells::mirrored(p, rk.split, &rk.mirrors);
     let volume = cells.volumes();
-    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
+    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk)?;
     let (u, v) = spm_scene::surface::tangential_axes(face);
     let a = face.axis();
     let plane = p.domain.face_coordinate(face);
@@ -85,11 +85,11 @@ pub fn traction_forcing(
             x[u] = 0.5 * (ru[0] + ru[1]);
             x[v] = 0.5 * (rv[0] + rv[1]);
             let t = traction(&x);
-            sf.eval(&x, &mut buf)
+            sf.eval3(&x, &mut buf)
                 .map_err(|m| shape_error(h / p.dx(), m))?;
             for &(i, psi) in &buf {
                 for k in 0..3 {
-                    y[3 * i as usize + k] += area * psi * t[k];
+                    y[3 * i as usize + k] += area * psi[k] * t[k];
                 }
             }
         }
@@ -106,45 +106,61 @@ pub fn traction_forcing(
 /// of `spm_run::forcing`): column j (boundary point b) is (1/V_I) ∫ ψ_I dS over all of b's
 /// cell faces on ∂Ω, with the one-point rule per boundary sub-cell face. N × N_boundary. A
 /// run integrates each load over its own rectangle instead ([`traction_forcing`]); this is
-/// the operator `spm export --full` writes.
+/// the operator `spm export --full` writes. Per component with mirror faces (the folded
+/// ψ̃_I^c; no column on a mirror face, whose traction does no work), else one value for the
+/// three.
 pub fn traction_trace(
     p: &Particles,
     kernel: &dyn Kernel,
     h: f64,
     rk: Rk,
-) -> Result<ScalarCsr, AssemblyError> {
-    let cells = Cells::of(p, rk.split);
+    faces: &spm_scene::spec::BoundarySection,
+) -> Result<ComponentOperator, AssemblyError> {
+    let cells = Cells::mirrored(p, rk.split, &rk.mirrors);
     let volume = cells.volumes();
-    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
+    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk)?;
     let e = &cells.sub_edges;
     // Columns accumulated per row: rows[I] = [(j, value)].
-    let mut rows: Vec<std::collections::BTreeMap<u32, f64>> = vec![Default::default(); p.len()];
+    let mut rows: Vec<std::collections::BTreeMap<u32, [f64; 3]>> =
+        vec![Default::default(); p.len()];
     let mut buf = Vec::new();
     for (j, &b) in p.boundary.iter().enumerate() {
         let idx = p.lattice_index(b);
         for f in p.facets_of(b) {
+            if spm_scene::symmetry::image_sign(f.face, faces.of(f.face)).is_some() {
+                continue;
+            }
             let a = f.face.axis();
             let (u, v) = spm_scene::surface::tangential_axes(f.face);
-            let k = cells.split;
-            for su in k * idx[u]..k * idx[u] + k {
-                for sv in k * idx[v]..k * idx[v] + k {
+            for su in cells.subcells_of(u, idx[u]) {
+                for sv in cells.subcells_of(v, idx[v]) {
                     let area = (e[u][su + 1] - e[u][su]) * (e[v][sv + 1] - e[v][sv]);
                     let mut x = Vec3::zeros();
                     x[a] = p.domain.face_coordinate(f.face);
                     x[u] = 0.5 * (e[u][su] + e[u][su + 1]);
                     x[v] = 0.5 * (e[v][sv] + e[v][sv + 1]);
-                    sf.eval(&x, &mut buf)
+                    sf.eval3(&x, &mut buf)
                         .map_err(|m| shape_error(h / p.dx(), m))?;
                     for &(i, psi) in &buf {
-                        *rows[i as usize].entry(j as u32).or_insert(0.0) +=
-                            area * psi / volume[i as usize];
+                        let e = rows[i as usize].entry(j as u32).or_insert([0.0; 3]);
+                        for k in 0..3 {
+                            e[k] += area * psi[k] / volume[i as usize];
+                        }
                     }
                 }
             }
         }
     }
-    Ok(ScalarCsr::from_rows(
-        p.boundary.len(),
-        rows.into_iter().map(|r| r.into_iter().collect()).collect(),
-    ))
+    let rows: Vec<Vec<(u32, [f64; 3])>> =
+        rows.into_iter().map(|r| r.into_iter().collect()).collect();
+    Ok(if rk.mirrors.is_empty() {
+        ComponentOperator::Scalar(ScalarCsr::from_rows(
+            p.boundary.len(),
+            rows.into_iter()
+                .map(|r| r.into_iter().map(|(j, w)| (j, w[0])).collect())
+                .collect(),
+        ))
+    } else {
+        ComponentOperator::Diagonal(spm_core::DiagCsr::from_rows(p.boundary.len(), rows))
+    })
 }

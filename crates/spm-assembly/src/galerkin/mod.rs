@@ -37,6 +37,7 @@
 mod boundary;
 mod cells;
 mod mass;
+mod mirror;
 pub(crate) mod set;
 mod shape;
 mod source;
@@ -45,6 +46,7 @@ mod strains;
 pub use boundary::{dashpots, traction_forcing, traction_trace};
 pub use cells::Cells;
 pub use mass::{transmitting_points, weights, Reciprocal};
+pub use mirror::Mirrors;
 pub use set::{assemble_for_scene, filter_for_scene, stress_forcing};
 pub use shape::{
     interpolation_at, interpolation_rows, MomentError, MomentTrouble, Rk, ShapeFunctions,

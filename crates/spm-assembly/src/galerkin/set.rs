@@ -45,11 +45,11 @@ pub(crate) fn operator_set(
             kernel,
             h,
             &(0..n).collect::<Vec<_>>(),
-            Rk::of(&spec.formulation),
+            Rk::of(spec),
         )?),
         _ => None,
     };
-    let traction = traction_trace(particles, kernel, h, Rk::of(&spec.formulation))?;
+    let traction = traction_trace(particles, kernel, h, Rk::of(spec), &spec.boundary)?;
 
     let t3 = Instant::now();
     Ok(OperatorSet {
@@ -58,9 +58,9 @@ pub(crate) fn operator_set(
         stiffness,
         boundary: BlockCsr::from_rows(n, vec![Vec::new(); n]),
         system: g.system,
-        traction: ComponentOperator::Scalar(traction),
+        traction,
         filter: filter.map(ComponentOperator::Scalar),
-        deconvolution: deconvolution.map(ComponentOperator::Scalar),
+        deconvolution,
         dashpot,
         dirichlet: None,
         seconds: [0.0, (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()],
@@ -139,7 +139,7 @@ pub fn assemble_for_scene(
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
     let field = spec.material_field()?;
     let fixed = transmitting_points(p, &spec.boundary);
-    let g = assemble_in(p, kernel, h, &field, Rk::of(&spec.formulation), &fixed, par)?;
+    let g = assemble_in(p, kernel, h, &field, Rk::of(spec), &fixed, par)?;
     let dashpot = spec
         .boundary
         .any(spm_scene::spec::FaceType::Transmitting)

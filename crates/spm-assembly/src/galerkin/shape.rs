@@ -3,10 +3,11 @@
 //! at any point, and the interpolation rows of receivers.
 
 use super::cells::Cells;
+use super::mirror::Mirrors;
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use nalgebra::{SMatrix, SVector};
-use spm_core::{ScalarCsr, Vec3};
+use spm_core::{ComponentOperator, DiagCsr, ScalarCsr, Vec3};
 use spm_scene::Particles;
 
 /// The discretisation choices of `galerkin`.
@@ -18,15 +19,19 @@ pub struct Rk {
     pub split: usize,
     /// γ of the reciprocal mass (0: lumped).
     pub gamma: f64,
+    /// The mirror faces the shape functions fold across (crate::galerkin::mirror).
+    pub mirrors: Mirrors,
 }
 
 impl Rk {
-    /// The choices of a scene's `[formulation]`.
-    pub fn of(f: &spm_scene::spec::Formulation) -> Self {
+    /// The choices of a scene's `[formulation]` and its mirror faces.
+    pub fn of(spec: &spm_scene::SceneSpec) -> Self {
+        let f = &spec.formulation;
         Self {
             degree: f.basis.degree(),
             split: f.subcells as usize,
             gamma: f.reciprocal_mass,
+            mirrors: Mirrors::of(&spec.boundary),
         }
     }
 }
@@ -42,6 +47,7 @@ pub struct ShapeFunctions<'a> {
     reach: [usize; 3],
     /// Degree of the reproduced polynomials (1 or 2).
     degree: usize,
+    mirrors: Mirrors,
 }
 
 /// Why the shape functions cannot be evaluated at a point: its moment matrix M(x) cannot be
@@ -77,22 +83,49 @@ pub enum MomentTrouble {
 const JITTER_BOUND: f64 = spm_scene::MAX_JITTER;
 
 impl<'a> ShapeFunctions<'a> {
+    /// The shape functions of `p` with RK weights `weight` (the real cell volumes; a
+    /// particle on mirror planes weighs its unfolded cell), the degree and mirror faces of
+    /// `rk`; `Err` when a support would reach past one reflection.
     pub fn new(
         p: &'a Particles,
         kernel: &'a dyn Kernel,
         h: f64,
         weight: &'a [f64],
-        degree: usize,
-    ) -> Self {
+        rk: Rk,
+    ) -> Result<Self, AssemblyError> {
         let r = kernel.support() * h;
         let reach = [0, 1, 2].map(|k| (r / p.spacing[k] + JITTER_BOUND).ceil() as usize + 1);
-        Self {
+        rk.mirrors.check_reach(p, reach)?;
+        Ok(Self {
             p,
             kernel,
             h,
             weight,
             reach,
-            degree,
+            degree: rk.degree,
+            mirrors: rk.mirrors,
+        })
+    }
+
+    /// Whether the scene has mirror faces (the values then differ per component).
+    pub fn folds(&self) -> bool {
+        !self.mirrors.is_empty()
+    }
+
+    /// The folded shape functions ψ̃_I^c(x), per component (crate::galerkin::mirror), for
+    /// every real particle I whose support or an image's covers x, increasing I; [ψ_I; 3]
+    /// without mirror faces.
+    pub fn eval3(&self, x: &Vec3, out: &mut Vec<(u32, [f64; 3])>) -> Result<(), MomentError> {
+        out.clear();
+        if self.mirrors.is_empty() {
+            let mut buf = Vec::new();
+            self.eval(x, &mut buf)?;
+            out.extend(buf.into_iter().map(|(i, w)| (i, [w; 3])));
+            return Ok(());
+        }
+        match self.degree {
+            1 => self.eval_folded::<4>(x, out),
+            _ => self.eval_folded::<10>(x, out),
         }
     }
 
@@ -142,10 +175,26 @@ impl<'a> ShapeFunctions<'a> {
                 }
             }
         }
+        let c = self.correction(m, x, out.len())?;
+        for e in out.iter_mut() {
+            let d = p.positions[e.0 as usize] - x;
+            e.1 *= c.dot(&basis::<D>(&d, self.h));
+        }
+        Ok(())
+    }
+
+    /// The correction M(x)⁻¹ p(0) of moment matrix `m` (of `count` particles at x), or the
+    /// moment matrix's trouble.
+    fn correction<const D: usize>(
+        &self,
+        m: SMatrix<f64, D, D>,
+        x: &Vec3,
+        count: usize,
+    ) -> Result<SVector<f64, D>, MomentError> {
         let trouble = |trouble: MomentTrouble| MomentError {
             point: [x[0], x[1], x[2]],
             trouble,
-            particles: out.len(),
+            particles: count,
             degree: self.degree,
         };
         let Some(chol) = m.cholesky() else {
@@ -166,10 +215,74 @@ impl<'a> ShapeFunctions<'a> {
         }
         let mut e0 = SVector::<f64, D>::zeros();
         e0[0] = 1.0;
-        let c = chol.solve(&e0);
-        for e in out.iter_mut() {
-            let d = p.positions[e.0 as usize] - x;
-            e.1 *= c.dot(&basis::<D>(&d, self.h));
+        Ok(chol.solve(&e0))
+    }
+
+    /// [`Self::eval3`] with mirror faces: the unfolded lattice's ψ_J over the extended
+    /// lattice indices near x, each folded onto the real particle it images.
+    fn eval_folded<const D: usize>(
+        &self,
+        x: &Vec3,
+        out: &mut Vec<(u32, [f64; 3])>,
+    ) -> Result<(), MomentError> {
+        let (p, mirrors) = (self.p, &self.mirrors);
+        let [nx, ny, _] = p.dims;
+        let mut range = [(0i64, 0i64); 3];
+        for k in 0..3 {
+            let (lo, hi) = mirrors.extended_range(k, p.dims[k]);
+            let t = ((x[k] - p.domain.min[k]) / p.spacing[k]).round();
+            let c = (t.clamp(lo as f64, hi as f64)) as i64;
+            let r = self.reach[k] as i64;
+            range[k] = ((c - r).max(lo), (c + r).min(hi));
+        }
+        let r = self.kernel.support() * self.h;
+        let mut m = SMatrix::<f64, D, D>::zeros();
+        // (real particle, reflections, offset from x, weighted kernel value)
+        let mut sites: Vec<(u32, [u8; 3], Vec3, f64)> = Vec::new();
+        for ez in range[2].0..=range[2].1 {
+            for ey in range[1].0..=range[1].1 {
+                for ex in range[0].0..=range[0].1 {
+                    let folded = [ex, ey, ez]
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &e)| mirrors.fold_index(k, p.dims[k], e))
+                        .collect::<Option<Vec<_>>>();
+                    let Some(f) = folded else { continue };
+                    let idx = [f[0].0, f[1].0, f[2].0];
+                    let code = [f[0].1, f[1].1, f[2].1];
+                    let a = idx[0] + nx * (idx[1] + ny * idx[2]);
+                    let (at, _) = mirrors.image(p, &p.positions[a], code);
+                    let d = at - x;
+                    if d.norm() >= r {
+                        continue;
+                    }
+                    let w = self.kernel.value(&d, self.h)
+                        * (self.weight[a] * mirrors.weight_factor(p, idx));
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let q = basis::<D>(&d, self.h);
+                    m += q * q.transpose() * w;
+                    sites.push((a as u32, code, d, w));
+                }
+            }
+        }
+        let c = self.correction(m, x, sites.len())?;
+        // Stable: the images of one particle in the loop's order, a fixed summation order.
+        sites.sort_by_key(|s| s.0);
+        for (a, code, d, w) in sites {
+            let psi = w * c.dot(&basis::<D>(&d, self.h));
+            let (_, sign) = mirrors.image(p, &p.positions[a as usize], code);
+            let keep = mirrors.mask(p, p.lattice_index(a as usize));
+            let v = [0, 1, 2].map(|k| psi * sign[k] * keep[k]);
+            match out.last_mut() {
+                Some(last) if last.0 == a => {
+                    for k in 0..3 {
+                        last.1[k] += v[k];
+                    }
+                }
+                _ => out.push((a, v)),
+            }
         }
         Ok(())
     }
@@ -207,39 +320,49 @@ pub(crate) fn shape_error(h_over_dx: f64, e: MomentError) -> AssemblyError {
 }
 
 /// The interpolation rows of the particles `rows`: row a holds ψ_I(x_a) (the Galerkin field
-/// at the particle's position), other rows are empty. N × N.
+/// at the particle's position), other rows are empty. N × N; per component with mirror
+/// faces (the folded ψ̃_I^c), else one value for the three.
 pub fn interpolation_rows(
     p: &Particles,
     kernel: &dyn Kernel,
     h: f64,
     rows: &[usize],
     rk: Rk,
-) -> Result<ScalarCsr, AssemblyError> {
+) -> Result<ComponentOperator, AssemblyError> {
     let at: Vec<Vec3> = rows.iter().map(|&a| p.positions[a]).collect();
-    let mut out: Vec<Vec<(u32, f64)>> = vec![Vec::new(); p.len()];
+    let mut out: Vec<Vec<(u32, [f64; 3])>> = vec![Vec::new(); p.len()];
     for (&a, row) in rows.iter().zip(interpolation_at(p, kernel, h, &at, rk)?) {
         out[a] = row;
     }
-    Ok(ScalarCsr::from_rows(p.len(), out))
+    Ok(if rk.mirrors.is_empty() {
+        ComponentOperator::Scalar(ScalarCsr::from_rows(
+            p.len(),
+            out.into_iter()
+                .map(|r| r.into_iter().map(|(j, w)| (j, w[0])).collect())
+                .collect(),
+        ))
+    } else {
+        ComponentOperator::Diagonal(DiagCsr::from_rows(p.len(), out))
+    })
 }
 
-/// The interpolation rows at given points, one per point in their order: ψ_I(x) for every
-/// particle I whose support holds x (the Galerkin field Σ_I ψ_I(x) u_I at x), columns
-/// ascending.
+/// The interpolation rows at given points, one per point in their order: ψ̃_I^c(x) for every
+/// particle I whose support (or an image's) holds x (the Galerkin field Σ_I ψ̃_I^c(x) u_Ic at
+/// x), columns ascending.
 pub fn interpolation_at(
     p: &Particles,
     kernel: &dyn Kernel,
     h: f64,
     points: &[Vec3],
     rk: Rk,
-) -> Result<Vec<Vec<(u32, f64)>>, AssemblyError> {
+) -> Result<Vec<Vec<(u32, [f64; 3])>>, AssemblyError> {
     let volume = Cells::of(p, rk.split).volumes();
-    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
+    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk)?;
     let mut buf = Vec::new();
     points
         .iter()
         .map(|x| {
-            sf.eval(x, &mut buf)
+            sf.eval3(x, &mut buf)
                 .map_err(|m| shape_error(h / p.dx(), m))?;
             Ok(buf.clone())
         })

@@ -41,10 +41,10 @@ pub fn point_source_forces(
     source: &PointSource,
 ) -> Result<Vec<f64>, AssemblyError> {
     let volume = Cells::of(p, rk.split).volumes();
-    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk.degree);
-    let eval = |x: &Vec3| -> Result<Vec<(u32, f64)>, AssemblyError> {
+    let sf = ShapeFunctions::new(p, kernel, h, &volume, rk)?;
+    let eval = |x: &Vec3| -> Result<Vec<(u32, [f64; 3])>, AssemblyError> {
         let mut buf = Vec::new();
-        sf.eval(x, &mut buf)
+        sf.eval3(x, &mut buf)
             .map_err(|m| shape_error(h / p.dx(), m))?;
         Ok(buf)
     };
@@ -53,27 +53,36 @@ pub fn point_source_forces(
     if let Some(force) = source.force {
         for (i, psi) in eval(&x)? {
             for k in 0..3 {
-                f[3 * i as usize + k] += psi * force[k];
+                f[3 * i as usize + k] += psi[k] * force[k];
             }
         }
     }
     if let Some(m) = source.moment {
         let eps = GRADIENT_STEP * p.dx();
-        // ∂_j ψ_I(x_s) for every I of the supports at x_s ± ε e_j, I increasing.
-        let mut grad: BTreeMap<u32, [f64; 3]> = BTreeMap::new();
+        // ∂_j ψ̃_I^k(x_s) for every I of the supports at x_s ± ε e_j, I increasing.
+        let mut grad: BTreeMap<u32, [[f64; 3]; 3]> = BTreeMap::new();
         for j in 0..3 {
             let mut e = Vec3::zeros();
             e[j] = eps;
             for (sign, at) in [(1.0, x + e), (-1.0, x - e)] {
                 for (i, psi) in eval(&at)? {
-                    grad.entry(i).or_default()[j] += sign * psi / (2.0 * eps);
+                    let g = grad.entry(i).or_default();
+                    for k in 0..3 {
+                        g[k][j] += sign * psi[k] / (2.0 * eps);
+                    }
                 }
             }
         }
         for (i, g) in grad {
             for k in 0..3 {
-                f[3 * i as usize + k] += (0..3).map(|j| m[k][j] * g[j]).sum::<f64>();
+                f[3 * i as usize + k] += (0..3).map(|j| m[k][j] * g[k][j]).sum::<f64>();
             }
+        }
+    }
+    let share = rk.mirrors.share_at(p, &x);
+    if share != 1.0 {
+        for v in f.iter_mut() {
+            *v *= share;
         }
     }
     Ok(f)

@@ -310,7 +310,7 @@ impl CaseSetup<'_> {
                     .local
                     .interpolation_at(&at)?
                     .into_iter()
-                    .map(|row| row.into_iter().map(|(b, w)| (b as usize, [w; 3])).collect());
+                    .map(|row| row.into_iter().map(|(b, w)| (b as usize, w)).collect());
                 (Some(rows.collect()), 0.0)
             }
         })

@@ -49,21 +49,26 @@ pub struct Unfolded {
     pub planes: Vec<Plane>,
 }
 
+/// The component factors of a mirror image across `face` of type `t`: the normal component
+/// flips across a `symmetry` plane, the tangential ones across an `antisymmetry` plane;
+/// `None` for other face types.
+pub fn image_sign(face: Face, t: FaceType) -> Option<[f64; 3]> {
+    let mut sign = match t {
+        FaceType::Symmetry => [1.0; 3],
+        FaceType::Antisymmetry => [-1.0; 3],
+        _ => return None,
+    };
+    sign[face.axis()] = -sign[face.axis()];
+    Some(sign)
+}
+
 /// The mirror planes of a scene (up to two per axis).
 pub fn planes(domain: &AxisBox, faces: &BoundarySection) -> Result<Vec<Plane>, SceneError> {
     let mut out = Vec::new();
     for face in Face::ALL {
-        let t = faces.of(face);
-        if !matches!(t, FaceType::Symmetry | FaceType::Antisymmetry) {
+        let Some(sign) = image_sign(face, faces.of(face)) else {
             continue;
-        }
-        let axis = face.axis();
-        let mut sign = if t == FaceType::Symmetry {
-            [1.0; 3]
-        } else {
-            [-1.0; 3]
         };
-        sign[axis] = -sign[axis];
         out.push(Plane {
             face,
             coordinate: domain.face_coordinate(face),

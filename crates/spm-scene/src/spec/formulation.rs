@@ -157,9 +157,10 @@ impl Variant {
         }
     }
 
-    /// Whether the formulation implements `fixed`, `symmetry` and `antisymmetry` faces
-    /// (`galerkin` does not yet: free and transmitting faces only).
-    pub fn supports_fixed_and_mirror_faces(self) -> bool {
+    /// Whether the formulation implements `fixed` faces (`galerkin` does not: its shape
+    /// functions do not interpolate, so a prescribed displacement is not a nodal value;
+    /// every formulation implements `symmetry` and `antisymmetry` faces).
+    pub fn supports_fixed_faces(self) -> bool {
         match self {
             Variant::Paper | Variant::Difference => true,
             Variant::Galerkin => false,

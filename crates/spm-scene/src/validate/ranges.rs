@@ -126,8 +126,8 @@ impl SceneSpec {
         if v.has_shape_functions() {
             self.deconvolution_of_shape_functions_problem()?;
         }
-        if !v.supports_fixed_and_mirror_faces() {
-            self.fixed_or_mirror_face_problem()?;
+        if !v.supports_fixed_faces() {
+            self.fixed_face_problem()?;
         }
         if v.reads_galerkin_options() {
             self.galerkin_options_problem()?;
@@ -190,19 +190,16 @@ impl SceneSpec {
         Ok(())
     }
 
-    /// A fixed or mirror face.
-    fn fixed_or_mirror_face_problem(&self) -> Result<(), SceneError> {
+    /// A fixed face.
+    fn fixed_face_problem(&self) -> Result<(), SceneError> {
         for face in Face::ALL {
-            let t = self.boundary.of(face);
-            if matches!(
-                t,
-                FaceType::Fixed | FaceType::Symmetry | FaceType::Antisymmetry
-            ) {
+            if self.boundary.of(face) == FaceType::Fixed {
                 return Err(SceneError::invalid(
                     format!("boundary.{}", face.name()),
-                    format!("{t:?}").to_lowercase(),
-                    "free or transmitting: variant = galerkin does not implement fixed or \
-                     mirror faces yet (use variant = paper)",
+                    "fixed",
+                    "free, transmitting, symmetry or antisymmetry: variant = galerkin does not \
+                     implement fixed faces (its shape functions do not interpolate; use \
+                     variant = paper)",
                 ));
             }
         }
@@ -227,6 +224,29 @@ impl SceneSpec {
                 g,
                 "a number in [0, 0.5] (γ of the reciprocal mass; 0 is the lumped mass, \
                  0.13 the default)",
+            ));
+        }
+        let mirrored = Face::ALL.iter().any(|&face| {
+            matches!(
+                self.boundary.of(face),
+                FaceType::Symmetry | FaceType::Antisymmetry
+            )
+        });
+        if mirrored && f.subcells % 2 == 1 {
+            return Err(SceneError::invalid(
+                "formulation.subcells",
+                f.subcells,
+                "an even number with symmetry or antisymmetry faces in variant = galerkin (the \
+                 half cell on a mirror face holds half of its unfolded cell's sub-cells)",
+            ));
+        }
+        if mirrored && self.filter.alpha > 0.0 {
+            return Err(SceneError::invalid(
+                "filter.alpha",
+                self.filter.alpha,
+                "0 with symmetry or antisymmetry faces in variant = galerkin (the paper's \
+                 filter, eq. 35, is not folded across mirror planes; galerkin is stable \
+                 without it)",
             ));
         }
         Ok(())

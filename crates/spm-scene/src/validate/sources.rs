@@ -99,7 +99,75 @@ impl SceneSpec {
                 }
             },
         }
+        self.mirror_source_problem(&key, s, domain, tol)?;
         time_function_problem(s.time(), &format!("{key}.time"))
+    }
+
+    /// A source on a `symmetry` or `antisymmetry` face whose mirror image is another source:
+    /// the image of a force F is S F, of a moment tensor M_kj is s_k r_j M_kj (S = diag(s) the
+    /// face's component factors, r the reflection), and the scene is symmetric only if the
+    /// source is its own image.
+    fn mirror_source_problem(
+        &self,
+        key: &str,
+        s: &SourceSpec,
+        domain: &AxisBox,
+        tol: f64,
+    ) -> Result<(), SceneError> {
+        const NAMES: [&str; 3] = ["x", "y", "z"];
+        let position = s.position();
+        for f in Face::ALL {
+            let t = self.boundary.of(f);
+            let on = (position[f.axis()] - domain.face_coordinate(f)).abs() <= tol;
+            let Some(sign) = crate::symmetry::image_sign(f, t).filter(|_| on) else {
+                continue;
+            };
+            let mut r = [1.0; 3];
+            r[f.axis()] = -1.0;
+            let why = |what: String| {
+                format!(
+                    "0 for a source on the {} face {} ({what} changes sign in the mirror \
+                     image, so the scene would not be symmetric)",
+                    format!("{t:?}").to_lowercase(),
+                    f.name()
+                )
+            };
+            match s {
+                SourceSpec::Force { force, .. } => {
+                    for c in 0..3 {
+                        if sign[c] < 0.0 && force[c] != 0.0 {
+                            return Err(SceneError::invalid(
+                                format!("{key}.force[{c}]"),
+                                force[c],
+                                why(format!("f{}", NAMES[c])),
+                            ));
+                        }
+                    }
+                }
+                SourceSpec::MomentTensor { moment, .. } => {
+                    let m = s.moment().expect("a validated moment tensor");
+                    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+                    for k in 0..3 {
+                        for j in k..3 {
+                            if sign[k] * r[j] < 0.0 && m[k][j].abs() > 1e-9 * scale {
+                                let name = format!("{}{}", NAMES[k], NAMES[j]);
+                                let form = if moment.is_some() {
+                                    format!("moment.{name}")
+                                } else {
+                                    "double_couple".to_string()
+                                };
+                                return Err(SceneError::invalid(
+                                    format!("{key}.{form}"),
+                                    format!("M_{name} = {}", Num(m[k][j])),
+                                    why(format!("M_{name}")),
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 }
 
