@@ -236,3 +236,59 @@ fn load_cases_share_the_scene_s_comparison_grid() {
         );
     }
 }
+
+const SOURCE_CASES: &str = r#"cases=[
+  {name="force", sources=[{type="force",position=[2.1,1.9,2.2],force=[0,0,1],time={type="gaussian",frequency=4.0}}],
+   receivers=[{name="c",position=[2,2,0]},{name="deep",position=[2,3,3]}]},
+  {name="quake", sources=[{type="moment_tensor",position=[1.7,2.3,2.6],double_couple={strike=30,dip=60,rake=90,m0=1},time={type="brune",frequency=6.0}}],
+   receivers=[{name="c",position=[2,2,0]}]},
+  {name="both", loads=[{type="traction",face="z_min",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1]}],
+   sources=[{type="force",position=[2,2,3],force=[1,0,0],time={type="derivative",of={type="gaussian",frequency=3.0}}}],
+   receivers=[{name="s",position=[3,2,0]}]}
+]"#;
+
+#[test]
+fn point_sources_in_load_cases_equal_each_case_alone_bit_for_bit() {
+    let mut o: Vec<String> = geometry()
+        .into_iter()
+        .filter(|s| !s.starts_with("boundary.z_max"))
+        .collect();
+    o.push("formulation.variant=\"galerkin\"".into());
+    o.push(SOURCE_CASES.into());
+    let spec = spm::scene::spec::SceneSpec::parse_with_overrides(
+        spm::scene::spec::DEFAULT_SCENE_TOML,
+        &o,
+    )
+    .unwrap();
+    let mut opts = RunOptions::new(tmp("sources-together"));
+    opts.quiet = true;
+    let s = run(&spec, &opts).unwrap();
+    assert_eq!(s.load_cases, 3);
+    for (name, case) in spec.load_cases() {
+        let mut alone = RunOptions::new(tmp(&format!("sources-alone-{name}")));
+        alone.quiet = true;
+        run(&case, &alone).unwrap();
+        let (a, b) = (files(&alone.out), files(&opts.out.join(&name)));
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{name}");
+        // The source moved the receivers.
+        let rows = String::from_utf8(a[0].1.clone()).unwrap();
+        let peak = rows
+            .lines()
+            .skip(1)
+            .flat_map(|l| l.split(',').skip(1).map(|x| x.parse::<f64>().unwrap().abs()))
+            .fold(0.0, f64::max);
+        assert!(peak > 1e-6, "{name}: peak {peak:e}");
+    }
+    // A bad source inside a case is named with the case's key path.
+    let bad = SOURCE_CASES.replace("position=[2.1,1.9,2.2]", "position=[2.1,1.9,9]");
+    let mut o2 = o.clone();
+    *o2.last_mut().unwrap() = bad;
+    let e = spm::scene::spec::SceneSpec::parse_with_overrides(
+        spm::scene::spec::DEFAULT_SCENE_TOML,
+        &o2,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("cases[0].sources[0].position[2]"), "{e}");
+}
