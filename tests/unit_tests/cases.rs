@@ -255,11 +255,9 @@ fn point_sources_in_load_cases_equal_each_case_alone_bit_for_bit() {
         .collect();
     o.push("formulation.variant=\"galerkin\"".into());
     o.push(SOURCE_CASES.into());
-    let spec = spm::scene::spec::SceneSpec::parse_with_overrides(
-        spm::scene::spec::DEFAULT_SCENE_TOML,
-        &o,
-    )
-    .unwrap();
+    let spec =
+        spm::scene::spec::SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &o)
+            .unwrap();
     let mut opts = RunOptions::new(tmp("sources-together"));
     opts.quiet = true;
     let s = run(&spec, &opts).unwrap();
@@ -276,7 +274,11 @@ fn point_sources_in_load_cases_equal_each_case_alone_bit_for_bit() {
         let peak = rows
             .lines()
             .skip(1)
-            .flat_map(|l| l.split(',').skip(1).map(|x| x.parse::<f64>().unwrap().abs()))
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(1)
+                    .map(|x| x.parse::<f64>().unwrap().abs())
+            })
             .fold(0.0, f64::max);
         assert!(peak > 1e-6, "{name}: peak {peak:e}");
     }

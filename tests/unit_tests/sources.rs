@@ -82,6 +82,65 @@ fn consistent_point_forces_reproduce_the_force_and_the_moment_tensor() {
     }
 }
 
+/// The paper's kernel-smoothed source: Σ_a V_a b_a = F for a force, and for a moment tensor
+/// a net force Σ_a V_a b_a = 0 and first moment Σ_a V_a b_a ⊗ (x_a − x_s) = M (its
+/// normalisations make all three exact): at a lattice point, between points and at a face.
+#[test]
+fn the_paper_s_smoothed_sources_carry_the_force_and_the_moment() {
+    let spec = SceneSpec::parse_with_overrides(
+        spm::scene::spec::DEFAULT_SCENE_TOML,
+        &[
+            "formulation.variant=paper".to_string(),
+            "lattice.n=11".into(),
+        ],
+    )
+    .unwrap();
+    let (p, ops) = spm::assembly::assemble_run(&spec, Default::default()).unwrap();
+    let force = Vec3::new(0.3, -1.1, 2.0);
+    let m = [[1.0, 0.4, -0.2], [0.4, -0.7, 0.9], [-0.2, 0.9, 0.25]];
+    let dx = p.dx();
+    for x in [[3.5, 3.5, 3.5], [3.37, 2.91, 4.13], [0.21, 3.5, 6.9]] {
+        let position = Vec3::from(x);
+        let forcing = |force, moment| {
+            let src = PointSource {
+                position,
+                force,
+                moment,
+            };
+            let b = spm::assembly::paper::source::point_source_forcing(
+                &p,
+                &ops.weights,
+                &CubicSpline,
+                ops.h,
+                &src,
+            )
+            .unwrap();
+            // V_a b_a: the nodal forces.
+            b.chunks(3)
+                .zip(&ops.weights.volume)
+                .flat_map(|(c, v)| c.iter().map(move |x| x * v))
+                .collect::<Vec<f64>>()
+        };
+        let shifted: Vec<Vec3> = p.positions.iter().map(|y| y - position).collect();
+        let (sum, _) = moments(&p.positions, &forcing(Some(force), None));
+        for a in 0..3 {
+            assert!((sum[a] - force[a]).abs() < 1e-13, "{x:?}: {sum:?}");
+        }
+        let (sum, first) = moments(&shifted, &forcing(None, Some(m)));
+        for a in 0..3 {
+            for l in 0..3 {
+                assert!(
+                    (first[a][l] - m[a][l]).abs() < 1e-12,
+                    "{x:?}: first moment {first:?}"
+                );
+            }
+        }
+        // Forces of size ‖M‖/dx cancel: rounding of that size.
+        let net = sum.iter().map(|v| v * v).sum::<f64>().sqrt() * dx;
+        assert!(net < 1e-12, "{x:?}: net force {sum:?}");
+    }
+}
+
 /// The key path and the expectation of every refusal of a bad source.
 #[test]
 fn bad_sources_are_refused_with_their_key() {
@@ -136,15 +195,18 @@ fn bad_sources_are_refused_with_their_key() {
             }
         }
     }
-    let paper = SceneSpec::parse_with_overrides(
-        spm::scene::spec::DEFAULT_SCENE_TOML,
-        &[
+    // The paper's formulation takes sources, but not folded across mirror faces.
+    let paper = |extra: &[&str]| {
+        let mut o = vec![
             "formulation.variant=paper".to_string(),
             r#"sources=[{type="force",position=[3,3,3],force=[0,0,1],time={type="gaussian",frequency=10}}]"#.to_string(),
-        ],
-    )
-    .unwrap_err();
-    assert!(paper.to_string().contains("galerkin"), "{paper}");
+        ];
+        o.extend(extra.iter().map(|s| s.to_string()));
+        SceneSpec::parse_with_overrides(spm::scene::spec::DEFAULT_SCENE_TOML, &o)
+    };
+    paper(&[]).unwrap();
+    let e = paper(&["boundary.x_min=symmetry"]).unwrap_err().to_string();
+    assert!(e.starts_with("sources[0]") && e.contains("galerkin"), "{e}");
 }
 
 /// A point-source run against Stokes' solution: each receiver's window ends at the first

@@ -72,8 +72,12 @@ fn galerkin(h: f64) -> Vec<String> {
 fn quarter_model_reproduces_the_full_model() {
     // Full: [0,4]^3, 9^3 points, load on [1.5,2.5]^2 of x3 = 0.
     // Quarter: x1, x2 >= 2 with symmetry faces there, the quarter of the load.
-    let cases: [(fn(f64) -> Vec<String>, f64); 4] =
-        [(common, 1.0), (common, 1.5), (galerkin, 0.65), (galerkin, 1.0)];
+    let cases: [(fn(f64) -> Vec<String>, f64); 4] = [
+        (common, 1.0),
+        (common, 1.5),
+        (galerkin, 0.65),
+        (galerkin, 1.0),
+    ];
     for (base, h) in cases {
         let mut full = base(h);
         full.extend([

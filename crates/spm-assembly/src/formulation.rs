@@ -110,8 +110,8 @@ pub trait Formulation: Sync {
 
     /// A point source's forcing per unit volume (3N values; the run divides by ρ): its
     /// nodal forces over V_I, times the reciprocal-mass factor (`galerkin`,
-    /// [`crate::galerkin::point_source_forcing`]). The paper's formulation has none yet
-    /// (validation refuses `[[sources]]` there, `Variant::supports_point_sources`).
+    /// [`crate::galerkin::point_source_forcing`]); the kernel-smoothed body force (paper,
+    /// [`crate::paper::source::point_source_forcing`]).
     fn point_source_forcing(
         &self,
         local: &LocalContext,
@@ -212,16 +212,10 @@ impl Formulation for Paper {
     }
     fn point_source_forcing(
         &self,
-        _: &LocalContext,
-        _: &galerkin::PointSource,
+        local: &LocalContext,
+        source: &galerkin::PointSource,
     ) -> Result<Vec<f64>, AssemblyError> {
-        Err(AssemblyError::Scene(spm_scene::SceneError::Invalid {
-            key: "sources".into(),
-            value: format!("point sources with formulation.variant = \"{}\"", self.name),
-            expected: "formulation.variant = \"galerkin\" (the formulation that distributes \
-                       point sources)"
-                .into(),
-        }))
+        local.paper_point_source(source)
     }
     fn reciprocal_mass(&self, _: &SceneSpec, _: &Particles) -> Option<Reciprocal> {
         None

@@ -273,6 +273,21 @@ impl LocalContext {
         .map(|y| self.galerkin_reciprocal(y))
     }
 
+    /// The paper's forcing per unit volume (3N) of a point source: its body force smoothed
+    /// by the kernel ([`crate::paper::source::point_source_forcing`]; no mirror faces).
+    pub fn paper_point_source(
+        &self,
+        source: &crate::galerkin::PointSource,
+    ) -> Result<Vec<f64>, AssemblyError> {
+        crate::paper::source::point_source_forcing(
+            &self.set,
+            &self.weights,
+            self.kernel.as_ref(),
+            self.h,
+            source,
+        )
+    }
+
     /// The rows of D (eq. 38) of the particles `rows` (other rows empty), N × N.
     pub fn deconvolution_rows(&self, rows: &[usize]) -> ComponentOperator {
         let nb = self.neighbors(rows);

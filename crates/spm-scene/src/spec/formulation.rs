@@ -137,10 +137,11 @@ impl Variant {
         }
     }
 
-    /// Whether the formulation distributes point sources (`[[sources]]`): `galerkin` by its
-    /// shape functions, f_I = ψ_I(x_s) F and f_I = −∇ψ_I(x_s)·M; the paper's formulation and
-    /// `difference` not yet.
-    pub fn supports_point_sources(self) -> bool {
+    /// Whether the formulation distributes point sources (`[[sources]]`) on a scene with
+    /// symmetry or antisymmetry faces: `galerkin` by its folded shape functions; the paper's
+    /// kernel-smoothed body force is not folded onto mirror particles, so the paper's
+    /// formulation and `difference` take point sources on scenes without mirror faces only.
+    pub fn supports_point_sources_with_mirror_faces(self) -> bool {
         match self {
             Variant::Paper | Variant::Difference => false,
             Variant::Galerkin => true,

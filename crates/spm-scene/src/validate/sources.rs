@@ -1,5 +1,6 @@
-//! `sources[i]`: a point force or moment tensor inside the box, off fixed faces, in a
-//! formulation that distributes point sources, with one form of its moment tensor.
+//! `sources[i]`: a point force or moment tensor inside the box, off fixed faces, its own
+//! mirror image on mirror faces (in a formulation that folds sources there), with one form of
+//! its moment tensor.
 
 use super::cases::{finite3, time_function_problem};
 use crate::error::SceneError;
@@ -18,15 +19,22 @@ impl SceneSpec {
     ) -> Result<(), SceneError> {
         let key = format!("sources[{i}]");
         let variant = self.formulation.variant;
-        if !variant.supports_point_sources() {
+        let mirrored = Face::ALL.iter().any(|&f| {
+            matches!(
+                self.boundary.of(f),
+                FaceType::Symmetry | FaceType::Antisymmetry
+            )
+        });
+        if mirrored && !variant.supports_point_sources_with_mirror_faces() {
             return Err(SceneError::invalid(
                 key.clone(),
                 format!(
-                    "a point source with formulation.variant = \"{}\"",
+                    "a point source with symmetry or antisymmetry faces and \
+                     formulation.variant = \"{}\"",
                     variant.name()
                 ),
-                "formulation.variant = \"galerkin\" (the formulation that distributes point \
-                 sources by its shape functions)",
+                "formulation.variant = \"galerkin\" (which folds its sources across mirror \
+                 planes), or no mirror faces",
             ));
         }
         let position = s.position();
