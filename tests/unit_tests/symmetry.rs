@@ -256,3 +256,39 @@ fn a_mirror_plane_closer_than_the_support_is_refused() {
         "{msg}"
     );
 }
+
+/// galerkin's folded L on a free cube with one mirror face: real, non-positive, with as many
+/// zero eigenvalues as the rigid motions the mirror allows (3 of 6) plus the components the
+/// particles on the plane do not have (1 each on a symmetry plane, 2 on an antisymmetry
+/// plane), for the lumped and the reciprocal mass.
+#[test]
+fn a_folded_spectrum_is_real_non_positive_with_the_symmetric_rigid_modes() {
+    use spm::spectra::spectrum::{dense_eigenvalues, stats, Tolerances};
+    let n = 7;
+    for (face, per_point) in [("symmetry", 1), ("antisymmetry", 2)] {
+        for gamma in [0.0, 0.13] {
+            let o = [
+                "formulation.variant=galerkin".to_string(),
+                format!("lattice.n={n}"),
+                "boundary={}".into(),
+                format!("boundary.x_min=\"{face}\""),
+                format!("formulation.reciprocal_mass={gamma}"),
+                "loads=[]".into(),
+                "receivers=[]".into(),
+                "reference.kind=\"none\"".into(),
+            ];
+            let spec = super::common::parse_paper(&o).unwrap();
+            let (_, ops) = spm::assembly::assemble_run(&spec, Default::default()).unwrap();
+            let v = dense_eigenvalues(&ops.system, 1.0);
+            let s = stats(
+                &v,
+                Tolerances::default(),
+                spm::run::Scheme::CentralDifference,
+            );
+            let case = format!("{face}, γ = {gamma}");
+            assert_eq!(s.n_complex, 0, "{case}: complex eigenvalues");
+            assert_eq!(s.n_positive_real, 0, "{case}: positive eigenvalues");
+            assert_eq!(s.n_near_zero, 3 + per_point * n * n, "{case}: zero modes");
+        }
+    }
+}
