@@ -607,7 +607,9 @@ def cmd_compare(a):
                   f"{np.max(np.abs(fl)):10.4e} {np.max(np.abs(sl)):10.4e}")
             plot_fk[name][comp] = fl
             plot_spm[name][comp] = (t[w], sl)
-            if a.max_l2 is not None and not r <= a.max_l2:
+            bound = max_l2_of(a.max_l2, name)
+            if bound is not None and not r <= bound:
+                print(f"FAILED: {name} v{comp}: relative L2 {r:.4f} above {bound:g}")
                 failed = True
     if plot_fk:
         path = a.plot or str(out / "loh1_fk_compare.png")
@@ -618,6 +620,19 @@ def cmd_compare(a):
         print(f"plot: {path}")
     if failed:
         sys.exit(1)
+
+
+def max_l2_of(spec, name):
+    """The L2 bound of station `name` from --max-l2 (None: no bound)."""
+    if spec is None:
+        return None
+    if "=" not in spec:
+        return float(spec)
+    for item in spec.split(","):
+        key, _, value = item.partition("=")
+        if key.strip() == name:
+            return float(value)
+    return None
 
 
 # ---------------------------------------------------------------------------------------
@@ -818,7 +833,8 @@ def main():
                        help="spm's quantity compared with FK's v (u: a gaussian-moment "
                             "run's displacement against FK's gaussian rate)")
         p.add_argument("--plot", help="PNG (default SPM/loh1_fk_compare.png)")
-        p.add_argument("--max-l2", type=float, help="exit 1 if any relative L2 exceeds it")
+        p.add_argument("--max-l2", help="exit 1 if a relative L2 exceeds it: one number for "
+                       "every station, or NAME=X,NAME=X per station")
         cmd_compare(p.parse_args(argv))
     else:
         p = argparse.ArgumentParser(prog="loh1_fk.py selftest")

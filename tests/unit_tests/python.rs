@@ -273,3 +273,54 @@ fn obspy_reads_the_sac_files() {
     );
     assert_eq!(text.matches(": ok").count(), 3, "{text}");
 }
+
+/// LOH.1 (`crates/spm-scene/scenes/loh1.toml`) against pyfk's frequency–wavenumber synthetic
+/// of the same layered half-space (tests/python/loh1_fk.py, docs/loh1.md), low-passed below
+/// 1 Hz: the relative L2 misfit of every velocity component at stations 1 and 10 below the
+/// bounds of docs/loh1.md. Opt-in: the scene takes minutes and several GB, and pyfk is built
+/// from source (tests/python/install_fk.sh):
+/// `cargo test --release --test unit -- --ignored loh1`.
+#[test]
+#[ignore = "runs LOH.1 (minutes, GB) and builds pyfk: cargo test --release --test unit -- --ignored loh1"]
+fn loh1_matches_the_frequency_wavenumber_synthetic() {
+    let scene = root().join("crates/spm-scene/scenes/loh1.toml");
+    let text = std::fs::read_to_string(&scene).expect("the LOH.1 scene");
+    let spec = spm::scene::spec::SceneSpec::parse(&text).expect("the LOH.1 scene parses");
+    let (_, dir) = super::common::run_quiet(&spec, "loh1");
+    let install = Command::new("bash")
+        .arg(root().join("tests/python/install_fk.sh"))
+        .status()
+        .expect("bash runs");
+    assert!(install.success(), "tests/python/install_fk.sh failed");
+    let fk = dir.join("loh1_fk.npz");
+    let run_fk = |args: &[&std::ffi::OsStr]| {
+        let out = Command::new("python3")
+            .arg(root().join("tests/python/loh1_fk.py"))
+            .args(args)
+            .env("PYTHONPATH", root().join("target/pydeps-fk"))
+            .output()
+            .expect("python3 runs");
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(
+            out.status.success(),
+            "loh1_fk.py {args:?}:\n{text}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        println!("{text}");
+    };
+    run_fk(&["--out".as_ref(), fk.as_os_str(), "--stf".as_ref(), "brune".as_ref()]);
+    run_fk(&[
+        "compare".as_ref(),
+        "--spm".as_ref(),
+        dir.as_os_str(),
+        "--fk".as_ref(),
+        fk.as_os_str(),
+        "--fmax".as_ref(),
+        "1.0".as_ref(),
+        "--max-l2".as_ref(),
+        LOH1_MAX_L2.as_ref(),
+    ]);
+}
+
+/// The misfit bounds of the LOH.1 test, per station (docs/loh1.md measures them).
+const LOH1_MAX_L2: &str = "sta01=0.12,sta10=0.45";

@@ -425,3 +425,31 @@ fn double_couples_are_aki_and_richards_box_4_4() {
         }
     }
 }
+
+/// The LOH.1 example scene is valid as it stands: a galerkin quarter model with its two
+/// antisymmetry planes through the source, M_xy alone (the only moment component those
+/// planes allow), the layer over the half-space, stations 1 and 10 on the free surface.
+#[test]
+fn the_loh1_scene_is_the_benchmark_s_quarter_model() {
+    use spm::scene::spec::{FaceType, Variant};
+    use spm::scene::Face;
+    let spec = SceneSpec::parse(include_str!("../../crates/spm-scene/scenes/loh1.toml")).unwrap();
+    assert_eq!(spec.formulation.variant, Variant::Galerkin);
+    assert_eq!(spec.boundary.of(Face::XMin), FaceType::Antisymmetry);
+    assert_eq!(spec.boundary.of(Face::YMin), FaceType::Antisymmetry);
+    assert_eq!(spec.boundary.of(Face::ZMin), FaceType::Free);
+    let m = spec.sources[0].moment().unwrap();
+    assert_eq!(m[0][1], 1e18);
+    assert_eq!(spec.sources[0].position(), [0.0, 0.0, 2000.0]);
+    let field = spec.material_field().unwrap();
+    let at = |z: f64| field.cell_average([10.0, 10.0, z], [20.0, 20.0, z + 10.0]);
+    let (layer, half) = (at(500.0), at(1500.0));
+    assert!((layer.c_s() - 2000.0).abs() < 1e-9 && (layer.c_p() - 4000.0).abs() < 1e-9);
+    assert!((half.c_s() - 3464.0).abs() < 1e-9 && (half.c_p() - 6000.0).abs() < 1e-9);
+    assert_eq!((layer.rho, half.rho), (2600.0, 2700.0));
+    let names: Vec<_> = spec.receivers.iter().map(|r| (r.name.as_str(), r.position)).collect();
+    assert_eq!(
+        names,
+        [("sta01", [600.0, 800.0, 0.0]), ("sta10", [6000.0, 8000.0, 0.0])]
+    );
+}
