@@ -60,3 +60,42 @@ pub fn run_quiet(spec: &SceneSpec, name: &str) -> (spm::run::Summary, std::path:
     opts.overwrite = true;
     (spm::run::run(spec, &opts).expect("the run completes"), dir)
 }
+
+/// Writes a gridded model `.npz` (`material.model`) with axes `x`, `y`, `z` and ρ, c_p, c_s
+/// from `f(x, y, z)` at every node, C order, as `numpy.savez` does (stored members, `<f8`).
+pub fn write_model_npz(
+    path: &std::path::Path,
+    axes: [&[f64]; 3],
+    f: impl Fn([f64; 3]) -> [f64; 3],
+) {
+    use spm::output::npz::{npy_bytes, zip_bytes};
+    let le = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let dims = [axes[0].len(), axes[1].len(), axes[2].len()];
+    let mut values = [Vec::new(), Vec::new(), Vec::new()];
+    for &x in axes[0] {
+        for &y in axes[1] {
+            for &z in axes[2] {
+                let v = f([x, y, z]);
+                for q in 0..3 {
+                    values[q].push(v[q]);
+                }
+            }
+        }
+    }
+    let mut members: Vec<(&str, Vec<u8>)> = vec![
+        ("x.npy", npy_bytes("<f8", &[dims[0]], &le(axes[0]))),
+        ("y.npy", npy_bytes("<f8", &[dims[1]], &le(axes[1]))),
+        ("z.npy", npy_bytes("<f8", &[dims[2]], &le(axes[2]))),
+    ];
+    for (q, name) in ["rho.npy", "c_p.npy", "c_s.npy"].into_iter().enumerate() {
+        members.push((name, npy_bytes("<f8", &dims, &le(&values[q]))));
+    }
+    std::fs::write(path, zip_bytes(&members).unwrap()).unwrap();
+}
+
+/// `n` evenly spaced values from `a` to `b`.
+pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+        .collect()
+}

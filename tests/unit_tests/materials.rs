@@ -30,6 +30,7 @@ fn a_cut_cell_takes_harmonic_moduli_and_the_mean_density() {
     let b = Material::new(6.0, 3.0, 2.0).unwrap();
     let field = MaterialField {
         background: a,
+        model: None,
         regions: vec![(
             RegionSpec::Layer {
                 z_min: 0.5,
@@ -53,6 +54,7 @@ fn a_cut_cell_takes_harmonic_moduli_and_the_mean_density() {
     let negative = Material::new(-0.5, 1.0, 1.0).unwrap();
     let field = MaterialField {
         background: negative,
+        model: None,
         regions: vec![(
             RegionSpec::Layer {
                 z_min: 0.5,

@@ -11,6 +11,7 @@ mod galerkin;
 mod hostile;
 mod integrator;
 mod materials;
+mod models;
 mod operators;
 mod patch_tests;
 mod properties;

@@ -96,7 +96,7 @@ pub fn forcing(
     base_dir: &Path,
 ) -> Result<(Vec<ForcingTerm>, Vec<LoadReport>), RunError> {
     let rho = densities(spec, p)?;
-    let heterogeneous = !spec.materials.is_empty();
+    let heterogeneous = spec.is_heterogeneous();
     // A body force's entries are divided by ρ before the reciprocal mass in a homogeneous
     // scene (as ever), after it in a heterogeneous one.
     let body_rho = |a: usize| if heterogeneous { 1.0 } else { rho[a] };

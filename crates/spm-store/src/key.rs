@@ -74,6 +74,11 @@ pub struct KeyInputs {
     /// homogeneous scenes are those before `[[materials]]` existed.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub materials: Vec<MaterialRegionKey>,
+    /// The BLAKE3 hash of a `material.model` file's bytes (its content: the same file under
+    /// another path gives the same key, an edited one another). Left out when there is no
+    /// model, so the keys of scenes without one are unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<[u8; 32]>,
 }
 
 /// A `[[materials]]` entry in a key: the region's kind (0 layer, 1 box, 2 sphere), its
@@ -116,6 +121,7 @@ impl KeyInputs {
             boundary: spec.boundary,
             filter_alpha: bits(spec.filter.alpha),
             materials: material_regions(spec)?,
+            model: model_hash(spec)?,
         })
     }
 
@@ -147,6 +153,16 @@ fn material_regions(spec: &SceneSpec) -> Result<Vec<MaterialRegionKey>, SceneErr
             (kind, v.map(bits), [bits(m.lambda), bits(m.mu), bits(m.rho)])
         })
         .collect())
+}
+
+/// The hash of the scene's `material.model` ([`KeyInputs::model`]); a model not read is an
+/// error (the key of a scene whose file was not read would not be the key of its operators).
+fn model_hash(spec: &SceneSpec) -> Result<Option<[u8; 32]>, SceneError> {
+    match (&spec.material.model, &spec.material.grid) {
+        (None, _) => Ok(None),
+        (Some(_), Some(g)) => Ok(Some(g.hash)),
+        (Some(_), None) => spec.material().map(|_| None),
+    }
 }
 
 /// The key of a scene.

@@ -345,6 +345,14 @@ fn meta_toml(
             .unwrap_or_default()
     );
     s += &format!("filter_alpha = {:?}\n", spec.filter.alpha);
+    if let Some(g) = &spec.material.grid {
+        let hash: String = g.hash.iter().map(|b| format!("{b:02x}")).collect();
+        s += &format!(
+            "model = {{ path = {:?}, blake3 = \"{hash}\", grid = {:?} }}\n",
+            g.path,
+            g.describe()
+        );
+    }
     for (i, r) in spec.materials.iter().enumerate() {
         let m = r
             .material

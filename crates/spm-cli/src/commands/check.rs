@@ -36,6 +36,14 @@ pub(crate) fn check(
             false => (spec.clone(), Vec::new()),
         };
         problems.extend(file_problems.iter().map(|e| e.to_string()));
+        // A material.model is read and checked as the run reads it.
+        let spec = match spec.with_model(&base_dir(args)) {
+            Ok(s) => s,
+            Err(e) => {
+                problems.push(e.to_string());
+                spec
+            }
+        };
         if problems.is_empty() {
             notes.extend(spec.notes().into_iter().map(|n| format!("note: {n}")));
             machine_checks(&spec, args, store, &out, &mut problems, &mut notes);

@@ -27,6 +27,10 @@ pub(crate) fn load_scene(args: &SceneArgs, extra: &[String]) -> Result<(SceneSpe
     overrides.extend_from_slice(extra);
     let spec = SceneSpec::parse_with_overrides(&text, &overrides)
         .with_context(|| format!("in {origin}"))?;
+    // A material.model is read relative to the scene file's directory.
+    let spec = spec
+        .with_model(&run::base_dir(args))
+        .with_context(|| format!("in {origin}"))?;
     Ok((spec, origin))
 }
 

@@ -17,9 +17,11 @@ use spm_time::{Scheme, SecondOrderSystem};
 /// `status = "diverged"` are kept, and the error says where it happened. With
 /// `opts.resume`, continues the run in `opts.out` from its checkpoint, with the scene saved
 /// there. A `receivers_file` is read first ([`crate::stations::resolve`], relative to
-/// `opts.base_dir`): the run, and its `OUT/scene.toml`, have its stations as receivers.
+/// `opts.base_dir`): the run, and its `OUT/scene.toml`, have its stations as receivers; so
+/// is a `material.model` ([`SceneSpec::with_model`], its path made absolute there).
 pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
     let resolved = crate::stations::resolve(spec, &opts.base_dir)?;
+    let resolved = resolved.with_model(&opts.base_dir)?;
     let spec = &resolved;
     let prepare::Prepared {
         mut info,

@@ -1,15 +1,26 @@
 //! `[material]`: the density and one pair of elastic constants, and the material they give
-//! (each constant and each modulus in range, [`MATERIAL_RANGE`]).
+//! (each constant and each modulus in range, [`MATERIAL_RANGE`]), or a gridded model
+//! ([`super::model`]).
 
+use super::model::GriddedModel;
 use crate::error::SceneError;
 use serde::{Deserialize, Serialize};
 use spm_core::{Material, Num};
+use std::sync::Arc;
 
 /// `[material]`: density and exactly one pair of elastic constants — Lamé (`lambda`, `mu`),
-/// engineering (`young`, `poisson`) or wave speeds (`c_p`, `c_s`).
+/// engineering (`young`, `poisson`) or wave speeds (`c_p`, `c_s`) — or, for the background
+/// only, a gridded `model` file instead of all of them.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSection {
+    /// A gridded model ([`super::model`]: `.npz` or SW4 rfile), its path relative to the
+    /// scene file's directory; instead of `rho` and the constants.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// The model as read ([`super::SceneSpec::with_model`]); not part of the file.
+    #[serde(skip)]
+    pub grid: Option<Arc<GriddedModel>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lambda: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -26,7 +37,8 @@ pub struct MaterialSection {
     /// Shear wave speed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_s: Option<f64>,
-    pub rho: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
 }
 
 impl MaterialSection {
@@ -35,7 +47,7 @@ impl MaterialSection {
         Self {
             lambda: Some(lambda),
             mu: Some(mu),
-            rho,
+            rho: Some(rho),
             ..Self::default()
         }
     }
@@ -47,8 +59,27 @@ impl MaterialSection {
 
     /// The material of a section at key `prefix` (`material`, `materials[2].material`),
     /// its errors at keys under that prefix.
+    /// With a model: its first node's material once read ([`GriddedModel::first_material`]).
     pub fn material_at(&self, prefix: &str) -> Result<Material, SceneError> {
-        let rho = self.rho;
+        if let Some(model) = &self.model {
+            self.model_alone(prefix)?;
+            return match &self.grid {
+                Some(g) => Ok(g.first_material()),
+                None => Err(SceneError::invalid(
+                    format!("{prefix}.model"),
+                    format!("\"{model}\" (not read)"),
+                    "a model read before use (SceneSpec::with_model, relative to the scene \
+                     file's directory)",
+                )),
+            };
+        }
+        let Some(rho) = self.rho else {
+            return Err(SceneError::invalid(
+                format!("{prefix}.rho"),
+                "missing",
+                "the density, a number > 0 (or, in [material], a model file)",
+            ));
+        };
         let (which, x, y) = self.given_pair(prefix)?;
         let (lambda, mu) = match which {
             0 => (x, y),
@@ -58,6 +89,38 @@ impl MaterialSection {
         let m = Material::new(lambda, mu, rho)?;
         moduli_in_range(prefix, &m, which, [x, y, rho])?;
         Ok(m)
+    }
+
+    /// A model given at `prefix` with no density or constant beside it, and only as the
+    /// background (`material`).
+    pub(crate) fn model_alone(&self, prefix: &str) -> Result<(), SceneError> {
+        let Some(model) = &self.model else {
+            return Ok(());
+        };
+        if prefix != "material" {
+            return Err(SceneError::invalid(
+                format!("{prefix}.model"),
+                format!("\"{model}\""),
+                "a model in [material] only (the background); a region takes constants",
+            ));
+        }
+        let named = [
+            ("lambda", self.lambda),
+            ("mu", self.mu),
+            ("young", self.young),
+            ("poisson", self.poisson),
+            ("c_p", self.c_p),
+            ("c_s", self.c_s),
+            ("rho", self.rho),
+        ];
+        if let Some((name, v)) = named.iter().find_map(|(n, v)| v.map(|v| (n, v))) {
+            return Err(SceneError::invalid(
+                format!("{prefix}.{name}"),
+                v,
+                "no constant beside material.model (the model gives ρ, c_p and c_s everywhere)",
+            ));
+        }
+        Ok(())
     }
 
     /// The one pair of constants given, with both its members: its index in the order
@@ -261,11 +324,15 @@ impl RegionSpec {
     }
 }
 
-/// The material at every point of a scene: the background and the `[[materials]]` regions
-/// over it, later ones first.
+/// The material at every point of a scene: the background (a material, or a gridded
+/// model) and the `[[materials]]` regions over it, later ones first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialField {
+    /// The background material; with a `model`, its first node's (a stand-in where one
+    /// material is asked for: the model is the background everywhere).
     pub background: Material,
+    /// The gridded background (`material.model`), when given.
+    pub model: Option<Arc<GriddedModel>>,
     pub regions: Vec<(RegionSpec, Material)>,
 }
 
@@ -278,13 +345,15 @@ impl MaterialField {
     pub fn uniform(m: Material) -> Self {
         Self {
             background: m,
+            model: None,
             regions: Vec::new(),
         }
     }
 
-    /// No region: one material everywhere (the operators of a homogeneous scene).
+    /// No region and no model: one material everywhere (the operators of a homogeneous
+    /// scene).
     pub fn is_homogeneous(&self) -> bool {
-        self.regions.is_empty()
+        self.regions.is_empty() && self.model.is_none()
     }
 
     /// Index of the material at `x`: 0 the background, i + 1 region i.
@@ -304,24 +373,42 @@ impl MaterialField {
 
     /// The material at `x`.
     pub fn at(&self, x: [f64; 3]) -> Material {
-        *self.material(self.index_at(x))
+        match (self.index_at(x), &self.model) {
+            (0, Some(model)) => model.at(x),
+            (i, _) => *self.material(i),
+        }
     }
 
-    /// Every material of the field (the background first).
+    /// Every material of the regions, with the background's when there is no model.
     pub fn materials(&self) -> impl Iterator<Item = &Material> {
-        std::iter::once(&self.background).chain(self.regions.iter().map(|(_, m)| m))
+        let background = self.model.is_none().then_some(&self.background);
+        background
+            .into_iter()
+            .chain(self.regions.iter().map(|(_, m)| m))
+    }
+
+    /// The range [min, max] of `f` over the regions and the background (a model's node
+    /// range, which bounds its interpolated values).
+    fn range(&self, f: fn(&Material) -> f64, model: Option<[f64; 2]>) -> [f64; 2] {
+        let init = model.unwrap_or([f64::INFINITY, f64::NEG_INFINITY]);
+        self.materials()
+            .map(f)
+            .fold(init, |[lo, hi], v| [lo.min(v), hi.max(v)])
     }
 
     /// The slowest shear speed of the field (what sets the points per wavelength).
     pub fn slowest_c_s(&self) -> f64 {
-        self.materials()
-            .map(|m| m.c_s())
-            .fold(f64::INFINITY, f64::min)
+        self.range(Material::c_s, self.model.as_ref().map(|m| m.ranges().c_s))[0]
+    }
+
+    /// The fastest shear speed of the field.
+    pub fn fastest_c_s(&self) -> f64 {
+        self.range(Material::c_s, self.model.as_ref().map(|m| m.ranges().c_s))[1]
     }
 
     /// The fastest P speed of the field.
     pub fn fastest_c_p(&self) -> f64 {
-        self.materials().map(|m| m.c_p()).fold(0.0, f64::max)
+        self.range(Material::c_p, self.model.as_ref().map(|m| m.ranges().c_p))[1]
     }
 
     /// The effective material of the box [lo, hi] (an integration cell), from its
@@ -330,7 +417,13 @@ impl MaterialField {
     /// mean of ρ (Moczo, Kristek, Vavryčuk, Archuleta & Halada 2002) — of λ when every
     /// sample's λ is positive; otherwise of the bulk modulus κ = λ + 2μ/3 (always positive),
     /// λ = κ̄ − 2μ̄/3 (a harmonic mean of values of both signs is undefined).
+    ///
+    /// With a model, each sample's material is the model's there (or its region's); the
+    /// same means, the material itself when every sample's is the same bit for bit.
     pub fn cell_average(&self, lo: [f64; 3], hi: [f64; 3]) -> Material {
+        if let Some(model) = &self.model {
+            return self.sampled_average(model, lo, hi);
+        }
         let q = CELL_SAMPLES;
         let mut counts = vec![0usize; self.regions.len() + 1];
         for k in 0..q {
@@ -366,5 +459,46 @@ impl MaterialField {
             1.0 / mean(&|m| 1.0 / (m.lambda + 2.0 * m.mu / 3.0)) - 2.0 * mu / 3.0
         };
         Material::new(lambda, mu, rho).expect("means of valid materials are valid")
+    }
+
+    /// [`Self::cell_average`] over a model: the means of every sample's own material.
+    fn sampled_average(&self, model: &GriddedModel, lo: [f64; 3], hi: [f64; 3]) -> Material {
+        let q = CELL_SAMPLES;
+        let at = |a: usize, s: usize| lo[a] + (hi[a] - lo[a]) * (s as f64 + 0.5) / q as f64;
+        let mut first: Option<Material> = None;
+        let mut uniform = true;
+        let (mut rho, mut inv_mu, mut inv_lambda, mut inv_kappa) = (0.0, 0.0, 0.0, 0.0);
+        let mut all_positive = true;
+        for k in 0..q {
+            for j in 0..q {
+                for i in 0..q {
+                    let x = [at(0, i), at(1, j), at(2, k)];
+                    let m = match self.index_at(x) {
+                        0 => model.at(x),
+                        r => *self.material(r),
+                    };
+                    match first {
+                        None => first = Some(m),
+                        Some(f) => uniform &= f == m,
+                    }
+                    rho += m.rho;
+                    inv_mu += 1.0 / m.mu;
+                    all_positive &= m.lambda > 0.0;
+                    inv_lambda += 1.0 / m.lambda;
+                    inv_kappa += 1.0 / (m.lambda + 2.0 * m.mu / 3.0);
+                }
+            }
+        }
+        if uniform {
+            return first.expect("samples");
+        }
+        let total = (q * q * q) as f64;
+        let mu = total / inv_mu;
+        let lambda = if all_positive {
+            total / inv_lambda
+        } else {
+            total / inv_kappa - 2.0 * mu / 3.0
+        };
+        Material::new(lambda, mu, rho / total).expect("means of valid materials are valid")
     }
 }

@@ -1,7 +1,8 @@
 //! The scene file's types: TOML, every key documented, unknown keys rejected.
 //!
 //! One file per part of a scene: [`SceneSpec`] and `[domain]` here; `[lattice]` and
-//! `[kernel]` in `lattice.rs`; `[material]` in `material.rs`; `[formulation]`, `[filter]`,
+//! `[kernel]` in `lattice.rs`; `[material]` in `material.rs` (its gridded models in
+//! [`model`]); `[formulation]`, `[filter]`,
 //! `[deconvolution]` and every per-variant default in `formulation.rs`; `[operators]` in
 //! `operators.rs`; the load case (loads, body forces, displacements, receivers,
 //! `[[cases]]`) in `case.rs`; `[time]` in `time.rs`; `[output]` in `output.rs`;
@@ -17,6 +18,7 @@ mod case;
 mod formulation;
 mod lattice;
 mod material;
+pub mod model;
 mod operators;
 mod output;
 mod reference;
@@ -163,18 +165,46 @@ impl SceneSpec {
             .collect::<Result<Vec<_>, SceneError>>()?;
         Ok(MaterialField {
             background: self.material()?,
+            model: self.material.grid.clone(),
             regions,
         })
+    }
+
+    /// The scene with its `material.model` read ([`model::read_model`]: checked, covering
+    /// the box), a relative path resolved against `base_dir` (the scene file's directory,
+    /// else the working directory) and made absolute, so that the scene a run writes
+    /// (`OUT/scene.toml`) names the same file from anywhere. A scene without a model, or with
+    /// its model read already, is returned as it is.
+    pub fn with_model(&self, base_dir: &std::path::Path) -> Result<SceneSpec, SceneError> {
+        let Some(name) = &self.material.model else {
+            return Ok(self.clone());
+        };
+        if self.material.grid.is_some() {
+            return Ok(self.clone());
+        }
+        self.material.model_alone("material")?;
+        let joined = base_dir.join(name);
+        let path = std::path::absolute(&joined).unwrap_or(joined);
+        let grid = model::read_model(&path, &self.domain()?)?;
+        let mut out = self.clone();
+        out.material.model = Some(grid.path.clone());
+        out.material.grid = Some(std::sync::Arc::new(grid));
+        Ok(out)
+    }
+
+    /// Whether the scene's material varies: `[[materials]]` regions or a `material.model`.
+    pub fn is_heterogeneous(&self) -> bool {
+        !self.materials.is_empty() || self.material.model.is_some()
     }
 
     /// The density the system operator L is divided by when stepping: the material's in a
     /// homogeneous scene, 1 in a heterogeneous one, whose L holds each particle's ρ_I
     /// already (L = −ρ^{-1/2} R ρ^{-1/2} V⁻¹K).
     pub fn operator_density(&self) -> Result<f64, SceneError> {
-        Ok(if self.materials.is_empty() {
-            self.material()?.rho
-        } else {
+        Ok(if self.is_heterogeneous() {
             1.0
+        } else {
+            self.material()?.rho
         })
     }
 

@@ -1,5 +1,7 @@
-//! `[[materials]]`: each region well formed and overlapping the box, each material valid,
-//! in a formulation that assembles heterogeneous media, with a reference that allows them.
+//! `[[materials]]` and `material.model`: each region well formed and overlapping the box,
+//! each material valid (a model alone in `[material]`; its file is read and checked by
+//! `SceneSpec::with_model`), in a formulation that assembles heterogeneous media, with a
+//! reference that allows them.
 
 use crate::error::SceneError;
 use crate::spec::{ReferenceKind, RegionSpec, SceneSpec};
@@ -8,19 +10,24 @@ use spm_core::Num;
 impl SceneSpec {
     /// The first problem of the material field: the background, then each region in order.
     pub(super) fn material_problem(&self) -> Result<(), SceneError> {
-        self.material()?;
-        if self.materials.is_empty() {
+        match &self.material.model {
+            Some(_) => self.material.model_alone("material")?,
+            None => {
+                self.material()?;
+            }
+        }
+        if !self.is_heterogeneous() {
             return Ok(());
         }
         let variant = self.formulation.variant;
         if !variant.supports_heterogeneous_media() {
+            let (key, what) = match &self.material.model {
+                Some(m) => ("material.model", format!("\"{m}\"")),
+                None => ("materials", format!("{} regions", self.materials.len())),
+            };
             return Err(SceneError::invalid(
-                "materials",
-                format!(
-                    "{} regions with formulation.variant = \"{}\"",
-                    self.materials.len(),
-                    variant.name()
-                ),
+                key,
+                format!("{what} with formulation.variant = \"{}\"", variant.name()),
                 "formulation.variant = \"galerkin\": the paper's stiffness (eqs. 15–17) takes \
                  λ and μ out of the divergence of its very weak form, which holds for a \
                  constant material only; galerkin integrates λ(x), μ(x) per sub-cell",
@@ -29,7 +36,15 @@ impl SceneSpec {
         if self.reference.kind != ReferenceKind::None {
             return Err(SceneError::invalid(
                 "reference.kind",
-                format!("{:?} with [[materials]]", self.reference.kind),
+                format!(
+                    "{:?} with {}",
+                    self.reference.kind,
+                    if self.material.model.is_some() {
+                        "material.model"
+                    } else {
+                        "[[materials]]"
+                    }
+                ),
                 "\"none\": the lamb, plane_wave and point_source references are solutions for \
                  a homogeneous medium",
             ));

@@ -15,19 +15,7 @@ impl SceneSpec {
             return notes;
         };
         if let Ok(field) = self.material_field() {
-            if !field.is_homogeneous() {
-                let n = field.regions.len();
-                notes.push(format!(
-                    "{n} material region{} over the background: c_s from {} to {}, c_p up to {}; \
-                     the slowest c_s sets the points per wavelength, the fastest c_p the \
-                     critical step (L holds each particle's ρ); a cell an interface cuts takes \
-                     the harmonic means of λ and μ and the mean of ρ",
-                    if n == 1 { "" } else { "s" },
-                    spm_core::Num(field.slowest_c_s()),
-                    spm_core::Num(field.materials().map(|m| m.c_s()).fold(0.0, f64::max)),
-                    spm_core::Num(field.fastest_c_p())
-                ));
-            }
+            notes.extend(material_notes(&field));
         }
         for (case, (name, s)) in self.load_cases().into_iter().enumerate() {
             let prefix = if name.is_empty() {
@@ -82,4 +70,50 @@ impl SceneSpec {
         }
         notes
     }
+}
+
+/// The notes on a heterogeneous field: the model (its file, grid and node ranges), the
+/// regions, and the speeds that set the resolution and the critical step.
+fn material_notes(field: &crate::spec::MaterialField) -> Vec<String> {
+    use spm_core::Num;
+    let mut notes = Vec::new();
+    if let Some(model) = &field.model {
+        let r = model.ranges();
+        notes.push(format!(
+            "material.model {}: {}; rho in [{}, {}], c_p in [{}, {}], c_s in [{}, {}] \
+             (trilinear in rho, c_p, c_s between nodes)",
+            model.path,
+            model.describe(),
+            Num(r.rho[0]),
+            Num(r.rho[1]),
+            Num(r.c_p[0]),
+            Num(r.c_p[1]),
+            Num(r.c_s[0]),
+            Num(r.c_s[1])
+        ));
+    }
+    if field.is_homogeneous() {
+        return notes;
+    }
+    let n = field.regions.len();
+    let what = match (field.model.is_some(), n) {
+        (true, 0) => "a gridded model".to_string(),
+        (true, n) => format!(
+            "{n} material region{} over a gridded model",
+            if n == 1 { "" } else { "s" }
+        ),
+        (false, n) => format!(
+            "{n} material region{} over the background",
+            if n == 1 { "" } else { "s" }
+        ),
+    };
+    notes.push(format!(
+        "{what}: c_s from {} to {}, c_p up to {}; the slowest c_s sets the points per \
+         wavelength, the fastest c_p the critical step (L holds each particle's ρ); a cell \
+         the material varies across takes the harmonic means of λ and μ and the mean of ρ",
+        Num(field.slowest_c_s()),
+        Num(field.fastest_c_s()),
+        Num(field.fastest_c_p())
+    ));
+    notes
 }

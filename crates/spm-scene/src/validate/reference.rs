@@ -116,13 +116,16 @@ impl SceneSpec {
                 format!("a triangle time function {WHAT}"),
             ));
         };
-        let m = self.material()?;
-        if (m.lambda - m.mu).abs() > 1e-12 * m.mu {
-            return Err(SceneError::invalid(
-                "material",
-                format!("lambda = {}, mu = {}", Num(m.lambda), Num(m.mu)),
-                format!("a Poisson solid, lambda = mu (nu = 1/4) {WHAT}"),
-            ));
+        // A model is refused with the reference by the material's checks.
+        if self.material.model.is_none() {
+            let m = self.material()?;
+            if (m.lambda - m.mu).abs() > 1e-12 * m.mu {
+                return Err(SceneError::invalid(
+                    "material",
+                    format!("lambda = {}, mu = {}", Num(m.lambda), Num(m.mu)),
+                    format!("a Poisson solid, lambda = mu (nu = 1/4) {WHAT}"),
+                ));
+            }
         }
         let domain = self.domain()?;
         let c = domain.face_coordinate(*face);
