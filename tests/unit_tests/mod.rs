@@ -27,4 +27,5 @@ mod storage;
 mod store;
 mod symmetry;
 mod transmitting;
+mod varying_media;
 mod weights;
