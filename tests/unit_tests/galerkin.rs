@@ -44,7 +44,7 @@ fn row_sum_norm(l: &BlockCsr) -> f64 {
 fn patch_constants(spec: &SceneSpec) -> Vec<(RowClass, f64, f64, f64)> {
     let (p, ops) = assemble_scene(spec, AssemblyParams::default()).unwrap();
     let m = spec.material().unwrap();
-    let rk = Rk::of(&spec);
+    let rk = Rk::of(spec);
     let f = galerkin_strain_forcing(&p, &CubicSpline, ops.h, rk, &m, &spec.boundary).unwrap();
     let report = patch_residuals(&p, ops.h, &ops.system, &f, &m, 2.0 * ops.h);
     let norm = row_sum_norm(&ops.system);

@@ -308,7 +308,12 @@ fn loh1_matches_the_frequency_wavenumber_synthetic() {
         );
         println!("{text}");
     };
-    run_fk(&["--out".as_ref(), fk.as_os_str(), "--stf".as_ref(), "brune".as_ref()]);
+    run_fk(&[
+        "--out".as_ref(),
+        fk.as_os_str(),
+        "--stf".as_ref(),
+        "brune".as_ref(),
+    ]);
     run_fk(&[
         "compare".as_ref(),
         "--spm".as_ref(),

@@ -447,9 +447,16 @@ fn the_loh1_scene_is_the_benchmark_s_quarter_model() {
     assert!((layer.c_s() - 2000.0).abs() < 1e-9 && (layer.c_p() - 4000.0).abs() < 1e-9);
     assert!((half.c_s() - 3464.0).abs() < 1e-9 && (half.c_p() - 6000.0).abs() < 1e-9);
     assert_eq!((layer.rho, half.rho), (2600.0, 2700.0));
-    let names: Vec<_> = spec.receivers.iter().map(|r| (r.name.as_str(), r.position)).collect();
+    let names: Vec<_> = spec
+        .receivers
+        .iter()
+        .map(|r| (r.name.as_str(), r.position))
+        .collect();
     assert_eq!(
         names,
-        [("sta01", [600.0, 800.0, 0.0]), ("sta10", [6000.0, 8000.0, 0.0])]
+        [
+            ("sta01", [600.0, 800.0, 0.0]),
+            ("sta10", [6000.0, 8000.0, 0.0])
+        ]
     );
 }

@@ -61,6 +61,9 @@ fn common(h: f64) -> Vec<String> {
 
 const RECEIVERS: &str = "receivers=[{name=\"c\",position=[2,2,0]},{name=\"a\",position=[3,2,0]},{name=\"b\",position=[3.5,3,0]},{name=\"d\",position=[2.5,3.5,1.5]}]";
 
+/// The overrides of a formulation at h/dx.
+type Overrides = fn(f64) -> Vec<String>;
+
 /// `common` with variant = galerkin (its defaults: generalized-α, reciprocal mass 0.13).
 fn galerkin(h: f64) -> Vec<String> {
     let mut o = common(h);
@@ -72,7 +75,7 @@ fn galerkin(h: f64) -> Vec<String> {
 fn quarter_model_reproduces_the_full_model() {
     // Full: [0,4]^3, 9^3 points, load on [1.5,2.5]^2 of x3 = 0.
     // Quarter: x1, x2 >= 2 with symmetry faces there, the quarter of the load.
-    let cases: [(fn(f64) -> Vec<String>, f64); 4] = [
+    let cases: [(Overrides, f64); 4] = [
         (common, 1.0),
         (common, 1.5),
         (galerkin, 0.65),
@@ -116,7 +119,7 @@ fn antisymmetry_face_reproduces_a_tangential_load() {
     }
 }
 
-fn antisymmetry_case(base: fn(f64) -> Vec<String>) {
+fn antisymmetry_case(base: Overrides) {
     let mut full = base(1.0);
     full.extend([
         "lattice.n=9".to_string(),

@@ -184,7 +184,7 @@ impl LocalContext {
     pub fn interpolation_at(
         &self,
         points: &[spm_core::Vec3],
-    ) -> Result<Vec<Vec<(u32, [f64; 3])>>, AssemblyError> {
+    ) -> Result<Vec<crate::galerkin::InterpolationRow>, AssemblyError> {
         crate::galerkin::interpolation_at(
             &self.set,
             self.kernel.as_ref(),

@@ -49,7 +49,8 @@ pub use mass::{transmitting_points, weights, Reciprocal};
 pub use mirror::Mirrors;
 pub use set::{assemble_for_scene, filter_for_scene, stress_forcing};
 pub use shape::{
-    interpolation_at, interpolation_rows, MomentError, MomentTrouble, Rk, ShapeFunctions,
+    interpolation_at, interpolation_rows, InterpolationRow, MomentError, MomentTrouble, Rk,
+    ShapeFunctions,
 };
 pub use source::{point_source_forces, point_source_forcing, PointSource};
 pub use strains::{assemble, assemble_in, cell_densities, Assembled};

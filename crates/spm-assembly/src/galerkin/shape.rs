@@ -319,6 +319,9 @@ pub(crate) fn shape_error(h_over_dx: f64, e: MomentError) -> AssemblyError {
     })
 }
 
+/// One point's interpolation row: (particle, ψ̃_I^c per component), columns ascending.
+pub type InterpolationRow = Vec<(u32, [f64; 3])>;
+
 /// The interpolation rows of the particles `rows`: row a holds ψ_I(x_a) (the Galerkin field
 /// at the particle's position), other rows are empty. N × N; per component with mirror
 /// faces (the folded ψ̃_I^c), else one value for the three.
@@ -355,7 +358,7 @@ pub fn interpolation_at(
     h: f64,
     points: &[Vec3],
     rk: Rk,
-) -> Result<Vec<Vec<(u32, [f64; 3])>>, AssemblyError> {
+) -> Result<Vec<InterpolationRow>, AssemblyError> {
     let volume = Cells::of(p, rk.split).volumes();
     let sf = ShapeFunctions::new(p, kernel, h, &volume, rk)?;
     let mut buf = Vec::new();

@@ -114,6 +114,9 @@ impl Value for [f64; 3] {
     }
 }
 
+/// The smoothed gradients (particle, g_sI) of one sub-cell and its volume.
+type SubcellRow<G> = (Vec<(u32, G)>, f64);
+
 /// The smoothed gradients g_sI of every sub-cell: row s of `grad` (sub-cells in lattice order
 /// of the sub-cell grid, x fastest) holds g_sI for the particles I whose support reaches a
 /// face point of s, with the sub-cell volumes.
@@ -130,7 +133,7 @@ fn subcell_gradients<V: Value>(
 ) -> Result<SubcellGradients<V::Grad>, AssemblyError> {
     let [mx, my, mz] = cells.subcell_dims();
     let e = &cells.sub_edges;
-    let one = |s: usize| -> Result<(Vec<(u32, V::Grad)>, f64), MomentError> {
+    let one = |s: usize| -> Result<SubcellRow<V::Grad>, MomentError> {
         let idx = [s % mx, (s / mx) % my, s / (mx * my)];
         let lo = Vec3::from_fn(|k, _| e[k][idx[k]]);
         let hi = Vec3::from_fn(|k, _| e[k][idx[k] + 1]);
