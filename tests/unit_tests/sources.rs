@@ -371,6 +371,41 @@ fn a_point_force_converges_to_stokes_in_the_band() {
     }
 }
 
+/// A double couple M_xz = 1 against Stokes' field of a moment tensor (A&R eq. 4.29) in the
+/// band: on the axial and transverse receivers (the nodal planes' normals, each seeing the
+/// largest velocity) the error falls at least as dx² from dx = 0.5 to 0.375 (measured 0.941 →
+/// 0.398, order 3.0, both), and on the oblique one it stays at the level of the finest
+/// lattice's (measured 0.054 → 0.048; 0.024 at dx = 0.25): docs/sources-and-media.md.
+#[test]
+fn a_double_couple_converges_to_stokes_in_the_band() {
+    let source = r#"sources=[{type="moment_tensor",position=[6,6,6],moment={xz=1},time={type="gaussian",frequency=2,delay=2}}]"#;
+    let error = |n: usize| {
+        let spec = SceneSpec::parse_with_overrides(
+            POINT_FORCE_SCENE,
+            &[format!("lattice.n={n}"), source.to_string()],
+        )
+        .unwrap();
+        let (s, _) = super::common::run_quiet(&spec, &format!("stokes_dc_{n}"));
+        ["axial", "transverse", "oblique"].map(|r| {
+            s.results.receivers[r]
+                .metrics
+                .as_ref()
+                .expect("compared")
+                .rel_l2_lowpass
+        })
+    };
+    let (coarse, fine) = (error(25), error(33));
+    println!("double couple vs Stokes, band-limited: {coarse:?} -> {fine:?}");
+    for i in 0..2 {
+        let order = (coarse[i] / fine[i]).ln() / (0.5f64 / 0.375).ln();
+        assert!(
+            order >= 2.0,
+            "receiver {i}: order {order} ({coarse:?} -> {fine:?})"
+        );
+    }
+    assert!(fine[2] <= 0.06, "oblique: {fine:?}");
+}
+
 /// A double couple's tensor (Aki & Richards Box 4.4): a vertical strike-slip fault striking
 /// north is M_xy = M₀ alone; a 45° thrust striking north is M_yy = −M₀, M_zz = M₀; every
 /// double couple is symmetric, traceless, of norm √(Σ M_ij²/2) = M₀ and determinant 0.
