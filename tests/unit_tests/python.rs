@@ -328,4 +328,4 @@ fn loh1_matches_the_frequency_wavenumber_synthetic() {
 }
 
 /// The misfit bounds of the LOH.1 test, per station (docs/loh1.md measures them).
-const LOH1_MAX_L2: &str = "sta01=0.12,sta10=0.45";
+const LOH1_MAX_L2: &str = "sta01=0.12,sta10=0.12";
