@@ -332,11 +332,29 @@ fn with_the_reciprocal_mass_its_energy_never_grows_after_the_load() {
         &["formulation.reciprocal_mass=0.13", "boundary={}"],
         "galerkin_energy_rm_free",
     );
-    let e: Vec<f64> = free.iter().filter(|r| r.0 > 2.2).map(|r| r.1).collect();
-    let (lo, hi) = e
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-    assert!((hi - lo) <= 1e-12 * hi, "spread {}", (hi - lo) / hi);
+    let spread = |rows: &[(f64, f64)]| {
+        let e: Vec<f64> = rows.iter().filter(|r| r.0 > 2.2).map(|r| r.1).collect();
+        let (lo, hi) = e
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+        (hi - lo) / hi
+    };
+    assert!(spread(&free) <= 1e-12, "spread {}", spread(&free));
+    // So with mirror faces, whose mass is V P_ff⁻¹ V over the components the particles have.
+    let mirrored = energy_with_dashpots(
+        &[
+            "formulation.reciprocal_mass=0.13",
+            "boundary={}",
+            "boundary.x_min=symmetry",
+            "boundary.y_min=antisymmetry",
+        ],
+        "galerkin_energy_rm_mirrored",
+    );
+    assert!(
+        spread(&mirrored) <= 1e-12,
+        "mirrored: spread {}",
+        spread(&mirrored)
+    );
 }
 
 #[test]

@@ -310,7 +310,9 @@ impl Formulation for Galerkin {
     }
     fn reciprocal_mass(&self, spec: &SceneSpec, p: &Particles) -> Option<Reciprocal> {
         let gamma = spec.formulation.reciprocal_mass;
-        (gamma > 0.0)
-            .then(|| Reciprocal::new(p, gamma, &galerkin::transmitting_points(p, &spec.boundary)))
+        (gamma > 0.0).then(|| {
+            Reciprocal::new(p, gamma, &galerkin::transmitting_points(p, &spec.boundary))
+                .with_mirrors(p, &galerkin::Mirrors::of(&spec.boundary))
+        })
     }
 }

@@ -47,6 +47,9 @@ pub fn weights(p: &Particles, kernel: &dyn Kernel) -> Weights {
 pub struct Reciprocal {
     /// Rows of −γ dx² V⁻¹ D (the off-identity part), increasing columns.
     rows: Vec<Vec<(u32, f64)>>,
+    /// The components each particle has (1) or not (0: on a mirror plane,
+    /// crate::galerkin::mirror); `None`: all.
+    mask: Option<Vec<[f64; 3]>>,
 }
 
 impl Reciprocal {
@@ -89,7 +92,30 @@ impl Reciprocal {
                 row
             })
             .collect();
-        Self { rows }
+        Self { rows, mask: None }
+    }
+
+    /// The factor of a scene with mirror faces: the mass's solve restricted to the
+    /// components the particles have ([`Mirrors::mask`](super::Mirrors::mask)), so that the
+    /// mass is V P_ff⁻¹ V over the free components f, the one the run steps with.
+    pub fn with_mirrors(mut self, p: &Particles, mirrors: &super::Mirrors) -> Self {
+        if !mirrors.is_empty() {
+            self.mask = Some(
+                (0..p.len())
+                    .map(|a| mirrors.mask(p, p.lattice_index(a)))
+                    .collect(),
+            );
+        }
+        self
+    }
+
+    fn masked(&self, mut y: Vec<f64>) -> Vec<f64> {
+        if let Some(m) = &self.mask {
+            for (k, v) in y.iter_mut().enumerate() {
+                *v *= m[k / 3][k % 3];
+            }
+        }
+        y
     }
 
     /// R y for a 3N vector.
@@ -116,11 +142,12 @@ impl Reciprocal {
     }
 
     /// P⁻¹ b by conjugate gradients from zero (P is diagonally dominant, so a few tens of
-    /// iterations reach the relative residual 1e-14; serial, deterministic).
+    /// iterations reach the relative residual 1e-14; serial, deterministic); with mirror
+    /// faces P_ff⁻¹ b_f over the components the particles have, 0 on the others.
     pub fn mass_solve(&self, vol: &[f64], b: &[f64]) -> Vec<f64> {
         let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
         let mut x = vec![0.0; b.len()];
-        let mut r = b.to_vec();
+        let mut r = self.masked(b.to_vec());
         let mut p = r.clone();
         let mut rr = dot(&r, &r);
         let stop = 1e-28 * rr;
@@ -128,7 +155,7 @@ impl Reciprocal {
             if rr <= stop || rr == 0.0 {
                 break;
             }
-            let ap = self.mass_apply(vol, &p);
+            let ap = self.masked(self.mass_apply(vol, &p));
             let alpha = rr / dot(&p, &ap);
             for i in 0..x.len() {
                 x[i] += alpha * p[i];
