@@ -227,29 +227,26 @@ impl<'a> ShapeFunctions<'a> {
     ) -> Result<(), MomentError> {
         let (p, mirrors) = (self.p, &self.mirrors);
         let [nx, ny, _] = p.dims;
-        let mut range = [(0i64, 0i64); 3];
-        for k in 0..3 {
+        // Per axis, the (real index, reflection) of each extended index near x.
+        let axis = |k: usize| -> Vec<(usize, u8)> {
             let (lo, hi) = mirrors.extended_range(k, p.dims[k]);
             let t = ((x[k] - p.domain.min[k]) / p.spacing[k]).round();
             let c = (t.clamp(lo as f64, hi as f64)) as i64;
             let r = self.reach[k] as i64;
-            range[k] = ((c - r).max(lo), (c + r).min(hi));
-        }
+            ((c - r).max(lo)..=(c + r).min(hi))
+                .filter_map(|e| mirrors.fold_index(k, p.dims[k], e))
+                .collect()
+        };
+        let (ax, ay, az) = (axis(0), axis(1), axis(2));
         let r = self.kernel.support() * self.h;
         let mut m = SMatrix::<f64, D, D>::zeros();
         // (real particle, reflections, offset from x, weighted kernel value)
         let mut sites: Vec<(u32, [u8; 3], Vec3, f64)> = Vec::new();
-        for ez in range[2].0..=range[2].1 {
-            for ey in range[1].0..=range[1].1 {
-                for ex in range[0].0..=range[0].1 {
-                    let folded = [ex, ey, ez]
-                        .iter()
-                        .enumerate()
-                        .map(|(k, &e)| mirrors.fold_index(k, p.dims[k], e))
-                        .collect::<Option<Vec<_>>>();
-                    let Some(f) = folded else { continue };
-                    let idx = [f[0].0, f[1].0, f[2].0];
-                    let code = [f[0].1, f[1].1, f[2].1];
+        for &(iz, cz) in &az {
+            for &(iy, cy) in &ay {
+                for &(ix, cx) in &ax {
+                    let idx = [ix, iy, iz];
+                    let code = [cx, cy, cz];
                     let a = idx[0] + nx * (idx[1] + ny * idx[2]);
                     let (at, _) = mirrors.image(p, &p.positions[a], code);
                     let d = at - x;
