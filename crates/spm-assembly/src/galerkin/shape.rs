@@ -117,7 +117,9 @@ impl<'a> ShapeFunctions<'a> {
     /// without mirror faces.
     pub fn eval3(&self, x: &Vec3, out: &mut Vec<(u32, [f64; 3])>) -> Result<(), MomentError> {
         out.clear();
-        if self.mirrors.is_empty() {
+        if self.mirrors.is_empty() || !self.near_a_mirror(x) {
+            // No image and no particle on a mirror plane in the support: the plain values
+            // (the same sites in the same order as the folded loop, so the same bits).
             let mut buf = Vec::new();
             self.eval(x, &mut buf)?;
             out.extend(buf.into_iter().map(|(i, w)| (i, [w; 3])));
@@ -216,6 +218,17 @@ impl<'a> ShapeFunctions<'a> {
         let mut e0 = SVector::<f64, D>::zeros();
         e0[0] = 1.0;
         Ok(chol.solve(&e0))
+    }
+
+    /// Whether a support radius around x reaches a mirror plane (then images or particles on
+    /// the plane may be in the support).
+    fn near_a_mirror(&self, x: &Vec3) -> bool {
+        let r = self.kernel.support() * self.h + JITTER_BOUND * self.p.dx();
+        (0..3).any(|k| {
+            let (lo, hi) = (self.p.domain.min[k], self.p.domain.max[k]);
+            (self.mirrors.sign(k, false).is_some() && x[k] - lo <= r)
+                || (self.mirrors.sign(k, true).is_some() && hi - x[k] <= r)
+        })
     }
 
     /// [`Self::eval3`] with mirror faces: the unfolded lattice's ψ_J over the extended
