@@ -42,7 +42,9 @@ impl SceneSpec {
                 "no value when reference.lowpass_ppw is given (one sets the other)",
             ));
         }
-        if r.kind == ReferenceKind::None {
+        // A heterogeneous scene with a reference is refused by the material's checks, which
+        // name the cause; its comparison settings follow from a homogeneous c_s.
+        if r.kind == ReferenceKind::None || self.is_heterogeneous() {
             return Ok(());
         }
         let c = self.comparison()?;
