@@ -341,24 +341,31 @@ fn point_source_reference_refusals() {
 /// The point-force scene of docs/sources-and-media.md.
 const POINT_FORCE_SCENE: &str = include_str!("../../crates/spm-scene/scenes/point_force.toml");
 
+/// The band-limited errors against Stokes of the point-force scene at n³ with `extra`
+/// overrides, at its axial, transverse and oblique receivers.
+fn stokes_errors(n: usize, extra: &[&str], name: &str) -> [f64; 3] {
+    let mut o = vec![format!("lattice.n={n}")];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    let spec = SceneSpec::parse_with_overrides(POINT_FORCE_SCENE, &o).unwrap();
+    let (s, _) = super::common::run_quiet(&spec, &format!("stokes_{name}_{n}"));
+    ["axial", "transverse", "oblique"].map(|r| {
+        s.results.receivers[r]
+            .metrics
+            .as_ref()
+            .expect("compared")
+            .rel_l2_lowpass
+    })
+}
+
 /// The band-limited error of a point force against Stokes falls at least as dx² from
 /// dx = 0.5 to 0.375 at every receiver (measured: 0.43 → 0.099, 0.89 → 0.33, 0.11 → 0.046;
 /// at 0.25, 0.017, 0.079, 0.020: docs/sources-and-media.md).
 #[test]
 fn a_point_force_converges_to_stokes_in_the_band() {
-    let error = |n: usize| {
-        let spec = SceneSpec::parse_with_overrides(POINT_FORCE_SCENE, &[format!("lattice.n={n}")])
-            .unwrap();
-        let (s, _) = super::common::run_quiet(&spec, &format!("stokes_{n}"));
-        ["axial", "transverse", "oblique"].map(|r| {
-            s.results.receivers[r]
-                .metrics
-                .as_ref()
-                .expect("compared")
-                .rel_l2_lowpass
-        })
-    };
-    let (coarse, fine) = (error(25), error(33));
+    let (coarse, fine) = (
+        stokes_errors(25, &[], "force"),
+        stokes_errors(33, &[], "force"),
+    );
     let order: Vec<f64> = (0..3)
         .map(|i| (coarse[i] / fine[i]).ln() / (0.5f64 / 0.375).ln())
         .collect();
@@ -379,21 +386,7 @@ fn a_point_force_converges_to_stokes_in_the_band() {
 #[test]
 fn a_double_couple_converges_to_stokes_in_the_band() {
     let source = r#"sources=[{type="moment_tensor",position=[6,6,6],moment={xz=1},time={type="gaussian",frequency=2,delay=2}}]"#;
-    let error = |n: usize| {
-        let spec = SceneSpec::parse_with_overrides(
-            POINT_FORCE_SCENE,
-            &[format!("lattice.n={n}"), source.to_string()],
-        )
-        .unwrap();
-        let (s, _) = super::common::run_quiet(&spec, &format!("stokes_dc_{n}"));
-        ["axial", "transverse", "oblique"].map(|r| {
-            s.results.receivers[r]
-                .metrics
-                .as_ref()
-                .expect("compared")
-                .rel_l2_lowpass
-        })
-    };
+    let error = |n| stokes_errors(n, &[source], "dc");
     let (coarse, fine) = (error(25), error(33));
     println!("double couple vs Stokes, band-limited: {coarse:?} -> {fine:?}");
     for i in 0..2 {
