@@ -295,3 +295,46 @@ fn a_folded_spectrum_is_real_non_positive_with_the_symmetric_rigid_modes() {
         }
     }
 }
+
+/// A body force given per particle with a component a particle on a mirror plane does not
+/// have (here f_x on a symmetry plane x = 0): galerkin drops it there for both masses, so
+/// that component's coefficient stays exactly 0 (its row of L is zero: it would otherwise
+/// drift without bound).
+#[test]
+fn galerkin_drops_the_forcing_of_the_components_a_mirror_plane_removes() {
+    for gamma in [0.0, 0.13] {
+        let mut o = galerkin(0.65);
+        o.extend([
+            "lattice.n=9".to_string(),
+            "domain.max=[4,4,4]".into(),
+            "boundary.x_min=\"symmetry\"".into(),
+            format!("formulation.reciprocal_mass={gamma}"),
+            "loads=[]".into(),
+            "body_forces=[{force=[1,0,0.5],max=[1,4,4]}]".into(),
+            "receivers=[{name=\"on\",position=[0,2,2]},{name=\"off\",position=[0.5,2,2]}]".into(),
+        ]);
+        let spec = scene(&o);
+        let (_, dir) = super::common::run_quiet(&spec, &format!("sym-body-{gamma}"));
+        let column = |name: &str, c: usize| -> Vec<f64> {
+            std::fs::read_to_string(dir.join("receivers").join(format!("{name}.smoothed.csv")))
+                .unwrap()
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').nth(c).unwrap().parse().unwrap())
+                .collect()
+        };
+        assert!(
+            column("on", 1).iter().all(|&u| u == 0.0),
+            "γ = {gamma}: u_x on the plane"
+        );
+        // The force does move the particles: u_z on the plane, u_x beside it.
+        assert!(
+            column("on", 3).iter().any(|&u| u.abs() > 1e-3),
+            "γ = {gamma}"
+        );
+        assert!(
+            column("off", 1).iter().any(|&u| u.abs() > 1e-3),
+            "γ = {gamma}"
+        );
+    }
+}

@@ -104,7 +104,8 @@ pub trait Formulation: Sync {
 
     /// A body force's forcing entries `(dof, value)` as the run applies them: as given
     /// (paper), times the reciprocal-mass factor R when `formulation.reciprocal_mass > 0`
-    /// (`galerkin`: R multiplies every forcing), zeros dropped.
+    /// and without the components particles on a mirror plane do not have (`galerkin`: R
+    /// multiplies every forcing), zeros dropped.
     fn body_force_entries(&self, local: &LocalContext, entries: Vec<(u32, f64)>)
         -> Vec<(u32, f64)>;
 
@@ -286,7 +287,7 @@ impl Formulation for Galerkin {
         local: &LocalContext,
         entries: Vec<(u32, f64)>,
     ) -> Vec<(u32, f64)> {
-        if local.reciprocal_gamma() <= 0.0 {
+        if !local.galerkin_changes_forcing() {
             return entries;
         }
         let mut y = vec![0.0; 3 * local.particles()];

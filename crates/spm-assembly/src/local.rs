@@ -83,11 +83,6 @@ impl LocalContext {
         self.n_real
     }
 
-    /// γ of `formulation.reciprocal_mass`.
-    pub(crate) fn reciprocal_gamma(&self) -> f64 {
-        self.spec.formulation.reciprocal_mass
-    }
-
     fn neighbors(&self, rows: &[usize]) -> Neighbors {
         Neighbors::build_rows(
             &self.set.positions,
@@ -194,8 +189,15 @@ impl LocalContext {
         )
     }
 
+    /// Whether `galerkin` must change a forcing given per particle: by the reciprocal-mass
+    /// factor (`formulation.reciprocal_mass > 0`) or the mirror faces' removed components.
+    pub(crate) fn galerkin_changes_forcing(&self) -> bool {
+        self.spec.formulation.reciprocal_mass > 0.0 || self.spec.boundary.any_mirror()
+    }
+
     /// `galerkin`: the reciprocal-mass factor R applied to a forcing (3N; the identity when
-    /// `formulation.reciprocal_mass = 0`).
+    /// `formulation.reciprocal_mass = 0`), then, with mirror faces, the components particles
+    /// on a mirror plane do not have set to zero (crate::galerkin::mirror).
     ///
     /// With a varying density ρ_I the factor is ρ^{1/2} R ρ^{-1/2}, so that the run's
     /// division by ρ_I gives the symmetric ρ^{-1/2} R ρ^{-1/2} of L
@@ -203,7 +205,7 @@ impl LocalContext {
     pub fn galerkin_reciprocal(&self, y: Vec<f64>) -> Vec<f64> {
         let gamma = self.spec.formulation.reciprocal_mass;
         if gamma == 0.0 {
-            return y;
+            return self.galerkin_mask(y);
         }
         let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
         let r = crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed);
@@ -222,7 +224,8 @@ impl LocalContext {
     }
 
     /// `galerkin` with mirror faces: the components of a forcing that particles on a mirror
-    /// plane do not have set to zero (crate::galerkin::mirror; R would fill them in).
+    /// plane do not have set to zero (crate::galerkin::mirror: R fills them in, and a body
+    /// force given per particle may hold them).
     fn galerkin_mask(&self, mut y: Vec<f64>) -> Vec<f64> {
         let m = crate::galerkin::Mirrors::of(&self.spec.boundary);
         if !m.is_empty() {

@@ -60,4 +60,9 @@ impl BoundarySection {
     pub fn any(&self, t: FaceType) -> bool {
         Face::ALL.iter().any(|&f| self.of(f) == t)
     }
+
+    /// Whether any face is a mirror plane (`symmetry` or `antisymmetry`).
+    pub fn any_mirror(&self) -> bool {
+        self.any(FaceType::Symmetry) || self.any(FaceType::Antisymmetry)
+    }
 }

@@ -226,12 +226,7 @@ impl SceneSpec {
                  0.13 the default)",
             ));
         }
-        let mirrored = Face::ALL.iter().any(|&face| {
-            matches!(
-                self.boundary.of(face),
-                FaceType::Symmetry | FaceType::Antisymmetry
-            )
-        });
+        let mirrored = self.boundary.any_mirror();
         if mirrored && f.subcells % 2 == 1 {
             return Err(SceneError::invalid(
                 "formulation.subcells",

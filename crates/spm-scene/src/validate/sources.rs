@@ -19,13 +19,7 @@ impl SceneSpec {
     ) -> Result<(), SceneError> {
         let key = format!("sources[{i}]");
         let variant = self.formulation.variant;
-        let mirrored = Face::ALL.iter().any(|&f| {
-            matches!(
-                self.boundary.of(f),
-                FaceType::Symmetry | FaceType::Antisymmetry
-            )
-        });
-        if mirrored && !variant.supports_point_sources_with_mirror_faces() {
+        if self.boundary.any_mirror() && !variant.supports_point_sources_with_mirror_faces() {
             return Err(SceneError::invalid(
                 key.clone(),
                 format!(
