@@ -12,9 +12,12 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// JSON keys whose values are measurements of the machine.
-const VOLATILE: [&str; 5] = [
+const VOLATILE: [&str; 8] = [
     "wall_seconds",
     "peak_memory_bytes",
+    "peak_bytes_per_particle",
+    "scratch_bytes",
+    "peak_over_operators_and_state",
     "seconds",
     "threads",
     "operators_source",

@@ -2,6 +2,7 @@ mod accuracy;
 mod cases;
 mod check;
 mod common;
+mod critical;
 mod determinism;
 mod digest;
 mod errors;

@@ -17,6 +17,16 @@ fn same(a: &spm::assembly::RunOperators, b: &spm::assembly::RunOperators) -> boo
     let (mut a, mut b) = (a.clone(), b.clone());
     a.seconds = [0.0; 3];
     b.seconds = [0.0; 3];
+    // The extreme eigenvalue: its seconds, and not compared when one side has none (the
+    // store computes it, assemble_run does not).
+    for o in [&mut a, &mut b] {
+        if let Some(e) = o.extreme.as_mut() {
+            e.seconds = 0.0;
+        }
+    }
+    if a.extreme.is_none() || b.extreme.is_none() {
+        (a.extreme, b.extreme) = (None, None);
+    }
     a == b
 }
 

@@ -62,7 +62,7 @@ pub use kernel::{CubicSpline, Kernel};
 pub use local::LocalContext;
 pub use memory::{check_memory_limit, estimate_bytes, memory_estimate, MemoryEstimate};
 pub use operator_set::{Dirichlet, OperatorSet};
-pub use run_operators::{MismatchError, RunOperators};
+pub use run_operators::{Extreme, ExtremeMethod, MismatchError, RunOperators};
 /// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
 /// (now in spm-core, beside the other facts about the machine).
 pub use spm_core::memory::available_memory;

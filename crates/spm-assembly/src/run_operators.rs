@@ -30,6 +30,41 @@ pub struct RunOperators {
     pub prescribed: Option<Vec<usize>>,
     /// Seconds spent: neighbours, weights, operators.
     pub seconds: [f64; 3],
+    /// The extreme eigenvalue of L, a property of the geometry computed once and stored with
+    /// the operators (spm-spectra's `critical::extreme`); `None` until it is computed.
+    pub extreme: Option<Extreme>,
+}
+
+/// How [`Extreme`] was obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExtremeMethod {
+    /// Lanczos in the mass inner product (L self-adjoint in it: `galerkin`), with the
+    /// residual bound of the extreme Ritz pair.
+    Lanczos,
+    /// Power iteration (L not symmetric: the paper's), an estimate from below.
+    Power,
+}
+
+/// max |λ(L)| of the stored L (not divided by ρ: A = L/ρ for a homogeneous density), the
+/// number the critical step Δt_c = Ω_crit/sqrt(max|λ(L/ρ)|) is computed from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Extreme {
+    pub method: ExtremeMethod,
+    /// The estimate of max |λ| (the extreme Ritz value, or power iteration's).
+    pub estimate: f64,
+    /// The value Δt_c is computed from: for Lanczos the estimate plus its residual bound,
+    /// capped by Gershgorin's; for power iteration the estimate.
+    pub bound: f64,
+    /// Gershgorin's bound max_r Σ_c |L_rc| (an upper bound on max |λ| for any matrix).
+    pub gershgorin: f64,
+    /// Products with L.
+    pub matvecs: u32,
+    /// Lanczos: the residual bound relative to the estimate; power: the relative change of
+    /// the estimate over its last window.
+    pub convergence: f64,
+    /// Seconds spent.
+    pub seconds: f64,
 }
 
 impl RunOperators {
@@ -103,6 +138,12 @@ impl RunOperators {
         }
         if !(self.h.is_finite() && self.h > 0.0) {
             return Err(MismatchError::SmoothingLength { h: self.h });
+        }
+        if let Some(e) = &self.extreme {
+            let ok = |x: f64| x.is_finite() && x >= 0.0;
+            if !(ok(e.estimate) && ok(e.bound) && ok(e.gershgorin) && e.bound >= e.estimate) {
+                return bad("extreme eigenvalue");
+            }
         }
         Ok(())
     }

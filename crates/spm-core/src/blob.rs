@@ -1,43 +1,83 @@
-//! Arrays serialised as one little-endian byte string (`serde` `bytes`), so that binary
-//! formats such as bincode write and read them at memory speed instead of element by
-//! element. Used with `#[serde(with = "...")]` on the large arrays of the stored operators.
+//! Arrays serialised as a sequence of little-endian byte strings (`serde` `bytes`) of at
+//! most [`CHUNK_BYTES`] each, so that binary formats such as bincode write and read them at
+//! memory speed instead of element by element, and a writer or a reader of a file holds one
+//! chunk besides the array (not a second copy of it). Used with `#[serde(with = "...")]` on
+//! the large arrays of the stored operators.
 
 use serde::de::{Error, SeqAccess, Visitor};
 use serde::{Deserializer, Serializer};
 use std::fmt;
 
-fn chunks<'a, const W: usize, E: Error>(
-    b: &'a [u8],
-    what: &str,
-) -> Result<std::slice::ChunksExact<'a, u8>, E> {
-    if b.len() % W != 0 {
-        return Err(E::custom(format!(
-            "{what}: {} bytes is not a whole number of {W}-byte values",
-            b.len()
-        )));
+/// Bytes per chunk of a stored array: the most a reader or writer holds besides the array.
+pub const CHUNK_BYTES: usize = 1 << 20;
+
+/// A chunk of an array's bytes, serialised as one byte string.
+struct Chunk<'a>(&'a [u8]);
+
+impl serde::Serialize for Chunk<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_bytes(self.0)
     }
-    Ok(b.chunks_exact(W))
 }
 
-/// Converts the byte string straight into the target vector (borrowed bytes are read in
-/// place, so a slice decoder copies the data once).
-struct Into<T, const W: usize>(fn(&[u8]) -> T, &'static str);
+/// Serialises `v` as a sequence of byte strings of at most [`CHUNK_BYTES`] each, `to`
+/// writing one value's `W` little-endian bytes.
+fn serialize_chunks<T, S: Serializer, const W: usize>(
+    v: &[T],
+    to: fn(&T) -> [u8; W],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let per = (CHUNK_BYTES / W).max(1);
+    let mut seq = s.serialize_seq(Some(v.len().div_ceil(per)))?;
+    let mut b = Vec::with_capacity(per.min(v.len()) * W);
+    for c in v.chunks(per) {
+        b.clear();
+        for x in c {
+            b.extend_from_slice(&to(x));
+        }
+        seq.serialize_element(&Chunk(&b))?;
+    }
+    seq.end()
+}
 
-impl<'de, T, const W: usize> Visitor<'de> for Into<T, W> {
-    type Value = Vec<T>;
+/// Appends the values of one byte string (a whole number of `W`-byte values) to a vector.
+struct Append<'v, T, const W: usize> {
+    out: &'v mut Vec<T>,
+    from: fn(&[u8]) -> T,
+    what: &'static str,
+}
+
+impl<'de, T, const W: usize> serde::de::DeserializeSeed<'de> for Append<'_, T, W> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_bytes(self)
+    }
+}
+
+impl<'de, T, const W: usize> Visitor<'de> for Append<'_, T, W> {
+    type Value = ();
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        write!(f, "a byte string of {W}-byte values ({})", self.1)
+        write!(f, "a byte string of {W}-byte values ({})", self.what)
     }
-    fn visit_bytes<E: Error>(self, v: &[u8]) -> Result<Vec<T>, E> {
-        Ok(chunks::<W, E>(v, self.1)?.map(self.0).collect())
+    fn visit_bytes<E: Error>(self, v: &[u8]) -> Result<(), E> {
+        if v.len() % W != 0 {
+            return Err(E::custom(format!(
+                "{}: {} bytes is not a whole number of {W}-byte values",
+                self.what,
+                v.len()
+            )));
+        }
+        self.out.extend(v.chunks_exact(W).map(self.from));
+        Ok(())
     }
-    fn visit_borrowed_bytes<E: Error>(self, v: &'de [u8]) -> Result<Vec<T>, E> {
+    fn visit_borrowed_bytes<E: Error>(self, v: &'de [u8]) -> Result<(), E> {
         self.visit_bytes(v)
     }
-    fn visit_byte_buf<E: Error>(self, v: Vec<u8>) -> Result<Vec<T>, E> {
+    fn visit_byte_buf<E: Error>(self, v: Vec<u8>) -> Result<(), E> {
         self.visit_bytes(&v)
     }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
         let mut v: Vec<u8> = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
         while let Some(b) = seq.next_element()? {
             v.push(b);
@@ -46,19 +86,42 @@ impl<'de, T, const W: usize> Visitor<'de> for Into<T, W> {
     }
 }
 
+/// Reads the sequence of chunks into one vector: a reader holds one chunk at a time besides
+/// the vector (whose growth maps fresh pages, so its resident size is its length).
+struct Chunks<T, const W: usize>(fn(&[u8]) -> T, &'static str);
+
+impl<'de, T, const W: usize> Visitor<'de> for Chunks<T, W> {
+    type Value = Vec<T>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(
+            f,
+            "a sequence of byte strings of {W}-byte values ({})",
+            self.1
+        )
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+        let mut out = Vec::new();
+        while seq
+            .next_element_seed(Append::<T, W> {
+                out: &mut out,
+                from: self.0,
+                what: self.1,
+            })?
+            .is_some()
+        {}
+        Ok(out)
+    }
+}
+
 macro_rules! blob {
     ($name:ident, $t:ty, $w:expr, $to:expr, $from:expr) => {
         pub mod $name {
             use super::*;
             pub fn serialize<S: Serializer>(v: &[$t], s: S) -> Result<S::Ok, S::Error> {
-                let mut b = Vec::with_capacity(v.len() * $w);
-                for x in v {
-                    b.extend_from_slice(&$to(x));
-                }
-                s.serialize_bytes(&b)
+                serialize_chunks::<$t, S, $w>(v, $to, s)
             }
             pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<$t>, D::Error> {
-                d.deserialize_bytes(Into::<$t, $w>($from, stringify!($name)))
+                d.deserialize_seq(Chunks::<$t, $w>($from, stringify!($name)))
             }
         }
     };

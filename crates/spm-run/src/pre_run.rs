@@ -124,13 +124,21 @@ pub(crate) fn print(
         assembly_seconds,
         if k == 1 { "" } else { "s" }
     );
+    let how = match crit.method {
+        spm_assembly::ExtremeMethod::Lanczos => format!(
+            "<= {:.4e}, Lanczos' upper bound on its Ritz value {:.4e} after {} products",
+            crit.lambda_max_abs, crit.lambda_estimate, crit.iterations
+        ),
+        spm_assembly::ExtremeMethod::Power => format!(
+            "= {:.4e} by {} power iterations",
+            crit.lambda_max_abs, crit.iterations
+        ),
+    };
     eprintln!(
-        "  critical step {:.4e} of {} (max|eig(L/rho)| = {:.4e} by {} power iterations, \
-         Gershgorin bound {:.4e}); dt = {:.4e} ({:.3} dt_c); {} steps to t = {}",
+        "  critical step {:.4e} of {} (max|eig(L/rho)| {how}, Gershgorin bound {:.4e}); \
+         dt = {:.4e} ({:.3} dt_c); {} steps to t = {}",
         crit.dt_critical,
         spec.time.integrator.name(),
-        crit.lambda_max_abs,
-        crit.iterations,
         crit.gershgorin,
         pre.dt,
         pre.dt / crit.dt_critical,

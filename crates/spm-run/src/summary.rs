@@ -30,14 +30,71 @@ pub struct ReceiverSummary {
     pub smoothed: Option<Metrics>,
 }
 
+/// What the run's memory held at its peak: the operators and the stepping state it steps
+/// with, and the rest (`scratch_bytes`: what the assembly needed beyond them on a store miss,
+/// the store's and outputs' buffers, the libraries).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct MemoryReport {
+    /// The operators held while stepping: L as stepped (`operators.storage`, `precision`),
+    /// the weights, filter, dashpots and prescribed points, and the receivers' rows.
+    pub operators_bytes: usize,
+    /// The stepping state ([`crate::run`]'s `state_bytes`).
+    pub state_bytes: usize,
+    /// Peak resident memory (VmHWM) where the OS reports it.
+    pub peak_memory_bytes: Option<u64>,
+    /// The peak per particle.
+    pub peak_bytes_per_particle: Option<f64>,
+    /// The peak less the operators and the state.
+    pub scratch_bytes: Option<u64>,
+    /// The peak over the operators and the state.
+    pub peak_over_operators_and_state: Option<f64>,
+}
+
+impl MemoryReport {
+    /// The report with the peak measured now, for `particles` particles.
+    pub fn at_peak(mut self, particles: usize) -> Self {
+        let held = (self.operators_bytes + self.state_bytes) as u64;
+        self.peak_memory_bytes = peak_memory();
+        self.peak_bytes_per_particle = self.peak_memory_bytes.map(|p| p as f64 / particles as f64);
+        self.scratch_bytes = self.peak_memory_bytes.map(|p| p.saturating_sub(held));
+        self.peak_over_operators_and_state = self.peak_memory_bytes.map(|p| p as f64 / held as f64);
+        self
+    }
+}
+
 /// Wall-clock seconds of the run's phases.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct WallTimes {
+    /// The operators: loaded from the store, or assembled (and saved).
     pub assembly: f64,
+    /// max |λ(L)| for Δt_c: 0 on a store hit (it is stored with the operators).
     pub critical_step: f64,
+    /// Everything else before the first step: scene checks, output directory, each load
+    /// case's forcing, receivers and logs.
+    pub setup: f64,
     pub stepping: f64,
     pub reference: f64,
     pub outputs: f64,
+    /// The whole run, from its first check to `summary.json`.
+    pub total: f64,
+}
+
+impl WallTimes {
+    /// The phases in one line, the run's wall time last and against its stepping.
+    pub fn phases(&self) -> String {
+        format!(
+            "operators {:.2} s, critical step {:.2} s, set-up {:.2} s, stepping {:.2} s, \
+             reference {:.2} s, outputs {:.2} s; wall {:.2} s = {:.2} x the stepping",
+            self.assembly,
+            self.critical_step,
+            self.setup,
+            self.stepping,
+            self.reference,
+            self.outputs,
+            self.total,
+            self.total / self.stepping
+        )
+    }
 }
 
 /// What `spm run` reports before stepping (and keeps in `summary.json`).
@@ -123,6 +180,8 @@ pub struct Summary {
     pub snapshots: Option<snapshots::SnapshotReport>,
     pub wall_seconds: WallTimes,
     pub peak_memory_bytes: Option<u64>,
+    /// The peak and its breakdown.
+    pub memory: MemoryReport,
     /// Where the operators came from.
     pub operators: OperatorSource,
     /// The single load case's results (empty with `[[cases]]`), at the top level of

@@ -1,24 +1,113 @@
 //! The critical step Δt_c = Ω_crit/sqrt(max |λ(A)|), A = L/ρ (Ω_crit = 2 for central
-//! differences, [`spm_time::Scheme::critical_omega`] for generalized-α), from power
-//! iteration (the spectra tools go further), with Gershgorin's bound as a check.
+//! differences, [`spm_time::Scheme::critical_omega`] for generalized-α), from max |λ(L)| as
+//! [`extreme`] computes it once per geometry (stored with the operators): for a symmetric
+//! formulation (`galerkin`) Lanczos in the mass inner product with its residual bound
+//! ([`crate::lanczos`]), so that Δt_c is computed from an upper bound on max |λ| and
+//! Δt ≤ Δt_c holds for the true critical step; for the paper's non-symmetric L power
+//! iteration ([`critical_step`], an estimate from below). Gershgorin's bound caps both.
 
+use spm_assembly::{Extreme, ExtremeMethod, Particles, RunOperators, SceneSpec};
 use spm_core::{BlockCsr, Par, SplitMix64};
+use std::time::Instant;
 
-/// The estimate of max |λ(L/ρ)|.
+/// Lanczos stops when its residual bound is within this fraction of the Ritz value: Δt_c is
+/// then at most 0.25 % below the one of the exact max |λ|.
+pub const LANCZOS_TOLERANCE: f64 = 0.005;
+
+/// Lanczos steps at most (a 43³ lattice needs about 50; see docs/spectra).
+pub const LANCZOS_MAX_STEPS: usize = 120;
+
+/// The extreme eigenvalue of the scene's L ([`Extreme`]): Lanczos in the mass inner product
+/// when the formulation is symmetric, else power iteration to a relative change of 1e-4
+/// within 400 products; both capped by Gershgorin's bound.
+pub fn extreme(
+    spec: &SceneSpec,
+    particles: &Particles,
+    ops: &RunOperators,
+    par: Par,
+) -> Result<Extreme, spm_scene::SceneError> {
+    let t = Instant::now();
+    let l = &ops.system;
+    let gershgorin = gershgorin(l);
+    let form = spm_assembly::formulation::formulation(spec.formulation.variant);
+    let mut e = if form.symmetric() {
+        let mass = crate::lanczos::Mass::of(spec, particles, ops, par)?;
+        let m = crate::lanczos::lanczos_max(
+            l,
+            &|x| mass.apply(x),
+            LANCZOS_TOLERANCE,
+            LANCZOS_MAX_STEPS,
+            par,
+        );
+        Extreme {
+            method: ExtremeMethod::Lanczos,
+            estimate: m.ritz.min(gershgorin),
+            bound: m.bound().min(gershgorin),
+            gershgorin,
+            matvecs: m.matvecs as u32,
+            convergence: if m.ritz > 0.0 {
+                m.residual / m.ritz
+            } else {
+                0.0
+            },
+            seconds: 0.0,
+        }
+    } else {
+        let c = critical_step(l, 1.0, 1e-4, 400, par);
+        Extreme {
+            method: ExtremeMethod::Power,
+            estimate: c.lambda_max_abs,
+            bound: c.lambda_max_abs,
+            gershgorin,
+            matvecs: c.iterations as u32,
+            convergence: c.relative_change,
+            seconds: 0.0,
+        }
+    };
+    e.seconds = t.elapsed().as_secs_f64();
+    Ok(e)
+}
+
+/// The critical step of a run and what it was computed from (max |λ(L/ρ)|).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Critical {
-    /// Power-iteration estimate of max |λ| (from below, up to the stopping tolerance).
+    /// The max |λ| that Δt_c is computed from: Lanczos' upper bound (galerkin), power
+    /// iteration's estimate (the paper's).
     pub lambda_max_abs: f64,
+    /// The estimate of max |λ| itself (the largest Ritz value; power iteration's).
+    pub lambda_estimate: f64,
+    /// `lanczos` or `power`.
+    pub method: ExtremeMethod,
     /// Gershgorin's upper bound max_r Σ_c |A_rc|.
     pub gershgorin: f64,
     /// 2/sqrt(lambda_max_abs): central differences' (see [`Critical::for_scheme`]).
     pub dt_critical: f64,
+    /// Products with L.
     pub iterations: usize,
-    /// Relative change of the estimate over the last window.
+    /// Lanczos: the residual bound relative to the estimate; power iteration: the relative
+    /// change of the estimate over the last window.
     pub relative_change: f64,
 }
 
 impl Critical {
+    /// The critical step of central differences from the stored max |λ(L)| and ρ.
+    pub fn from_extreme(e: &Extreme, rho: f64) -> Self {
+        let lambda = e.bound / rho;
+        Critical {
+            lambda_max_abs: lambda,
+            lambda_estimate: e.estimate / rho,
+            method: e.method,
+            gershgorin: e.gershgorin / rho,
+            dt_critical: if lambda > 0.0 {
+                2.0 / lambda.sqrt()
+            } else {
+                f64::INFINITY
+            },
+            iterations: e.matvecs as usize,
+            relative_change: e.convergence,
+        }
+    }
+
     /// The same estimate with `dt_critical` = Ω_crit(scheme)/sqrt(lambda_max_abs).
     pub fn for_scheme(mut self, scheme: spm_time::Scheme) -> Self {
         self.dt_critical *= scheme.critical_omega() / 2.0;
@@ -72,18 +161,12 @@ pub fn critical_step(l: &BlockCsr, rho: f64, tol: f64, max_iter: usize, par: Par
             count = 0;
         }
     }
-    let gershgorin = (0..l.nrows())
-        .flat_map(|a| {
-            (0..3).map(move |i| {
-                l.row(a)
-                    .map(|(_, m)| (0..3).map(|j| m[(i, j)].abs()).sum::<f64>())
-                    .sum::<f64>()
-            })
-        })
-        .fold(0.0, f64::max);
+    let gershgorin = gershgorin(l);
     let lambda = est / rho;
     Critical {
         lambda_max_abs: lambda,
+        lambda_estimate: lambda,
+        method: ExtremeMethod::Power,
         gershgorin: gershgorin / rho,
         dt_critical: if lambda > 0.0 {
             2.0 / lambda.sqrt()
@@ -93,4 +176,17 @@ pub fn critical_step(l: &BlockCsr, rho: f64, tol: f64, max_iter: usize, par: Par
         iterations: it,
         relative_change: change,
     }
+}
+
+/// Gershgorin's bound max_r Σ_c |L_rc|.
+pub fn gershgorin(l: &BlockCsr) -> f64 {
+    (0..l.nrows())
+        .flat_map(|a| {
+            (0..3).map(move |i| {
+                l.row(a)
+                    .map(|(_, m)| (0..3).map(|j| m[(i, j)].abs()).sum::<f64>())
+                    .sum::<f64>()
+            })
+        })
+        .fold(0.0, f64::max)
 }

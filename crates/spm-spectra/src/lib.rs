@@ -16,6 +16,7 @@
 
 pub mod critical;
 pub mod dispersion;
+pub mod lanczos;
 pub mod spectrum;
 
 pub use critical::{critical_step, Critical};

@@ -11,8 +11,11 @@
 //! | payload | bincode 2 (standard config, fixed-width integers, serde) of the stored value, decoded with a limit |
 //!
 //! The checksum binds the header to the payload: an entry whose key (or spm version) was
-//! rewritten fails it like a flipped payload byte. (Format version 1 had the same layout
-//! with a checksum of the payload alone; its files are refused by their version.)
+//! rewritten fails it like a flipped payload byte. The large arrays of the payload are
+//! sequences of byte strings of at most 1 MiB (`spm_core::blob`), so that [`write_file_as`]
+//! and [`read_file_as`] stream an entry without a second copy of it in memory. (Format
+//! version 2 had each array as one byte string, version 1 a checksum of the payload alone;
+//! their files are refused by their version.)
 //!
 //! Every field is checked on load, in this order, and the first failure is reported: the
 //! magic, the format version, the spm version (a file of another spm release is refused,
@@ -28,8 +31,9 @@ use serde::{de::DeserializeOwned, Serialize};
 pub const MAGIC: [u8; 8] = *b"SPMOPS\0\x1a";
 /// The magic number of run checkpoints (same layout).
 pub const CHECKPOINT_MAGIC: [u8; 8] = *b"SPMCKPT\x1a";
-/// The current format version: 2 (1: the checksum covered the payload only).
-pub const FORMAT_VERSION: u32 = 2;
+/// The current format version: 3 (2: arrays as one byte string each; 1: the checksum
+/// covered the payload only).
+pub const FORMAT_VERSION: u32 = 3;
 /// The spm version this build writes and accepts.
 pub const SPM_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// Largest payload ever decoded (bincode's limit), 64 GiB; a smaller limit is passed at
@@ -94,18 +98,25 @@ pub fn encode_written_by<T: Serialize>(
     value: &T,
 ) -> Vec<u8> {
     let payload = bincode::serde::encode_to_vec(value, config()).expect("stored values encode");
+    let mut out = header_bytes(magic, spm_version, key, payload.len() as u64);
+    out.reserve(payload.len() + 32);
+    let sum = checksum(&out, &payload);
+    out.extend_from_slice(sum.as_bytes());
+    out.extend_from_slice(&payload);
+    out
+}
+
+/// The header's bytes up to the checksum.
+fn header_bytes(magic: &[u8; 8], spm_version: &str, key: &Key, payload_len: u64) -> Vec<u8> {
     let spm = spm_version.as_bytes();
     let spm_len = u16::try_from(spm.len()).expect("an spm version of at most 65535 bytes");
-    let mut out = Vec::with_capacity(payload.len() + 128);
+    let mut out = Vec::with_capacity(128);
     out.extend_from_slice(magic);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&spm_len.to_le_bytes());
     out.extend_from_slice(spm);
     out.extend_from_slice(&key.0);
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    let sum = checksum(&out, &payload);
-    out.extend_from_slice(sum.as_bytes());
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(&payload_len.to_le_bytes());
     out
 }
 
@@ -160,6 +171,24 @@ pub fn split_as<'a>(
     bytes: &'a [u8],
     limit: u64,
 ) -> Result<(Header, &'a [u8]), FormatError> {
+    let (header, at, checksum) = parse_header(expected, bytes, limit, bytes.len() as u64)?;
+    let rest = &bytes[at..];
+    if self::checksum(&bytes[..at - 32], rest).as_bytes() != &checksum {
+        return Err(FormatError::Checksum);
+    }
+    Ok((header, rest))
+}
+
+/// The header at the start of `bytes` (a whole file, or its first bytes: at least
+/// [`MAX_HEADER`] of them when the file is longer) of a file of `file_len` bytes, checked up
+/// to the checksum (magic, versions, the payload length against `limit` and `file_len`):
+/// the header, where its payload starts, and the checksum it records.
+fn parse_header(
+    expected: &[u8; 8],
+    bytes: &[u8],
+    limit: u64,
+    file_len: u64,
+) -> Result<(Header, usize, [u8; 32]), FormatError> {
     if bytes.is_empty() {
         return Err(FormatError::Empty);
     }
@@ -185,7 +214,6 @@ pub fn split_as<'a>(
     }
     let key = Key(r.take(32)?.try_into().expect("32 bytes"));
     let payload_len = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes"));
-    let header = &bytes[..r.at];
     let checksum: [u8; 32] = r.take(32)?.try_into().expect("32 bytes");
     let limit = limit.min(MAX_PAYLOAD);
     if payload_len > limit {
@@ -194,25 +222,137 @@ pub fn split_as<'a>(
             limit,
         });
     }
-    let rest = &bytes[r.at..];
-    if rest.len() as u64 != payload_len {
+    let found = file_len - r.at as u64;
+    if found != payload_len {
         return Err(FormatError::Truncated {
             expected: payload_len,
-            found: rest.len() as u64,
+            found,
         });
     }
-    if self::checksum(header, rest).as_bytes() != &checksum {
-        return Err(FormatError::Checksum);
+    let header = Header {
+        version,
+        spm_version,
+        key,
+        payload_len,
+    };
+    Ok((header, r.at, checksum))
+}
+
+/// The longest header: magic, format version, a 65535-byte spm version, key, payload length
+/// and checksum.
+pub const MAX_HEADER: usize = 8 + 4 + 2 + 65535 + 32 + 8 + 32;
+
+/// A file's load error: reading it, or its content.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Format(#[from] FormatError),
+}
+
+/// [`decode_as`] from a file, without holding its bytes: the header is checked as there, the
+/// checksum computed over the file in 8 MiB pieces, the key compared, and only then the
+/// payload decoded straight from the file (one chunk of each stored array in memory at a
+/// time, `spm_core::blob`), to its last byte.
+pub fn read_file_as<T: DeserializeOwned>(
+    magic: &[u8; 8],
+    file: &mut std::fs::File,
+    expected: &Key,
+    limit: u64,
+) -> Result<(Header, T), ReadError> {
+    use std::io::{Read, Seek, SeekFrom};
+    let file_len = file.metadata()?.len();
+    let mut head = Vec::with_capacity(MAX_HEADER);
+    (&mut *file)
+        .take(MAX_HEADER as u64)
+        .read_to_end(&mut head)?;
+    let (header, at, sum) = parse_header(magic, &head, limit, file_len)?;
+    let mut h = blake3::Hasher::new();
+    h.update(&head[..at - 32]);
+    file.seek(SeekFrom::Start(at as u64))?;
+    let mut piece = vec![0u8; 8 << 20];
+    loop {
+        let got = file.read(&mut piece)?;
+        if got == 0 {
+            break;
+        }
+        h.update_rayon(&piece[..got]);
     }
-    Ok((
-        Header {
-            version,
-            spm_version,
-            key,
-            payload_len,
-        },
-        rest,
-    ))
+    drop(piece);
+    if h.finalize().as_bytes() != &sum {
+        return Err(FormatError::Checksum.into());
+    }
+    if header.key != *expected {
+        return Err(FormatError::KeyMismatch {
+            found: header.key.hex(),
+            expected: expected.hex(),
+        }
+        .into());
+    }
+    file.seek(SeekFrom::Start(at as u64))?;
+    let mut payload =
+        std::io::BufReader::with_capacity(1 << 20, (&mut *file).take(header.payload_len));
+    let value = bincode::serde::decode_from_std_read(&mut payload, config())
+        .map_err(|e| FormatError::Decode(e.to_string()))?;
+    let trailing = payload.read_to_end(&mut Vec::new())?;
+    if trailing != 0 {
+        return Err(
+            FormatError::Decode(format!("{trailing} trailing bytes after the payload")).into(),
+        );
+    }
+    Ok((header, value))
+}
+
+/// Writes `value` as a file of this format to `out` without holding its encoding: the
+/// payload's length is counted by a first encoding pass, the header written with a
+/// placeholder checksum, the payload streamed to the file through the checksum, and the
+/// checksum written last. The bytes equal [`encode_as`]'s.
+pub fn write_file_as<T: Serialize>(
+    magic: &[u8; 8],
+    out: &mut std::fs::File,
+    key: &Key,
+    value: &T,
+) -> std::io::Result<u64> {
+    use std::io::{Seek, SeekFrom, Write};
+    let mut size = bincode::enc::write::SizeWriter::default();
+    bincode::serde::encode_into_writer(value, &mut size, config())
+        .map_err(std::io::Error::other)?;
+    let payload_len = size.bytes_written as u64;
+    let head = header_bytes(magic, SPM_VERSION, key, payload_len);
+    out.write_all(&head)?;
+    out.write_all(&[0u8; 32])?;
+    let mut h = blake3::Hasher::new();
+    h.update(&head);
+    {
+        let mut tee = Tee {
+            out: std::io::BufWriter::with_capacity(1 << 20, &mut *out),
+            hash: &mut h,
+        };
+        bincode::serde::encode_into_std_write(value, &mut tee, config())
+            .map_err(std::io::Error::other)?;
+        tee.out.flush()?;
+    }
+    out.seek(SeekFrom::Start(head.len() as u64))?;
+    out.write_all(h.finalize().as_bytes())?;
+    Ok(head.len() as u64 + 32 + payload_len)
+}
+
+/// Writes to a file and hashes what it writes.
+struct Tee<'a, W: std::io::Write> {
+    out: W,
+    hash: &'a mut blake3::Hasher,
+}
+
+impl<W: std::io::Write> std::io::Write for Tee<'_, W> {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        let n = self.out.write(b)?;
+        self.hash.update(&b[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
 }
 
 /// Checks `bytes` (header, key, size limit, checksum) and decodes the payload of an

@@ -85,8 +85,9 @@ pub struct KeyInputs {
 /// numbers' bits, and λ, μ, ρ's bits.
 pub type MaterialRegionKey = (u8, [u64; 6], [u64; 3]);
 
-/// Version of the operators' definition; part of every key.
-pub const OPERATORS_VERSION: u32 = 2;
+/// Version of the operators' definition; part of every key (3: an entry carries max |λ(L)|,
+/// the critical step's eigenvalue).
+pub const OPERATORS_VERSION: u32 = 3;
 
 fn bits(x: f64) -> u64 {
     (x + 0.0).to_bits()

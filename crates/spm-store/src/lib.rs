@@ -107,8 +107,8 @@ impl Store {
     ) -> Result<Option<(RunOperators, Loaded)>, StoreError> {
         let path = self.entry_path(key);
         let t = Instant::now();
-        let bytes = match std::fs::read(&path) {
-            Ok(b) => b,
+        let mut file = match std::fs::File::open(&path) {
+            Ok(f) => f,
             // No such file, or a path through a regular file (no entry can be there).
             Err(e)
                 if matches!(
@@ -121,19 +121,23 @@ impl Store {
             Err(error) => return Err(StoreError::Io { path, error }),
         };
         let (header, ops): (_, RunOperators) =
-            format::decode(&bytes, key, limit).map_err(|error| StoreError::Format {
-                path: path.clone(),
-                error,
-            })?;
+            match format::read_file_as(&format::MAGIC, &mut file, key, limit) {
+                Ok(x) => x,
+                Err(format::ReadError::Io(error)) => return Err(StoreError::Io { path, error }),
+                Err(format::ReadError::Format(error)) => {
+                    return Err(StoreError::Format { path, error })
+                }
+            };
         ops.verify(particles).map_err(|why| StoreError::Mismatch {
             path: path.clone(),
             why,
         })?;
+        let bytes = file.metadata().map_or(0, |m| m.len());
         Ok(Some((
             ops,
             Loaded {
                 path,
-                bytes: bytes.len() as u64,
+                bytes,
                 seconds: t.elapsed().as_secs_f64(),
                 spm_version: header.spm_version,
             },
@@ -156,12 +160,13 @@ impl Store {
             error,
         })?;
         self.remove_stale_temporaries();
-        let bytes = format::encode(key, ops);
         let path = self.entry_path(key);
-        write_atomic(&path, &bytes)?;
+        let len = write_atomic_with(&path, |f| {
+            format::write_file_as(&format::MAGIC, f, key, ops)
+        })?;
         write_atomic(
             &dir.join("meta.toml"),
-            meta_toml(key, spec, ops, bytes.len(), assembly_seconds).as_bytes(),
+            meta_toml(key, spec, ops, len as usize, assembly_seconds).as_bytes(),
         )?;
         Ok(path)
     }
@@ -276,6 +281,14 @@ fn is_stale_temporary(path: &Path) -> bool {
 /// then renamed over `path` (atomic on POSIX file systems). On an error the temporary file
 /// is removed; a writer killed mid-way leaves it, for [`Store::remove_stale_temporaries`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    write_atomic_with(path, |f| f.write_all(bytes).map(|()| bytes.len() as u64)).map(|_| ())
+}
+
+/// [`write_atomic`] of what `write` writes to the temporary file (returning its length).
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<u64>,
+) -> Result<u64, StoreError> {
     let io = |error| StoreError::Io {
         path: path.to_path_buf(),
         error,
@@ -293,10 +306,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
     let mut tmp = builder.tempfile_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
+    let len = write(tmp.as_file_mut()).map_err(io)?;
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    Ok(len)
 }
 
 fn meta_toml(

@@ -94,8 +94,22 @@ pub fn obtain_operators(
             ));
         }
         let t = Instant::now();
-        let (p, ops) = assemble_run(spec, params)?;
-        Ok((p, ops, t.elapsed().as_secs_f64()))
+        let (p, mut ops) = assemble_run(spec, params)?;
+        let seconds = t.elapsed().as_secs_f64();
+        // The critical step's eigenvalue belongs to the geometry: computed once, stored.
+        let e = spm_spectra::critical::extreme(spec, &p, &ops, params.par)?;
+        say(format!(
+            "operators: max|eig(L)| {:.6e} ({} in {} products, {:.2} s)",
+            e.bound,
+            match e.method {
+                spm_assembly::ExtremeMethod::Lanczos => "Lanczos upper bound",
+                spm_assembly::ExtremeMethod::Power => "power iteration",
+            },
+            e.matvecs,
+            e.seconds
+        ));
+        ops.extreme = Some(e);
+        Ok((p, ops, seconds))
     };
     let (store, rebuild) = match policy {
         StorePolicy::Off => {

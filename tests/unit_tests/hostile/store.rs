@@ -32,6 +32,16 @@ fn same(a: &RunOperators, b: &RunOperators) -> bool {
     let (mut a, mut b) = (a.clone(), b.clone());
     a.seconds = [0.0; 3];
     b.seconds = [0.0; 3];
+    // The extreme eigenvalue: its seconds, and not compared when one side has none (the
+    // store computes it, assemble_run does not).
+    for o in [&mut a, &mut b] {
+        if let Some(e) = o.extreme.as_mut() {
+            e.seconds = 0.0;
+        }
+    }
+    if a.extreme.is_none() || b.extreme.is_none() {
+        (a.extreme, b.extreme) = (None, None);
+    }
     a == b
 }
 
@@ -295,13 +305,13 @@ fn an_entry_with_a_rewritten_key_is_refused_and_replaced() {
     );
 }
 
-/// Item 10, the format version: the checksum's meaning changed with format version 2, so an
-/// entry of version 1 is refused before its checksum is read, as a miss: "note: operator
-/// store: STORE/KEY/operators.bin: written by store format v1, this spm reads v2;
-/// re-assembling", and replaced.
+/// Item 10, the format version: the checksum's meaning changed with format version 2 (and
+/// the arrays' encoding with 3), so an entry of version 1 is refused before its checksum is
+/// read, as a miss: "note: operator store: STORE/KEY/operators.bin: written by store format
+/// v1, this spm reads v3; re-assembling", and replaced.
 #[test]
 fn an_entry_of_an_older_store_format_is_refused_as_a_miss() {
-    assert_eq!(format::FORMAT_VERSION, 2);
+    assert_eq!(format::FORMAT_VERSION, 3);
     let store = Store::new(scratch("hostile-store-format-v1"));
     let spec = small(&[]);
     let key = key_of(&spec).unwrap();
@@ -324,7 +334,7 @@ fn an_entry_of_an_older_store_format_is_refused_as_a_miss() {
     assert_eq!(
         src.warnings,
         [format!(
-            "note: operator store: {}: written by store format v1, this spm reads v2; \
+            "note: operator store: {}: written by store format v1, this spm reads v3; \
              re-assembling",
             path.display()
         )]

@@ -171,6 +171,32 @@ impl Reciprocal {
         x
     }
 
+    /// P = V ⊙ R = V − γ dx² D (the same for the three components) in compressed rows, and
+    /// the components each particle has on mirror planes (`None`: all), for solvers other
+    /// than [`Reciprocal::mass_solve`] (the critical step's Lanczos).
+    pub fn p_matrix(&self, vol: &[f64]) -> (spm_core::ScalarCsr, Option<&[[f64; 3]]>) {
+        let rows = self
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(a, row)| {
+                let mut r: Vec<(u32, f64)> = row.iter().map(|&(b, w)| (b, vol[a] * w)).collect();
+                match r.iter_mut().find(|e| e.0 as usize == a) {
+                    Some(e) => e.1 += vol[a],
+                    None => {
+                        r.push((a as u32, vol[a]));
+                        r.sort_by_key(|e| e.0);
+                    }
+                }
+                r
+            })
+            .collect();
+        (
+            spm_core::ScalarCsr::from_rows(self.rows.len(), rows),
+            self.mask.as_deref(),
+        )
+    }
+
     /// The rows of R L from the rows of L (columns increasing, one writer per row).
     pub(crate) fn rows(&self, l: &[Vec<(u32, Mat3)>], par: Par) -> Vec<Vec<(u32, Mat3)>> {
         let one = |a: usize| -> Vec<(u32, Mat3)> {

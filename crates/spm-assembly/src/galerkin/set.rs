@@ -92,6 +92,7 @@ pub(crate) fn run_operators(
         dashpot,
         prescribed: None,
         seconds: [0.0, (t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64()],
+        extreme: None,
     })
 }
 

@@ -271,5 +271,6 @@ pub(crate) fn run_operators(
             (t2 - t1).as_secs_f64(),
             (t3 - t2).as_secs_f64(),
         ],
+        extreme: None,
     })
 }

@@ -223,9 +223,12 @@ fn critical_dt(
             return None;
         }
     };
-    let crit =
-        spm_spectra::critical::critical_step(&ops.system, rho, 1e-4, 400, spm_core::Par::Rayon)
-            .for_scheme(spm_run::scheme_of(spec));
+    let Some(extreme) = ops.extreme else {
+        problems.push("the operators came without their extreme eigenvalue".into());
+        return None;
+    };
+    let crit = spm_spectra::critical::Critical::from_extreme(&extreme, rho)
+        .for_scheme(spm_run::scheme_of(spec));
     let shown = match fixed {
         Some(dt) => format!("{} is {:.3} of it", Num(dt), dt / crit.dt_critical),
         None => format!("\"auto\" is {:.4e}", spec.time.safety * crit.dt_critical),

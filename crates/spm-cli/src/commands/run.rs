@@ -105,11 +105,10 @@ pub(crate) fn run(
     let summary = spm_run::run(&spec, &opts).with_context(|| format!("running {origin}"))?;
     if !quiet {
         eprintln!(
-            "  {} steps of dt = {:.4e} in {:.2} s (assembly {:.2} s); outputs in {}",
+            "  {} steps of dt = {:.4e} in {:.2} s; outputs in {}",
             summary.steps,
             summary.dt,
             summary.wall_seconds.stepping,
-            summary.wall_seconds.assembly,
             out.display()
         );
         for (name, r) in &summary.results.receivers {
@@ -127,6 +126,28 @@ pub(crate) fn run(
                     r.particle, r.position[0], r.position[1], r.position[2], r.distance
                 ),
             }
+        }
+        eprintln!(
+            "  phases ({}): {}",
+            summary.operators.source.replace('_', " "),
+            summary.wall_seconds.phases()
+        );
+        let m = &summary.memory;
+        if let (Some(peak), Some(per), Some(rest), Some(ratio)) = (
+            m.peak_memory_bytes,
+            m.peak_bytes_per_particle,
+            m.scratch_bytes,
+            m.peak_over_operators_and_state,
+        ) {
+            eprintln!(
+                "  memory: peak {:.3} GB ({:.1} KB per particle; {ratio:.2} x operators + state): \
+                 operators {:.3} GB, state {:.3} GB, the rest {:.3} GB",
+                peak as f64 / 1e9,
+                per / 1e3,
+                m.operators_bytes as f64 / 1e9,
+                m.state_bytes as f64 / 1e9,
+                rest as f64 / 1e9
+            );
         }
     }
     Ok(())

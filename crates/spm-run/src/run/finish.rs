@@ -49,6 +49,7 @@ pub(crate) fn finish(
         case_summaries.insert(c.name.clone(), summary);
     }
     info.wall.outputs = t1.elapsed().as_secs_f64();
+    info.wall.total = info.started.elapsed().as_secs_f64();
     let whole = |main: CaseSummary, by_case: BTreeMap<String, CaseSummary>| {
         summary(
             spec,
@@ -213,6 +214,7 @@ fn summary(
         snapshots: stepped.snapshots.clone(),
         wall_seconds: info.wall.clone(),
         peak_memory_bytes: peak_memory(),
+        memory: info.memory.clone().at_peak(info.particles.len()),
         operators: info.source.clone(),
         results: main,
         comparison: *comparison,

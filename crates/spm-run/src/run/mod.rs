@@ -30,10 +30,17 @@ pub fn run(spec: &SceneSpec, opts: &RunOptions) -> Result<Summary, RunError> {
         mut cases,
         resume,
     } = prepare::prepare(spec, opts)?;
+    // The receivers' rows are the operators the run holds besides the stored ones.
+    let receiver_rows = info.pre.operator_bytes.saturating_sub(ops.bytes());
     let stepping = stepping_matrix(spec, opts, &mut ops);
     let sys = OperatorSystem::new(&ops, info.rho, &terms, spec.filter.levels, opts.par)
         .with_stepping(stepping);
     let bytes_per_step = bytes_per_step(&sys, &ops, info.scheme);
+    info.memory = crate::summary::MemoryReport {
+        operators_bytes: ops.bytes() - ops.system.bytes() + sys.system_bytes() + receiver_rows,
+        state_bytes: state_bytes(&sys, &terms, info.scheme),
+        ..Default::default()
+    };
     let stepped = stepping::step_all(spec, opts, &info, &sys, &mut cases, resume)?;
     info.wall.stepping = stepped.seconds;
     finish::finish(spec, info, &cases, stepped, bytes_per_step)
@@ -63,6 +70,29 @@ fn stepping_matrix(
         );
     }
     Some(m)
+}
+
+/// Bytes of the stepping state ([`crate::summary::MemoryReport::state_bytes`]): the
+/// integrator's levels (uⁿ⁻¹, uⁿ; generalized-α also vⁿ, aⁿ) and its two work vectors over the
+/// 3N·k unknowns, the dashpots expanded over the cases, and the loads' forcing entries.
+fn state_bytes(
+    sys: &OperatorSystem<'_>,
+    terms: &[crate::system::CaseTerms],
+    scheme: Scheme,
+) -> usize {
+    let dofs = sys.dofs();
+    let levels = if scheme == Scheme::CentralDifference {
+        2
+    } else {
+        4
+    };
+    let dashpot = sys.dashpot.as_ref().map_or(0, |d| 8 * d.len());
+    let forcing: usize = terms
+        .iter()
+        .flat_map(|t| &t.forcing)
+        .map(|f| std::mem::size_of_val(&f.entries[..]))
+        .sum();
+    8 * dofs * (levels + 2) + dashpot + forcing
 }
 
 /// Bytes one step reads and writes at the least ([`Summary::bytes_per_step`]).

@@ -11,7 +11,7 @@ use crate::{RunError, RunOptions};
 use spm_assembly::{AssemblyParams, LocalContext, RunOperators};
 use spm_scene::spec::{snap_receivers, DeconvolutionMethod, SceneSpec, SnappedReceiver};
 use spm_scene::Particles;
-use spm_spectra::critical::{critical_step, Critical};
+use spm_spectra::critical::Critical;
 use spm_store::{obtain_operators, OperatorSource};
 use spm_time::Scheme;
 use std::path::{Path, PathBuf};
@@ -49,6 +49,10 @@ pub(crate) struct RunInfo {
     pub nnz_blocks: usize,
     pub pre: PreRun,
     pub wall: WallTimes,
+    /// When the run started (its wall time is measured from here).
+    pub started: Instant,
+    /// The memory the run steps with (set once the stepping operator is built).
+    pub memory: crate::summary::MemoryReport,
 }
 
 /// A run ready to step.
@@ -62,6 +66,7 @@ pub(crate) struct Prepared {
 
 /// Prepares a run of `spec` (see the module docs); prints the pre-run report unless quiet.
 pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, RunError> {
+    let started = Instant::now();
     spec.validate()?;
     // Everything the scene's files can refuse, before the output directory is touched (a
     // resumed run reads its tables from the checkpoint's directory, below).
@@ -93,18 +98,31 @@ pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, R
         par: opts.par,
         memory_limit: opts.memory_limit,
     };
-    let (particles, ops, source) = obtain_operators(spec, &opts.store, params, opts.quiet)?;
-    wall.assembly = t0.elapsed().as_secs_f64();
+    let (particles, mut ops, source) = obtain_operators(spec, &opts.store, params, opts.quiet)?;
+    // max |λ(L)| comes with the operators: stored, or computed right after the assembly.
+    let extreme = match ops.extreme {
+        Some(e) => e,
+        None => {
+            let e = spm_spectra::critical::extreme(spec, &particles, &ops, opts.par)?;
+            ops.extreme = Some(e);
+            e
+        }
+    };
+    let obtained = t0.elapsed().as_secs_f64();
+    wall.critical_step = if source.source == "store" {
+        0.0
+    } else {
+        extreme.seconds
+    };
+    wall.assembly = obtained - wall.critical_step;
     let key = spm_store::key_of(spec)?;
     if let Some(ck) = &resume {
         ck.check_operator_key(&key)?;
     }
     let local = LocalContext::new(spec, &particles, &ops, opts.par)?;
 
-    let t1 = Instant::now();
     let scheme = crate::scheme_of(spec);
-    let crit = critical_step(&ops.system, rho, 1e-4, 400, opts.par).for_scheme(scheme);
-    wall.critical_step = t1.elapsed().as_secs_f64();
+    let crit = Critical::from_extreme(&extreme, rho).for_scheme(scheme);
     let dt = time_step(spec, &crit)?;
     if let Some(ck) = &resume {
         ck.check_dt(dt)?;
@@ -150,6 +168,7 @@ pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, R
         dt,
         deconvolution_gain,
     )?;
+    wall.setup = started.elapsed().as_secs_f64() - wall.assembly - wall.critical_step;
     if !opts.quiet {
         pre_run::print(spec, &particles, &ops, &crit, &plan, wall.assembly, &pre);
     }
@@ -168,6 +187,8 @@ pub(crate) fn prepare(spec: &SceneSpec, opts: &RunOptions) -> Result<Prepared, R
         nnz_blocks: ops.system.nnz_blocks(),
         pre,
         wall,
+        started,
+        memory: Default::default(),
         particles,
     };
     Ok(Prepared {

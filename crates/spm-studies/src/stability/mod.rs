@@ -661,14 +661,9 @@ fn run_mode(case: &Case, dir: &Path, o: &mut Outcome) -> Result<Summary, RunErro
         Mode::Steps { steps, safety } => {
             // Δt_c as the run measures it, then the duration of `steps` steps.
             let (_, ops, _) = obtain_operators(&spec, &StorePolicy::Off, Default::default(), true)?;
-            let crit = spm_spectra::critical::critical_step(
-                &ops.system,
-                m.rho,
-                1e-4,
-                400,
-                spm_core::Par::Rayon,
-            )
-            .for_scheme(spm_run::scheme_of(&spec));
+            let extreme = ops.extreme.expect("obtain_operators computes it");
+            let crit = spm_spectra::critical::Critical::from_extreme(&extreme, m.rho)
+                .for_scheme(spm_run::scheme_of(&spec));
             drop(ops);
             let dt = safety * crit.dt_critical;
             o.dt_c_cp_over_dx = crit.dt_critical * m.c_p() / p.dx();
