@@ -146,22 +146,87 @@ fn every_storage_multiplies_as_the_blocks_it_holds() {
 }
 
 /// Tolerance 0 drops only zero blocks: the stencil product is then the blocks' bit for bit.
+/// (An assembled L repeats no row exactly — its interior rows differ by rounding — so the
+/// operator is a lattice Laplacian-like band whose rows repeat exactly: a 20³ lattice,
+/// neighbours within one step, the interior rows one class, the rows of each face, edge and
+/// corner another.)
 #[test]
 fn the_exact_stencil_is_bit_identical() {
-    let l = system(&[
-        "formulation.variant=paper",
-        "lattice.n=11",
-        "kernel.h_over_dx=1.0",
-    ]);
+    let n = 20usize;
+    let mut rng = SplitMix64::new(5);
+    let values: Vec<[f64; 9]> = (0..27)
+        .map(|_| std::array::from_fn(|_| rng.next_symmetric()))
+        .collect();
+    let rows: Vec<Vec<(u32, spm::core::Mat3)>> = (0..n * n * n)
+        .map(|a| {
+            let (i, j, k) = ((a % n) as i64, ((a / n) % n) as i64, (a / (n * n)) as i64);
+            let mut row = Vec::new();
+            for (t, (dk, dj, di)) in (-1..=1)
+                .flat_map(|dk| (-1..=1).flat_map(move |dj| (-1..=1).map(move |di| (dk, dj, di))))
+                .enumerate()
+            {
+                let (p, q, r) = (i + di, j + dj, k + dk);
+                let inside = |v: i64| (0..n as i64).contains(&v);
+                if inside(p) && inside(q) && inside(r) {
+                    let b = (p + n as i64 * (q + n as i64 * r)) as u32;
+                    row.push((b, spm::core::Mat3::from_row_slice(&values[t])));
+                }
+            }
+            row
+        })
+        .collect();
+    let l = BlockCsr::from_rows(n * n * n, rows);
     let st = spm::core::StencilBlockCsr::<f64>::from_blocks(&l, 0.0, Par::Rayon);
-    assert!(st.stencil_rows() > 0, "no exact stencil row");
+    assert_eq!(st.stencil_rows(), (n - 2).pow(3), "the interior class");
+    // Every row but the 8 corners, each a class of one row (stored explicitly).
+    assert_eq!(st.class_rows(), n * n * n - 8, "the rows with a class");
     assert_eq!(st.deviation(), 0.0);
     let m = StepMatrix::Stencil64(st);
-    let mut rng = SplitMix64::new(5);
     let x: Vec<f64> = (0..3 * l.nrows()).map(|_| rng.next_symmetric()).collect();
     let mut y = vec![0.0; x.len()];
     l.mul_vec(&x, &mut y, Par::Seq);
     assert!(product(&m, &x, 1, Par::Rayon) == y);
+    assert!(product(&m, &x, 1, Par::Seq) == y);
+}
+
+/// The lattice kernel (the stencil storage's one-case product, runs of 8 stencil rows at
+/// once on x split by component) sums every row as the row-by-row kernel does: on lattices
+/// whose interior runs hold several groups, its product equals case 0 of the two-case
+/// product (the row-by-row kernel) bit for bit, at 1 and 2 threads, f64 and f32.
+#[test]
+fn the_lattice_kernel_gives_the_row_kernel_s_bits() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for o in [
+        &["lattice.n=25"][..],
+        &["formulation.variant=paper", "lattice.n=21"][..],
+    ] {
+        let l = system(o);
+        let n = 3 * l.nrows();
+        let mut rng = SplitMix64::new(3);
+        let x: Vec<f64> = (0..n).map(|_| rng.next_symmetric()).collect();
+        let x2: Vec<f64> = x.iter().flat_map(|&v| [v, -v]).collect();
+        for f32 in [false, true] {
+            let m = StepMatrix::build(&l, Storage::Stencil, f32, Par::Rayon);
+            if let StepMatrix::Stencil64(st) = &m {
+                // At least two full groups of 8 per interior x-line.
+                let side = (st.stencil_rows() as f64).cbrt().round() as usize;
+                assert!(side >= 16, "{o:?}: interior runs of {side}");
+                assert!(st.classes() > 1, "{o:?}: the face rows have classes too");
+            }
+            let one = product(&m, &x, 1, Par::Seq);
+            let two = product(&m, &x2, 2, Par::Seq);
+            assert!(
+                (0..n).all(|i| one[i].to_bits() == two[2 * i].to_bits()),
+                "{o:?} {}: the lattice kernel's bits differ",
+                m.describe()
+            );
+            let threads = pool.install(|| product(&m, &x, 1, Par::Rayon));
+            assert!(threads == one, "{o:?}: 2 threads differ");
+        }
+    }
 }
 
 /// A run with `storage = "symmetric"` writes the same receivers as with `blocks`, byte for

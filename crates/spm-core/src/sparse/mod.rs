@@ -7,6 +7,8 @@
 //!   alone, and [`ComponentOperator`], either of them;
 //! - `kernels`: the one block mat-vec every block storage goes through (one writer per
 //!   row: the same bits at any thread count);
+//! - [`lattice`]: the stencil storage's product with one vector, its stencil rows as a
+//!   translation-invariant stencil on x split by component (the same bits);
 //! - [`step_matrix`]: the storages of the stepping operator L that move fewer bytes per
 //!   mat-vec (symmetric blocks, a shared stencil, `f32` values) and [`StepMatrix`], any of
 //!   them.
@@ -15,6 +17,8 @@ pub mod block;
 pub mod component;
 pub mod csr;
 mod kernels;
+pub mod lattice;
+mod stencil;
 pub mod step_matrix;
 
 pub use block::{BlockCsr, BlockCsrF32};

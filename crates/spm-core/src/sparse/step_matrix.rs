@@ -15,17 +15,13 @@
 //! [`StepMatrix`] is the one type the time stepping reads, whatever the storage.
 
 use super::block::{BlockCsr, BlockCsrF32};
-use super::kernels::{prefetch, product_rows, BlockSink, BlockValue, RowBlocks};
-use super::kernels::{PREFETCH_AHEAD, ROWS};
+use super::kernels::{prefetch, product_rows, BlockSink, BlockValue, RowBlocks, PREFETCH_AHEAD};
+pub use super::stencil::StencilBlockCsr;
 use crate::{Par, Real};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 
 /// Flag bit of a symmetric block in [`SymBlockCsr`]'s column indices.
 const SYM: u32 = 1 << 31;
-/// Row mark of a stencil row in [`StencilBlockCsr`].
-const STENCIL_ROW: u32 = u32::MAX;
 
 /// Tolerance of `operators.storage = "stencil"`, relative to max|L|: the smallest power of
 /// ten at which every interior row of the operators measured joins the stencil (the paper's
@@ -177,224 +173,6 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
     }
 }
 
-/// A block matrix whose rows that repeat one stencil (column offsets relative to the row and
-/// block values) are stored once.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StencilBlockCsr<T> {
-    nrows: usize,
-    ncols: usize,
-    /// Column offsets of the stencil relative to its row, increasing.
-    offsets: Vec<i64>,
-    /// The stencil's blocks, rounded to `T` and held widened to `f64` (exactly): it is small
-    /// and read for every stencil row, so it is kept in the form the kernel multiplies.
-    stencil: Vec<[Real; 9]>,
-    /// [`STENCIL_ROW`], or the row's index among the explicit rows.
-    row_map: Vec<u32>,
-    /// The explicit rows (`explicit_rows + 1` pointers).
-    row_ptr: Vec<usize>,
-    cols: Vec<u32>,
-    blocks: Vec<[T; 9]>,
-    /// Largest |stored − stencil| (or dropped negligible value) over the rows that use the
-    /// stencil, relative to max|L| (0 with tolerance 0).
-    deviation: Real,
-}
-
-impl<T: BlockValue> StencilBlockCsr<T> {
-    /// The rows of `a` (values rounded to `T`), with `bound = tolerance × max|a|`: a block
-    /// whose values are all within `bound` of 0 is *negligible*; the stencil is the most
-    /// frequent pattern of column offsets of the other blocks, with the values of the middle
-    /// row of that pattern; a row whose non-negligible blocks have the stencil's offsets and
-    /// values within `bound` of the stencil's uses it, every other row is stored explicitly
-    /// (all its blocks). `tolerance = 0` drops only zero blocks, which add exactly 0 to a
-    /// finite product: the result is then the same bits as `a`'s.
-    pub fn from_blocks(a: &BlockCsr, tolerance: Real, par: Par) -> Self {
-        let n = a.nrows();
-        let block_max = |b: &[Real; 9]| b.iter().fold(0.0_f64, |m, &v| m.max(v.abs()));
-        let scale = match par {
-            Par::Seq => a.blocks().iter().map(block_max).fold(0.0, f64::max),
-            Par::Rayon => a
-                .blocks()
-                .par_iter()
-                .map(block_max)
-                .reduce(|| 0.0, f64::max),
-        };
-        let bound = tolerance * scale;
-        let (offsets, stencil) = Self::stencil_of(a, bound, par);
-        // Per row: None (explicit) or Some(largest deviation from the stencil).
-        let matches = |r: usize| Self::deviation_of(a, r, &offsets, &stencil, bound);
-        let found: Vec<Option<Real>> = match par {
-            Par::Seq => (0..n).map(matches).collect(),
-            Par::Rayon => (0..n).into_par_iter().map(matches).collect(),
-        };
-        let mut row_map = Vec::with_capacity(n);
-        let mut row_ptr = vec![0];
-        let (mut cols, mut blocks) = (Vec::new(), Vec::new());
-        let mut deviation = 0.0_f64;
-        for (r, m) in found.iter().enumerate() {
-            match m {
-                Some(d) => {
-                    deviation = deviation.max(*d);
-                    row_map.push(STENCIL_ROW);
-                }
-                None => {
-                    let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
-                    row_map.push((row_ptr.len() - 1) as u32);
-                    cols.extend_from_slice(&a.cols()[s..e]);
-                    blocks.extend(a.blocks()[s..e].iter().map(|b| b.map(T::from_real)));
-                    row_ptr.push(cols.len());
-                }
-            }
-        }
-        Self {
-            nrows: n,
-            ncols: a.ncols(),
-            offsets,
-            stencil,
-            row_map,
-            row_ptr,
-            cols,
-            blocks,
-            deviation: if scale > 0.0 { deviation / scale } else { 0.0 },
-        }
-    }
-
-    /// The stencil of `a` for the bound of negligible values: the most frequent pattern of
-    /// column offsets of the non-negligible blocks of a row (ties to the pattern that starts
-    /// first), with the values of the middle row of that pattern (rounded to `T`, widened).
-    fn stencil_of(a: &BlockCsr, bound: Real, par: Par) -> (Vec<i64>, Vec<[Real; 9]>) {
-        let n = a.nrows();
-        let significant = |r: usize| {
-            let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
-            a.cols()[s..e]
-                .iter()
-                .zip(&a.blocks()[s..e])
-                .filter(move |(_, b)| b.iter().any(|&v| !(T::from_real(v).into().abs() <= bound)))
-                .map(move |(&c, b)| (c as i64 - r as i64, b))
-        };
-        // FNV-1a of the offsets: groups rows by pattern (equality is checked by the caller).
-        let hash = |r: usize| {
-            significant(r).fold(0xcbf2_9ce4_8422_2325_u64, |h, (o, _)| {
-                (h ^ o as u64).wrapping_mul(0x0000_0100_0000_01b3)
-            })
-        };
-        let hashes: Vec<u64> = match par {
-            Par::Seq => (0..n).map(hash).collect(),
-            Par::Rayon => (0..n).into_par_iter().map(hash).collect(),
-        };
-        let mut groups: HashMap<u64, (usize, usize)> = HashMap::new();
-        for (r, &h) in hashes.iter().enumerate() {
-            groups.entry(h).or_insert((0, r)).0 += 1;
-        }
-        // The largest group; ties go to the one that starts first (deterministic).
-        let best = groups
-            .values()
-            .max_by(|x, y| x.0.cmp(&y.0).then(y.1.cmp(&x.1)))
-            .copied();
-        match best {
-            Some((count, first)) => {
-                let h = hashes[first];
-                let middle = (first..n)
-                    .filter(|&r| hashes[r] == h)
-                    .nth(count / 2)
-                    .expect("the group has count members");
-                significant(middle)
-                    .map(|(o, b)| (o, b.map(|v| T::from_real(v).into())))
-                    .unzip()
-            }
-            None => (Vec::new(), Vec::new()),
-        }
-    }
-
-    /// Whether row `r` of `a` uses the stencil: its non-negligible blocks have the
-    /// stencil's offsets and values within `bound` of the stencil's; then the largest
-    /// deviation (or dropped negligible value), else `None`.
-    fn deviation_of(
-        a: &BlockCsr,
-        r: usize,
-        offsets: &[i64],
-        stencil: &[[Real; 9]],
-        bound: Real,
-    ) -> Option<Real> {
-        if stencil.is_empty() {
-            return None;
-        }
-        let (s, e) = (a.row_ptr()[r], a.row_ptr()[r + 1]);
-        let mut dev = 0.0_f64;
-        let mut j = 0;
-        for (&c, b) in a.cols()[s..e].iter().zip(&a.blocks()[s..e]) {
-            let o = c as i64 - r as i64;
-            let t = b.map(T::from_real);
-            if j < offsets.len() && offsets[j] == o {
-                for (v, w) in t.iter().zip(&stencil[j]) {
-                    dev = dev.max(((*v).into() - *w).abs());
-                }
-                j += 1;
-            } else {
-                dev = dev.max(t.iter().fold(0.0, |m, &v| m.max(v.into().abs())));
-            }
-            if !(dev <= bound) {
-                return None;
-            }
-        }
-        (j == offsets.len()).then_some(dev)
-    }
-
-    /// Number of block rows.
-    pub fn nrows(&self) -> usize {
-        self.nrows
-    }
-    /// Rows that use the stencil.
-    pub fn stencil_rows(&self) -> usize {
-        self.nrows - (self.row_ptr.len() - 1)
-    }
-    /// Blocks of the stencil.
-    pub fn stencil_len(&self) -> usize {
-        self.stencil.len()
-    }
-    /// Largest |stored − stencil| (or dropped negligible value) of a stencil row, relative to
-    /// max|L|.
-    pub fn deviation(&self) -> Real {
-        self.deviation
-    }
-    /// Bytes held by the arrays.
-    pub fn bytes(&self) -> usize {
-        self.offsets.len() * 8
-            + self.stencil.len() * std::mem::size_of::<[Real; 9]>()
-            + self.blocks.len() * std::mem::size_of::<[T; 9]>()
-            + self.row_map.len() * 4
-            + self.row_ptr.len() * std::mem::size_of::<usize>()
-            + self.cols.len() * 4
-    }
-}
-
-// SAFETY: the columns are validated (< ncols) when the storage is built.
-unsafe impl<T: BlockValue> RowBlocks for StencilBlockCsr<T> {
-    #[inline(always)]
-    fn for_each_block(&self, a: usize, f: &mut impl BlockSink) {
-        let e = self.row_map[a];
-        if e == STENCIL_ROW {
-            for (&o, b) in self.offsets.iter().zip(&self.stencil) {
-                f.block((a as i64 + o) as usize, *b);
-            }
-        } else {
-            let e = e as usize;
-            let (s, t) = (self.row_ptr[e], self.row_ptr[e + 1]);
-            for (j, (&c, b)) in self.cols[s..t].iter().zip(&self.blocks[s..t]).enumerate() {
-                prefetch(&self.blocks, s + j + PREFETCH_AHEAD);
-                f.block(c as usize, b.map(Into::into));
-            }
-        }
-    }
-
-    #[inline(always)]
-    fn shared_rows(&self, a: usize) -> Option<(&[i64], &[[Real; 9]])> {
-        self.row_map[a..a + ROWS]
-            .iter()
-            .all(|&m| m == STENCIL_ROW)
-            .then_some((&self.offsets[..], &self.stencil[..]))
-    }
-}
-
 /// The stepping operator L in the storage and precision a scene asks for
 /// (`operators.storage`, `operators.precision`).
 #[derive(Clone, Debug)]
@@ -487,18 +265,26 @@ impl StepMatrix {
             Self::F32(m) => m.mul_multi_scaled(x, y, k, s, par),
             Self::Sym64(m) => product_rows("SymBlockCsr", (n, m.ncols), m, x, y, k, s, par),
             Self::Sym32(m) => product_rows("SymBlockCsr", (n, m.ncols), m, x, y, k, s, par),
-            Self::Stencil64(m) => product_rows("StencilBlockCsr", (n, m.ncols), m, x, y, k, s, par),
-            Self::Stencil32(m) => product_rows("StencilBlockCsr", (n, m.ncols), m, x, y, k, s, par),
+            Self::Stencil64(m) if k == 1 => super::lattice::lattice_product(m, x, y, s, par),
+            Self::Stencil32(m) if k == 1 => super::lattice::lattice_product(m, x, y, s, par),
+            Self::Stencil64(m) => {
+                product_rows("StencilBlockCsr", (n, m.ncols()), m, x, y, k, s, par)
+            }
+            Self::Stencil32(m) => {
+                product_rows("StencilBlockCsr", (n, m.ncols()), m, x, y, k, s, par)
+            }
         }
     }
 }
 
 fn stencil_summary<T: BlockValue>(m: &StencilBlockCsr<T>) -> String {
     format!(
-        "{} of {} rows share a stencil of {} blocks, {} rows explicit",
-        m.stencil_rows(),
+        "{} of {} rows in {} stencil classes (the largest: {} rows of {} blocks), {} rows explicit",
+        m.class_rows(),
         m.nrows(),
+        m.classes(),
+        m.stencil_rows(),
         m.stencil_len(),
-        m.nrows() - m.stencil_rows()
+        m.nrows() - m.class_rows()
     )
 }

@@ -1,0 +1,200 @@
+//! The lattice kernel: the product of a [`StencilBlockCsr`] with one vector, its stencil rows
+//! applied as a translation-invariant stencil on the lattice.
+//!
+//! The rows of one class of a lattice (the interior rows, the rows at one depth under a
+//! face, …) come in runs of consecutive indices along x. The kernel takes [`LANES`]
+//! consecutive rows of one class at once and, for each of the class's blocks (column offset o, values m), multiplies
+//! m with the x values of the rows a + o, which are [`LANES`] consecutive particles: read
+//! from x split by component (x₀, x₁, x₂, each contiguous, made once per product), they are
+//! three contiguous loads, and the 9 products and sums of each block run across the lanes
+//! in vector registers — no column index, no gather, each block read once for the group.
+//! Every row is summed in the order of its own blocks with the association of the block
+//! kernel, acc += (m₀x₀ + m₁x₁) + m₂x₂ (without fused multiply-adds), so the product is the
+//! same bits as the row-by-row kernel's (tested) at any thread count. Shorter runs and the
+//! explicit rows go through the row-by-row kernel.
+
+use super::kernels::{BlockSink, BlockValue, RowBlocks, ROWS_PER_TASK};
+use super::stencil::StencilBlockCsr;
+use crate::{Par, Real};
+use rayon::prelude::*;
+use std::cell::RefCell;
+
+/// Rows the kernel multiplies together: 3 × 8 sums in six 4-wide registers (AVX2).
+pub const LANES: usize = 8;
+
+thread_local! {
+    /// x by components, kept between products (a fresh allocation per product would touch
+    /// fresh pages every step).
+    static SPLIT: RefCell<Vec<Real>> = const { RefCell::new(Vec::new()) };
+}
+
+/// `y = s · A x` for one interleaved 3-vector x (the lattice kernel, module docs).
+pub(crate) fn lattice_product<T: BlockValue>(
+    a: &StencilBlockCsr<T>,
+    x: &[Real],
+    y: &mut [Real],
+    s: Real,
+    par: Par,
+) {
+    let (nrows, ncols) = (a.nrows(), a.ncols());
+    assert_eq!(
+        x.len(),
+        3 * ncols,
+        "StencilBlockCsr: x has the wrong length"
+    );
+    assert_eq!(
+        y.len(),
+        3 * nrows,
+        "StencilBlockCsr: y has the wrong length"
+    );
+    SPLIT.with(|cell| {
+        let mut split = cell.borrow_mut();
+        split.resize(3 * ncols, 0.0);
+        let (x0, rest) = split.split_at_mut(ncols);
+        let (x1, x2) = rest.split_at_mut(ncols);
+        const PIECE: usize = 4096;
+        type Pieces<'a> = ((&'a mut [Real], &'a mut [Real]), &'a mut [Real]);
+        let fill = |(c, ((p0, p1), p2)): (usize, Pieces<'_>)| {
+            for j in 0..p0.len() {
+                let k = 3 * (c * PIECE + j);
+                (p0[j], p1[j], p2[j]) = (x[k], x[k + 1], x[k + 2]);
+            }
+        };
+        match par {
+            Par::Seq => x0
+                .chunks_mut(PIECE)
+                .zip(x1.chunks_mut(PIECE))
+                .zip(x2.chunks_mut(PIECE))
+                .enumerate()
+                .for_each(fill),
+            Par::Rayon => x0
+                .par_chunks_mut(PIECE)
+                .zip(x1.par_chunks_mut(PIECE))
+                .zip(x2.par_chunks_mut(PIECE))
+                .enumerate()
+                .for_each(fill),
+        }
+        let xs = [&x0[..], &x1[..], &x2[..]];
+        let avx2 = super::kernels::has_avx2();
+        let rows = |first: usize, chunk: &mut [Real]| rows_of(a, first, chunk, x, xs, s, avx2);
+        match par {
+            Par::Seq => rows(0, y),
+            Par::Rayon => y
+                .par_chunks_mut(3 * ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, chunk)| rows(t * ROWS_PER_TASK, chunk)),
+        }
+    });
+}
+
+/// Rows `first..first + y.len()/3` of `s · A x`: groups of [`LANES`] stencil rows by the
+/// lattice kernel, every other row by the row-by-row kernel's arithmetic.
+fn rows_of<T: BlockValue>(
+    a: &StencilBlockCsr<T>,
+    first: usize,
+    y: &mut [Real],
+    x: &[Real],
+    xs: [&[Real]; 3],
+    s: Real,
+    avx2: bool,
+) {
+    let rows = y.len() / 3;
+    let mut r = 0;
+    while r < rows {
+        let at = first + r;
+        if let Some(c) = (r + LANES <= rows)
+            .then(|| a.run_class(at, LANES))
+            .flatten()
+        {
+            let (offsets, stencil) = a.class(c);
+            let out = &mut y[3 * r..3 * (r + LANES)];
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (has_avx2); the rows' columns at + o + l are those
+                // of their own class blocks, < ncols.
+                unsafe { group_avx2(offsets, stencil, at, out, xs, s) };
+                r += LANES;
+                continue;
+            }
+            let _ = avx2;
+            // SAFETY: as above.
+            unsafe { group(offsets, stencil, at, out, xs, s) };
+            r += LANES;
+            continue;
+        }
+        let mut sum = RowSum { acc: [0.0; 3], x };
+        a.for_each_block(at, &mut sum);
+        for i in 0..3 {
+            y[3 * r + i] = sum.acc[i] * s;
+        }
+        r += 1;
+    }
+}
+
+/// One row's sums, as the row-by-row kernel forms them.
+struct RowSum<'a> {
+    acc: [Real; 3],
+    x: &'a [Real],
+}
+
+impl BlockSink for RowSum<'_> {
+    #[inline(always)]
+    fn block(&mut self, c: usize, m: [Real; 9]) {
+        let (x0, x1, x2) = (self.x[3 * c], self.x[3 * c + 1], self.x[3 * c + 2]);
+        self.acc[0] += m[0] * x0 + m[1] * x1 + m[2] * x2;
+        self.acc[1] += m[3] * x0 + m[4] * x1 + m[5] * x2;
+        self.acc[2] += m[6] * x0 + m[7] * x1 + m[8] * x2;
+    }
+}
+
+/// [`group`] compiled for AVX2 (4-wide registers; no FMA, so the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn group_avx2(
+    offsets: &[i64],
+    stencil: &[[Real; 9]],
+    at: usize,
+    out: &mut [Real],
+    xs: [&[Real]; 3],
+    s: Real,
+) {
+    // SAFETY: the caller's.
+    unsafe { group(offsets, stencil, at, out, xs, s) }
+}
+
+/// Rows `at..at + LANES`, all of the class (`offsets`, `stencil`), into `out` (interleaved).
+///
+/// # Safety
+/// `at + o + l < xs[c].len()` for every offset o and lane l (the rows' own columns).
+#[inline(always)]
+unsafe fn group(
+    offsets: &[i64],
+    stencil: &[[Real; 9]],
+    at: usize,
+    out: &mut [Real],
+    xs: [&[Real]; 3],
+    s: Real,
+) {
+    let mut acc = [[0.0; LANES]; 3];
+    for (&o, m) in offsets.iter().zip(stencil) {
+        let b = (at as i64 + o) as usize;
+        // SAFETY: the caller's.
+        let (p0, p1, p2) = unsafe {
+            (
+                xs[0].get_unchecked(b..b + LANES),
+                xs[1].get_unchecked(b..b + LANES),
+                xs[2].get_unchecked(b..b + LANES),
+            )
+        };
+        for l in 0..LANES {
+            acc[0][l] += m[0] * p0[l] + m[1] * p1[l] + m[2] * p2[l];
+            acc[1][l] += m[3] * p0[l] + m[4] * p1[l] + m[5] * p2[l];
+            acc[2][l] += m[6] * p0[l] + m[7] * p1[l] + m[8] * p2[l];
+        }
+    }
+    for l in 0..LANES {
+        for i in 0..3 {
+            out[3 * l + i] = acc[i][l] * s;
+        }
+    }
+}
