@@ -2,6 +2,7 @@
 //!
 //! - [`csr`]: the compressed-row matrix [`Csr`], generic over what an entry holds
 //!   ([`CsrValue`]): pattern, validation, construction from rows, iteration, serialisation;
+//! - [`fill`]: construction in place when the row lengths are known first (no per-row lists);
 //! - [`block`]: 3×3 blocks, [`BlockCsr`] (the canonical operator) and [`BlockCsrF32`];
 //! - [`component`]: [`ScalarCsr`] and [`DiagCsr`], which act on each displacement component
 //!   alone, and [`ComponentOperator`], either of them;
@@ -14,12 +15,14 @@
 pub mod block;
 pub mod component;
 pub mod csr;
+pub mod fill;
 mod kernels;
 pub mod step_matrix;
 
 pub use block::{BlockCsr, BlockCsrF32};
 pub use component::{ComponentOperator, DiagCsr, PerComponent, ScalarCsr};
 pub use csr::{BlockCsrParts, Csr, CsrError, CsrValue, DiagCsrParts, ScalarCsrParts};
+pub use fill::{fill_rows, fill_slices, row_ptr_of, RowFill};
 pub use kernels::BlockValue;
 pub use step_matrix::{StencilBlockCsr, StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE};
 
