@@ -8,7 +8,7 @@
 use crate::discretization::Discretization;
 use crate::rows::{block_rows, scalar_rows};
 use crate::weights::Weights;
-use spm_core::{Mat3, Par, Vec3};
+use spm_core::{CsrValue, Mat3, Par, Vec3};
 use spm_scene::spec::Traction;
 
 /// K_ik(x) = μ δ_ik W_,jj(x) + (λ + μ) W_,ik(x), eq. (15) ("W_,ji" there is a typo for the
@@ -81,38 +81,49 @@ pub enum Diagonal {
 }
 
 /// L = α (K·V + Γ·A): row a of both terms, scaled by α_a (eqs. 23, 28–29), the diagonal
-/// block as `diagonal` says.
+/// block as `diagonal` says. Row a has the neighbours of a as its columns, so the rows are
+/// written in place into the final arrays (no per-row lists, no second copy of L).
 pub fn system(d: &Discretization, w: &Weights, diagonal: Diagonal, par: Par) -> spm_core::BlockCsr {
     let p = d.particles;
     let difference = diagonal == Diagonal::RowSumZero;
-    block_rows(p.len(), p.len(), par, |a| {
-        let mut row: Vec<(u32, Mat3)> = d
-            .neighbors
-            .of(a)
-            .iter()
-            .map(|&b| {
-                let bu = b as usize;
-                let mut m = stiffness_term(d, w, a, bu);
-                if p.boundary_index[bu].is_some() {
-                    m += boundary_term(d, w, a, bu);
-                }
-                (b, m * w.alpha[a])
-            })
-            .collect();
+    let write = |row: &mut Vec<Mat3>, a: usize, cols: &mut [u32], values: &mut [[f64; 9]]| {
+        let neighbors = d.neighbors.of(a);
+        row.clear();
+        row.extend(neighbors.iter().map(|&b| {
+            let bu = b as usize;
+            let mut m = stiffness_term(d, w, a, bu);
+            if p.boundary_index[bu].is_some() {
+                m += boundary_term(d, w, a, bu);
+            }
+            m * w.alpha[a]
+        }));
         if difference {
-            let others: Mat3 = row
+            let others: Mat3 = neighbors
                 .iter()
-                .filter(|(b, _)| *b as usize != a)
+                .zip(row.iter())
+                .filter(|(b, _)| **b as usize != a)
                 .map(|(_, m)| *m)
                 .sum();
-            for (b, m) in &mut row {
+            for (b, m) in neighbors.iter().zip(row.iter_mut()) {
                 if *b as usize == a {
                     *m = -others;
                 }
             }
         }
-        row
-    })
+        cols.copy_from_slice(neighbors);
+        for (v, m) in values.iter_mut().zip(row.iter()) {
+            *v = <[f64; 9] as CsrValue>::from_entry(*m);
+        }
+    };
+    spm_core::BlockCsr::from_sized_rows(
+        p.len(),
+        p.len(),
+        par,
+        [0.0; 9],
+        |a| d.neighbors.of(a).len(),
+        Vec::new,
+        write,
+    )
 }
 
 /// The traction trace B (eq. 19), N × N_boundary, acting on each traction component alike;
