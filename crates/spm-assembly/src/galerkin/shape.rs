@@ -45,6 +45,10 @@ pub struct ShapeFunctions<'a> {
     weight: &'a [f64],
     /// How many lattice steps a support radius (plus the largest jitter) spans, per axis.
     reach: [usize; 3],
+    /// Per axis, the lattice steps beyond which no particle can be within a support radius:
+    /// r / spacing plus the largest offset of a particle from its lattice plane (measured,
+    /// with a margin for rounding), at most `reach`.
+    window: [f64; 3],
     /// Degree of the reproduced polynomials (1 or 2).
     degree: usize,
     mirrors: Mirrors,
@@ -79,6 +83,20 @@ pub enum MomentTrouble {
     NearlySingular { cond: f64 },
 }
 
+/// Per axis, the largest offset (in lattice steps) of a particle from its lattice plane
+/// min + i·spacing: the jitter, and rounding at the last plane (which sits on max).
+fn lattice_offsets(p: &Particles) -> [f64; 3] {
+    let mut off = [0.0f64; 3];
+    for (a, x) in p.positions.iter().enumerate() {
+        let idx = p.lattice_index(a);
+        for k in 0..3 {
+            let plane = p.domain.min[k] + idx[k] as f64 * p.spacing[k];
+            off[k] = off[k].max((x[k] - plane).abs() / p.spacing[k]);
+        }
+    }
+    off
+}
+
 /// Lattice coordinate bound of the particles' offsets from their lattice planes.
 const JITTER_BOUND: f64 = spm_scene::MAX_JITTER;
 
@@ -96,12 +114,15 @@ impl<'a> ShapeFunctions<'a> {
         let r = kernel.support() * h;
         let reach = [0, 1, 2].map(|k| (r / p.spacing[k] + JITTER_BOUND).ceil() as usize + 1);
         rk.mirrors.check_reach(p, reach)?;
+        let offset = lattice_offsets(p);
+        let window = [0, 1, 2].map(|k| r / p.spacing[k] + offset[k] + 1e-6);
         Ok(Self {
             p,
             kernel,
             h,
             weight,
             reach,
+            window,
             degree: rk.degree,
             mirrors: rk.mirrors,
         })
@@ -152,10 +173,15 @@ impl<'a> ShapeFunctions<'a> {
         let mut lo = [0usize; 3];
         let mut hi = [0usize; 3];
         for k in 0..3 {
+            // The lattice planes within `window` of x: a subset of those within `reach` of
+            // its nearest plane that holds every particle of the support, visited in the
+            // same order (so the same sites and the same bits).
             let t = (x[k] - p.domain.min[k]) / p.spacing[k];
             let c = t.round().clamp(0.0, (p.dims[k] - 1) as f64) as usize;
-            lo[k] = c.saturating_sub(self.reach[k]);
-            hi[k] = (c + self.reach[k]).min(p.dims[k] - 1);
+            let near_lo = (t - self.window[k]).ceil().max(0.0) as usize;
+            let near_hi = (t + self.window[k]).floor().max(0.0) as usize;
+            lo[k] = c.saturating_sub(self.reach[k]).max(near_lo);
+            hi[k] = (c + self.reach[k]).min(p.dims[k] - 1).min(near_hi);
         }
         let r = self.kernel.support() * self.h;
         let mut m = SMatrix::<f64, D, D>::zeros();
