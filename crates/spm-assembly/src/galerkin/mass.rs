@@ -4,8 +4,6 @@
 use super::cells::Cells;
 use crate::kernel::Kernel;
 use crate::weights::Weights;
-use rayon::prelude::*;
-use spm_core::{Mat3, Par};
 use spm_scene::Particles;
 
 /// The weights a `galerkin` run stores: V = the cell volumes, A = the cell-face areas of the
@@ -171,27 +169,10 @@ impl Reciprocal {
         x
     }
 
-    /// The rows of R L from the rows of L (columns increasing, one writer per row).
-    pub(crate) fn rows(&self, l: &[Vec<(u32, Mat3)>], par: Par) -> Vec<Vec<(u32, Mat3)>> {
-        let one = |a: usize| -> Vec<(u32, Mat3)> {
-            if self.rows[a].is_empty() {
-                return l[a].clone();
-            }
-            let mut acc: std::collections::BTreeMap<u32, Mat3> = Default::default();
-            for (j, m) in &l[a] {
-                *acc.entry(*j).or_insert_with(Mat3::zeros) += m;
-            }
-            for &(b, w) in &self.rows[a] {
-                for (j, m) in &l[b as usize] {
-                    *acc.entry(*j).or_insert_with(Mat3::zeros) += m * w;
-                }
-            }
-            acc.into_iter().collect()
-        };
-        match par {
-            Par::Seq => (0..l.len()).map(one).collect(),
-            Par::Rayon => (0..l.len()).into_par_iter().map(one).collect(),
-        }
+    /// Row `a` of −γ dx² V⁻¹ D (the off-identity part of R), increasing columns; empty for
+    /// a particle that keeps its lumped mass (then row a of R L is row a of L).
+    pub(crate) fn row(&self, a: usize) -> &[(u32, f64)] {
+        &self.rows[a]
     }
 }
 

@@ -28,7 +28,9 @@
 //!
 //! The modules, in the order of the assembly: the lattice's cells and sub-cells (`cells`:
 //! [`Cells`]); the shape functions and the interpolation rows of receivers (`shape`:
-//! [`ShapeFunctions`], [`Rk`]); the smoothed strains and K, L (`strains`: [`assemble`]); the
+//! [`ShapeFunctions`], [`Rk`]); the smoothed strains and K, L (`strains`: [`assemble`]; the
+//! sub-cell gradients, each face point evaluated once, in `gradients`; K and L streamed
+//! plane by plane into L's final arrays in `system`); the
 //! mass, lumped or reciprocal (`mass`: [`weights`], [`Reciprocal`]); the boundary integrals
 //! — dashpots, traction loads, traction trace (`boundary`); point sources (`source`:
 //! [`point_source_forcing`]); and a scene's whole set
@@ -36,12 +38,14 @@
 
 mod boundary;
 mod cells;
+mod gradients;
 mod mass;
 mod mirror;
 pub(crate) mod set;
 mod shape;
 mod source;
 mod strains;
+mod system;
 
 pub use boundary::{dashpots, traction_forcing, traction_trace};
 pub use cells::Cells;

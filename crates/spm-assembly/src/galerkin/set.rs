@@ -5,7 +5,7 @@
 use super::boundary::{dashpots, traction_forcing, traction_trace};
 use super::mass::{transmitting_points, weights, Reciprocal};
 use super::shape::{interpolation_rows, Rk};
-use super::strains::{assemble_in, Assembled};
+use super::strains::{assemble_in, assemble_system_in, Assembled};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use crate::operator_set::OperatorSet;
@@ -81,7 +81,7 @@ pub(crate) fn run_operators(
     let filter =
         filter_for_scene(spec, particles, kernel, h, &weights, par)?.map(ComponentOperator::Scalar);
     let t1 = Instant::now();
-    let (g, dashpot) = assemble_for_scene(spec, particles, kernel, h, par)?;
+    let (g, dashpot) = for_scene(spec, particles, kernel, h, false, par)?;
     let t2 = Instant::now();
     Ok(RunOperators {
         h,
@@ -137,9 +137,27 @@ pub fn assemble_for_scene(
     h: f64,
     par: Par,
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
+    for_scene(spec, p, kernel, h, true, par)
+}
+
+/// [`assemble_for_scene`], with K or without it (a run steps with L alone, which is then
+/// assembled without ever holding the whole of K).
+fn for_scene(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+    kernel: &dyn Kernel,
+    h: f64,
+    keep_stiffness: bool,
+    par: Par,
+) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
     let field = spec.material_field()?;
     let fixed = transmitting_points(p, &spec.boundary);
-    let g = assemble_in(p, kernel, h, &field, Rk::of(spec), &fixed, par)?;
+    let rk = Rk::of(spec);
+    let g = if keep_stiffness {
+        assemble_in(p, kernel, h, &field, rk, &fixed, par)?
+    } else {
+        assemble_system_in(p, kernel, h, &field, rk, &fixed, par)?
+    };
     let dashpot = spec
         .boundary
         .any(spm_scene::spec::FaceType::Transmitting)

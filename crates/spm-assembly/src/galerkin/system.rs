@@ -1,0 +1,404 @@
+//! K = Σ_s V_s B_sᵀ C B_s and the system operator L = −R V⁻¹ K (crate::galerkin::strains),
+//! streamed into L's final arrays.
+//!
+//! Row a of R L needs the rows of K of a and of its face neighbours (R couples face
+//! neighbours only), so K is computed one lattice plane (fixed z) at a time and kept for
+//! three planes: the rows of L of plane z are written, in place, once K is known on planes
+//! z − 1, z, z + 1. The pattern comes first — K's (from the sub-cells that hold each
+//! particle) and the length of every row of L (the union over R's row) — so that L is
+//! allocated once at its final size. Every block is the same sum in the same order as row
+//! lists merged by column would give (K: sub-cells increasing, then their particles; R L:
+//! L's row a, then R's columns increasing), so the same bits for any thread count.
+
+use super::gradients::SubcellGradients;
+use super::mass::Reciprocal;
+use super::strains::{SubcellLame, Value};
+use rayon::prelude::*;
+use spm_core::sparse::{fill_rows, fill_slices, row_ptr_of};
+use spm_core::{BlockCsr, Csr, CsrValue, Mat3, Par};
+use spm_scene::Particles;
+use std::collections::VecDeque;
+
+/// How row a of R V⁻¹ K becomes row a of L: the factor s_a of K's row (−1/V_a, or
+/// −1/(ρ_a^{1/2} V_a) in a varying density), R (γ > 0), the final 1/ρ_a^{1/2}, and the
+/// components a particle on a mirror plane lacks.
+pub(super) struct SystemRows<'a> {
+    pub scale: Vec<f64>,
+    pub reciprocal: Option<Reciprocal>,
+    pub sqrt_rho: Option<Vec<f64>>,
+    /// Per particle, the kept components (1 or 0), with mirror faces.
+    pub keep: Option<Vec<[f64; 3]>>,
+    pub particles: &'a Particles,
+}
+
+/// The columns a row can reach: particles within `reach` lattice steps per axis of the
+/// row's particle, so within `base` of it in lattice order. Column j of row a has the slot
+/// j − a + base (distinct columns, distinct slots), found without a division.
+#[derive(Clone, Copy)]
+struct Offsets {
+    base: usize,
+}
+
+impl Offsets {
+    fn new(p: &Particles, reach: [usize; 3]) -> Self {
+        let [nx, ny, _] = p.dims;
+        Self {
+            base: reach[0] + nx * (reach[1] + ny * reach[2]),
+        }
+    }
+    fn len(&self) -> usize {
+        2 * self.base + 1
+    }
+    #[inline]
+    fn slot(&self, a: usize, j: usize) -> usize {
+        j + self.base - a
+    }
+}
+
+/// The widest lattice offset, per axis, between two particles of one sub-cell.
+fn subcell_reach<G: CsrValue>(p: &Particles, g: &Csr<G>) -> [usize; 3] {
+    let mut reach = [0usize; 3];
+    for s in 0..g.nrows() {
+        let list = &g.cols()[g.row_ptr()[s]..g.row_ptr()[s + 1]];
+        let mut lo = [usize::MAX; 3];
+        let mut hi = [0usize; 3];
+        for &i in list {
+            let idx = p.lattice_index(i as usize);
+            for k in 0..3 {
+                lo[k] = lo[k].min(idx[k]);
+                hi[k] = hi[k].max(idx[k]);
+            }
+        }
+        if !list.is_empty() {
+            for k in 0..3 {
+                reach[k] = reach[k].max(hi[k] - lo[k]);
+            }
+        }
+    }
+    reach
+}
+
+/// A pattern: row pointers and increasing columns.
+struct Pattern {
+    ptr: Vec<usize>,
+    cols: Vec<u32>,
+}
+
+impl Pattern {
+    fn row(&self, a: usize) -> &[u32] {
+        &self.cols[self.ptr[a]..self.ptr[a + 1]]
+    }
+}
+
+/// Per-thread scratch of a row: a value and a mark per slot, and the columns touched.
+struct Scratch {
+    acc: Vec<Mat3>,
+    mark: Vec<bool>,
+    touched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(slots: usize) -> Self {
+        Self {
+            acc: vec![Mat3::zeros(); slots],
+            mark: vec![false; slots],
+            touched: Vec::new(),
+        }
+    }
+}
+
+/// K's pattern: row a holds the particles of the sub-cells that hold a, increasing.
+fn stiffness_pattern<G: CsrValue>(
+    p: &Particles,
+    sub: &Csr<G>,
+    holders: &Csr<u32>,
+    cube: Offsets,
+    par: Par,
+) -> Pattern {
+    let count = |sc: &mut Scratch, a: usize| -> Vec<u32> {
+        for (s, _) in holders.row(a) {
+            for &j in &sub.cols()[sub.row_ptr()[s]..sub.row_ptr()[s + 1]] {
+                let k = cube.slot(a, j as usize);
+                if !sc.mark[k] {
+                    sc.mark[k] = true;
+                    sc.touched.push(j);
+                }
+            }
+        }
+        sc.touched.sort_unstable();
+        for &j in &sc.touched {
+            sc.mark[cube.slot(a, j as usize)] = false;
+        }
+        std::mem::take(&mut sc.touched)
+    };
+    let n = p.len();
+    let rows: Vec<Vec<u32>> = match par {
+        Par::Seq => {
+            let mut sc = Scratch::new(cube.len());
+            (0..n).map(|a| count(&mut sc, a)).collect()
+        }
+        Par::Rayon => (0..n)
+            .into_par_iter()
+            .map_init(|| Scratch::new(cube.len()), count)
+            .collect(),
+    };
+    let ptr = row_ptr_of(n, |a| rows[a].len());
+    Pattern {
+        ptr,
+        cols: rows.into_iter().flatten().collect(),
+    }
+}
+
+/// The columns of row a of R L (K's row a and those of R's row, merged; K's row a without
+/// γ or on a particle that keeps its lumped mass), increasing, into `sc.touched`.
+fn system_columns(
+    kp: &Pattern,
+    recip: Option<&Reciprocal>,
+    cube: Offsets,
+    sc: &mut Scratch,
+    a: usize,
+) {
+    sc.touched.clear();
+    let r = recip.map_or(&[][..], |r| r.row(a));
+    if r.is_empty() {
+        sc.touched.extend_from_slice(kp.row(a));
+        return;
+    }
+    for b in std::iter::once(a as u32).chain(r.iter().map(|e| e.0)) {
+        for &j in kp.row(b as usize) {
+            let k = cube.slot(a, j as usize);
+            if !sc.mark[k] {
+                sc.mark[k] = true;
+                sc.touched.push(j);
+            }
+        }
+    }
+    sc.touched.sort_unstable();
+    for &j in &sc.touched {
+        sc.mark[cube.slot(a, j as usize)] = false;
+    }
+}
+
+/// K's rows of the lattice planes in use, each plane's blocks in K's pattern order.
+struct Window {
+    plane_rows: usize,
+    planes: VecDeque<(usize, Vec<Mat3>)>,
+}
+
+impl Window {
+    /// Row `b` of K: its blocks, in the order of its columns in `kp`.
+    fn row<'w>(&'w self, kp: &Pattern, b: usize) -> &'w [Mat3] {
+        let z = b / self.plane_rows;
+        let (_, v) = self
+            .planes
+            .iter()
+            .find(|(q, _)| *q == z)
+            .expect("K row outside the window");
+        let base = kp.ptr[z * self.plane_rows];
+        &v[kp.ptr[b] - base..kp.ptr[b + 1] - base]
+    }
+}
+
+/// What the rows of K are computed from: the sub-cell gradients, the sub-cells that hold
+/// each particle (with the entry of the particle in each), λ and μ per sub-cell, K's
+/// pattern and the slots of its columns.
+struct StiffnessRows<'a, G: CsrValue> {
+    p: &'a Particles,
+    g: &'a SubcellGradients<G>,
+    holders: Csr<u32>,
+    lame: &'a SubcellLame,
+    kp: Pattern,
+    cube: Offsets,
+}
+
+impl<G: CsrValue> StiffnessRows<'_, G> {
+    /// The blocks of K on lattice plane `z`, in K's pattern order: row a sums, over the
+    /// sub-cells s that hold a (increasing s) and the particles j of each, the block of
+    /// (g_sa, g_sj).
+    /// `out` is a buffer to reuse (a dropped plane's).
+    fn plane<V: Value<Grad = G>>(&self, z: usize, mut out: Vec<Mat3>, par: Par) -> Vec<Mat3> {
+        let (p, g, kp, cube) = (self.p, self.g, &self.kp, self.cube);
+        let plane = p.dims[0] * p.dims[1];
+        let rows = z * plane..(z + 1) * plane;
+        out.clear();
+        out.resize(kp.ptr[rows.end] - kp.ptr[rows.start], Mat3::zeros());
+        let (ptr, particle, grad) = (g.grad.row_ptr(), g.grad.cols(), g.grad.values());
+        let write = |pos: &mut Vec<u32>, a: usize, blocks: &mut [Mat3]| {
+            for (k, &j) in kp.row(a).iter().enumerate() {
+                pos[cube.slot(a, j as usize)] = k as u32;
+            }
+            for (s, e) in self.holders.row(a) {
+                let ga = &grad[e as usize];
+                let v = g.volume[s];
+                let (lambda, mu) = self.lame.of(s);
+                for f in ptr[s]..ptr[s + 1] {
+                    let k = pos[cube.slot(a, particle[f] as usize)] as usize;
+                    blocks[k] += V::block(ga, &grad[f], lambda, mu, v);
+                }
+            }
+        };
+        fill_slices(
+            &kp.ptr,
+            rows,
+            &mut out,
+            par,
+            || vec![0u32; cube.len()],
+            write,
+        );
+        out
+    }
+}
+
+/// The rows of L of one plane: how they are formed, K's pattern, K on the planes around,
+/// and the slots of L's columns.
+struct SystemPlane<'a> {
+    rows: &'a SystemRows<'a>,
+    kp: &'a Pattern,
+    w: &'a Window,
+    cube: Offsets,
+}
+
+impl SystemPlane<'_> {
+    /// The values of row `a` of L (its columns `cols` already written) into their final
+    /// slice: R L from K's rows, then 1/ρ^{1/2} and the mirror mask.
+    fn write(&self, sc: &mut Scratch, a: usize, cols: &[u32], values: &mut [[f64; 9]]) {
+        let (rows, kp, w, cube) = (self.rows, self.kp, self.w, self.cube);
+        let r = rows.reciprocal.as_ref().map_or(&[][..], |r| r.row(a));
+        if r.is_empty() {
+            for (v, m) in values.iter_mut().zip(w.row(kp, a)) {
+                *v = finish(rows, a, m * rows.scale[a]);
+            }
+            return;
+        }
+        for &j in cols.iter() {
+            sc.acc[cube.slot(a, j as usize)] = Mat3::zeros();
+        }
+        for (&j, m) in kp.row(a).iter().zip(w.row(kp, a)) {
+            sc.acc[cube.slot(a, j as usize)] += m * rows.scale[a];
+        }
+        for &(b, wb) in r {
+            let b = b as usize;
+            for (&j, m) in kp.row(b).iter().zip(w.row(kp, b)) {
+                sc.acc[cube.slot(a, j as usize)] += (m * rows.scale[b]) * wb;
+            }
+        }
+        for (v, &j) in values.iter_mut().zip(cols.iter()) {
+            *v = finish(rows, a, sc.acc[cube.slot(a, j as usize)]);
+        }
+    }
+}
+
+/// A block of row a of R V⁻¹ K as L stores it: over ρ_a^{1/2} in a varying density, without
+/// the components a particle on a mirror plane lacks.
+#[inline]
+fn finish(rows: &SystemRows, a: usize, mut m: Mat3) -> [f64; 9] {
+    if let Some(q) = &rows.sqrt_rho {
+        m /= q[a];
+    }
+    if let Some(keep) = &rows.keep {
+        for c in 0..3 {
+            for d in 0..3 {
+                m[(c, d)] *= keep[a][c];
+            }
+        }
+    }
+    <[f64; 9] as CsrValue>::from_entry(m)
+}
+
+/// K (when `keep_stiffness`; else the empty matrix) and L, streamed as the module says.
+pub(super) fn stiffness_and_system<V: Value>(
+    g: &SubcellGradients<V::Grad>,
+    lame: &SubcellLame,
+    rows: &SystemRows,
+    keep_stiffness: bool,
+    par: Par,
+) -> (BlockCsr, BlockCsr) {
+    let p = rows.particles;
+    let n = p.len();
+    let holders = g.grad.transpose_positions();
+    let reach = subcell_reach(p, &g.grad);
+    let k_cube = Offsets::new(p, reach);
+    let kp = stiffness_pattern(p, &g.grad, &holders, k_cube, par);
+    let k = StiffnessRows {
+        p,
+        g,
+        holders,
+        lame,
+        kp,
+        cube: k_cube,
+    };
+    let kp = &k.kp;
+    // R couples face neighbours: one more step per axis.
+    let l_cube = Offsets::new(p, reach.map(|r| r + 1));
+    let (l_ptr, l_cols) = {
+        let recip = rows.reciprocal.as_ref();
+        let columns = |sc: &mut Scratch, a: usize| {
+            system_columns(kp, recip, l_cube, sc, a);
+            sc.touched.clone()
+        };
+        let lists: Vec<Vec<u32>> = match par {
+            Par::Seq => {
+                let mut sc = Scratch::new(l_cube.len());
+                (0..n).map(|a| columns(&mut sc, a)).collect()
+            }
+            Par::Rayon => (0..n)
+                .into_par_iter()
+                .map_init(|| Scratch::new(l_cube.len()), columns)
+                .collect(),
+        };
+        let ptr = row_ptr_of(n, |a| lists[a].len());
+        (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
+    };
+    let plane = p.dims[0] * p.dims[1];
+    let nz = p.dims[2];
+    let halo = usize::from(rows.reciprocal.is_some());
+    let mut w = Window {
+        plane_rows: plane,
+        planes: VecDeque::new(),
+    };
+    let mut kept: Vec<Vec<Mat3>> = Vec::new();
+    let system = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |target| {
+        let mut spare = Vec::new();
+        for z in 0..nz {
+            // K on planes z − halo ..= z + halo; an older plane dropped (its buffer reused),
+            // or kept for K.
+            while w.planes.front().is_some_and(|(q, _)| q + halo < z) {
+                let (_, blocks) = w.planes.pop_front().expect("a plane");
+                if keep_stiffness {
+                    kept.push(blocks);
+                } else {
+                    spare = blocks;
+                }
+            }
+            while w.planes.back().map_or(0, |(q, _)| q + 1) <= (z + halo).min(nz - 1) {
+                let next = w.planes.back().map_or(0, |(q, _)| q + 1);
+                let blocks = k.plane::<V>(next, std::mem::take(&mut spare), par);
+                w.planes.push_back((next, blocks));
+            }
+            let plane_rows = SystemPlane {
+                rows,
+                kp,
+                w: &w,
+                cube: l_cube,
+            };
+            let write = |sc: &mut Scratch, a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
+                plane_rows.write(sc, a, c, v)
+            };
+            let init = || Scratch::new(l_cube.len());
+            fill_rows(target, z * plane..(z + 1) * plane, par, init, write);
+        }
+    });
+    let stiffness = if keep_stiffness {
+        kept.extend(w.planes.into_iter().map(|(_, b)| b));
+        let values = kept
+            .into_iter()
+            .flatten()
+            .map(<[f64; 9] as CsrValue>::from_entry)
+            .collect();
+        let Pattern { ptr, cols } = k.kp;
+        BlockCsr::try_from_parts(n, n, ptr, cols, values).expect("K: a valid pattern")
+    } else {
+        BlockCsr::empty(n)
+    };
+    (stiffness, system)
+}
