@@ -1,24 +1,35 @@
-//! The smoothed gradients g_sI of every sub-cell (crate::galerkin::strains): one layer of
-//! sub-cells (fixed z index) at a time, each sub-cell face point evaluated once and shared by
-//! the two sub-cells it bounds (a third of the evaluations of six per sub-cell), the same
-//! sums in the same order, so the same bits.
+//! The smoothed gradients g_sI of the sub-cells (crate::galerkin::strains), streamed one
+//! layer of sub-cells (fixed z index) at a time ([`LayerStream`]), each sub-cell face point
+//! evaluated once and shared by the two sub-cells it bounds (half of the evaluations of six
+//! per sub-cell), the same sums in the same order, so the same bits.
 
 use super::cells::Cells;
 use super::shape::{shape_error, MomentError, ShapeFunctions};
 use super::strains::Value;
 use crate::discretization::AssemblyError;
 use rayon::prelude::*;
-use spm_core::{Csr, CsrValue, Par, Vec3};
+use spm_core::{Par, Vec3};
 
 /// Face points per parallel task.
 const POINTS_PER_TASK: usize = 64;
 
-/// The smoothed gradients g_sI of every sub-cell: row s of `grad` (sub-cells in lattice order
-/// of the sub-cell grid, x fastest) holds g_sI for the particles I whose support reaches a
-/// face point of s, with the sub-cell volumes.
-pub(super) struct SubcellGradients<G: CsrValue> {
-    pub grad: Csr<G>,
+/// The smoothed gradients of one layer of sub-cells (fixed z index `t`): row k (sub-cell
+/// `s0 + k` of the lattice order of the sub-cell grid, x fastest) holds g_sI for the
+/// particles I whose support reaches a face point of s, particles increasing; with the
+/// sub-cell volumes.
+pub(super) struct Layer<G> {
+    pub s0: usize,
+    pub ptr: Vec<usize>,
+    pub cols: Vec<u32>,
+    pub values: Vec<G>,
     pub volume: Vec<f64>,
+}
+
+impl<G> Layer<G> {
+    /// Sub-cells in the layer.
+    pub fn len(&self) -> usize {
+        self.volume.len()
+    }
 }
 
 /// The shape-function values at a list of points: point q's (particle, ψ) in
@@ -37,9 +48,6 @@ impl<T: Copy> PointValues<T> {
 /// One chunk of points' values: the length of each point's list, the lists one after the
 /// other.
 type Chunk<T> = (Vec<usize>, Vec<(u32, T)>);
-
-/// One sub-cell's gradients (particle, g) and its volume.
-type SubcellRow<G> = (Vec<(u32, G)>, f64);
 
 /// Evaluates the shape functions at `points`, in parallel chunks, in order.
 fn eval_points<V: Value>(
@@ -122,39 +130,56 @@ impl Grid {
     }
 }
 
-/// The smoothed gradients of every sub-cell (see [`SubcellGradients`]); a moment error is
-/// reported as [`subcell_gradients_plain`] reports it (the first sub-cell's, in order).
-pub(super) fn subcell_gradients<V: Value>(
-    cells: &Cells,
-    sf: &ShapeFunctions,
-    h_over_dx: f64,
-    par: Par,
-) -> Result<SubcellGradients<V::Grad>, AssemblyError> {
-    match shared_faces::<V>(cells, sf, par) {
-        Ok(g) => Ok(g),
-        Err(_) => subcell_gradients_plain::<V>(cells, sf, h_over_dx, par),
-    }
-}
-
 /// One line of sub-cells (fixed y and z): the length of each sub-cell's row, the rows'
 /// (particle, g) entries one after the other, and the sub-cell volumes.
 type Line<G> = (Vec<usize>, Vec<(u32, G)>, Vec<f64>);
 
-/// [`subcell_gradients`] layer by layer with each face point evaluated once.
-fn shared_faces<V: Value>(
-    cells: &Cells,
-    sf: &ShapeFunctions,
+/// The sub-cell layers in increasing z, each computed from its face points (the bottom
+/// faces are the previous layer's top faces).
+pub(super) struct LayerStream<'a, V: Value> {
+    grid: Grid,
+    sf: &'a ShapeFunctions<'a>,
     par: Par,
-) -> Result<SubcellGradients<V::Grad>, MomentError> {
-    let grid = Grid::of(cells);
-    let [mx, my, mz] = grid.dims;
-    let mut row_ptr = Vec::with_capacity(mx * my * mz + 1);
-    row_ptr.push(0usize);
-    let (mut cols, mut values) = (Vec::new(), Vec::new());
-    let mut volume = Vec::with_capacity(mx * my * mz);
-    let mut bottom = eval_points::<V>(sf, &grid.z_points(0), par)?;
-    for tz in 0..mz {
-        let faces = eval_points::<V>(sf, &grid.layer_points(tz), par)?;
+    /// The next layer, and the values on its bottom faces once evaluated.
+    next: usize,
+    bottom: Option<PointValues<V>>,
+}
+
+impl<'a, V: Value> LayerStream<'a, V> {
+    pub fn new(cells: &Cells, sf: &'a ShapeFunctions<'a>, par: Par) -> Self {
+        Self {
+            grid: Grid::of(cells),
+            sf,
+            par,
+            next: 0,
+            bottom: None,
+        }
+    }
+
+    /// Layers in all.
+    pub fn layers(&self) -> usize {
+        self.grid.dims[2]
+    }
+
+    /// The z of sub-cell edge `t` (layer t lies between edges t and t + 1).
+    pub fn edge(&self, t: usize) -> f64 {
+        self.grid.edge[2][t]
+    }
+
+    /// The index of the next layer [`Self::next_layer`] computes.
+    pub fn next_index(&self) -> usize {
+        self.next
+    }
+
+    /// The next layer's gradients.
+    pub fn next_layer(&mut self) -> Result<Layer<V::Grad>, MomentError> {
+        let (grid, tz) = (&self.grid, self.next);
+        let [mx, my, _] = grid.dims;
+        let bottom = match self.bottom.take() {
+            Some(b) => b,
+            None => eval_points::<V>(self.sf, &grid.z_points(tz), self.par)?,
+        };
+        let faces = eval_points::<V>(self.sf, &grid.layer_points(tz), self.par)?;
         let (y0, z0) = ((mx + 1) * my, (mx + 1) * my + mx * (my + 1));
         // The six faces of sub-cell (ix, iy): (values, axis, side) in the order of the sums.
         let six = |ix: usize, iy: usize| {
@@ -169,8 +194,8 @@ fn shared_faces<V: Value>(
             ]
         };
         let line = |acc: &mut Vec<(u32, V::Grad)>, iy: usize| -> Line<V::Grad> {
-            let (mut lens, mut entries, mut vols) =
-                (Vec::with_capacity(mx), Vec::new(), Vec::with_capacity(mx));
+            let (mut lens, mut entries) = (Vec::with_capacity(mx), Vec::new());
+            let mut vols = Vec::with_capacity(mx);
             for ix in 0..mx {
                 let (idx, e) = ([ix, iy, tz], &grid.edge);
                 let lo = Vec3::from_fn(|k, _| e[k][idx[k]]);
@@ -192,31 +217,38 @@ fn shared_faces<V: Value>(
             }
             (lens, entries, vols)
         };
-        let lines: Vec<Line<V::Grad>> = match par {
+        let lines: Vec<Line<V::Grad>> = match self.par {
             Par::Seq => (0..my).map(|iy| line(&mut Vec::new(), iy)).collect(),
             Par::Rayon => (0..my).into_par_iter().map_init(Vec::new, line).collect(),
         };
+        let total = lines.iter().map(|l| l.1.len()).sum();
+        let mut layer = Layer {
+            s0: tz * mx * my,
+            ptr: Vec::with_capacity(mx * my + 1),
+            cols: Vec::with_capacity(total),
+            values: Vec::with_capacity(total),
+            volume: Vec::with_capacity(mx * my),
+        };
+        layer.ptr.push(0);
         for (lens, entries, vols) in lines {
             for l in lens {
-                row_ptr.push(row_ptr[row_ptr.len() - 1] + l);
+                layer.ptr.push(layer.ptr[layer.ptr.len() - 1] + l);
             }
-            cols.extend(entries.iter().map(|e| e.0));
-            values.extend(entries.iter().map(|e| e.1));
-            volume.extend(vols);
+            layer.cols.extend(entries.iter().map(|e| e.0));
+            layer.values.extend(entries.iter().map(|e| e.1));
+            layer.volume.extend(vols);
         }
         // The top faces of this layer are the bottom faces of the next.
-        bottom = PointValues {
+        self.bottom = Some(PointValues {
             start: faces.start[z0..]
                 .iter()
                 .map(|&q| q - faces.start[z0])
                 .collect(),
             entries: faces.entries[faces.start[z0]..].to_vec(),
-        };
+        });
+        self.next += 1;
+        Ok(layer)
     }
-    let particles = cells.dims.iter().product();
-    let grad = Csr::try_from_parts(mx * my * mz, particles, row_ptr, cols, values)
-        .expect("sub-cell gradients: particles increasing within each row");
-    Ok(SubcellGradients { grad, volume })
 }
 
 /// Sorts one sub-cell's face terms by particle (stably: the face order within a particle,
@@ -240,54 +272,32 @@ fn merge_scaled<V: Value>(acc: &mut Vec<(u32, V::Grad)>, inv: f64) {
     }
 }
 
-/// The smoothed gradients sub-cell by sub-cell, six face evaluations each: what
-/// [`subcell_gradients`] falls back to when a face point's moment matrix fails, to report
-/// the first failing sub-cell's error.
-fn subcell_gradients_plain<V: Value>(
+/// The moment error to report when a face point's moment matrix fails: the first failing
+/// sub-cell's (sub-cells in order, each's faces in the order of the sums), found by
+/// evaluating sub-cell by sub-cell.
+pub(super) fn first_moment_error<V: Value>(
     cells: &Cells,
     sf: &ShapeFunctions,
     h_over_dx: f64,
-    par: Par,
-) -> Result<SubcellGradients<V::Grad>, AssemblyError> {
+    found: MomentError,
+) -> AssemblyError {
     let [mx, my, mz] = cells.subcell_dims();
     let e = &cells.sub_edges;
-    let one = |s: usize| -> Result<SubcellRow<V::Grad>, MomentError> {
+    let mut buf: Vec<(u32, V)> = Vec::new();
+    for s in 0..mx * my * mz {
         let idx = [s % mx, (s / mx) % my, s / (mx * my)];
         let lo = Vec3::from_fn(|k, _| e[k][idx[k]]);
         let hi = Vec3::from_fn(|k, _| e[k][idx[k] + 1]);
-        let size = hi - lo;
-        let vol = size[0] * size[1] * size[2];
         let centre = (lo + hi) * 0.5;
-        let mut acc: Vec<(u32, V::Grad)> = Vec::new();
-        let mut buf = Vec::new();
         for axis in 0..3 {
-            let area = vol / size[axis];
-            for (side, x_face) in [(-1.0, lo[axis]), (1.0, hi[axis])] {
+            for x_face in [lo[axis], hi[axis]] {
                 let mut x = centre;
                 x[axis] = x_face;
-                V::eval(sf, &x, &mut buf)?;
-                acc.extend(buf.iter().map(|&(i, psi)| (i, psi.face(axis, side * area))));
+                if let Err(m) = V::eval(sf, &x, &mut buf) {
+                    return shape_error(h_over_dx, m);
+                }
             }
         }
-        merge_scaled::<V>(&mut acc, 1.0 / vol);
-        Ok((acc, vol))
-    };
-    let n = mx * my * mz;
-    let rows: Vec<_> = match par {
-        Par::Seq => (0..n).map(one).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(one).collect(),
-    };
-    let mut row_ptr = vec![0usize];
-    let (mut cols, mut values, mut volume) = (Vec::new(), Vec::new(), Vec::with_capacity(n));
-    for r in rows {
-        let (list, vol) = r.map_err(|e| shape_error(h_over_dx, e))?;
-        cols.extend(list.iter().map(|e| e.0));
-        values.extend(list.iter().map(|e| e.1));
-        row_ptr.push(cols.len());
-        volume.push(vol);
     }
-    let particles = cells.dims.iter().product();
-    let grad = Csr::try_from_parts(n, particles, row_ptr, cols, values)
-        .expect("sub-cell gradients: particles increasing within each row");
-    Ok(SubcellGradients { grad, volume })
+    shape_error(h_over_dx, found)
 }

@@ -46,6 +46,7 @@ mod shape;
 mod source;
 mod strains;
 mod system;
+mod window;
 
 pub use boundary::{dashpots, traction_forcing, traction_trace};
 pub use cells::Cells;

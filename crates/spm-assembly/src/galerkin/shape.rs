@@ -128,6 +128,22 @@ impl<'a> ShapeFunctions<'a> {
         })
     }
 
+    /// Per axis, the lattice steps from a point beyond which no particle is in its support
+    /// (whatever the mirror faces: a real particle is never farther than its image).
+    pub(crate) fn lattice_window(&self) -> [f64; 3] {
+        self.window
+    }
+
+    /// The support radius r.
+    pub(crate) fn support_radius(&self) -> f64 {
+        self.kernel.support() * self.h
+    }
+
+    /// h / dx (for the messages of a failing moment matrix).
+    pub(crate) fn h_over_dx(&self) -> f64 {
+        self.h / self.p.dx()
+    }
+
     /// Whether the scene has mirror faces (the values then differ per component).
     pub fn folds(&self) -> bool {
         !self.mirrors.is_empty()

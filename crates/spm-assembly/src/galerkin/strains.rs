@@ -2,11 +2,11 @@
 //! theorem (one point per sub-cell face), K = Σ_s V_s B_sᵀ C B_s, and L = −V⁻¹K.
 
 use super::cells::Cells;
-use super::gradients::subcell_gradients;
+use super::gradients::{first_moment_error, LayerStream};
 use super::mass::Reciprocal;
 use super::shape::Rk;
 use super::shape::{MomentError, ShapeFunctions};
-use super::system::{stiffness_and_system, SystemRows};
+use super::system::{stiffness_and_system, Gradients, SystemRows};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use rayon::prelude::*;
@@ -219,17 +219,39 @@ fn assemble_parts(
         particles: p,
     };
     let (stiffness, system) = if sf.folds() {
-        let g = subcell_gradients::<[f64; 3]>(&cells, &sf, h / p.dx(), par)?;
-        stiffness_and_system::<[f64; 3]>(&g, &lame, &rows, keep_stiffness, par)
+        streamed::<[f64; 3]>(&cells, &sf, &lame, &rows, keep_stiffness, par)?
     } else {
-        let g = subcell_gradients::<f64>(&cells, &sf, h / p.dx(), par)?;
-        stiffness_and_system::<f64>(&g, &lame, &rows, keep_stiffness, par)
+        streamed::<f64>(&cells, &sf, &lame, &rows, keep_stiffness, par)?
     };
     Ok(Assembled {
         stiffness,
         system,
         volume,
     })
+}
+
+/// K (or the empty matrix) and L with the sub-cell gradients of value type `V`, streamed
+/// (crate::galerkin::system); a moment matrix that fails is reported as the first failing
+/// sub-cell's.
+fn streamed<V: Value>(
+    cells: &Cells,
+    sf: &ShapeFunctions,
+    lame: &SubcellLame,
+    rows: &SystemRows,
+    keep_stiffness: bool,
+    par: Par,
+) -> Result<(BlockCsr, BlockCsr), AssemblyError> {
+    // Two particles of one sub-cell are each within `window` lattice steps of a face point
+    // of it, and its face points are within one step of each other.
+    let reach = sf.lattice_window().map(|w| (2.0 * w + 1.0).ceil() as usize);
+    let stream = || LayerStream::<V>::new(cells, sf, par);
+    let g = Gradients {
+        stream: &stream,
+        r: sf.support_radius(),
+        reach,
+    };
+    stiffness_and_system::<V>(&g, lame, rows, keep_stiffness, par)
+        .map_err(|e| first_moment_error::<V>(cells, sf, sf.h_over_dx(), e))
 }
 
 /// λ and μ of every sub-cell: one pair for a homogeneous field, else each sub-cell's

@@ -6,16 +6,19 @@
 //! three planes: the rows of L of plane z are written, in place, once K is known on planes
 //! z − 1, z, z + 1. The pattern comes first — K's (from the sub-cells that hold each
 //! particle) and the length of every row of L (the union over R's row) — so that L is
-//! allocated once at its final size. Every block is the same sum in the same order as row
+//! allocated once at its final size. The sub-cell gradients are streamed in layers for both
+//! passes (crate::galerkin::window), so only a few layers of them are ever held. Every block is the same sum in the same order as row
 //! lists merged by column would give (K: sub-cells increasing, then their particles; R L:
 //! L's row a, then R's columns increasing), so the same bits for any thread count.
 
-use super::gradients::SubcellGradients;
+use super::gradients::LayerStream;
 use super::mass::Reciprocal;
+use super::shape::MomentError;
 use super::strains::{SubcellLame, Value};
+use super::window::{LayerWindow, PlaneHolders};
 use rayon::prelude::*;
 use spm_core::sparse::{fill_rows, fill_slices, row_ptr_of};
-use spm_core::{BlockCsr, Csr, CsrValue, Mat3, Par};
+use spm_core::{BlockCsr, CsrValue, Mat3, Par};
 use spm_scene::Particles;
 use std::collections::VecDeque;
 
@@ -55,29 +58,6 @@ impl Offsets {
     }
 }
 
-/// The widest lattice offset, per axis, between two particles of one sub-cell.
-fn subcell_reach<G: CsrValue>(p: &Particles, g: &Csr<G>) -> [usize; 3] {
-    let mut reach = [0usize; 3];
-    for s in 0..g.nrows() {
-        let list = &g.cols()[g.row_ptr()[s]..g.row_ptr()[s + 1]];
-        let mut lo = [usize::MAX; 3];
-        let mut hi = [0usize; 3];
-        for &i in list {
-            let idx = p.lattice_index(i as usize);
-            for k in 0..3 {
-                lo[k] = lo[k].min(idx[k]);
-                hi[k] = hi[k].max(idx[k]);
-            }
-        }
-        if !list.is_empty() {
-            for k in 0..3 {
-                reach[k] = reach[k].max(hi[k] - lo[k]);
-            }
-        }
-    }
-    reach
-}
-
 /// A pattern: row pointers and increasing columns.
 struct Pattern {
     ptr: Vec<usize>,
@@ -107,46 +87,57 @@ impl Scratch {
     }
 }
 
-/// K's pattern: row a holds the particles of the sub-cells that hold a, increasing.
-fn stiffness_pattern<G: CsrValue>(
+/// K's pattern: row a holds the particles of the sub-cells that hold a, increasing; plane
+/// by plane over the streamed layers of `stream`.
+fn stiffness_pattern<V: Value>(
     p: &Particles,
-    sub: &Csr<G>,
-    holders: &Csr<u32>,
+    mut window: LayerWindow<V>,
     cube: Offsets,
     par: Par,
-) -> Pattern {
-    let count = |sc: &mut Scratch, a: usize| -> Vec<u32> {
-        for (s, _) in holders.row(a) {
-            for &j in &sub.cols()[sub.row_ptr()[s]..sub.row_ptr()[s + 1]] {
-                let k = cube.slot(a, j as usize);
-                if !sc.mark[k] {
-                    sc.mark[k] = true;
-                    sc.touched.push(j);
+) -> Result<Pattern, MomentError> {
+    let plane = p.dims[0] * p.dims[1];
+    let mut ptr = Vec::with_capacity(p.len() + 1);
+    ptr.push(0usize);
+    let mut cols = Vec::new();
+    for z in 0..p.dims[2] {
+        window.cover(z)?;
+        let holders = window.holders(z);
+        let w = &window;
+        let count = |sc: &mut Scratch, a: usize| -> Vec<u32> {
+            for &h in holders.row(a) {
+                let layer = w.layer(h.layer);
+                let sub = h.sub as usize;
+                for &j in &layer.cols[layer.ptr[sub]..layer.ptr[sub + 1]] {
+                    let k = cube.slot(a, j as usize);
+                    if !sc.mark[k] {
+                        sc.mark[k] = true;
+                        sc.touched.push(j);
+                    }
                 }
             }
+            sc.touched.sort_unstable();
+            for &j in &sc.touched {
+                sc.mark[cube.slot(a, j as usize)] = false;
+            }
+            std::mem::take(&mut sc.touched)
+        };
+        let rows = z * plane..(z + 1) * plane;
+        let lists: Vec<Vec<u32>> = match par {
+            Par::Seq => {
+                let mut sc = Scratch::new(cube.len());
+                rows.map(|a| count(&mut sc, a)).collect()
+            }
+            Par::Rayon => rows
+                .into_par_iter()
+                .map_init(|| Scratch::new(cube.len()), count)
+                .collect(),
+        };
+        for l in lists {
+            cols.extend_from_slice(&l);
+            ptr.push(cols.len());
         }
-        sc.touched.sort_unstable();
-        for &j in &sc.touched {
-            sc.mark[cube.slot(a, j as usize)] = false;
-        }
-        std::mem::take(&mut sc.touched)
-    };
-    let n = p.len();
-    let rows: Vec<Vec<u32>> = match par {
-        Par::Seq => {
-            let mut sc = Scratch::new(cube.len());
-            (0..n).map(|a| count(&mut sc, a)).collect()
-        }
-        Par::Rayon => (0..n)
-            .into_par_iter()
-            .map_init(|| Scratch::new(cube.len()), count)
-            .collect(),
-    };
-    let ptr = row_ptr_of(n, |a| rows[a].len());
-    Pattern {
-        ptr,
-        cols: rows.into_iter().flatten().collect(),
     }
+    Ok(Pattern { ptr, cols })
 }
 
 /// The columns of row a of R L (K's row a and those of R's row, merged; K's row a without
@@ -199,41 +190,45 @@ impl Window {
     }
 }
 
-/// What the rows of K are computed from: the sub-cell gradients, the sub-cells that hold
-/// each particle (with the entry of the particle in each), λ and μ per sub-cell, K's
-/// pattern and the slots of its columns.
-struct StiffnessRows<'a, G: CsrValue> {
-    p: &'a Particles,
-    g: &'a SubcellGradients<G>,
-    holders: Csr<u32>,
+/// What the rows of K are computed from: λ and μ per sub-cell, K's pattern and the slots of
+/// its columns.
+struct StiffnessRows<'a> {
     lame: &'a SubcellLame,
     kp: Pattern,
     cube: Offsets,
+    plane: usize,
 }
 
-impl<G: CsrValue> StiffnessRows<'_, G> {
-    /// The blocks of K on lattice plane `z`, in K's pattern order: row a sums, over the
-    /// sub-cells s that hold a (increasing s) and the particles j of each, the block of
-    /// (g_sa, g_sj).
-    /// `out` is a buffer to reuse (a dropped plane's).
-    fn plane<V: Value<Grad = G>>(&self, z: usize, mut out: Vec<Mat3>, par: Par) -> Vec<Mat3> {
-        let (p, g, kp, cube) = (self.p, self.g, &self.kp, self.cube);
-        let plane = p.dims[0] * p.dims[1];
-        let rows = z * plane..(z + 1) * plane;
+impl StiffnessRows<'_> {
+    /// The blocks of K on lattice plane `z` (the window covering it, `holders` its
+    /// particles'), in K's pattern order: row a sums, over the sub-cells s that hold a
+    /// (increasing s) and the particles j of each, the block of (g_sa, g_sj). `out` is a
+    /// buffer to reuse (a dropped plane's).
+    fn plane<V: Value>(
+        &self,
+        w: &LayerWindow<V>,
+        holders: &PlaneHolders,
+        z: usize,
+        mut out: Vec<Mat3>,
+        par: Par,
+    ) -> Vec<Mat3> {
+        let (kp, cube) = (&self.kp, self.cube);
+        let rows = z * self.plane..(z + 1) * self.plane;
         out.clear();
         out.resize(kp.ptr[rows.end] - kp.ptr[rows.start], Mat3::zeros());
-        let (ptr, particle, grad) = (g.grad.row_ptr(), g.grad.cols(), g.grad.values());
         let write = |pos: &mut Vec<u32>, a: usize, blocks: &mut [Mat3]| {
             for (k, &j) in kp.row(a).iter().enumerate() {
                 pos[cube.slot(a, j as usize)] = k as u32;
             }
-            for (s, e) in self.holders.row(a) {
-                let ga = &grad[e as usize];
-                let v = g.volume[s];
-                let (lambda, mu) = self.lame.of(s);
-                for f in ptr[s]..ptr[s + 1] {
-                    let k = pos[cube.slot(a, particle[f] as usize)] as usize;
-                    blocks[k] += V::block(ga, &grad[f], lambda, mu, v);
+            for &h in holders.row(a) {
+                let layer = w.layer(h.layer);
+                let sub = h.sub as usize;
+                let ga = &layer.values[h.entry as usize];
+                let v = layer.volume[sub];
+                let (lambda, mu) = self.lame.of(w.subcell(h));
+                for f in layer.ptr[sub]..layer.ptr[sub + 1] {
+                    let k = pos[cube.slot(a, layer.cols[f] as usize)] as usize;
+                    blocks[k] += V::block(ga, &layer.values[f], lambda, mu, v);
                 }
             }
         };
@@ -305,31 +300,36 @@ fn finish(rows: &SystemRows, a: usize, mut m: Mat3) -> [f64; 9] {
     <[f64; 9] as CsrValue>::from_entry(m)
 }
 
+/// Where the sub-cell gradients come from: a fresh stream of layers for each pass, the
+/// support radius, and a bound on the lattice offset (per axis) between two particles of
+/// one sub-cell.
+pub(super) struct Gradients<'a, V: Value> {
+    pub stream: &'a dyn Fn() -> LayerStream<'a, V>,
+    pub r: f64,
+    pub reach: [usize; 3],
+}
+
 /// K (when `keep_stiffness`; else the empty matrix) and L, streamed as the module says.
 pub(super) fn stiffness_and_system<V: Value>(
-    g: &SubcellGradients<V::Grad>,
+    g: &Gradients<V>,
     lame: &SubcellLame,
     rows: &SystemRows,
     keep_stiffness: bool,
     par: Par,
-) -> (BlockCsr, BlockCsr) {
+) -> Result<(BlockCsr, BlockCsr), MomentError> {
     let p = rows.particles;
     let n = p.len();
-    let holders = g.grad.transpose_positions();
-    let reach = subcell_reach(p, &g.grad);
-    let k_cube = Offsets::new(p, reach);
-    let kp = stiffness_pattern(p, &g.grad, &holders, k_cube, par);
+    let k_cube = Offsets::new(p, g.reach);
+    let window = || LayerWindow::new(p, (g.stream)(), g.r);
     let k = StiffnessRows {
-        p,
-        g,
-        holders,
         lame,
-        kp,
+        kp: stiffness_pattern(p, window(), k_cube, par)?,
         cube: k_cube,
+        plane: p.dims[0] * p.dims[1],
     };
     let kp = &k.kp;
     // R couples face neighbours: one more step per axis.
-    let l_cube = Offsets::new(p, reach.map(|r| r + 1));
+    let l_cube = Offsets::new(p, g.reach.map(|r| r + 1));
     let (l_ptr, l_cols) = {
         let recip = rows.reciprocal.as_ref();
         let columns = |sc: &mut Scratch, a: usize| {
@@ -357,8 +357,11 @@ pub(super) fn stiffness_and_system<V: Value>(
         planes: VecDeque::new(),
     };
     let mut kept: Vec<Vec<Mat3>> = Vec::new();
+    let mut layers = window();
+    let mut failed = None;
     let system = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |target| {
-        let mut spare = Vec::new();
+        // The next plane of K to compute.
+        let (mut spare, mut next) = (Vec::new(), 0usize);
         for z in 0..nz {
             // K on planes z − halo ..= z + halo; an older plane dropped (its buffer reused),
             // or kept for K.
@@ -370,10 +373,16 @@ pub(super) fn stiffness_and_system<V: Value>(
                     spare = blocks;
                 }
             }
-            while w.planes.back().map_or(0, |(q, _)| q + 1) <= (z + halo).min(nz - 1) {
-                let next = w.planes.back().map_or(0, |(q, _)| q + 1);
-                let blocks = k.plane::<V>(next, std::mem::take(&mut spare), par);
+            while next <= (z + halo).min(nz - 1) {
+                if let Err(e) = layers.cover(next) {
+                    failed = Some(e);
+                    return;
+                }
+                let holders = layers.holders(next);
+                let buffer = std::mem::take(&mut spare);
+                let blocks = k.plane::<V>(&layers, &holders, next, buffer, par);
                 w.planes.push_back((next, blocks));
+                next += 1;
             }
             let plane_rows = SystemPlane {
                 rows,
@@ -400,5 +409,8 @@ pub(super) fn stiffness_and_system<V: Value>(
     } else {
         BlockCsr::empty(n)
     };
-    (stiffness, system)
+    match failed {
+        Some(e) => Err(e),
+        None => Ok((stiffness, system)),
+    }
 }
