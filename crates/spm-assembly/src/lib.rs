@@ -60,7 +60,10 @@ pub use assemble::{assemble, assemble_run, assemble_scene};
 pub use discretization::{AssemblyError, AssemblyParams, Discretization};
 pub use kernel::{CubicSpline, Kernel};
 pub use local::LocalContext;
-pub use memory::{check_memory_limit, estimate_bytes, memory_estimate, MemoryEstimate};
+pub use memory::{
+    check_memory_limit, estimate_bytes, lattice_pairs, memory_estimate, AssemblyShape,
+    MemoryEstimate,
+};
 pub use operator_set::{Dirichlet, OperatorSet};
 pub use run_operators::{MismatchError, RunOperators};
 /// The machine's available memory, the default limit of [`AssemblyParams::memory_limit`]
