@@ -87,6 +87,37 @@ impl Scratch {
     }
 }
 
+/// One [`Scratch`] per worker thread, allocated once: a rayon task takes its thread's (the
+/// slot arrays span the lattice offsets a row can reach, megabytes at 63³, so allocating
+/// and zeroing them per task would cost more than the rows).
+struct Pool(Vec<std::sync::Mutex<Scratch>>);
+
+impl Pool {
+    fn with(one: impl Fn() -> Scratch) -> Self {
+        let threads = rayon::current_num_threads().max(1);
+        Self((0..threads).map(|_| std::sync::Mutex::new(one())).collect())
+    }
+
+    fn new(slots: usize) -> Self {
+        Self::with(|| Scratch::new(slots))
+    }
+
+    /// A pool whose scratches hold only a position per slot (in `touched`).
+    fn positions(slots: usize) -> Self {
+        Self::with(|| Scratch {
+            acc: Vec::new(),
+            mark: Vec::new(),
+            touched: vec![0; slots],
+        })
+    }
+
+    /// The calling thread's scratch (every array as it was left: marks cleared).
+    fn get(&self) -> std::sync::MutexGuard<'_, Scratch> {
+        let k = rayon::current_thread_index().unwrap_or(0) % self.0.len();
+        self.0[k].lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
 /// K's pattern: row a holds the particles of the sub-cells that hold a, increasing; plane
 /// by plane over the streamed layers of `stream`.
 fn stiffness_pattern<V: Value>(
@@ -99,6 +130,7 @@ fn stiffness_pattern<V: Value>(
     let mut ptr = Vec::with_capacity(p.len() + 1);
     ptr.push(0usize);
     let mut cols = Vec::new();
+    let pool = Pool::new(cube.len());
     for z in 0..p.dims[2] {
         window.cover(z)?;
         let holders = window.holders(z);
@@ -122,15 +154,10 @@ fn stiffness_pattern<V: Value>(
             std::mem::take(&mut sc.touched)
         };
         let rows = z * plane..(z + 1) * plane;
+        let one = |a: usize| count(&mut pool.get(), a);
         let lists: Vec<Vec<u32>> = match par {
-            Par::Seq => {
-                let mut sc = Scratch::new(cube.len());
-                rows.map(|a| count(&mut sc, a)).collect()
-            }
-            Par::Rayon => rows
-                .into_par_iter()
-                .map_init(|| Scratch::new(cube.len()), count)
-                .collect(),
+            Par::Seq => rows.map(one).collect(),
+            Par::Rayon => rows.into_par_iter().map(one).collect(),
         };
         for l in lists {
             cols.extend_from_slice(&l);
@@ -197,6 +224,8 @@ struct StiffnessRows<'a> {
     kp: Pattern,
     cube: Offsets,
     plane: usize,
+    /// Per thread, the position in its row of each slot (in `touched`, one per slot).
+    pos: Pool,
 }
 
 impl StiffnessRows<'_> {
@@ -216,7 +245,9 @@ impl StiffnessRows<'_> {
         let rows = z * self.plane..(z + 1) * self.plane;
         out.clear();
         out.resize(kp.ptr[rows.end] - kp.ptr[rows.start], Mat3::zeros());
-        let write = |pos: &mut Vec<u32>, a: usize, blocks: &mut [Mat3]| {
+        let write = |_: &mut (), a: usize, blocks: &mut [Mat3]| {
+            let mut guard = self.pos.get();
+            let pos = &mut guard.touched;
             for (k, &j) in kp.row(a).iter().enumerate() {
                 pos[cube.slot(a, j as usize)] = k as u32;
             }
@@ -232,14 +263,7 @@ impl StiffnessRows<'_> {
                 }
             }
         };
-        fill_slices(
-            &kp.ptr,
-            rows,
-            &mut out,
-            par,
-            || vec![0u32; cube.len()],
-            write,
-        );
+        fill_slices(&kp.ptr, rows, &mut out, par, || (), write);
         out
     }
 }
@@ -326,25 +350,22 @@ pub(super) fn stiffness_and_system<V: Value>(
         kp: stiffness_pattern(p, window(), k_cube, par)?,
         cube: k_cube,
         plane: p.dims[0] * p.dims[1],
+        pos: Pool::positions(k_cube.len()),
     };
     let kp = &k.kp;
     // R couples face neighbours: one more step per axis.
     let l_cube = Offsets::new(p, g.reach.map(|r| r + 1));
+    let l_pool = Pool::new(l_cube.len());
     let (l_ptr, l_cols) = {
         let recip = rows.reciprocal.as_ref();
         let columns = |sc: &mut Scratch, a: usize| {
             system_columns(kp, recip, l_cube, sc, a);
             sc.touched.clone()
         };
+        let one = |a: usize| columns(&mut l_pool.get(), a);
         let lists: Vec<Vec<u32>> = match par {
-            Par::Seq => {
-                let mut sc = Scratch::new(l_cube.len());
-                (0..n).map(|a| columns(&mut sc, a)).collect()
-            }
-            Par::Rayon => (0..n)
-                .into_par_iter()
-                .map_init(|| Scratch::new(l_cube.len()), columns)
-                .collect(),
+            Par::Seq => (0..n).map(one).collect(),
+            Par::Rayon => (0..n).into_par_iter().map(one).collect(),
         };
         let ptr = row_ptr_of(n, |a| lists[a].len());
         (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
@@ -390,11 +411,10 @@ pub(super) fn stiffness_and_system<V: Value>(
                 w: &w,
                 cube: l_cube,
             };
-            let write = |sc: &mut Scratch, a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
-                plane_rows.write(sc, a, c, v)
+            let write = |_: &mut (), a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
+                plane_rows.write(&mut l_pool.get(), a, c, v)
             };
-            let init = || Scratch::new(l_cube.len());
-            fill_rows(target, z * plane..(z + 1) * plane, par, init, write);
+            fill_rows(target, z * plane..(z + 1) * plane, par, || (), write);
         }
     });
     let stiffness = if keep_stiffness {
