@@ -1,0 +1,436 @@
+//! K = Σ_s V_s B_sᵀ C B_s and the system operator L = −R V⁻¹ K (crate::galerkin::strains),
+//! streamed into L's final arrays.
+//!
+//! Row a of R L needs the rows of K of a and of its face neighbours (R couples face
+//! neighbours only), so K is computed one lattice plane (fixed z) at a time and kept for
+//! three planes: the rows of L of plane z are written, in place, once K is known on planes
+//! z − 1, z, z + 1. The pattern comes first — K's (from the sub-cells that hold each
+//! particle) and the length of every row of L (the union over R's row) — so that L is
+//! allocated once at its final size. The sub-cell gradients are streamed in layers for both
+//! passes (crate::galerkin::window), so only a few layers of them are ever held. Every block is the same sum in the same order as row
+//! lists merged by column would give (K: sub-cells increasing, then their particles; R L:
+//! L's row a, then R's columns increasing), so the same bits for any thread count.
+
+use super::gradients::LayerStream;
+use super::mass::Reciprocal;
+use super::shape::MomentError;
+use super::strains::{SubcellLame, Value};
+use super::window::{LayerWindow, PlaneHolders};
+use rayon::prelude::*;
+use spm_core::sparse::{fill_rows, fill_slices, row_ptr_of};
+use spm_core::{BlockCsr, CsrValue, Mat3, Par};
+use spm_scene::Particles;
+use std::collections::VecDeque;
+
+/// How row a of R V⁻¹ K becomes row a of L: the factor s_a of K's row (−1/V_a, or
+/// −1/(ρ_a^{1/2} V_a) in a varying density), R (γ > 0), the final 1/ρ_a^{1/2}, and the
+/// components a particle on a mirror plane lacks.
+pub(super) struct SystemRows<'a> {
+    pub scale: Vec<f64>,
+    pub reciprocal: Option<Reciprocal>,
+    pub sqrt_rho: Option<Vec<f64>>,
+    /// Per particle, the kept components (1 or 0), with mirror faces.
+    pub keep: Option<Vec<[f64; 3]>>,
+    pub particles: &'a Particles,
+}
+
+/// The columns a row can reach: particles within `reach` lattice steps per axis of the
+/// row's particle, so within `base` of it in lattice order. Column j of row a has the slot
+/// j − a + base (distinct columns, distinct slots), found without a division.
+#[derive(Clone, Copy)]
+struct Offsets {
+    base: usize,
+}
+
+impl Offsets {
+    fn new(p: &Particles, reach: [usize; 3]) -> Self {
+        let [nx, ny, _] = p.dims;
+        Self {
+            base: reach[0] + nx * (reach[1] + ny * reach[2]),
+        }
+    }
+    fn len(&self) -> usize {
+        2 * self.base + 1
+    }
+    #[inline]
+    fn slot(&self, a: usize, j: usize) -> usize {
+        j + self.base - a
+    }
+}
+
+/// A pattern: row pointers and increasing columns.
+struct Pattern {
+    ptr: Vec<usize>,
+    cols: Vec<u32>,
+}
+
+impl Pattern {
+    fn row(&self, a: usize) -> &[u32] {
+        &self.cols[self.ptr[a]..self.ptr[a + 1]]
+    }
+}
+
+/// Per-thread scratch of a row: a value and a mark per slot, and the columns touched.
+struct Scratch {
+    acc: Vec<Mat3>,
+    mark: Vec<bool>,
+    touched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(slots: usize) -> Self {
+        Self {
+            acc: vec![Mat3::zeros(); slots],
+            mark: vec![false; slots],
+            touched: Vec::new(),
+        }
+    }
+}
+
+/// One [`Scratch`] per worker thread, allocated once: a rayon task takes its thread's (the
+/// slot arrays span the lattice offsets a row can reach, megabytes at 63³, so allocating
+/// and zeroing them per task would cost more than the rows).
+struct Pool(Vec<std::sync::Mutex<Scratch>>);
+
+impl Pool {
+    fn with(one: impl Fn() -> Scratch) -> Self {
+        let threads = rayon::current_num_threads().max(1);
+        Self((0..threads).map(|_| std::sync::Mutex::new(one())).collect())
+    }
+
+    fn new(slots: usize) -> Self {
+        Self::with(|| Scratch::new(slots))
+    }
+
+    /// A pool whose scratches hold only a position per slot (in `touched`).
+    fn positions(slots: usize) -> Self {
+        Self::with(|| Scratch {
+            acc: Vec::new(),
+            mark: Vec::new(),
+            touched: vec![0; slots],
+        })
+    }
+
+    /// The calling thread's scratch (every array as it was left: marks cleared).
+    fn get(&self) -> std::sync::MutexGuard<'_, Scratch> {
+        let k = rayon::current_thread_index().unwrap_or(0) % self.0.len();
+        self.0[k].lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// K's pattern: row a holds the particles of the sub-cells that hold a, increasing; plane
+/// by plane over the streamed layers of `stream`.
+fn stiffness_pattern<V: Value>(
+    p: &Particles,
+    mut window: LayerWindow<V>,
+    cube: Offsets,
+    par: Par,
+) -> Result<Pattern, MomentError> {
+    let plane = p.dims[0] * p.dims[1];
+    let mut ptr = Vec::with_capacity(p.len() + 1);
+    ptr.push(0usize);
+    let mut cols = Vec::new();
+    let pool = Pool::new(cube.len());
+    for z in 0..p.dims[2] {
+        window.cover(z)?;
+        let holders = window.holders(z);
+        let w = &window;
+        let count = |sc: &mut Scratch, a: usize| -> Vec<u32> {
+            for &h in holders.row(a) {
+                let layer = w.layer(h.layer);
+                let sub = h.sub as usize;
+                for &j in &layer.cols[layer.ptr[sub]..layer.ptr[sub + 1]] {
+                    let k = cube.slot(a, j as usize);
+                    if !sc.mark[k] {
+                        sc.mark[k] = true;
+                        sc.touched.push(j);
+                    }
+                }
+            }
+            sc.touched.sort_unstable();
+            for &j in &sc.touched {
+                sc.mark[cube.slot(a, j as usize)] = false;
+            }
+            std::mem::take(&mut sc.touched)
+        };
+        let rows = z * plane..(z + 1) * plane;
+        let one = |a: usize| count(&mut pool.get(), a);
+        let lists: Vec<Vec<u32>> = match par {
+            Par::Seq => rows.map(one).collect(),
+            Par::Rayon => rows.into_par_iter().map(one).collect(),
+        };
+        for l in lists {
+            cols.extend_from_slice(&l);
+            ptr.push(cols.len());
+        }
+    }
+    Ok(Pattern { ptr, cols })
+}
+
+/// The columns of row a of R L (K's row a and those of R's row, merged; K's row a without
+/// γ or on a particle that keeps its lumped mass), increasing, into `sc.touched`.
+fn system_columns(
+    kp: &Pattern,
+    recip: Option<&Reciprocal>,
+    cube: Offsets,
+    sc: &mut Scratch,
+    a: usize,
+) {
+    sc.touched.clear();
+    let r = recip.map_or(&[][..], |r| r.row(a));
+    if r.is_empty() {
+        sc.touched.extend_from_slice(kp.row(a));
+        return;
+    }
+    for b in std::iter::once(a as u32).chain(r.iter().map(|e| e.0)) {
+        for &j in kp.row(b as usize) {
+            let k = cube.slot(a, j as usize);
+            if !sc.mark[k] {
+                sc.mark[k] = true;
+                sc.touched.push(j);
+            }
+        }
+    }
+    sc.touched.sort_unstable();
+    for &j in &sc.touched {
+        sc.mark[cube.slot(a, j as usize)] = false;
+    }
+}
+
+/// K's rows of the lattice planes in use, each plane's blocks in K's pattern order.
+struct Window {
+    plane_rows: usize,
+    planes: VecDeque<(usize, Vec<Mat3>)>,
+}
+
+impl Window {
+    /// Row `b` of K: its blocks, in the order of its columns in `kp`.
+    fn row<'w>(&'w self, kp: &Pattern, b: usize) -> &'w [Mat3] {
+        let z = b / self.plane_rows;
+        let (_, v) = self
+            .planes
+            .iter()
+            .find(|(q, _)| *q == z)
+            .expect("K row outside the window");
+        let base = kp.ptr[z * self.plane_rows];
+        &v[kp.ptr[b] - base..kp.ptr[b + 1] - base]
+    }
+}
+
+/// What the rows of K are computed from: λ and μ per sub-cell, K's pattern and the slots of
+/// its columns.
+struct StiffnessRows<'a> {
+    lame: &'a SubcellLame,
+    kp: Pattern,
+    cube: Offsets,
+    plane: usize,
+    /// Per thread, the position in its row of each slot (in `touched`, one per slot).
+    pos: Pool,
+}
+
+impl StiffnessRows<'_> {
+    /// The blocks of K on lattice plane `z` (the window covering it, `holders` its
+    /// particles'), in K's pattern order: row a sums, over the sub-cells s that hold a
+    /// (increasing s) and the particles j of each, the block of (g_sa, g_sj). `out` is a
+    /// buffer to reuse (a dropped plane's).
+    fn plane<V: Value>(
+        &self,
+        w: &LayerWindow<V>,
+        holders: &PlaneHolders,
+        z: usize,
+        mut out: Vec<Mat3>,
+        par: Par,
+    ) -> Vec<Mat3> {
+        let (kp, cube) = (&self.kp, self.cube);
+        let rows = z * self.plane..(z + 1) * self.plane;
+        out.clear();
+        out.resize(kp.ptr[rows.end] - kp.ptr[rows.start], Mat3::zeros());
+        let write = |_: &mut (), a: usize, blocks: &mut [Mat3]| {
+            let mut guard = self.pos.get();
+            let pos = &mut guard.touched;
+            for (k, &j) in kp.row(a).iter().enumerate() {
+                pos[cube.slot(a, j as usize)] = k as u32;
+            }
+            for &h in holders.row(a) {
+                let layer = w.layer(h.layer);
+                let sub = h.sub as usize;
+                let ga = &layer.values[h.entry as usize];
+                let v = layer.volume[sub];
+                let (lambda, mu) = self.lame.of(w.subcell(h));
+                for f in layer.ptr[sub]..layer.ptr[sub + 1] {
+                    let k = pos[cube.slot(a, layer.cols[f] as usize)] as usize;
+                    blocks[k] += V::block(ga, &layer.values[f], lambda, mu, v);
+                }
+            }
+        };
+        fill_slices(&kp.ptr, rows, &mut out, par, || (), write);
+        out
+    }
+}
+
+/// The rows of L of one plane: how they are formed, K's pattern, K on the planes around,
+/// and the slots of L's columns.
+struct SystemPlane<'a> {
+    rows: &'a SystemRows<'a>,
+    kp: &'a Pattern,
+    w: &'a Window,
+    cube: Offsets,
+}
+
+impl SystemPlane<'_> {
+    /// The values of row `a` of L (its columns `cols` already written) into their final
+    /// slice: R L from K's rows, then 1/ρ^{1/2} and the mirror mask.
+    fn write(&self, sc: &mut Scratch, a: usize, cols: &[u32], values: &mut [[f64; 9]]) {
+        let (rows, kp, w, cube) = (self.rows, self.kp, self.w, self.cube);
+        let r = rows.reciprocal.as_ref().map_or(&[][..], |r| r.row(a));
+        if r.is_empty() {
+            for (v, m) in values.iter_mut().zip(w.row(kp, a)) {
+                *v = finish(rows, a, m * rows.scale[a]);
+            }
+            return;
+        }
+        for &j in cols.iter() {
+            sc.acc[cube.slot(a, j as usize)] = Mat3::zeros();
+        }
+        for (&j, m) in kp.row(a).iter().zip(w.row(kp, a)) {
+            sc.acc[cube.slot(a, j as usize)] += m * rows.scale[a];
+        }
+        for &(b, wb) in r {
+            let b = b as usize;
+            for (&j, m) in kp.row(b).iter().zip(w.row(kp, b)) {
+                sc.acc[cube.slot(a, j as usize)] += (m * rows.scale[b]) * wb;
+            }
+        }
+        for (v, &j) in values.iter_mut().zip(cols.iter()) {
+            *v = finish(rows, a, sc.acc[cube.slot(a, j as usize)]);
+        }
+    }
+}
+
+/// A block of row a of R V⁻¹ K as L stores it: over ρ_a^{1/2} in a varying density, without
+/// the components a particle on a mirror plane lacks.
+#[inline]
+fn finish(rows: &SystemRows, a: usize, mut m: Mat3) -> [f64; 9] {
+    if let Some(q) = &rows.sqrt_rho {
+        m /= q[a];
+    }
+    if let Some(keep) = &rows.keep {
+        for c in 0..3 {
+            for d in 0..3 {
+                m[(c, d)] *= keep[a][c];
+            }
+        }
+    }
+    <[f64; 9] as CsrValue>::from_entry(m)
+}
+
+/// Where the sub-cell gradients come from: a fresh stream of layers for each pass, the
+/// support radius, and a bound on the lattice offset (per axis) between two particles of
+/// one sub-cell.
+pub(super) struct Gradients<'a, V: Value> {
+    pub stream: &'a dyn Fn() -> LayerStream<'a, V>,
+    pub r: f64,
+    pub reach: [usize; 3],
+}
+
+/// K (when `keep_stiffness`; else the empty matrix) and L, streamed as the module says.
+pub(super) fn stiffness_and_system<V: Value>(
+    g: &Gradients<V>,
+    lame: &SubcellLame,
+    rows: &SystemRows,
+    keep_stiffness: bool,
+    par: Par,
+) -> Result<(BlockCsr, BlockCsr), MomentError> {
+    let p = rows.particles;
+    let n = p.len();
+    let k_cube = Offsets::new(p, g.reach);
+    let window = || LayerWindow::new(p, (g.stream)(), g.r);
+    let k = StiffnessRows {
+        lame,
+        kp: stiffness_pattern(p, window(), k_cube, par)?,
+        cube: k_cube,
+        plane: p.dims[0] * p.dims[1],
+        pos: Pool::positions(k_cube.len()),
+    };
+    let kp = &k.kp;
+    // R couples face neighbours: one more step per axis.
+    let l_cube = Offsets::new(p, g.reach.map(|r| r + 1));
+    let l_pool = Pool::new(l_cube.len());
+    let (l_ptr, l_cols) = {
+        let recip = rows.reciprocal.as_ref();
+        let columns = |sc: &mut Scratch, a: usize| {
+            system_columns(kp, recip, l_cube, sc, a);
+            sc.touched.clone()
+        };
+        let one = |a: usize| columns(&mut l_pool.get(), a);
+        let lists: Vec<Vec<u32>> = match par {
+            Par::Seq => (0..n).map(one).collect(),
+            Par::Rayon => (0..n).into_par_iter().map(one).collect(),
+        };
+        let ptr = row_ptr_of(n, |a| lists[a].len());
+        (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
+    };
+    let plane = p.dims[0] * p.dims[1];
+    let nz = p.dims[2];
+    let halo = usize::from(rows.reciprocal.is_some());
+    let mut w = Window {
+        plane_rows: plane,
+        planes: VecDeque::new(),
+    };
+    let mut kept: Vec<Vec<Mat3>> = Vec::new();
+    let mut layers = window();
+    let mut failed = None;
+    let system = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |target| {
+        // The next plane of K to compute.
+        let (mut spare, mut next) = (Vec::new(), 0usize);
+        for z in 0..nz {
+            // K on planes z − halo ..= z + halo; an older plane dropped (its buffer reused),
+            // or kept for K.
+            while w.planes.front().is_some_and(|(q, _)| q + halo < z) {
+                let (_, blocks) = w.planes.pop_front().expect("a plane");
+                if keep_stiffness {
+                    kept.push(blocks);
+                } else {
+                    spare = blocks;
+                }
+            }
+            while next <= (z + halo).min(nz - 1) {
+                if let Err(e) = layers.cover(next) {
+                    failed = Some(e);
+                    return;
+                }
+                let holders = layers.holders(next);
+                let buffer = std::mem::take(&mut spare);
+                let blocks = k.plane::<V>(&layers, &holders, next, buffer, par);
+                w.planes.push_back((next, blocks));
+                next += 1;
+            }
+            let plane_rows = SystemPlane {
+                rows,
+                kp,
+                w: &w,
+                cube: l_cube,
+            };
+            let write = |_: &mut (), a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
+                plane_rows.write(&mut l_pool.get(), a, c, v)
+            };
+            fill_rows(target, z * plane..(z + 1) * plane, par, || (), write);
+        }
+    });
+    let stiffness = if keep_stiffness {
+        kept.extend(w.planes.into_iter().map(|(_, b)| b));
+        let values = kept
+            .into_iter()
+            .flatten()
+            .map(<[f64; 9] as CsrValue>::from_entry)
+            .collect();
+        let Pattern { ptr, cols } = k.kp;
+        BlockCsr::try_from_parts(n, n, ptr, cols, values).expect("K: a valid pattern")
+    } else {
+        BlockCsr::empty(n)
+    };
+    match failed {
+        Some(e) => Err(e),
+        None => Ok((stiffness, system)),
+    }
+}
