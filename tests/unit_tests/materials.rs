@@ -344,18 +344,21 @@ duration = 5.0
          T {t:.4} (exact {exact_t:.4}); rel. L2 above {ma:.4}, below {mb:.4}",
         1.0 / z1
     );
-    // Measured: R −0.5514 (exact −0.5520), T 0.4372 (0.4480), misfits 0.058 / 0.058. At 7
+    // Measured: R −0.5514 (exact −0.5520), T 0.4368 (0.4480), misfits 0.058 / 0.058 (T was
+    // 0.4372 with Δt from power iteration's estimate of Δt_c, from below; Lanczos' upper
+    // bound makes Δt 0.2 % smaller and the time step's phase error, which offset a little of
+    // the lattice's, smaller with it). At 7
     // points per P wavelength the triangle's kinks disperse (the incident peak is 9 % low),
     // which the ratios of peaks mostly cancel (T least: its pulse crossed 2 more units of
     // medium 1 than the incident peak it is divided by); the interface is smeared over one
-    // cell. 2.5 %
-    // on R and T and 8 % on the traces hold that with room for rounding, not for a wrong
-    // impedance (Z₂ off by 10 % moves R by 6 % and T by 7 %).
+    // cell. 2.5 % on R and 3 % on T (its error is 2.5 % at this resolution, from the
+    // dispersion above, and moves with Δt) and 8 % on the traces hold that with room for
+    // rounding, not for a wrong impedance (Z₂ off by 10 % moves R by 6 % and T by 7 %).
     assert!(
         (r - exact_r).abs() < 0.025 * exact_r.abs(),
         "R {r} vs {exact_r}"
     );
-    assert!((t - exact_t).abs() < 0.025 * exact_t, "T {t} vs {exact_t}");
+    assert!((t - exact_t).abs() < 0.03 * exact_t, "T {t} vs {exact_t}");
     assert!(ma < 0.08 && mb < 0.08, "misfits {ma} {mb}");
 }
 
