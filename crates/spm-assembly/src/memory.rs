@@ -9,12 +9,12 @@ use spm_scene::spec::Variant;
 use spm_scene::SceneSpec;
 
 /// Bytes of the process that do not scale with the scene (the binary, the thread pool).
-const BASE_BYTES: f64 = 12e6;
+pub const BASE_BYTES: f64 = 12e6;
 
 /// Bytes per particle of the per-particle arrays an assembly holds (positions, lattice
 /// data, volumes and weights, row pointers, the row factors and reciprocal-mass rows of
 /// `galerkin`, the dashpots), measured.
-const PER_PARTICLE_BYTES: f64 = 300.0;
+pub const PER_PARTICLE_BYTES: f64 = 300.0;
 
 /// Calls `f` with every lattice offset d with |d · spacing| ≤ radius (to rounding: the
 /// neighbour search keeps points at exactly the support radius).

@@ -57,8 +57,8 @@ impl<T: BlockValue> StencilBlockCsr<T> {
     /// whose values are all within `bound` of 0 is *negligible*; rows are grouped by the
     /// pattern of column offsets of their other blocks, and within a pattern (rows in order)
     /// a row joins the first class whose values it matches within `bound`, or founds a new
-    /// one (its own values; at most [`CANDIDATES_PER_PATTERN`] per pattern); classes of
-    /// fewer than [`MIN_CLASS_ROWS`] rows are dropped, their rows stored explicitly, and the
+    /// one (its own values; at most 4096 per pattern); classes of
+    /// fewer than 2 rows are dropped, their rows stored explicitly, and the
     /// classes numbered by their first row. `tolerance = 0` drops only zero blocks, which
     /// add exactly 0 to a finite product: the result is then the same bits as `a`'s.
     pub fn from_blocks(a: &BlockCsr, tolerance: Real, par: Par) -> Self {
