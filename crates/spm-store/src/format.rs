@@ -421,7 +421,7 @@ mod tests {
         assert_eq!(v, [1.5, -2.0, 3.25]);
         assert_eq!(
             (header.version, header.spm_version.as_str()),
-            (2, SPM_VERSION)
+            (FORMAT_VERSION, SPM_VERSION)
         );
     }
 
@@ -456,7 +456,7 @@ mod tests {
         assert_eq!(e, FormatError::Version { found: 1 });
         assert_eq!(
             e.to_string(),
-            "written by store format v1, this spm reads v2"
+            "written by store format v1, this spm reads v3"
         );
         let bytes = encode_written_by(&MAGIC, "0.0.1", &key, &vec![1.0f64]);
         let e = load(&bytes, &key).unwrap_err();
