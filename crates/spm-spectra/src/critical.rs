@@ -14,7 +14,7 @@ use std::time::Instant;
 /// then at most 0.25 % below the one of the exact max |λ|.
 pub const LANCZOS_TOLERANCE: f64 = 0.005;
 
-/// Lanczos steps at most (a 43³ lattice needs about 50; see docs/spectra).
+/// Lanczos steps at most (the 43³ Lamb box takes 40 products to LANCZOS_TOLERANCE).
 pub const LANCZOS_MAX_STEPS: usize = 120;
 
 /// The extreme eigenvalue of the scene's L ([`Extreme`]): Lanczos in the mass inner product
