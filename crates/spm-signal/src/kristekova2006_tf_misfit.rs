@@ -6,7 +6,9 @@
 use crate::error::{check_finite, check_positive, check_same_len, SignalError};
 use crate::numpy_compat::{linspace, numpy_div};
 use crate::Complex64;
-use rustfft::{Fft, FftPlanner};
+// The scalar planner: nfft is a power of two (radix-4, a few ms for a seismogram's
+// transform); the SIMD planners add ~16 s of compile time for no measurable gain here.
+use rustfft::{Fft, FftPlannerScalar};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -273,7 +275,7 @@ impl CwtPlan {
         let tau = t_max / (npts - 1) as f64;
         let half = t_max / 2.0;
         let nfft = 2 * next_pow_2(npts);
-        let mut planner = FftPlanner::new();
+        let mut planner = FftPlannerScalar::new();
         let forward = planner.plan_fft_forward(nfft);
         let inverse = planner.plan_fft_inverse(nfft);
         let scratch_len = forward

@@ -5,7 +5,7 @@
 //! against the dense spectrum (n = 11) and whether |λ| is the same bit for bit at 1 and 2
 //! threads.
 //!
-//! `cargo run --release -p spm-spectra --example extreme_eigenvalue [-- 11 15 21]`
+//! `cargo run --release -p spm-spectra --features solver-comparison --example extreme_eigenvalue [-- 11 15 21]`
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::matrix_free::eigen::{

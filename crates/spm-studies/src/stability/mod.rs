@@ -86,10 +86,14 @@ pub struct Outcome {
 
 /// The energy spread allowed over 10⁵ undamped steps. The scheme's energy is invariant in
 /// exact arithmetic (constant to 1.6e-14 over a Lamb run, `unit::galerkin`); over 10⁵ steps
-/// rounding moves it by 2.2e-9 at 0.5 Δt_c and 8.2e-9 at 0.99 Δt_c (measured, 7³ free
-/// cube), where the invariant's norm nearly degenerates. 1e-7 leaves ten times that; an
+/// rounding moves it by 4.9e-9 at 0.5 Δt_c and 2.1e-8 at 0.99 Δt_c (measured, 5³ free
+/// cube), where the invariant's norm nearly degenerates. 1e-7 leaves five times that; an
 /// unstable mode at 1.01 Δt_c grows it without bound.
 pub const LONG_ENERGY_TOL: f64 = 1e-7;
+
+/// The free cube's lattice (`n`³) of the cases that run 10⁵ steps or sit at the critical
+/// step: a spectral property, which 125 particles show as well as more (7³ cost 14 s a case).
+const LONG_CUBE: usize = 5;
 
 const QUIET_OUTPUTS: [&str; 2] = ["output.plots=false", "output.record_every=1"];
 
@@ -195,16 +199,16 @@ fn time_step_cases() -> Vec<Case> {
     vec![
         Case::steps(
             "dt_0.99",
-            "Δt = 0.99 Δt_c, 10⁵ steps, free cube 7³ (galerkin, no filter)",
-            free_cube("galerkin", 7),
+            "Δt = 0.99 Δt_c, 10⁵ steps, free cube 5³ (galerkin, no filter)",
+            free_cube("galerkin", LONG_CUBE),
             (100_000, 0.99),
             CONSERVED_LONG,
         ),
         Case::steps(
             "dt_1.01",
-            "Δt = 1.01 Δt_c (time.allow_unstable), free cube 7³ (galerkin)",
+            "Δt = 1.01 Δt_c (time.allow_unstable), free cube 5³ (galerkin)",
             [
-                free_cube("galerkin", 7),
+                free_cube("galerkin", LONG_CUBE),
                 vec![s("time.allow_unstable=true")],
             ]
             .concat(),
@@ -213,16 +217,16 @@ fn time_step_cases() -> Vec<Case> {
         ),
         Case::steps(
             "dt_0.99_alpha",
-            "Δt = 0.99 Δt_c of generalized-α (ρ_b = 0), 10⁵ steps, free cube 7³ (galerkin)",
-            free_cube_alpha("galerkin", 7),
+            "Δt = 0.99 Δt_c of generalized-α (ρ_b = 0), 10⁵ steps, free cube 5³ (galerkin)",
+            free_cube_alpha("galerkin", LONG_CUBE),
             (100_000, 0.99),
             NEVER_GROWS,
         ),
         Case::steps(
             "dt_1.01_alpha",
-            "Δt = 1.01 Δt_c of generalized-α (time.allow_unstable), free cube 7³ (galerkin)",
+            "Δt = 1.01 Δt_c of generalized-α (time.allow_unstable), free cube 5³ (galerkin)",
             [
-                free_cube_alpha("galerkin", 7),
+                free_cube_alpha("galerkin", LONG_CUBE),
                 vec![s("time.allow_unstable=true")],
             ]
             .concat(),
@@ -232,7 +236,7 @@ fn time_step_cases() -> Vec<Case> {
         Case::steps(
             "dt_1.01_refused",
             "Δt = 1.01 Δt_c without time.allow_unstable",
-            free_cube("galerkin", 7),
+            free_cube("galerkin", LONG_CUBE),
             (100, 1.01),
             Expect::Refused { key: "time.dt" },
         ),
@@ -390,15 +394,15 @@ fn extreme_cases() -> Vec<Case> {
     vec![
         Case::steps(
             "long_galerkin",
-            "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (galerkin)",
-            free_cube("galerkin", 7),
+            "10⁵ steps at 0.5 Δt_c, free cube 5³, no filter (galerkin)",
+            free_cube("galerkin", LONG_CUBE),
             long,
             CONSERVED_LONG,
         ),
         Case::steps(
             "long_paper",
-            "10⁵ steps at 0.5 Δt_c, free cube 7³, no filter (paper)",
-            free_cube("paper", 7),
+            "10⁵ steps at 0.5 Δt_c, free cube 5³, no filter (paper)",
+            free_cube("paper", LONG_CUBE),
             long,
             Expect::Diverges,
         ),
