@@ -189,3 +189,52 @@ fn the_memory_report_accounts_the_operators_and_the_state() {
         peak as f64 / s.particles as f64
     );
 }
+
+/// What `spm check` predicts (the assembly's `memory_estimate`, the number its `memory:` line
+/// prints) against the peak resident memory of a run's own process (VmHWM, in its
+/// summary.json) on a store miss, at three lattices of each formulation: within 20 %.
+/// A separate process each: the test binary's own peak is every test's.
+#[test]
+fn spm_check_predicts_a_run_s_peak_within_20_percent_at_three_sizes() {
+    for (variant, sizes) in [("galerkin", [15, 21, 27]), ("paper", [15, 21, 27])] {
+        for n in sizes {
+            let set = [
+                format!("formulation.variant={variant}"),
+                format!("lattice.n={n}"),
+                "time.duration=0.5".into(),
+                "output.plots=false".into(),
+                "reference.kind=none".into(),
+            ];
+            let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &set).unwrap();
+            let predicted = spm::assembly::memory_estimate(&spec).unwrap().bytes as f64;
+            let dir = super::common::scratch(&format!("critical-peak-{variant}-{n}"));
+            let mut args: Vec<String> = vec!["run".into(), "--no-store".into()];
+            for s in &set {
+                args.extend(["--set".into(), s.clone()]);
+            }
+            args.extend(["--out".into(), dir.to_string_lossy().into_owned()]);
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_spm"))
+                .args(&args)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let summary: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                    .unwrap();
+            let Some(peak) = summary["memory"]["peak_memory_bytes"].as_f64() else {
+                eprintln!("no VmHWM on this system: the peak is not checked");
+                return;
+            };
+            let r = peak / predicted;
+            eprintln!(
+                "{variant} {n}^3: predicted {:.1} MB, peak {:.1} MB, ratio {r:.3}",
+                predicted / 1e6,
+                peak / 1e6
+            );
+            assert!(
+                (0.8..=1.2).contains(&r),
+                "{variant} {n}^3: peak / predicted = {r}"
+            );
+        }
+    }
+}

@@ -8,8 +8,9 @@ use spm_core::memory::available_memory;
 use spm_scene::spec::Variant;
 use spm_scene::SceneSpec;
 
-/// Bytes of the process that do not scale with the scene (the binary, the thread pool).
-pub const BASE_BYTES: f64 = 12e6;
+/// Bytes of the process that do not scale with the scene (the binary, the thread pool):
+/// the peak of `spm run` at 3³ and 5³ is 8.6 MB.
+pub const BASE_BYTES: f64 = 9e6;
 
 /// Bytes per particle of the per-particle arrays an assembly holds (positions, lattice
 /// data, volumes and weights, row pointers, the row factors and reciprocal-mass rows of

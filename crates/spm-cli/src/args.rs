@@ -328,13 +328,18 @@ pub(crate) enum Command {
 /// Options of `spm bench` (the bandwidth bench).
 #[derive(clap::Args, Debug)]
 pub(crate) struct BandwidthArgs {
-    /// Lattices (points per side) of the bench scene (the embedded scene with the paper's
-    /// formulation, filter off); a lattice that would not fit in memory is skipped.
+    /// Lattices (points per side) of the paper's bench scene (the embedded scene with the
+    /// paper's formulation, filter off), each at every --h-over-dx; a lattice that would not
+    /// fit in memory is skipped. Empty (`--sizes=`) for none.
     #[arg(long, value_delimiter = ',', default_value = "15,31,63,95")]
     pub(crate) sizes: Vec<usize>,
-    /// Values of h/dx.
+    /// Values of h/dx of the paper's bench scene.
     #[arg(long, value_delimiter = ',', default_value = "1.0,1.5")]
     pub(crate) h_over_dx: Vec<f64>,
+    /// Lattices of galerkin's bench scene (the embedded scene, filter off, galerkin's
+    /// default h/dx). Empty (`--galerkin-sizes=`) for none.
+    #[arg(long, value_delimiter = ',', default_value = "15,31,63,95")]
+    pub(crate) galerkin_sizes: Vec<usize>,
     /// Thread counts of the mat-vec and step timings (and the triad).
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub(crate) bench_threads: Vec<usize>,

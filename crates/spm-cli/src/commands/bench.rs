@@ -8,6 +8,7 @@ pub(crate) fn bandwidth(a: &BandwidthArgs) -> Result<()> {
     let plan = BandwidthPlan {
         sizes: a.sizes.clone(),
         h_over_dx: a.h_over_dx.clone(),
+        galerkin_sizes: a.galerkin_sizes.clone(),
         threads: a.bench_threads.clone(),
         cases: a.cases.clone(),
         repeats: a.repeats,

@@ -1,22 +1,27 @@
 //! Measurements behind `spm bench`: how close the stepping operator's mat-vec and a full
-//! time step come to the machine's memory bandwidth, and what each storage of L saves.
+//! time step come to the machine's limits, its memory bandwidth and its FMA throughput, and
+//! what each storage of L saves, for both formulations.
 //!
 //! - a STREAM triad `a = b + s c` (McCalpin 1995; 24 bytes per element, the STREAM count)
 //!   on arrays far larger than the last-level cache, at 1 and at the pool's threads: the
 //!   bandwidth a kernel that streams its operands can reach;
-//! - the mat-vec `y = L x` of every storage ([`Storage`] × f64/f32), at 1 and 2 threads: the
-//!   bytes it must move (the stored arrays, x once and y once) over its time, against the
-//!   triad at the same threads, and against sprs's CSR mat-vec (serial) of the same matrix;
+//! - the FMA throughput on independent accumulators at the same threads ([`super::peak`]):
+//!   the rate a kernel that only computes can reach;
+//! - the mat-vec `y = L x` of every storage ([`Storage`] × f64/f32; `stencil` at one case
+//!   is the lattice kernel), at 1 and 2 threads: the bytes it must move (the stored arrays,
+//!   x once and y once) over its time against the triad, its 9 FMA a block over its time
+//!   against the FMA limit, and sprs's CSR mat-vec (serial) of the same matrix where it fits;
 //! - a full central-difference step (the mat-vec, 1/ρ, the load, the dashpots, the update
 //!   and the blow-up check) over one mat-vec;
 //! - k load cases stepped together: time per step per case for k = 1, 2, 4, 8, 16;
 //! - the assembly: blocks assembled per second, and the memory estimate made before it.
 //!
-//! Every timing is the best of several repeats (the least disturbed), on the embedded scene
-//! with the paper's formulation at n³ and h/dx (the bench scene), filter off.
+//! Every timing is the best of several repeats (the least disturbed), on the embedded Lamb
+//! scene at n³, filter off: with the paper's formulation at each h/dx, and with galerkin at
+//! its default h/dx.
 
+use super::peak::{fma_peak, FmaPeak};
 use super::timing::bench_scene;
-use crate::table::Table;
 use rayon::prelude::*;
 use serde::Serialize;
 use spm_assembly::{assemble_run, available_memory, AssemblyParams, LocalContext};
@@ -24,7 +29,7 @@ use spm_core::{Par, Real, StepMatrix, Storage};
 use spm_run::forcing;
 use spm_run::system::{CaseTerms, OperatorSystem};
 use spm_run::RunError;
-use spm_scene::spec::SceneSpec;
+use spm_scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use spm_time::{Integrator, SecondOrderSystem};
 use std::path::Path;
 use std::time::Instant;
@@ -110,6 +115,8 @@ pub fn triad(len: usize, threads: &[usize], repeats: usize) -> Vec<Triad> {
 /// One storage of L at one thread count.
 #[derive(Clone, Debug, Serialize)]
 pub struct KernelRow {
+    /// `"paper"` or `"galerkin"`.
+    pub formulation: String,
     pub n: usize,
     pub h_over_dx: f64,
     pub particles: usize,
@@ -125,7 +132,19 @@ pub struct KernelRow {
     pub gb_s: f64,
     /// gb_s over the triad's at the same threads.
     pub of_triad: f64,
-    /// sprs's serial CSR mat-vec of the same matrix over this one.
+    /// 9 FMA a block (a 3×3 block on a 3-vector), whatever the storage.
+    pub fma: f64,
+    /// 10⁹ FMA per second of the mat-vec.
+    pub gfma_s: f64,
+    /// gfma_s over the FMA limit at the same threads.
+    pub of_fma_peak: f64,
+    /// The larger of of_triad and of_fma_peak: how close the kernel comes to the limit that
+    /// binds it (the one whose lower bound on the time is the larger).
+    pub of_limit: f64,
+    /// `"memory"` or `"FMA"`: which limit binds.
+    pub bound: String,
+    /// sprs's serial CSR mat-vec of the same matrix over this one (NaN where sprs's copy
+    /// would not fit in memory).
     pub vs_sprs: f64,
     /// One full step (filter off) over one mat-vec.
     pub step_s: f64,
@@ -139,6 +158,7 @@ pub struct KernelRow {
 /// k load cases stepped together (blocks f64, the pool's threads).
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseRow {
+    pub formulation: String,
     pub n: usize,
     pub h_over_dx: f64,
     pub k: usize,
@@ -153,6 +173,7 @@ pub struct CaseRow {
 /// The assembly of the bench scene.
 #[derive(Clone, Debug, Serialize)]
 pub struct AssemblyRow {
+    pub formulation: String,
     pub n: usize,
     pub h_over_dx: f64,
     pub particles: usize,
@@ -169,6 +190,7 @@ pub struct AssemblyRow {
 /// A lattice the bench skipped, and why.
 #[derive(Clone, Debug, Serialize)]
 pub struct Skipped {
+    pub formulation: String,
     pub n: usize,
     pub h_over_dx: f64,
     pub reason: String,
@@ -178,6 +200,7 @@ pub struct Skipped {
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct BandwidthReport {
     pub triad: Vec<Triad>,
+    pub fma_peak: Vec<FmaPeak>,
     pub kernels: Vec<KernelRow>,
     pub cases: Vec<CaseRow>,
     pub assembly: Vec<AssemblyRow>,
@@ -187,8 +210,11 @@ pub struct BandwidthReport {
 /// What `spm bench` measures, and how long.
 #[derive(Clone, Debug)]
 pub struct BandwidthPlan {
+    /// Lattices of the paper's formulation, each at every `h_over_dx`.
     pub sizes: Vec<usize>,
     pub h_over_dx: Vec<f64>,
+    /// Lattices of galerkin, at its default h/dx.
+    pub galerkin_sizes: Vec<usize>,
     /// Thread counts of the kernel rows (and the triad).
     pub threads: Vec<usize>,
     /// Numbers of load cases.
@@ -199,8 +225,9 @@ pub struct BandwidthPlan {
     pub steps: usize,
     /// Elements of each triad array.
     pub triad_len: usize,
-    /// Skip a lattice whose estimate (assembly, sprs copy and the largest storage) exceeds
-    /// this share of the available memory.
+    /// Skip a lattice whose estimate (assembly and a converted copy of L) exceeds this
+    /// share of the available memory; sprs's comparison is skipped where its copy would not
+    /// fit beside them.
     pub memory_share: f64,
 }
 
@@ -209,6 +236,7 @@ impl Default for BandwidthPlan {
         Self {
             sizes: vec![15, 31, 63, 95],
             h_over_dx: vec![1.0, 1.5],
+            galerkin_sizes: vec![15, 31, 63, 95],
             threads: vec![1, 2],
             cases: vec![1, 2, 4, 8, 16],
             repeats: 5,
@@ -229,17 +257,27 @@ pub const STORAGES: [(Storage, bool); 6] = [
     (Storage::Stencil, true),
 ];
 
-/// The bench scene without its filter (the step measured is the integrator's).
-fn scene(n: usize, h_over_dx: f64) -> SceneSpec {
-    let mut spec = bench_scene(n, h_over_dx);
+/// The bench scene without its filter (the step measured is the integrator's): the
+/// paper's at n³ and `h_over_dx`, or galerkin's (the embedded scene) at n³ and its default
+/// h/dx (`h_over_dx` None).
+fn scene(n: usize, h_over_dx: Option<f64>) -> SceneSpec {
+    let mut spec = match h_over_dx {
+        Some(h) => bench_scene(n, h),
+        None => SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &[format!("lattice.n={n}")])
+            .expect("a valid bench scene"),
+    };
     spec.filter.alpha = 0.0;
     spec
 }
 
-/// The estimate (bytes) of assembling the bench scene at n³ and h/dx, the pairs per
+/// The estimate (bytes) of assembling the paper's bench scene at n³ and h/dx, the pairs per
 /// particle it assumes, and the number of particles (the assembly's own estimate).
 pub fn estimate(n: usize, h_over_dx: f64) -> Result<(u64, f64, usize), RunError> {
-    let e = spm_assembly::memory_estimate(&scene(n, h_over_dx))?;
+    estimate_of(&scene(n, Some(h_over_dx)))
+}
+
+fn estimate_of(spec: &SceneSpec) -> Result<(u64, f64, usize), RunError> {
+    let e = spm_assembly::memory_estimate(spec)?;
     Ok((e.bytes, e.pairs_per_particle, e.particles as usize))
 }
 
@@ -250,6 +288,7 @@ pub fn bandwidth(
 ) -> Result<BandwidthReport, RunError> {
     let mut report = BandwidthReport {
         triad: triad(plan.triad_len, &plan.threads, plan.repeats),
+        fma_peak: fma_peak(&plan.threads, plan.repeats),
         ..Default::default()
     };
     for t in &report.triad {
@@ -258,87 +297,141 @@ pub fn bandwidth(
             t.threads, t.gb_s
         ));
     }
-    let triad_at = |threads: usize| {
-        report
-            .triad
+    for p in &report.fma_peak {
+        progress(&format!(
+            "FMA ({}), {} thread(s): {:.2} GFMA/s",
+            p.instructions, p.threads, p.gfma_s
+        ));
+    }
+    let limits = Limits {
+        triad: report.triad.iter().map(|t| (t.threads, t.gb_s)).collect(),
+        fma: report
+            .fma_peak
             .iter()
-            .find(|t| t.threads == threads)
-            .map_or(f64::NAN, |t| t.gb_s)
+            .map(|p| (p.threads, p.gfma_s))
+            .collect(),
     };
-    let (mut kernels, mut cases, mut assembly, mut skipped) = (vec![], vec![], vec![], vec![]);
-    let max_threads = plan.threads.iter().copied().max().unwrap_or(1);
-    for &n in &plan.sizes {
-        for &hdx in &plan.h_over_dx {
-            let (est, ball, particles) = estimate(n, hdx)?;
-            // The sprs copy: 9 values and 9 usize indices per block.
-            let need = est as f64 + particles as f64 * ball * 9.0 * 16.0;
-            let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
-            progress(&format!(
-                "{n}^3, h/dx {hdx}: {particles} particles, about {ball:.0} blocks per row; \
-                 estimated {:.2} GB to assemble and copy to sprs ({:.2} GB available)",
-                need / 1e9,
-                avail / 1e9
-            ));
-            if need > plan.memory_share * avail {
-                let reason = format!(
-                    "needs about {:.1} GB, more than {:.0} % of the {:.1} GB available",
-                    need / 1e9,
-                    100.0 * plan.memory_share,
-                    avail / 1e9
-                );
-                progress(&format!("  skipped: {reason}"));
-                skipped.push(Skipped {
-                    n,
-                    h_over_dx: hdx,
-                    reason,
-                });
-                continue;
-            }
-            let spec = scene(n, hdx);
-            let t = Instant::now();
-            let (p, ops) = with_threads(max_threads, || {
-                assemble_run(&spec, AssemblyParams::default())
-            })?;
-            let seconds = t.elapsed().as_secs_f64();
-            let blocks = ops.system.nnz_blocks();
-            assembly.push(AssemblyRow {
+    let scenes = plan
+        .sizes
+        .iter()
+        .flat_map(|&n| plan.h_over_dx.iter().map(move |&h| (n, Some(h))))
+        .chain(plan.galerkin_sizes.iter().map(|&n| (n, None)));
+    for (n, hdx) in scenes {
+        let spec = scene(n, hdx);
+        if let Some(rows) = measure_scene(n, &spec, plan, &limits, &mut progress)? {
+            report.kernels.extend(rows.0);
+            report.cases.extend(rows.1);
+            report.assembly.extend(rows.2);
+            report.skipped.extend(rows.3);
+        } else {
+            report.skipped.push(Skipped {
+                formulation: spec.formulation.variant.name().into(),
                 n,
-                h_over_dx: hdx,
-                particles: p.len(),
-                blocks,
-                estimate_mb: est as f64 / 1e6,
-                l_mb: ops.system.bytes() as f64 / 1e6,
-                threads: max_threads,
-                seconds,
-                blocks_per_s: blocks as f64 / seconds,
+                h_over_dx: spec.kernel.h_over_dx,
+                reason: format!(
+                    "needs more than {:.0} % of the memory available",
+                    100.0 * plan.memory_share
+                ),
             });
-            progress(&format!(
-                "  assembled in {seconds:.2} s ({:.2e} blocks/s, {blocks} blocks, L {:.1} MB)",
-                blocks as f64 / seconds,
-                ops.system.bytes() as f64 / 1e6
-            ));
-            if plan.threads.contains(&1) && max_threads > 1 && n <= 31 {
-                let t = Instant::now();
-                with_threads(1, || assemble_run(&spec, AssemblyParams::default()))?;
-                let s1 = t.elapsed().as_secs_f64();
-                assembly.push(AssemblyRow {
-                    threads: 1,
-                    seconds: s1,
-                    blocks_per_s: blocks as f64 / s1,
-                    ..assembly.last().expect("just pushed").clone()
-                });
-            }
-            let (k_rows, c_rows) =
-                measure_lattice((n, &spec), &p, &ops, plan, &triad_at, &mut progress)?;
-            kernels.extend(k_rows);
-            cases.extend(c_rows);
         }
     }
-    report.kernels = kernels;
-    report.cases = cases;
-    report.assembly = assembly;
-    report.skipped = skipped;
     Ok(report)
+}
+
+/// The machine's limits measured by the run, by thread count.
+struct Limits {
+    triad: Vec<(usize, f64)>,
+    fma: Vec<(usize, f64)>,
+}
+
+impl Limits {
+    fn at(v: &[(usize, f64)], threads: usize) -> f64 {
+        v.iter().find(|t| t.0 == threads).map_or(f64::NAN, |t| t.1)
+    }
+}
+
+type SceneRows = (Vec<KernelRow>, Vec<CaseRow>, Vec<AssemblyRow>, Vec<Skipped>);
+
+/// The kernel and load-case rows of one lattice, and the storages skipped (why).
+type LatticeRows = (Vec<KernelRow>, Vec<CaseRow>, Vec<String>);
+
+/// Assembles one bench scene and measures it; None when it would not fit in memory.
+fn measure_scene(
+    n: usize,
+    spec: &SceneSpec,
+    plan: &BandwidthPlan,
+    limits: &Limits,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Option<SceneRows>, RunError> {
+    let (formulation, hdx) = (spec.formulation.variant.name(), spec.kernel.h_over_dx);
+    let (est, ball, particles) = estimate_of(spec)?;
+    // The stencil copy of L beside it (a tenth of L's 76 B a block at most: most rows are
+    // in classes), and sprs's copy (9 values and 9 usize indices a block) for its comparison.
+    // The other storages are converted where they fit (measured after the assembly).
+    let copy = particles as f64 * ball * 7.6;
+    let sprs = particles as f64 * ball * 9.0 * 16.0;
+    let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
+    let budget = plan.memory_share * avail;
+    progress(&format!(
+        "{formulation} {n}^3, h/dx {hdx}: {particles} particles, about {ball:.0} blocks per \
+         row; estimated {:.2} GB to assemble and convert, {:.2} GB more for sprs's copy \
+         ({:.2} GB available)",
+        (est as f64 + copy) / 1e9,
+        sprs / 1e9,
+        avail / 1e9
+    ));
+    if est as f64 + copy > budget {
+        progress("  skipped: it would not fit");
+        return Ok(None);
+    }
+    let max_threads = plan.threads.iter().copied().max().unwrap_or(1);
+    let t = Instant::now();
+    let (p, ops) = with_threads(max_threads, || {
+        assemble_run(spec, AssemblyParams::default())
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    let blocks = ops.system.nnz_blocks();
+    let mut assembly = vec![AssemblyRow {
+        formulation: formulation.into(),
+        n,
+        h_over_dx: hdx,
+        particles: p.len(),
+        blocks,
+        estimate_mb: est as f64 / 1e6,
+        l_mb: ops.system.bytes() as f64 / 1e6,
+        threads: max_threads,
+        seconds,
+        blocks_per_s: blocks as f64 / seconds,
+    }];
+    progress(&format!(
+        "  assembled in {seconds:.2} s ({:.2e} blocks/s, {blocks} blocks, L {:.1} MB)",
+        blocks as f64 / seconds,
+        ops.system.bytes() as f64 / 1e6
+    ));
+    if plan.threads.contains(&1) && max_threads > 1 && n <= 31 {
+        let t = Instant::now();
+        with_threads(1, || assemble_run(spec, AssemblyParams::default()))?;
+        let s1 = t.elapsed().as_secs_f64();
+        assembly.push(AssemblyRow {
+            threads: 1,
+            seconds: s1,
+            blocks_per_s: blocks as f64 / s1,
+            ..assembly[0].clone()
+        });
+    }
+    let with_sprs = est as f64 + copy + sprs <= budget;
+    let (k_rows, c_rows, storages) =
+        measure_lattice((n, spec), &p, &ops, plan, limits, with_sprs, progress)?;
+    let skipped = storages
+        .into_iter()
+        .map(|reason| Skipped {
+            formulation: formulation.into(),
+            n,
+            h_over_dx: hdx,
+            reason,
+        })
+        .collect();
+    Ok(Some((k_rows, c_rows, assembly, skipped)))
 }
 
 /// The kernel and load-case rows of one assembled lattice.
@@ -347,18 +440,19 @@ fn measure_lattice(
     p: &spm_scene::Particles,
     ops: &spm_assembly::RunOperators,
     plan: &BandwidthPlan,
-    triad_at: &dyn Fn(usize) -> f64,
+    limits: &Limits,
+    with_sprs: bool,
     progress: &mut dyn FnMut(&str),
-) -> Result<(Vec<KernelRow>, Vec<CaseRow>), RunError> {
-    let hdx = spec.kernel.h_over_dx;
+) -> Result<LatticeRows, RunError> {
+    let (formulation, hdx) = (spec.formulation.variant.name(), spec.kernel.h_over_dx);
     let l = &ops.system;
     let dofs = 3 * l.nrows();
     let rho = spec.operator_density()?;
     let local = LocalContext::new(spec, p, ops, Par::Rayon)?;
     let (terms, _) = forcing::forcing(spec, p, ops, &local, Path::new("."))?;
     drop(local);
-    let crit = spm_spectra::critical::critical_step(l, rho, 1e-3, 100, Par::Rayon);
-    let dt = 0.5 * crit.dt_critical;
+    // Half the step Gershgorin's bound on max |λ| allows: a few stable steps, no eigen-solve.
+    let dt = 0.5 * 2.0 / (spm_spectra::critical::gershgorin(l) / rho).sqrt();
     let case = |k: usize| -> Vec<CaseTerms> {
         (0..k)
             .map(|_| CaseTerms {
@@ -371,26 +465,59 @@ fn measure_lattice(
     let x: Vec<Real> = (0..dofs).map(|_| rng.next_symmetric()).collect();
     let vector_bytes = 2 * 8 * dofs;
     // sprs's serial CSR product of the same matrix.
-    let sprs_s = {
+    let sprs_s = if with_sprs {
         let csr = l.to_sprs();
         let mut y = vec![0.0; dofs];
-        best_of(plan.repeats, || {
+        let s = best_of(plan.repeats, || {
             y.iter_mut().for_each(|v| *v = 0.0);
             sprs::prod::mul_acc_mat_vec_csr(csr.view(), &x[..], &mut y[..]);
             std::hint::black_box(&mut y);
-        })
+        });
+        progress(&format!("  sprs CSR (serial): {s:.3e} s"));
+        s
+    } else {
+        progress("  sprs CSR: skipped (its copy would not fit)");
+        f64::NAN
     };
-    progress(&format!("  sprs CSR (serial): {sprs_s:.3e} s"));
     let mut reference = vec![0.0; dofs];
     l.mul_vec(&x, &mut reference, Par::Rayon);
     let ref_max = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let fma = 9.0 * l.nnz_blocks() as f64;
     let mut rows: Vec<KernelRow> = Vec::new();
+    let mut skipped = Vec::new();
     for (storage, f32) in STORAGES {
+        // The bytes of the copy against the memory left beside L: its bytes per block of
+        // the 76 of `blocks` f64 (`stencil`: most rows in classes, at most a tenth).
+        let share = match (storage, f32) {
+            (Storage::Blocks, false) => 0.0,
+            (Storage::Blocks, true) => 40.0 / 76.0,
+            (Storage::Symmetric, false) => 52.0 / 76.0,
+            (Storage::Symmetric, true) => 28.0 / 76.0,
+            (Storage::Stencil, _) => 0.1,
+        };
+        let need = share * l.bytes() as f64;
+        let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
+        if need > plan.memory_share * avail {
+            let reason = format!(
+                "{storage:?} {}: its copy needs about {:.1} GB beside L, {:.1} GB available",
+                if f32 { "f32" } else { "f64" },
+                need / 1e9,
+                avail / 1e9
+            );
+            progress(&format!("  skipped: {reason}"));
+            skipped.push(reason);
+            continue;
+        }
         let m = (storage != Storage::Blocks || f32)
             .then(|| StepMatrix::build(l, storage, f32, Par::Rayon));
-        let describe = m.as_ref().map_or("blocks f64", |m| m.describe());
-        let bytes = m.as_ref().map_or(l.bytes(), |m| m.bytes());
-        let mul = |x: &[Real], y: &mut [Real]| match &m {
+        let cases1 = case(1);
+        // The system owns the converted copy (no second one); the timings read it there.
+        let sys =
+            OperatorSystem::new(ops, rho, &cases1, spec.filter.levels, Par::Rayon).with_stepping(m);
+        let m = sys.stepping.as_ref();
+        let describe = m.map_or("blocks f64", |m| m.describe());
+        let bytes = m.map_or(l.bytes(), |m| m.bytes());
+        let mul = |x: &[Real], y: &mut [Real]| match m {
             Some(m) => m.mul_multi_scaled(x, y, 1, 1.0, Par::Rayon),
             None => l.mul_multi_scaled(x, y, 1, 1.0, Par::Rayon),
         };
@@ -401,9 +528,6 @@ fn measure_lattice(
             .zip(&reference)
             .fold(0.0f64, |d, (a, b)| d.max((a - b).abs()))
             / ref_max;
-        let cases1 = case(1);
-        let sys = OperatorSystem::new(ops, rho, &cases1, spec.filter.levels, Par::Rayon)
-            .with_stepping(m.clone());
         let mut base = f64::NAN;
         for &threads in &plan.threads {
             let (matvec_s, step_s) = with_threads(threads, || {
@@ -417,7 +541,11 @@ fn measure_lattice(
                 base = matvec_s;
             }
             let gb_s = (bytes + vector_bytes) as f64 / matvec_s / 1e9;
+            let gfma_s = fma / matvec_s / 1e9;
+            let of_triad = gb_s / Limits::at(&limits.triad, threads);
+            let of_fma_peak = gfma_s / Limits::at(&limits.fma, threads);
             let row = KernelRow {
+                formulation: formulation.into(),
                 n,
                 h_over_dx: hdx,
                 particles: l.nrows(),
@@ -428,7 +556,17 @@ fn measure_lattice(
                 matvec_bytes: bytes + vector_bytes,
                 matvec_s,
                 gb_s,
-                of_triad: gb_s / triad_at(threads),
+                of_triad,
+                fma,
+                gfma_s,
+                of_fma_peak,
+                of_limit: of_triad.max(of_fma_peak),
+                bound: if of_triad >= of_fma_peak {
+                    "memory"
+                } else {
+                    "FMA"
+                }
+                .into(),
                 vs_sprs: sprs_s / matvec_s,
                 step_s,
                 step_over_matvec: step_s / matvec_s,
@@ -436,17 +574,34 @@ fn measure_lattice(
                 max_rel_diff,
             };
             progress(&format!(
-                "  {describe:>13}, {threads} thread(s): {:.1} MB, mat-vec {matvec_s:.3e} s = {gb_s:.2} GB/s \
-                 ({:.2} of the triad, {:.2}x sprs), step {step_s:.3e} s ({:.2}x mat-vec), diff {max_rel_diff:.1e}",
+                "  {describe:>13}, {threads} thread(s): {:.1} MB, mat-vec {matvec_s:.3e} s = \
+                 {gb_s:.2} GB/s ({of_triad:.2} of the triad), {gfma_s:.2} GFMA/s \
+                 ({of_fma_peak:.2} of the FMA limit), {:.2}x sprs, step {step_s:.3e} s \
+                 ({:.2}x mat-vec), diff {max_rel_diff:.1e}",
                 bytes as f64 / 1e6,
-                row.of_triad,
                 row.vs_sprs,
                 row.step_over_matvec
             ));
             rows.push(row);
         }
     }
-    // k load cases, blocks f64, the pool's threads.
+    let case_rows = measure_cases((n, spec), ops, &x, &case, dt, plan, progress);
+    Ok((rows, case_rows, skipped))
+}
+
+/// k load cases stepped together: blocks f64, the pool's threads.
+fn measure_cases(
+    (n, spec): (usize, &SceneSpec),
+    ops: &spm_assembly::RunOperators,
+    x: &[Real],
+    case: &dyn Fn(usize) -> Vec<CaseTerms>,
+    dt: f64,
+    plan: &BandwidthPlan,
+    progress: &mut dyn FnMut(&str),
+) -> Vec<CaseRow> {
+    let l = &ops.system;
+    let dofs = 3 * l.nrows();
+    let rho = spec.operator_density().expect("checked by the caller");
     let mut case_rows: Vec<CaseRow> = Vec::new();
     for &k in &plan.cases {
         let cases_k = case(k);
@@ -466,8 +621,9 @@ fn measure_lattice(
             per_case / base
         ));
         case_rows.push(CaseRow {
+            formulation: spec.formulation.variant.name().into(),
             n,
-            h_over_dx: hdx,
+            h_over_dx: spec.kernel.h_over_dx,
             k,
             matvec_s,
             matvec_per_case_s: matvec_s / k as f64,
@@ -476,7 +632,7 @@ fn measure_lattice(
             relative: per_case / base,
         });
     }
-    Ok((rows, case_rows))
+    case_rows
 }
 
 /// Seconds per central-difference step of `sys`: the fastest of 3·`steps` steps, each timed
@@ -495,192 +651,4 @@ fn step_time(sys: &OperatorSystem, dt: f64, steps: usize) -> f64 {
         }
     }
     best
-}
-
-/// The machine the bench ran on: CPU model (from /proc/cpuinfo), logical cores, memory, and
-/// the UTC date.
-pub fn machine() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|s| s.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let mem = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("MemTotal:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|kb| kb.parse::<f64>().ok())
-        })
-        .map_or(String::new(), |kb| {
-            format!(", {:.0} GiB", kb / 1024.0 / 1024.0)
-        });
-    format!("{cpu}, {cores} cores{mem}; {}", utc_date())
-}
-
-/// Today's date (UTC) as YYYY-MM-DD, from the system clock (Hinnant's civil-from-days).
-fn utc_date() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs()) as i64;
-    let z = secs.div_euclid(86_400) + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02}")
-}
-
-/// The report's tables as Markdown.
-pub fn markdown(r: &BandwidthReport) -> String {
-    let mut triad = Table::new(["threads", "triad GB/s"]);
-    for t in &r.triad {
-        triad.row([t.threads.to_string(), format!("{:.2}", t.gb_s)]);
-    }
-    let mut kernels = Table::new([
-        "n",
-        "h/dx",
-        "storage",
-        "threads",
-        "MB moved",
-        "mat-vec s",
-        "GB/s",
-        "of triad",
-        "× sprs",
-        "step / mat-vec",
-        "speed-up 1→2",
-        "max rel. diff",
-    ]);
-    for k in &r.kernels {
-        kernels.row([
-            format!("{}³", k.n),
-            k.h_over_dx.to_string(),
-            k.storage.clone(),
-            k.threads.to_string(),
-            format!("{:.1}", k.matvec_bytes as f64 / 1e6),
-            format!("{:.3e}", k.matvec_s),
-            format!("{:.2}", k.gb_s),
-            format!("{:.2}", k.of_triad),
-            format!("{:.2}", k.vs_sprs),
-            format!("{:.2}", k.step_over_matvec),
-            if k.threads == 1 || !k.speedup.is_finite() {
-                "".into()
-            } else {
-                format!("{:.2}", k.speedup)
-            },
-            format!("{:.1e}", k.max_rel_diff),
-        ]);
-    }
-    let mut cases = Table::new([
-        "n",
-        "h/dx",
-        "k",
-        "mat-vec s per case",
-        "step s per case",
-        "per case / k = 1",
-    ]);
-    for c in &r.cases {
-        cases.row([
-            format!("{}³", c.n),
-            c.h_over_dx.to_string(),
-            c.k.to_string(),
-            format!("{:.3e}", c.matvec_per_case_s),
-            format!("{:.3e}", c.step_per_case_s),
-            format!("{:.2}", c.relative),
-        ]);
-    }
-    let mut assembly = Table::new([
-        "n",
-        "h/dx",
-        "particles",
-        "blocks",
-        "estimate MB",
-        "L MB",
-        "threads",
-        "assembly s",
-        "blocks/s",
-    ]);
-    for a in &r.assembly {
-        assembly.row([
-            format!("{}³", a.n),
-            a.h_over_dx.to_string(),
-            a.particles.to_string(),
-            a.blocks.to_string(),
-            format!("{:.0}", a.estimate_mb),
-            format!("{:.0}", a.l_mb),
-            a.threads.to_string(),
-            format!("{:.2}", a.seconds),
-            format!("{:.2e}", a.blocks_per_s),
-        ]);
-    }
-    let mut md = format!("{triad}\n{kernels}\n{cases}\n{assembly}");
-    for s in &r.skipped {
-        md += &format!(
-            "\nSkipped {}³ at h/dx {}: {}.\n",
-            s.n, s.h_over_dx, s.reason
-        );
-    }
-    md
-}
-
-/// The rows as CSV, one column per field in declaration order.
-pub fn csv<T: Serialize>(rows: &[T]) -> String {
-    let mut out = String::new();
-    for (i, r) in rows.iter().enumerate() {
-        let fields = fields(r);
-        if i == 0 {
-            out += &fields
-                .iter()
-                .map(|(k, _)| k.as_str())
-                .collect::<Vec<_>>()
-                .join(",");
-            out.push('\n');
-        }
-        out += &fields
-            .iter()
-            .map(|(_, v)| v.as_str())
-            .collect::<Vec<_>>()
-            .join(",");
-        out.push('\n');
-    }
-    out
-}
-
-/// The fields of a struct row in declaration order (the JSON of a struct keeps it; serde_json
-/// without `preserve_order` sorts maps, so the order is read back from the serialised text).
-fn fields<T: Serialize>(r: &T) -> Vec<(String, String)> {
-    let text = serde_json::to_string(r).expect("rows serialise");
-    let mut de = serde_json::Deserializer::from_str(&text);
-    let mut out = Vec::new();
-    // A struct serialises as one flat object of scalars: walk it token by token.
-    use serde::de::{Deserializer, MapAccess, Visitor};
-    struct Fields<'a>(&'a mut Vec<(String, String)>);
-    impl<'de> Visitor<'de> for Fields<'_> {
-        type Value = ();
-        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str("a flat struct")
-        }
-        fn visit_map<M: MapAccess<'de>>(self, mut m: M) -> Result<(), M::Error> {
-            while let Some((k, v)) = m.next_entry::<String, serde_json::Value>()? {
-                let cell = match v {
-                    serde_json::Value::String(s) => s,
-                    other => other.to_string(),
-                };
-                self.0.push((k, cell));
-            }
-            Ok(())
-        }
-    }
-    de.deserialize_map(Fields(&mut out)).expect("a flat struct");
-    out
 }

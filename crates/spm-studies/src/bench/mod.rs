@@ -1,12 +1,15 @@
 //! `spm bench`: what a step, a mat-vec, an assembly and the store cost on this machine,
-//! against its limits (STREAM triad bandwidth) measured in the same run.
+//! against its limits (STREAM triad bandwidth, FMA throughput) measured in the same run.
 
 pub mod bandwidth;
+pub mod peak;
+pub mod report;
 pub mod timing;
 
 use crate::table::Table;
 use anyhow::{Context, Result};
-use bandwidth::{bandwidth, csv, machine, markdown, BandwidthPlan};
+use bandwidth::{bandwidth, BandwidthPlan};
+use report::{csv, machine, markdown};
 use spm_core::Par;
 use std::path::Path;
 use timing::{case_timings, store_timing};
@@ -17,7 +20,12 @@ pub fn bandwidth_page(plan: &BandwidthPlan, out: &Path, command: &str) -> Result
     if plan.threads.contains(&0) {
         anyhow::bail!("--bench-threads: thread counts must be >= 1");
     }
-    if plan.sizes.iter().any(|&n| n < 3) {
+    if plan
+        .sizes
+        .iter()
+        .chain(&plan.galerkin_sizes)
+        .any(|&n| n < 3)
+    {
         anyhow::bail!("--sizes: lattices need at least 3 points per side");
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -29,18 +37,26 @@ pub fn bandwidth_page(plan: &BandwidthPlan, out: &Path, command: &str) -> Result
         Ok(())
     };
     write("triad.csv", csv(&r.triad))?;
+    write("fma.csv", csv(&r.fma_peak))?;
     write("kernels.csv", csv(&r.kernels))?;
     write("cases.csv", csv(&r.cases))?;
     write("assembly.csv", csv(&r.assembly))?;
     let md = format!(
-        "# spm bench\n\nMachine: {}. Command: `spm {}`. Bench scene: the embedded Lamb scene \
-         with the paper's formulation at n³ and h/dx, filter off. Bytes moved by a mat-vec: \
+        "# spm bench\n\nMachine: {}. Command: `spm {}`. Bench scenes: the embedded Lamb scene \
+         at n³, filter off, with the paper's formulation at each h/dx and with galerkin at its \
+         default h/dx. Limits, measured in this run: the STREAM triad (bandwidth) and \
+         fused multiply-adds on independent accumulators (FMA). Bytes moved by a mat-vec: \
          the stored arrays of L, x once and y once; GB/s = those bytes over the best of the \
-         repeats; \"of triad\": over the STREAM triad at the same threads; \"× sprs\": \
-         sprs's serial CSR mat-vec time over this one; step: one central-difference step \
-         (mat-vec, 1/ρ, load, dashpots, update, blow-up check), the fastest of the steps \
-         timed (as the mat-vec is the fastest of its repeats); max rel. diff: against the \
-         blocks-f64 product. CSV: triad.csv, kernels.csv, cases.csv, assembly.csv.\n\n{}",
+         repeats; \"of triad\": over the triad at the same threads; GFMA/s: 9 FMA a block \
+         over the same time, \"of FMA limit\" over the FMA limit at the same threads; \
+         \"of the binding limit\": the larger of the two, and which limit it is (the kernel \
+         can be no faster than either); `stencil` at one case is the lattice kernel (the rows \
+         of each class of repeated rows, 8 at a time, with no column indices); \"× sprs\": \
+         sprs's serial CSR mat-vec time over this one (— where its copy would not fit); \
+         step: one central-difference step (mat-vec, 1/ρ, load, dashpots, update, blow-up \
+         check), the fastest of the steps timed (as the mat-vec is the fastest of its \
+         repeats); max rel. diff: against the blocks-f64 product. CSV: triad.csv, fma.csv, \
+         kernels.csv, cases.csv, assembly.csv.\n\n{}",
         machine(),
         command,
         markdown(&r)
