@@ -309,9 +309,10 @@ fn a_step_allocates_nothing() {
     }
 }
 
-/// `spm bench` on a tiny lattice: every storage at 1 and 2 threads reaches kernels.csv, the
-/// bit-identical storages report a difference of exactly 0 and the others one below their
-/// bound (stencil 1e-12, f32 1e-6 of max|y|), and every CSV has its rows.
+/// `spm bench` on a tiny lattice of each formulation: every storage at 1 and 2 threads
+/// reaches kernels.csv, the bit-identical storages report a difference of exactly 0 and the
+/// others one below their bound (stencil 1e-12, f32 1e-6 of max|y|), each row's fraction of
+/// the binding limit is the larger of its two and names it, and every CSV has its rows.
 #[test]
 fn the_bench_reports_every_storage_and_its_difference() {
     let out = super::common::scratch("bench-tiny");
@@ -322,6 +323,8 @@ fn the_bench_reports_every_storage_and_its_difference() {
         "5",
         "--h-over-dx",
         "1.0",
+        "--galerkin-sizes",
+        "5",
         "--cases",
         "1,2",
         "--triad-len",
@@ -339,7 +342,25 @@ fn the_bench_reports_every_storage_and_its_difference() {
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 12, "6 storages x 2 thread counts:\n{csv}");
+    assert_eq!(
+        rows.len(),
+        24,
+        "2 formulations x 6 storages x 2 thread counts:\n{csv}"
+    );
+    for f in ["paper", "galerkin"] {
+        assert_eq!(
+            rows.iter().filter(|r| r[col("formulation")] == f).count(),
+            12
+        );
+    }
+    for r in &rows {
+        let num = |name: &str| r[col(name)].parse::<f64>().unwrap();
+        let (m, f) = (num("of_triad"), num("of_fma_peak"));
+        assert!(m > 0.0 && f > 0.0, "{r:?}");
+        assert_eq!(num("of_limit"), m.max(f));
+        assert_eq!(r[col("bound")], if m >= f { "memory" } else { "FMA" });
+        assert_eq!(num("fma"), 9.0 * num("blocks"));
+    }
     for r in &rows {
         let (storage, diff) = (
             r[col("storage")],
@@ -352,7 +373,13 @@ fn the_bench_reports_every_storage_and_its_difference() {
         };
         assert!(diff <= bound, "{storage}: {diff:e}");
     }
-    for f in ["triad.csv", "cases.csv", "assembly.csv", "bench.md"] {
+    for f in [
+        "triad.csv",
+        "fma.csv",
+        "cases.csv",
+        "assembly.csv",
+        "bench.md",
+    ] {
         assert!(
             std::fs::read_to_string(out.join(f))
                 .unwrap()

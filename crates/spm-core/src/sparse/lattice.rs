@@ -147,7 +147,14 @@ impl BlockSink for RowSum<'_> {
     }
 }
 
-/// [`group`] compiled for AVX2 (4-wide registers; no FMA, so the same bits).
+/// [`group`] in AVX2 registers, written out: the compiler's own vectorisation of [`group`]
+/// mixed lanes and block values with shuffles and kept sums on the stack (measured 0.15 of
+/// the FMA limit). Per block: six loads of x (2 × 4 lanes × 3 components), each value
+/// broadcast once, and per component i the sums (m_i0 x₀ + m_i1 x₁) + m_i2 x₂ added to the
+/// six accumulators — multiplies and adds, no FMA, in [`group`]'s order: the same bits.
+///
+/// # Safety
+/// The CPU has AVX2; `at + o + l < xs[c].len()` for every offset o and lane l.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn group_avx2(
@@ -158,8 +165,49 @@ unsafe fn group_avx2(
     xs: [&[Real]; 3],
     s: Real,
 ) {
-    // SAFETY: the caller's.
-    unsafe { group(offsets, stencil, at, out, xs, s) }
+    use std::arch::x86_64::*;
+    const _: () = assert!(LANES == 8, "group_avx2 holds 8 lanes in two registers");
+    let z = _mm256_setzero_pd();
+    let mut acc = [[z; 2]; 3];
+    let (p0, p1, p2) = (xs[0].as_ptr(), xs[1].as_ptr(), xs[2].as_ptr());
+    for (&o, m) in offsets.iter().zip(stencil) {
+        let b = (at as i64 + o) as usize;
+        // SAFETY: the caller's: b + 7 is a column of the rows' own blocks.
+        let x = unsafe {
+            [
+                [_mm256_loadu_pd(p0.add(b)), _mm256_loadu_pd(p0.add(b + 4))],
+                [_mm256_loadu_pd(p1.add(b)), _mm256_loadu_pd(p1.add(b + 4))],
+                [_mm256_loadu_pd(p2.add(b)), _mm256_loadu_pd(p2.add(b + 4))],
+            ]
+        };
+        for i in 0..3 {
+            let (a, c, d) = (
+                _mm256_set1_pd(m[3 * i]),
+                _mm256_set1_pd(m[3 * i + 1]),
+                _mm256_set1_pd(m[3 * i + 2]),
+            );
+            for h in 0..2 {
+                let t = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(a, x[0][h]), _mm256_mul_pd(c, x[1][h])),
+                    _mm256_mul_pd(d, x[2][h]),
+                );
+                acc[i][h] = _mm256_add_pd(acc[i][h], t);
+            }
+        }
+    }
+    let mut sums = [[0.0; LANES]; 3];
+    for i in 0..3 {
+        // SAFETY: sums[i] holds 8 values.
+        unsafe {
+            _mm256_storeu_pd(sums[i].as_mut_ptr(), acc[i][0]);
+            _mm256_storeu_pd(sums[i].as_mut_ptr().add(4), acc[i][1]);
+        }
+    }
+    for l in 0..LANES {
+        for i in 0..3 {
+            out[3 * l + i] = sums[i][l] * s;
+        }
+    }
 }
 
 /// Rows `at..at + LANES`, all of the class (`offsets`, `stencil`), into `out` (interleaved).

@@ -486,24 +486,7 @@ fn measure_lattice(
     let mut rows: Vec<KernelRow> = Vec::new();
     let mut skipped = Vec::new();
     for (storage, f32) in STORAGES {
-        // The bytes of the copy against the memory left beside L: its bytes per block of
-        // the 76 of `blocks` f64 (`stencil`: most rows in classes, at most a tenth).
-        let share = match (storage, f32) {
-            (Storage::Blocks, false) => 0.0,
-            (Storage::Blocks, true) => 40.0 / 76.0,
-            (Storage::Symmetric, false) => 52.0 / 76.0,
-            (Storage::Symmetric, true) => 28.0 / 76.0,
-            (Storage::Stencil, _) => 0.1,
-        };
-        let need = share * l.bytes() as f64;
-        let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
-        if need > plan.memory_share * avail {
-            let reason = format!(
-                "{storage:?} {}: its copy needs about {:.1} GB beside L, {:.1} GB available",
-                if f32 { "f32" } else { "f64" },
-                need / 1e9,
-                avail / 1e9
-            );
+        if let Err(reason) = copy_fits(storage, f32, l.bytes(), plan.memory_share) {
             progress(&format!("  skipped: {reason}"));
             skipped.push(reason);
             continue;
@@ -587,6 +570,30 @@ fn measure_lattice(
     }
     let case_rows = measure_cases((n, spec), ops, &x, &case, dt, plan, progress);
     Ok((rows, case_rows, skipped))
+}
+
+/// Whether `storage`'s copy of an L of `l_bytes` (as `blocks` f64) fits in `share` of the
+/// memory available now, beside L; else why not. Its bytes per block of the 76 of `blocks`
+/// f64 (`stencil`: most rows in classes, at most a tenth).
+fn copy_fits(storage: Storage, f32: bool, l_bytes: usize, share: f64) -> Result<(), String> {
+    let per_block = match (storage, f32) {
+        (Storage::Blocks, false) => 0.0,
+        (Storage::Blocks, true) => 40.0 / 76.0,
+        (Storage::Symmetric, false) => 52.0 / 76.0,
+        (Storage::Symmetric, true) => 28.0 / 76.0,
+        (Storage::Stencil, _) => 0.1,
+    };
+    let need = per_block * l_bytes as f64;
+    let avail = available_memory().map_or(f64::INFINITY, |b| b as f64);
+    if need > share * avail {
+        return Err(format!(
+            "{storage:?} {}: its copy needs about {:.1} GB beside L, {:.1} GB available",
+            if f32 { "f32" } else { "f64" },
+            need / 1e9,
+            avail / 1e9
+        ));
+    }
+    Ok(())
 }
 
 /// k load cases stepped together: blocks f64, the pool's threads.
