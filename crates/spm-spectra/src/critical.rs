@@ -28,9 +28,9 @@ pub fn extreme(
 ) -> Result<Extreme, spm_scene::SceneError> {
     let t = Instant::now();
     let l = &ops.system;
-    let gershgorin = gershgorin(l);
     let form = spm_assembly::formulation::formulation(spec.formulation.variant);
     let mut e = if form.symmetric() {
+        let gershgorin = gershgorin(l);
         let mass = crate::lanczos::Mass::of(spec, particles, ops, par)?;
         let m = crate::lanczos::lanczos_max(
             l,
@@ -53,12 +53,13 @@ pub fn extreme(
             seconds: 0.0,
         }
     } else {
+        // Power iteration's estimate comes from below; its Gershgorin bound (ρ = 1) is L's.
         let c = critical_step(l, 1.0, 1e-4, 400, par);
         Extreme {
             method: ExtremeMethod::Power,
-            estimate: c.lambda_max_abs,
-            bound: c.lambda_max_abs,
-            gershgorin,
+            estimate: c.lambda_max_abs.min(c.gershgorin),
+            bound: c.lambda_max_abs.min(c.gershgorin),
+            gershgorin: c.gershgorin,
             matvecs: c.iterations as u32,
             convergence: c.relative_change,
             seconds: 0.0,
