@@ -146,14 +146,16 @@ pub fn study(a: &StudyArgs) -> Result<()> {
                 let Some(group) = queue.lock().unwrap().pop() else {
                     break;
                 };
-                let mut assembly = f64::NAN;
+                // What the geometry costs once (the assembly and the critical step, stored
+                // with its operators), measured by its first point; the others load both.
+                let mut geometry = (f64::NAN, f64::NAN);
                 for (j, &i) in group.iter().enumerate() {
                     let p = &points[i];
                     let mut row = run_point(a, p, &exe, &scene_file, threads, j == 0);
                     if j == 0 {
-                        assembly = row.assembly_s;
+                        geometry = (row.assembly_s, row.critical_s);
                     } else {
-                        row.assembly_s = assembly;
+                        (row.assembly_s, row.critical_s) = geometry;
                     }
                     bar.set_message(p.name.clone());
                     bar.inc(1);

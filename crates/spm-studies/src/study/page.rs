@@ -226,9 +226,9 @@ fn page_head(
         md,
         "Regenerate: `{cmd}` ({} points; machine: {} cores). Error: the relative L2 error of \
          v_z over t ∈ [0, 6] against the analytic solution, mean of the receivers ({}). \
-         Cost: the seconds a fresh geometry costs — assembly (measured by the first point of \
-         each geometry, which rebuilds its store entry; the others load it), the critical \
-         step, and the stepping. Peak memory is the run's process; the first point of a \
+         Cost: the seconds a fresh geometry costs — assembly and the critical step (both \
+         measured by the first point of each geometry, which rebuilds its store entry; the \
+         others load them), and the stepping. Peak memory is the run's process; the first point of a \
          geometry includes its assembly. Every row, with per-receiver errors, nnz, bytes \
          per step and peak memory: [study.csv](study.csv).\n",
         rows.len(),
