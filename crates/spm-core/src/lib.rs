@@ -21,6 +21,7 @@
 //!   1e-5).
 
 pub mod blob;
+pub mod cg;
 mod material;
 pub mod memory;
 mod num_fmt;

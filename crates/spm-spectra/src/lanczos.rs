@@ -163,32 +163,12 @@ impl Reciprocal {
                 y.iter_mut().zip(m).for_each(|(v, m)| *v *= m);
             }
         };
-        let mut x = vec![0.0; b.len()];
         let mut r = b.to_vec();
         masked(&mut r);
-        let mut d = r.clone();
-        let mut rr = dot(&r, &r);
-        let stop = CG_TOLERANCE * CG_TOLERANCE * rr;
-        let mut pd = vec![0.0; b.len()];
-        for _ in 0..500 {
-            if rr <= stop || rr == 0.0 {
-                break;
-            }
-            self.p.mul_vec3(&d, &mut pd, par);
-            masked(&mut pd);
-            let alpha = rr / dot(&d, &pd);
-            for i in 0..x.len() {
-                x[i] += alpha * d[i];
-                r[i] -= alpha * pd[i];
-            }
-            let next = dot(&r, &r);
-            let beta = next / rr;
-            rr = next;
-            for i in 0..d.len() {
-                d[i] = r[i] + beta * d[i];
-            }
-        }
-        x
+        spm_core::cg::conjugate_gradients(r, CG_TOLERANCE * CG_TOLERANCE, 500, |d, out| {
+            self.p.mul_vec3(d, out, par);
+            masked(out);
+        })
     }
 }
 

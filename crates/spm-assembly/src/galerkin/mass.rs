@@ -143,30 +143,9 @@ impl Reciprocal {
     /// iterations reach the relative residual 1e-14; serial, deterministic); with mirror
     /// faces P_ff⁻¹ b_f over the components the particles have, 0 on the others.
     pub fn mass_solve(&self, vol: &[f64], b: &[f64]) -> Vec<f64> {
-        let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
-        let mut x = vec![0.0; b.len()];
-        let mut r = self.masked(b.to_vec());
-        let mut p = r.clone();
-        let mut rr = dot(&r, &r);
-        let stop = 1e-28 * rr;
-        for _ in 0..500 {
-            if rr <= stop || rr == 0.0 {
-                break;
-            }
-            let ap = self.masked(self.mass_apply(vol, &p));
-            let alpha = rr / dot(&p, &ap);
-            for i in 0..x.len() {
-                x[i] += alpha * p[i];
-                r[i] -= alpha * ap[i];
-            }
-            let next = dot(&r, &r);
-            let beta = next / rr;
-            rr = next;
-            for i in 0..p.len() {
-                p[i] = r[i] + beta * p[i];
-            }
-        }
-        x
+        spm_core::cg::conjugate_gradients(self.masked(b.to_vec()), 1e-28, 500, |d, out| {
+            out.copy_from_slice(&self.masked(self.mass_apply(vol, d)))
+        })
     }
 
     /// P = V ⊙ R = V − γ dx² D (the same for the three components) in compressed rows, and
