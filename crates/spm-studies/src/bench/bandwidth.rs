@@ -270,13 +270,9 @@ fn scene(n: usize, h_over_dx: Option<f64>) -> SceneSpec {
     spec
 }
 
-/// The estimate (bytes) of assembling the paper's bench scene at n³ and h/dx, the pairs per
-/// particle it assumes, and the number of particles (the assembly's own estimate).
-pub fn estimate(n: usize, h_over_dx: f64) -> Result<(u64, f64, usize), RunError> {
-    estimate_of(&scene(n, Some(h_over_dx)))
-}
-
-fn estimate_of(spec: &SceneSpec) -> Result<(u64, f64, usize), RunError> {
+/// The estimate (bytes) of assembling a bench scene, the pairs per particle it assumes, and
+/// the number of particles (the assembly's own estimate).
+fn estimate(spec: &SceneSpec) -> Result<(u64, f64, usize), RunError> {
     let e = spm_assembly::memory_estimate(spec)?;
     Ok((e.bytes, e.pairs_per_particle, e.particles as usize))
 }
@@ -364,7 +360,7 @@ fn measure_scene(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Option<SceneRows>, RunError> {
     let (formulation, hdx) = (spec.formulation.variant.name(), spec.kernel.h_over_dx);
-    let (est, ball, particles) = estimate_of(spec)?;
+    let (est, ball, particles) = estimate(spec)?;
     // The stencil copy of L beside it (a tenth of L's 76 B a block at most: most rows are
     // in classes), and sprs's copy (9 values and 9 usize indices a block) for its comparison.
     // The other storages are converted where they fit (measured after the assembly).
