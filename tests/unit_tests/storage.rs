@@ -145,6 +145,70 @@ fn every_storage_multiplies_as_the_blocks_it_holds() {
     }
 }
 
+/// An assembly streams its rows into the stencil storage a chunk at a time
+/// ([`StencilBuilder`]): whatever the chunks (single rows, lattice planes, uneven runs) and
+/// the thread count, the result equals the storage built from the whole matrix, f64 and f32.
+#[test]
+fn the_stencil_built_from_chunks_equals_the_one_built_from_the_matrix() {
+    use spm::core::{StencilBlockCsr, StencilBuilder};
+    fn chunk(l: &BlockCsr, rows: std::ops::Range<usize>) -> BlockCsr {
+        let (s, e) = (l.row_ptr()[rows.start], l.row_ptr()[rows.end]);
+        let ptr = l.row_ptr()[rows.start..=rows.end]
+            .iter()
+            .map(|p| p - s)
+            .collect();
+        BlockCsr::try_from_parts(
+            rows.len(),
+            l.ncols(),
+            ptr,
+            l.cols()[s..e].to_vec(),
+            l.blocks()[s..e].to_vec(),
+        )
+        .expect("a chunk of a valid matrix")
+    }
+    fn chunked<T: spm::core::BlockValue>(
+        l: &BlockCsr,
+        cuts: &[usize],
+        par: Par,
+    ) -> StencilBlockCsr<T> {
+        let mut b = StencilBuilder::<T>::new(l.nrows(), l.ncols(), STENCIL_TOLERANCE);
+        for w in cuts.windows(2) {
+            b.push(&chunk(l, w[0]..w[1]), par);
+        }
+        b.finish()
+    }
+    for (overrides, _) in CASES {
+        let l = system(overrides);
+        let n = l.nrows();
+        let plane = 13 * 13;
+        let planes: Vec<usize> = (0..=n).step_by(plane).collect();
+        let uneven: Vec<usize> = [0, 1, 7, 500, 501, 1200, n - 3, n].into();
+        let rows: Vec<usize> = (0..=n).collect();
+        let whole = StencilBlockCsr::<f64>::from_blocks(&l, STENCIL_TOLERANCE, Par::Seq);
+        let whole32 = StencilBlockCsr::<f32>::from_blocks(&l, STENCIL_TOLERANCE, Par::Seq);
+        assert!(
+            whole.classes() > 1 && whole.class_rows() > n / 2,
+            "{overrides:?}"
+        );
+        for (cuts, par) in [
+            (&planes, Par::Rayon),
+            (&uneven, Par::Seq),
+            (&rows, Par::Seq),
+        ] {
+            assert!(
+                chunked::<f64>(&l, cuts, par) == whole,
+                "{overrides:?}: f64, {} chunks",
+                cuts.len() - 1
+            );
+            assert!(
+                chunked::<f32>(&l, cuts, par) == whole32,
+                "{overrides:?}: f32, {} chunks",
+                cuts.len() - 1
+            );
+        }
+    }
+}
+
 /// Tolerance 0 drops only zero blocks: the stencil product is then the blocks' bit for bit.
 /// (An assembled L repeats no row exactly — its interior rows differ by rounding — so the
 /// operator is a lattice Laplacian-like band whose rows repeat exactly: a 20³ lattice,

@@ -37,7 +37,7 @@ pub use rng::SplitMix64;
 pub use sparse::{
     BlockCsr, BlockCsrError, BlockCsrF32, BlockCsrParts, BlockValue, ComponentOperator, Csr,
     CsrError, CsrValue, DiagCsr, DiagCsrParts, ScalarCsr, ScalarCsrParts, StencilBlockCsr,
-    StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE,
+    StencilBuilder, StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE,
 };
 
 /// The floating-point type of every computation in spm.

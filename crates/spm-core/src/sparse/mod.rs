@@ -21,6 +21,7 @@ pub mod fill;
 mod kernels;
 pub mod lattice;
 mod stencil;
+mod stencil_build;
 pub mod step_matrix;
 
 pub use block::{BlockCsr, BlockCsrF32};
@@ -28,6 +29,7 @@ pub use component::{ComponentOperator, DiagCsr, PerComponent, ScalarCsr};
 pub use csr::{BlockCsrParts, Csr, CsrError, CsrValue, DiagCsrParts, ScalarCsrParts};
 pub use fill::{fill_rows, fill_slices, row_ptr_of, RowFill};
 pub use kernels::BlockValue;
+pub use stencil_build::StencilBuilder;
 pub use step_matrix::{StencilBlockCsr, StepMatrix, Storage, SymBlockCsr, STENCIL_TOLERANCE};
 
 /// Arrays that do not form a valid matrix (the name from when it was [`BlockCsr`]'s alone).
