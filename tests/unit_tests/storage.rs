@@ -209,6 +209,54 @@ fn the_stencil_built_from_chunks_equals_the_one_built_from_the_matrix() {
     }
 }
 
+/// galerkin's assembly written straight into the stencil storage (`SystemTarget::Stencil`,
+/// L never held as blocks) is the storage converted from L's blocks, bit for bit: the
+/// default scene, with a symmetry plane (folded shape functions) and with a transmitting
+/// face, f64 and f32, at 1 and 2 threads.
+#[test]
+fn galerkin_assembled_into_the_stencil_equals_its_blocks_converted() {
+    use spm::assembly::{assemble_run_into, SystemTarget};
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a pool");
+    for overrides in [
+        &["lattice.n=11"][..],
+        &["lattice.n=11", "boundary.x_min=\"symmetry\""],
+        &["lattice.n=11", "boundary.z_max=\"transmitting\""],
+    ] {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).expect("valid scene");
+        let l = assemble_run(&spec, AssemblyParams::default())
+            .expect("assembles")
+            .1
+            .system;
+        for f32 in [false, true] {
+            let converted = StepMatrix::build(&l, Storage::Stencil, f32, Par::Rayon);
+            for par in [Par::Seq, Par::Rayon] {
+                let ops = pool
+                    .install(|| {
+                        assemble_run_into(
+                            &spec,
+                            AssemblyParams {
+                                par,
+                                ..Default::default()
+                            },
+                            SystemTarget::Stencil { f32 },
+                        )
+                    })
+                    .expect("assembles")
+                    .1;
+                assert_eq!(ops.system.nnz_blocks(), 0, "{overrides:?}: blocks held");
+                assert!(
+                    ops.stepping.as_ref() == Some(&converted),
+                    "{overrides:?} f32 {f32} {par:?}: differs from the converted blocks"
+                );
+            }
+        }
+    }
+}
+
 /// Tolerance 0 drops only zero blocks: the stencil product is then the blocks' bit for bit.
 /// (An assembled L repeats no row exactly — its interior rows differ by rounding — so the
 /// operator is a lattice Laplacian-like band whose rows repeat exactly: a 20³ lattice,

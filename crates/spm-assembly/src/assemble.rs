@@ -4,6 +4,7 @@
 
 use crate::discretization::{AssemblyError, AssemblyParams};
 use crate::formulation::formulation;
+use crate::galerkin::SystemTarget;
 use crate::kernel::Kernel;
 use crate::memory::check_memory;
 use crate::operator_set::OperatorSet;
@@ -18,7 +19,7 @@ pub fn assemble_scene(
     spec: &SceneSpec,
     params: AssemblyParams,
 ) -> Result<(Particles, OperatorSet), AssemblyError> {
-    let (kernel, h) = check_memory(spec, &params)?;
+    let (kernel, h) = check_memory(spec, &params, SystemTarget::Blocks)?;
     let particles = spec.particles()?;
     let ops = assemble(
         &particles,
@@ -51,13 +52,26 @@ pub fn assemble_run(
     spec: &SceneSpec,
     params: AssemblyParams,
 ) -> Result<(Particles, RunOperators), AssemblyError> {
-    let (kernel, h) = check_memory(spec, &params)?;
+    assemble_run_into(spec, params, SystemTarget::Blocks)
+}
+
+/// [`assemble_run`], L written into `target`: with [`SystemTarget::Stencil`] a formulation
+/// that streams L (`galerkin`) writes it straight into [`RunOperators::stepping`] and leaves
+/// `system` empty (L is never held as blocks); the memory check is then the stencil
+/// assembly's ([`crate::memory::memory_estimate_into`]).
+pub fn assemble_run_into(
+    spec: &SceneSpec,
+    params: AssemblyParams,
+    target: SystemTarget,
+) -> Result<(Particles, RunOperators), AssemblyError> {
+    let (kernel, h) = check_memory(spec, &params, target)?;
     let particles = spec.particles()?;
     let ops = formulation(spec.formulation.variant).run_operators(
         spec,
         &particles,
         kernel.as_ref(),
         h,
+        target,
         params.par,
     )?;
     Ok((particles, ops))

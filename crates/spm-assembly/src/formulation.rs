@@ -8,7 +8,7 @@
 
 use crate::discretization::AssemblyError;
 use crate::galerkin::set as galerkin_set;
-use crate::galerkin::{self, Reciprocal, Rk};
+use crate::galerkin::{self, Reciprocal, Rk, SystemTarget};
 use crate::kernel::Kernel;
 use crate::local::LocalContext;
 use crate::operator_set::OperatorSet;
@@ -70,13 +70,16 @@ pub trait Formulation: Sync {
         par: Par,
     ) -> Result<OperatorSet, AssemblyError>;
 
-    /// The operators every load case of a run uses ([`crate::assemble_run`]).
+    /// The operators every load case of a run uses ([`crate::assemble_run`]), L into
+    /// `target` (a formulation that cannot write L straight into the stencil storage writes
+    /// its blocks: [`RunOperators::stepping`] is then `None`).
     fn run_operators(
         &self,
         spec: &SceneSpec,
         particles: &Particles,
         kernel: &dyn Kernel,
         h: f64,
+        target: SystemTarget,
         par: Par,
     ) -> Result<RunOperators, AssemblyError>;
 
@@ -183,6 +186,7 @@ impl Formulation for Paper {
         particles: &Particles,
         kernel: &dyn Kernel,
         h: f64,
+        _: SystemTarget,
         par: Par,
     ) -> Result<RunOperators, AssemblyError> {
         paper_set::run_operators(spec, particles, kernel, h, self.diagonal, par)
@@ -259,9 +263,10 @@ impl Formulation for Galerkin {
         particles: &Particles,
         kernel: &dyn Kernel,
         h: f64,
+        target: SystemTarget,
         par: Par,
     ) -> Result<RunOperators, AssemblyError> {
-        galerkin_set::run_operators(spec, particles, kernel, h, par)
+        galerkin_set::run_operators(spec, particles, kernel, h, target, par)
     }
     fn stress_forcing(
         &self,

@@ -56,13 +56,14 @@ mod rows;
 pub mod run_operators;
 pub mod weights;
 
-pub use assemble::{assemble, assemble_run, assemble_scene};
+pub use assemble::{assemble, assemble_run, assemble_run_into, assemble_scene};
 pub use discretization::{AssemblyError, AssemblyParams, Discretization};
+pub use galerkin::SystemTarget;
 pub use kernel::{CubicSpline, Kernel};
 pub use local::LocalContext;
 pub use memory::{
-    check_memory_limit, estimate_bytes, lattice_pairs, memory_estimate, AssemblyShape,
-    MemoryEstimate,
+    check_memory_limit, estimate_bytes, lattice_pairs, memory_estimate, memory_estimate_into,
+    AssemblyShape, MemoryEstimate,
 };
 pub use operator_set::{Dirichlet, OperatorSet};
 pub use run_operators::{Extreme, ExtremeMethod, MismatchError, RunOperators};

@@ -3,6 +3,7 @@
 
 use crate::discretization::{AssemblyError, AssemblyParams};
 use crate::formulation::formulation;
+use crate::galerkin::SystemTarget;
 use crate::kernel::{kernel_of, Kernel};
 use spm_core::memory::available_memory;
 use spm_scene::spec::Variant;
@@ -80,11 +81,18 @@ pub enum AssemblyShape {
 ///   of a face point) and the blocks of K on three planes (72 B a pair of K).
 ///
 /// No per-row lists or second copy of L are held, so there is no factor on L.
+///
+/// With L written straight into the stencil storage ([`SystemTarget::Stencil`], `galerkin`)
+/// L's 76 B a pair become its pattern (4 B a pair, and as much again for the row lists it is
+/// gathered from), one plane of L's blocks (76 B a pair of the plane), the class marks and
+/// assignments (12 B a row) and the explicit rows, taken as the rows within the coupling
+/// radius of two faces at once (the edges; 76 B a pair).
 pub fn estimate_bytes(
     dims: [usize; 3],
     spacing: [f64; 3],
     radius: f64,
     shape: AssemblyShape,
+    target: SystemTarget,
 ) -> (u64, f64) {
     let n = dims.iter().map(|&d| d as f64).product::<f64>();
     let cell: f64 = spacing.iter().product();
@@ -92,7 +100,24 @@ pub fn estimate_bytes(
     let pairs = lattice_pairs(dims, spacing, radius);
     // Blocks per interior row: the lattice points in the support ball.
     let ball = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / cell + 1.0;
-    let mut bytes = pairs * 76.0 + n * (8.0 + PER_PARTICLE_BYTES) + BASE_BYTES;
+    let streams_stencil = matches!(
+        (shape, target),
+        (AssemblyShape::Galerkin { .. }, SystemTarget::Stencil { .. })
+    );
+    let l_bytes = if streams_stencil {
+        let plane = dims[0] as f64 * dims[1] as f64;
+        let reach = [0, 1, 2].map(|k| (radius / spacing[k]).ceil().min(dims[k] as f64));
+        let edges: f64 = (0..3)
+            .map(|k| {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                4.0 * dims[k] as f64 * reach[i] * reach[j]
+            })
+            .sum();
+        pairs * 8.0 + pairs / n * (plane + edges.min(n)) * 76.0 + n * 12.0
+    } else {
+        pairs * 76.0
+    };
+    let mut bytes = l_bytes + n * (8.0 + PER_PARTICLE_BYTES) + BASE_BYTES;
     match shape {
         AssemblyShape::Paper { filter } => {
             bytes += pairs * (4.0 + if filter { 12.0 } else { 0.0 });
@@ -130,8 +155,16 @@ pub struct MemoryEstimate {
     pub radius: f64,
 }
 
-/// The memory estimate of `spec` (validated first).
+/// The memory estimate of `spec` (validated first), L assembled as blocks.
 pub fn memory_estimate(spec: &SceneSpec) -> Result<MemoryEstimate, AssemblyError> {
+    memory_estimate_into(spec, SystemTarget::Blocks)
+}
+
+/// The memory estimate of `spec` with L written into `target` ([`estimate_bytes`]).
+pub fn memory_estimate_into(
+    spec: &SceneSpec,
+    target: SystemTarget,
+) -> Result<MemoryEstimate, AssemblyError> {
     spec.validate()?;
     let (dims, spacing, dx) = spec.lattice_geometry()?;
     let support = kernel_of(spec.kernel.kind).support() * spec.kernel.h_over_dx * dx;
@@ -147,7 +180,7 @@ pub fn memory_estimate(spec: &SceneSpec) -> Result<MemoryEstimate, AssemblyError
             filter: spec.filter.alpha > 0.0,
         },
     };
-    let (bytes, ball) = estimate_bytes(dims, spacing, radius, shape);
+    let (bytes, ball) = estimate_bytes(dims, spacing, radius, shape, target);
     Ok(MemoryEstimate {
         bytes,
         particles: dims.iter().map(|&d| d as u64).product(),
@@ -162,8 +195,9 @@ pub fn memory_estimate(spec: &SceneSpec) -> Result<MemoryEstimate, AssemblyError
 pub fn check_memory_limit(
     spec: &SceneSpec,
     params: &AssemblyParams,
+    target: SystemTarget,
 ) -> Result<MemoryEstimate, AssemblyError> {
-    let est = memory_estimate(spec)?;
+    let est = memory_estimate_into(spec, target)?;
     let limit = params.memory_limit.or_else(available_memory);
     if let Some(limit) = limit {
         if est.bytes > limit {
@@ -182,8 +216,9 @@ pub fn check_memory_limit(
 pub(crate) fn check_memory(
     spec: &SceneSpec,
     params: &AssemblyParams,
+    target: SystemTarget,
 ) -> Result<(Box<dyn Kernel>, f64), AssemblyError> {
-    check_memory_limit(spec, params)?;
+    check_memory_limit(spec, params, target)?;
     let (_, _, dx) = spec.lattice_geometry()?;
     Ok((kernel_of(spec.kernel.kind), spec.kernel.h_over_dx * dx))
 }

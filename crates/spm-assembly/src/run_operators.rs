@@ -7,7 +7,7 @@
 
 use crate::weights::Weights;
 use serde::{Deserialize, Serialize};
-use spm_core::{BlockCsr, ComponentOperator};
+use spm_core::{BlockCsr, ComponentOperator, StepMatrix};
 use spm_scene::spec::SceneSpec;
 
 /// The operators of one geometry that every load case uses.
@@ -19,8 +19,13 @@ pub struct RunOperators {
     pub particles: usize,
     /// V, A, α of the particles (eqs. 25, 27, 29).
     pub weights: Weights,
-    /// L = α(K·V + Γ·A), 3N × 3N.
+    /// L = α(K·V + Γ·A), 3N × 3N (empty when L was assembled straight into `stepping`).
     pub system: BlockCsr,
+    /// L as assembled straight into the scene's stencil storage
+    /// ([`crate::SystemTarget::Stencil`]; `galerkin`), when it was: then `system` is empty.
+    /// Not stored (the store holds L's blocks: an entry is never written without them).
+    #[serde(skip)]
+    pub stepping: Option<StepMatrix>,
     /// Φ (eq. 35), when `filter.alpha > 0`.
     pub filter: Option<ComponentOperator>,
     /// Dashpot coefficients per unit mass (eqs. 31–34), 3N, when a face is transmitting.
@@ -77,7 +82,7 @@ impl RunOperators {
             ),
             (
                 "system".into(),
-                format!("L, {} blocks: every run", self.system.nnz_blocks()),
+                format!("L, {} blocks: every run", self.system_blocks()),
             ),
         ];
         v.push(match &self.filter {
@@ -121,6 +126,9 @@ impl RunOperators {
         if self.system.nrows() != n || self.system.ncols() != n {
             return bad("system operator L");
         }
+        if self.stepping.as_ref().is_some_and(|m| m.nrows() != n) {
+            return bad("system operator L");
+        }
         if let Some(f) = &self.filter {
             if f.nrows() != n || f.ncols() != n {
                 return bad("filter");
@@ -148,9 +156,17 @@ impl RunOperators {
         Ok(())
     }
 
+    /// Blocks of L (those the stencil storage represents, when L was assembled into it).
+    pub fn system_blocks(&self) -> usize {
+        self.stepping
+            .as_ref()
+            .map_or(self.system.nnz_blocks(), |m| m.nnz_blocks())
+    }
+
     /// Bytes of the stored arrays.
     pub fn bytes(&self) -> usize {
         self.system.bytes()
+            + self.stepping.as_ref().map_or(0, |m| m.bytes())
             + self.filter.as_ref().map_or(0, |f| f.bytes())
             + self.dashpot.as_ref().map_or(0, |c| 8 * c.len())
             + self.prescribed.as_ref().map_or(0, |p| 8 * p.len())

@@ -88,7 +88,7 @@ pub(crate) fn pre_run(
     }
     Ok(PreRun {
         particles: particles.len(),
-        nnz: ops.system.nnz(),
+        nnz: 9 * ops.system_blocks(),
         operator_bytes,
         peak_memory_bytes: peak_memory(),
         dt_critical: dt_c,
@@ -119,7 +119,7 @@ pub(crate) fn print(
         particles.boundary.len(),
         particles.dx(),
         ops.h,
-        ops.system.nnz_blocks(),
+        ops.system_blocks(),
         pre.operator_bytes as f64 / 1e6,
         assembly_seconds,
         if k == 1 { "" } else { "s" }

@@ -30,15 +30,21 @@ pub fn extreme(
     let l = &ops.system;
     let form = spm_assembly::formulation::formulation(spec.formulation.variant);
     let mut e = if form.symmetric() {
-        let gershgorin = gershgorin(l);
         let mass = crate::lanczos::Mass::of(spec, particles, ops, par)?;
-        let m = crate::lanczos::lanczos_max(
-            l,
-            &|x| mass.apply(x),
-            LANCZOS_TOLERANCE,
-            LANCZOS_MAX_STEPS,
-            par,
-        );
+        let lanczos = |l: &dyn crate::lanczos::Product| {
+            crate::lanczos::lanczos_max(
+                l,
+                &|x| mass.apply(x),
+                LANCZOS_TOLERANCE,
+                LANCZOS_MAX_STEPS,
+                par,
+            )
+        };
+        // L as assembled: its blocks, or the stencil storage it was written into.
+        let (gershgorin, m) = match &ops.stepping {
+            Some(s) => (s.gershgorin(), lanczos(s)),
+            None => (gershgorin(l), lanczos(l)),
+        };
         Extreme {
             method: ExtremeMethod::Lanczos,
             estimate: m.ritz.min(gershgorin),
@@ -54,6 +60,7 @@ pub fn extreme(
         }
     } else {
         // Power iteration's estimate comes from below; its Gershgorin bound (ρ = 1) is L's.
+        // (The paper's formulation writes L's blocks: `stepping` is `None`.)
         let c = critical_step(l, 1.0, 1e-4, 400, par);
         Extreme {
             method: ExtremeMethod::Power,

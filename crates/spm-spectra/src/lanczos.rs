@@ -17,7 +17,34 @@
 //! converged Ritz value then reappears as a copy, which moves neither the largest Ritz value
 //! nor its residual bound (Paige's analysis of the Lanczos process in floating point).
 
-use spm_core::{BlockCsr, Par, SplitMix64};
+use spm_core::{BlockCsr, Par, SplitMix64, StepMatrix};
+
+/// What Lanczos multiplies by: L's blocks, or L in a stepping storage (assembled straight
+/// into the stencil storage).
+pub trait Product: Sync {
+    /// Block rows of L.
+    fn block_rows(&self) -> usize;
+    /// y = L x.
+    fn product(&self, x: &[f64], y: &mut [f64], par: Par);
+}
+
+impl Product for BlockCsr {
+    fn block_rows(&self) -> usize {
+        self.nrows()
+    }
+    fn product(&self, x: &[f64], y: &mut [f64], par: Par) {
+        self.mul_vec(x, y, par)
+    }
+}
+
+impl Product for StepMatrix {
+    fn block_rows(&self) -> usize {
+        self.nrows()
+    }
+    fn product(&self, x: &[f64], y: &mut [f64], par: Par) {
+        self.mul_multi_scaled(x, y, 1, 1.0, par)
+    }
+}
 
 /// What Lanczos found: the largest Ritz value of A = −L and its residual bound.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,15 +74,15 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
 /// bound is at most `tol` θ or after `max_steps` steps (or when the Krylov space is
 /// invariant: then θ is an eigenvalue, residual 0).
 pub fn lanczos_max(
-    l: &BlockCsr,
+    l: &(impl Product + ?Sized),
     mass: &dyn Fn(&[f64]) -> Vec<f64>,
     tol: f64,
     max_steps: usize,
     par: Par,
 ) -> LanczosMax {
-    let n = 3 * l.nrows();
+    let n = 3 * l.block_rows();
     let apply = |x: &[f64], y: &mut Vec<f64>| {
-        l.mul_vec(x, y, par);
+        l.product(x, y, par);
         y.iter_mut().for_each(|v| *v = -*v);
     };
     let mut rng = SplitMix64::new(0x01a9_c205);

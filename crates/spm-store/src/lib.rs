@@ -24,7 +24,7 @@ pub mod policy;
 
 pub use format::FormatError;
 pub use key::{key_of, Key, KeyInputs, OPERATORS_VERSION};
-pub use policy::{obtain_operators, OperatorSource, StorePolicy};
+pub use policy::{obtain_operators, system_target, OperatorSource, StorePolicy};
 
 use spm_assembly::RunOperators;
 use spm_scene::SceneSpec;

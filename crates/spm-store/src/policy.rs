@@ -4,7 +4,7 @@
 
 use crate::{key_of, FormatError, Store, StoreError};
 use serde::Serialize;
-use spm_assembly::{assemble_run, AssemblyError, AssemblyParams};
+use spm_assembly::{assemble_run_into, AssemblyError, AssemblyParams, SystemTarget};
 use spm_scene::SceneSpec;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -78,7 +78,19 @@ pub fn obtain_operators(
     // Before anything is allocated (the particles of a huge lattice alone can exhaust the
     // memory), and whether the operators will be loaded or assembled: a stored entry is as
     // large as the assembled operators.
-    let estimate = spm_assembly::check_memory_limit(spec, &params)?;
+    let target = system_target(spec, matches!(policy, StorePolicy::Off), &params);
+    let estimate = spm_assembly::check_memory_limit(spec, &params, target)?;
+    if target != SystemTarget::Blocks {
+        say(format!(
+            "operators: L assembled straight into the stencil storage ({})",
+            if matches!(policy, StorePolicy::Off) {
+                "no store: its blocks are never held"
+            } else {
+                "its blocks would not fit the memory limit; the store holds blocks, so this \
+                 entry is not stored"
+            }
+        ));
+    }
     let assemble = || -> Result<_, AssemblyError> {
         {
             let e = &estimate;
@@ -94,7 +106,7 @@ pub fn obtain_operators(
             ));
         }
         let t = Instant::now();
-        let (p, mut ops) = assemble_run(spec, params)?;
+        let (p, mut ops) = assemble_run_into(spec, params, target)?;
         let seconds = t.elapsed().as_secs_f64();
         // The critical step's eigenvalue belongs to the geometry: computed once, stored.
         let e = spm_spectra::critical::extreme(spec, &p, &ops, params.par)?;
@@ -166,15 +178,27 @@ pub fn obtain_operators(
         }
     }
     let (p, ops, seconds) = assemble()?;
-    let (source, path) = match store.save(&key, spec, &ops, seconds) {
+    let saved = if ops.stepping.is_some() {
+        Err(None)
+    } else {
+        store.save(&key, spec, &ops, seconds).map_err(Some)
+    };
+    let (source, path) = match saved {
         Ok(path) => {
             say(format!("operators: saved key {key} to {}", path.display()));
             ("assembled_and_saved", Some(path))
         }
-        Err(e) => {
+        Err(Some(e)) => {
             warn(format!(
                 "warning: operator store: cannot write {e}; the operators are not stored; the \
                  run goes on"
+            ));
+            ("assembled_not_stored", None)
+        }
+        Err(None) => {
+            warn(format!(
+                "note: operator store: key {key} not stored: L was assembled straight into the \
+                 stencil storage, as its blocks would not fit"
             ));
             ("assembled_not_stored", None)
         }
@@ -191,6 +215,35 @@ pub fn obtain_operators(
             warnings,
         },
     ))
+}
+
+/// Where a run's assembly writes L: straight into the stencil storage
+/// ([`SystemTarget::Stencil`]) when the scene steps with it (`operators.storage = "stencil"`),
+/// its formulation streams L (`galerkin`) and L's blocks are not wanted: there is no store
+/// (`off`), or the blocks would not fit the memory limit (`params.memory_limit`, else the
+/// available memory; the entry is then not stored). Otherwise L's blocks, which the store
+/// holds and every storage is converted from. Both give the same stencil storage, bit for bit
+/// ([`spm_core::StencilBuilder`]).
+pub fn system_target(spec: &SceneSpec, off: bool, params: &AssemblyParams) -> SystemTarget {
+    let stencil = spec.operators.storage == spm_core::Storage::Stencil
+        && spec.formulation.variant == spm_scene::spec::Variant::Galerkin;
+    if !stencil {
+        return SystemTarget::Blocks;
+    }
+    let fits = || {
+        let limit = params.memory_limit.or_else(spm_assembly::available_memory);
+        match (spm_assembly::memory_estimate(spec), limit) {
+            (Ok(e), Some(l)) => e.bytes <= l,
+            _ => true,
+        }
+    };
+    if off || !fits() {
+        SystemTarget::Stencil {
+            f32: spec.operators.precision == spm_scene::spec::Precision::F32,
+        }
+    } else {
+        SystemTarget::Blocks
+    }
 }
 
 /// What a run says of a store entry it cannot use (and re-assembles instead).

@@ -58,4 +58,4 @@ pub use shape::{
     ShapeFunctions,
 };
 pub use source::{point_source_forces, point_source_forcing, PointSource};
-pub use strains::{assemble, assemble_in, cell_densities, Assembled};
+pub use strains::{assemble, assemble_in, cell_densities, Assembled, SystemTarget};

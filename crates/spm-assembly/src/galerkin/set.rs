@@ -5,7 +5,7 @@
 use super::boundary::{dashpots, traction_forcing, traction_trace};
 use super::mass::{transmitting_points, weights, Reciprocal};
 use super::shape::{interpolation_rows, Rk};
-use super::strains::{assemble_in, assemble_system_in, Assembled};
+use super::strains::{assemble_in, assemble_system_in, Assembled, SystemTarget};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use crate::operator_set::OperatorSet;
@@ -67,13 +67,14 @@ pub(crate) fn operator_set(
     })
 }
 
-/// The `galerkin` run operators: L = −V⁻¹K, the cell-volume weights, Φ when asked, the
-/// nodal dashpots (crate::galerkin).
+/// The `galerkin` run operators: L = −V⁻¹K (into `target`), the cell-volume weights, Φ when
+/// asked, the nodal dashpots (crate::galerkin).
 pub(crate) fn run_operators(
     spec: &SceneSpec,
     particles: &Particles,
     kernel: &dyn Kernel,
     h: f64,
+    target: SystemTarget,
     par: Par,
 ) -> Result<RunOperators, AssemblyError> {
     let t0 = Instant::now();
@@ -81,13 +82,14 @@ pub(crate) fn run_operators(
     let filter =
         filter_for_scene(spec, particles, kernel, h, &weights, par)?.map(ComponentOperator::Scalar);
     let t1 = Instant::now();
-    let (g, dashpot) = for_scene(spec, particles, kernel, h, false, par)?;
+    let (g, dashpot) = for_scene(spec, particles, kernel, h, Some(target), par)?;
     let t2 = Instant::now();
     Ok(RunOperators {
         h,
         particles: particles.len(),
         weights,
         system: g.system,
+        stepping: g.stepping,
         filter,
         dashpot,
         prescribed: None,
@@ -138,26 +140,25 @@ pub fn assemble_for_scene(
     h: f64,
     par: Par,
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
-    for_scene(spec, p, kernel, h, true, par)
+    for_scene(spec, p, kernel, h, None, par)
 }
 
-/// [`assemble_for_scene`], with K or without it (a run steps with L alone, which is then
-/// assembled without ever holding the whole of K).
+/// [`assemble_for_scene`], with K (`system_only` `None`) or without it: a run steps with L
+/// alone, which is then assembled into its target without ever holding the whole of K.
 fn for_scene(
     spec: &spm_scene::SceneSpec,
     p: &Particles,
     kernel: &dyn Kernel,
     h: f64,
-    keep_stiffness: bool,
+    system_only: Option<SystemTarget>,
     par: Par,
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
     let field = spec.material_field()?;
     let fixed = transmitting_points(p, &spec.boundary);
     let rk = Rk::of(spec);
-    let g = if keep_stiffness {
-        assemble_in(p, kernel, h, &field, rk, &fixed, par)?
-    } else {
-        assemble_system_in(p, kernel, h, &field, rk, &fixed, par)?
+    let g = match system_only {
+        None => assemble_in(p, kernel, h, &field, rk, &fixed, par)?,
+        Some(t) => assemble_system_in(p, kernel, h, &field, rk, &fixed, t, par)?,
     };
     let dashpot = spec
         .boundary

@@ -6,11 +6,12 @@ use super::gradients::{first_moment_error, LayerStream};
 use super::mass::Reciprocal;
 use super::shape::Rk;
 use super::shape::{MomentError, ShapeFunctions};
-use super::system::{stiffness_and_system, Gradients, SystemRows};
+pub use super::system::SystemTarget;
+use super::system::{stiffness_and_system, Gradients, SystemOut, SystemRows};
 use crate::discretization::AssemblyError;
 use crate::kernel::Kernel;
 use rayon::prelude::*;
-use spm_core::{BlockCsr, CsrValue, Mat3, Material, Par, Vec3};
+use spm_core::{BlockCsr, CsrValue, Mat3, Material, Par, StepMatrix, Vec3};
 use spm_scene::spec::MaterialField;
 use spm_scene::Particles;
 
@@ -119,8 +120,11 @@ fn stiffness_block(a: &[f64; 3], b: &[f64; 3], lambda: f64, mu: f64, v: f64) -> 
 pub struct Assembled {
     /// K (symmetric positive semi-definite, 3N × 3N).
     pub stiffness: BlockCsr,
-    /// L = −V⁻¹ K, times the reciprocal-mass factor when γ > 0.
+    /// L = −V⁻¹ K, times the reciprocal-mass factor when γ > 0 (the empty matrix when L was
+    /// written straight into `stepping`).
     pub system: BlockCsr,
+    /// L in the stencil storage, when it was assembled into it ([`SystemTarget::Stencil`]).
+    pub stepping: Option<StepMatrix>,
     /// The cell volumes V_I.
     pub volume: Vec<f64>,
 }
@@ -161,12 +165,22 @@ pub fn assemble_in(
     fixed_mass: &[bool],
     par: Par,
 ) -> Result<Assembled, AssemblyError> {
-    assemble_parts(p, kernel, h, field, rk, fixed_mass, true, par)
+    assemble_parts(
+        p,
+        kernel,
+        h,
+        field,
+        rk,
+        fixed_mass,
+        (true, SystemTarget::Blocks),
+        par,
+    )
 }
 
 /// [`assemble_in`] without K (`stiffness` is the empty matrix): what a run steps with, L
-/// written into its final arrays with K held on three lattice planes only
-/// (crate::galerkin::system).
+/// written into its final arrays, or straight into the stencil storage (`target`), with K
+/// held on three lattice planes only (crate::galerkin::system).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn assemble_system_in(
     p: &Particles,
     kernel: &dyn Kernel,
@@ -174,12 +188,13 @@ pub(crate) fn assemble_system_in(
     field: &MaterialField,
     rk: Rk,
     fixed_mass: &[bool],
+    target: SystemTarget,
     par: Par,
 ) -> Result<Assembled, AssemblyError> {
-    assemble_parts(p, kernel, h, field, rk, fixed_mass, false, par)
+    assemble_parts(p, kernel, h, field, rk, fixed_mass, (false, target), par)
 }
 
-/// [`assemble_in`], K kept or not.
+/// [`assemble_in`], K kept or not, L into its target.
 #[allow(clippy::too_many_arguments)]
 fn assemble_parts(
     p: &Particles,
@@ -188,7 +203,7 @@ fn assemble_parts(
     field: &MaterialField,
     rk: Rk,
     fixed_mass: &[bool],
-    keep_stiffness: bool,
+    (keep_stiffness, target): (bool, SystemTarget),
     par: Par,
 ) -> Result<Assembled, AssemblyError> {
     let cells = Cells::mirrored(p, rk.split, &rk.mirrors);
@@ -218,14 +233,20 @@ fn assemble_parts(
         }),
         particles: p,
     };
+    let what = (keep_stiffness, target);
     let (stiffness, system) = if sf.folds() {
-        streamed::<[f64; 3]>(&cells, &sf, &lame, &rows, keep_stiffness, par)?
+        streamed::<[f64; 3]>(&cells, &sf, &lame, &rows, what, par)?
     } else {
-        streamed::<f64>(&cells, &sf, &lame, &rows, keep_stiffness, par)?
+        streamed::<f64>(&cells, &sf, &lame, &rows, what, par)?
+    };
+    let (system, stepping) = match system {
+        SystemOut::Blocks(l) => (l, None),
+        SystemOut::Stepping(m) => (BlockCsr::empty(p.len()), Some(m)),
     };
     Ok(Assembled {
         stiffness,
         system,
+        stepping,
         volume,
     })
 }
@@ -238,9 +259,9 @@ fn streamed<V: Value>(
     sf: &ShapeFunctions,
     lame: &SubcellLame,
     rows: &SystemRows,
-    keep_stiffness: bool,
+    (keep_stiffness, target): (bool, SystemTarget),
     par: Par,
-) -> Result<(BlockCsr, BlockCsr), AssemblyError> {
+) -> Result<(BlockCsr, SystemOut), AssemblyError> {
     // Two particles of one sub-cell are each within `window` lattice steps of a face point
     // of it, and its face points are within one step of each other.
     let reach = sf.lattice_window().map(|w| (2.0 * w + 1.0).ceil() as usize);
@@ -250,7 +271,7 @@ fn streamed<V: Value>(
         r: sf.support_radius(),
         reach,
     };
-    stiffness_and_system::<V>(&g, lame, rows, keep_stiffness, par)
+    stiffness_and_system::<V>(&g, lame, rows, keep_stiffness, target, par)
         .map_err(|e| first_moment_error::<V>(cells, sf, sf.h_over_dx(), e))
 }
 

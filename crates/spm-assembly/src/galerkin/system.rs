@@ -18,9 +18,10 @@ use super::strains::{SubcellLame, Value};
 use super::window::{LayerWindow, PlaneHolders};
 use rayon::prelude::*;
 use spm_core::sparse::{fill_rows, fill_slices, row_ptr_of};
-use spm_core::{BlockCsr, CsrValue, Mat3, Par};
+use spm_core::{BlockCsr, CsrValue, Mat3, Par, StencilBuilder, StepMatrix, STENCIL_TOLERANCE};
 use spm_scene::Particles;
 use std::collections::VecDeque;
+use std::ops::Range;
 
 /// How row a of R V⁻¹ K becomes row a of L: the factor s_a of K's row (−1/V_a, or
 /// −1/(ρ_a^{1/2} V_a) in a varying density), R (γ > 0), the final 1/ρ_a^{1/2}, and the
@@ -333,14 +334,36 @@ pub(super) struct Gradients<'a, V: Value> {
     pub reach: [usize; 3],
 }
 
-/// K (when `keep_stiffness`; else the empty matrix) and L, streamed as the module says.
+/// Where [`stiffness_and_system`] writes L: its blocks, or straight into the stencil
+/// storage (rows fed plane by plane to a [`StencilBuilder`]; L is then never held as blocks).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SystemTarget {
+    #[default]
+    Blocks,
+    /// [`spm_core::Storage::Stencil`] with `f32` or `f64` values, at [`STENCIL_TOLERANCE`].
+    Stencil { f32: bool },
+}
+
+/// L as [`stiffness_and_system`] wrote it.
+pub enum SystemOut {
+    Blocks(BlockCsr),
+    Stepping(StepMatrix),
+}
+
+/// Writes the rows of one lattice plane: `write(scratch, a, cols, values)` as [`fill_rows`]
+/// takes it.
+type RowWriter<'a> = dyn Fn(&mut (), usize, &mut [u32], &mut [[f64; 9]]) + Sync + Send + 'a;
+
+/// K (when `keep_stiffness`; else the empty matrix) and L, streamed as the module says, L
+/// into `target`.
 pub(super) fn stiffness_and_system<V: Value>(
     g: &Gradients<V>,
     lame: &SubcellLame,
     rows: &SystemRows,
     keep_stiffness: bool,
+    target: SystemTarget,
     par: Par,
-) -> Result<(BlockCsr, BlockCsr), MomentError> {
+) -> Result<(BlockCsr, SystemOut), MomentError> {
     let p = rows.particles;
     let n = p.len();
     let k_cube = Offsets::new(p, g.reach);
@@ -352,72 +375,44 @@ pub(super) fn stiffness_and_system<V: Value>(
         plane: p.dims[0] * p.dims[1],
         pos: Pool::positions(k_cube.len()),
     };
-    let kp = &k.kp;
     // R couples face neighbours: one more step per axis.
     let l_cube = Offsets::new(p, g.reach.map(|r| r + 1));
     let l_pool = Pool::new(l_cube.len());
-    let (l_ptr, l_cols) = {
-        let recip = rows.reciprocal.as_ref();
-        let columns = |sc: &mut Scratch, a: usize| {
-            system_columns(kp, recip, l_cube, sc, a);
-            sc.touched.clone()
-        };
-        let one = |a: usize| columns(&mut l_pool.get(), a);
-        let lists: Vec<Vec<u32>> = match par {
-            Par::Seq => (0..n).map(one).collect(),
-            Par::Rayon => (0..n).into_par_iter().map(one).collect(),
-        };
-        let ptr = row_ptr_of(n, |a| lists[a].len());
-        (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
+    let (l_ptr, l_cols) = system_pattern(&k.kp, rows.reciprocal.as_ref(), l_cube, &l_pool, n, par);
+    let mut planes = Planes {
+        k: &k,
+        rows,
+        l_cube,
+        l_pool: &l_pool,
+        layers: window(),
+        keep_stiffness,
+        kept: Vec::new(),
+        par,
     };
-    let plane = p.dims[0] * p.dims[1];
-    let nz = p.dims[2];
-    let halo = usize::from(rows.reciprocal.is_some());
-    let mut w = Window {
-        plane_rows: plane,
-        planes: VecDeque::new(),
-    };
-    let mut kept: Vec<Vec<Mat3>> = Vec::new();
-    let mut layers = window();
-    let mut failed = None;
-    let system = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |target| {
-        // The next plane of K to compute.
-        let (mut spare, mut next) = (Vec::new(), 0usize);
-        for z in 0..nz {
-            // K on planes z − halo ..= z + halo; an older plane dropped (its buffer reused),
-            // or kept for K.
-            while w.planes.front().is_some_and(|(q, _)| q + halo < z) {
-                let (_, blocks) = w.planes.pop_front().expect("a plane");
-                if keep_stiffness {
-                    kept.push(blocks);
-                } else {
-                    spare = blocks;
-                }
-            }
-            while next <= (z + halo).min(nz - 1) {
-                if let Err(e) = layers.cover(next) {
-                    failed = Some(e);
-                    return;
-                }
-                let holders = layers.holders(next);
-                let buffer = std::mem::take(&mut spare);
-                let blocks = k.plane::<V>(&layers, &holders, next, buffer, par);
-                w.planes.push_back((next, blocks));
-                next += 1;
-            }
-            let plane_rows = SystemPlane {
-                rows,
-                kp,
-                w: &w,
-                cube: l_cube,
-            };
-            let write = |_: &mut (), a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
-                plane_rows.write(&mut l_pool.get(), a, c, v)
-            };
-            fill_rows(target, z * plane..(z + 1) * plane, par, || (), write);
+    let (system, w) = match target {
+        SystemTarget::Blocks => {
+            let mut out = None;
+            let l = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |t| {
+                out = Some(planes.write(&mut |r, write| fill_rows(t, r, par, || (), write)));
+            });
+            (SystemOut::Blocks(l), out.expect("the fill ran"))
         }
-    });
+        SystemTarget::Stencil { f32: false } => {
+            let mut b = StencilBuilder::<f64>::new(n, n, STENCIL_TOLERANCE);
+            let w = planes
+                .write(&mut |r, write| b.push(&chunk(&l_ptr, &l_cols, n, r, par, write), par));
+            (SystemOut::Stepping(StepMatrix::Stencil64(b.finish())), w)
+        }
+        SystemTarget::Stencil { f32: true } => {
+            let mut b = StencilBuilder::<f32>::new(n, n, STENCIL_TOLERANCE);
+            let w = planes
+                .write(&mut |r, write| b.push(&chunk(&l_ptr, &l_cols, n, r, par, write), par));
+            (SystemOut::Stepping(StepMatrix::Stencil32(b.finish())), w)
+        }
+    };
+    let w = w?;
     let stiffness = if keep_stiffness {
+        let mut kept = planes.kept;
         kept.extend(w.planes.into_iter().map(|(_, b)| b));
         let values = kept
             .into_iter()
@@ -429,8 +424,117 @@ pub(super) fn stiffness_and_system<V: Value>(
     } else {
         BlockCsr::empty(n)
     };
-    match failed {
-        Some(e) => Err(e),
-        None => Ok((stiffness, system)),
+    Ok((stiffness, system))
+}
+
+/// The rows `r` of L (pattern `l_ptr`, `l_cols`) as a matrix of their own (global
+/// columns), written by `write`.
+fn chunk(
+    l_ptr: &[usize],
+    l_cols: &[u32],
+    n: usize,
+    r: Range<usize>,
+    par: Par,
+    write: &RowWriter,
+) -> BlockCsr {
+    let (s, e) = (l_ptr[r.start], l_ptr[r.end]);
+    let ptr = l_ptr[r.start..=r.end].iter().map(|q| q - s).collect();
+    let first = r.start;
+    BlockCsr::from_pattern_filled(n, ptr, l_cols[s..e].to_vec(), [0.0; 9], |t| {
+        fill_rows(
+            t,
+            0..r.len(),
+            par,
+            || (),
+            |sc, a, c, v| write(sc, first + a, c, v),
+        )
+    })
+}
+
+/// L's pattern: row a's columns ([`system_columns`]) for every row.
+fn system_pattern(
+    kp: &Pattern,
+    recip: Option<&Reciprocal>,
+    l_cube: Offsets,
+    l_pool: &Pool,
+    n: usize,
+    par: Par,
+) -> (Vec<usize>, Vec<u32>) {
+    let columns = |sc: &mut Scratch, a: usize| {
+        system_columns(kp, recip, l_cube, sc, a);
+        sc.touched.clone()
+    };
+    let one = |a: usize| columns(&mut l_pool.get(), a);
+    let lists: Vec<Vec<u32>> = match par {
+        Par::Seq => (0..n).map(one).collect(),
+        Par::Rayon => (0..n).into_par_iter().map(one).collect(),
+    };
+    let ptr = row_ptr_of(n, |a| lists[a].len());
+    (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
+}
+
+/// The state of the plane-by-plane pass that writes L: K's rows and the layers of sub-cell
+/// gradients they come from, and K's finished planes when it is kept.
+struct Planes<'a, V: Value> {
+    k: &'a StiffnessRows<'a>,
+    rows: &'a SystemRows<'a>,
+    l_cube: Offsets,
+    l_pool: &'a Pool,
+    layers: LayerWindow<'a, V>,
+    keep_stiffness: bool,
+    kept: Vec<Vec<Mat3>>,
+    par: Par,
+}
+
+impl<V: Value> Planes<'_, V> {
+    /// Hands `emit` each lattice plane's rows of L in order with their writer; the window of
+    /// K's last planes at the end.
+    fn write(
+        &mut self,
+        emit: &mut dyn FnMut(Range<usize>, &RowWriter),
+    ) -> Result<Window, MomentError> {
+        let p = self.rows.particles;
+        let (plane, nz) = (p.dims[0] * p.dims[1], p.dims[2]);
+        let halo = usize::from(self.rows.reciprocal.is_some());
+        let mut w = Window {
+            plane_rows: plane,
+            planes: VecDeque::new(),
+        };
+        // The next plane of K to compute.
+        let (mut spare, mut next) = (Vec::new(), 0usize);
+        for z in 0..nz {
+            // K on planes z − halo ..= z + halo; an older plane dropped (its buffer reused),
+            // or kept for K.
+            while w.planes.front().is_some_and(|(q, _)| q + halo < z) {
+                let (_, blocks) = w.planes.pop_front().expect("a plane");
+                if self.keep_stiffness {
+                    self.kept.push(blocks);
+                } else {
+                    spare = blocks;
+                }
+            }
+            while next <= (z + halo).min(nz - 1) {
+                self.layers.cover(next)?;
+                let holders = self.layers.holders(next);
+                let buffer = std::mem::take(&mut spare);
+                let blocks = self
+                    .k
+                    .plane::<V>(&self.layers, &holders, next, buffer, self.par);
+                w.planes.push_back((next, blocks));
+                next += 1;
+            }
+            let plane_rows = SystemPlane {
+                rows: self.rows,
+                kp: &self.k.kp,
+                w: &w,
+                cube: self.l_cube,
+            };
+            let pool = self.l_pool;
+            let write = |_: &mut (), a: usize, c: &mut [u32], v: &mut [[f64; 9]]| {
+                plane_rows.write(&mut pool.get(), a, c, v)
+            };
+            emit(z * plane..(z + 1) * plane, &write);
+        }
+        Ok(w)
     }
 }

@@ -263,6 +263,7 @@ pub(crate) fn run_operators(
         particles: n,
         weights,
         system,
+        stepping: None,
         filter,
         dashpot,
         prescribed,

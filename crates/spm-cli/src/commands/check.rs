@@ -86,7 +86,18 @@ fn machine_checks(
             .iter()
             .map(|e| e.to_string()),
     );
-    let est = match spm_assembly::memory_estimate(spec) {
+    let target = spm_store::system_target(spec, store.no_store, &super::params(args));
+    if target != spm_assembly::SystemTarget::Blocks {
+        notes.push(format!(
+            "operators: L is assembled straight into the stencil storage ({})",
+            if store.no_store {
+                "--no-store: its blocks are never held"
+            } else {
+                "its blocks would not fit; the entry will not be stored"
+            }
+        ));
+    }
+    let est = match spm_assembly::memory_estimate_into(spec, target) {
         Ok(e) => e,
         Err(e) => {
             problems.push(e.to_string());

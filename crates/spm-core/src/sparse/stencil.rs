@@ -107,6 +107,14 @@ impl<T: BlockValue> StencilBlockCsr<T> {
         (m & CLASS != 0 && self.row_map[a + 1..a + len].iter().all(|&v| v == m))
             .then_some((m & !CLASS) as usize)
     }
+    /// Blocks the matrix represents: each class row its class's, the explicit rows theirs.
+    pub fn nnz_blocks(&self) -> usize {
+        let class: usize = (0..self.nrows)
+            .filter_map(|a| self.class_of(a))
+            .map(|c| self.class_ptr[c + 1] - self.class_ptr[c])
+            .sum();
+        class + self.cols.len()
+    }
     /// Rows of the largest class (the interior stencil of a lattice).
     pub fn stencil_rows(&self) -> usize {
         let mut count = vec![0usize; self.classes()];

@@ -175,7 +175,7 @@ unsafe impl<T: BlockValue> RowBlocks for SymBlockCsr<T> {
 
 /// The stepping operator L in the storage and precision a scene asks for
 /// (`operators.storage`, `operators.precision`).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum StepMatrix {
     F64(BlockCsr),
     F32(BlockCsrF32),
@@ -212,6 +212,46 @@ impl StepMatrix {
             Self::Sym32(m) => m.nrows(),
             Self::Stencil64(m) => m.nrows(),
             Self::Stencil32(m) => m.nrows(),
+        }
+    }
+
+    /// Blocks of L the storage represents (a class row counts its class's blocks).
+    pub fn nnz_blocks(&self) -> usize {
+        match self {
+            Self::F64(m) => m.nnz_blocks(),
+            Self::F32(m) => m.nnz_blocks(),
+            Self::Sym64(m) => m.blocks().0,
+            Self::Sym32(m) => m.blocks().0,
+            Self::Stencil64(m) => m.nnz_blocks(),
+            Self::Stencil32(m) => m.nnz_blocks(),
+        }
+    }
+
+    /// Gershgorin's bound max_r Σ_c |L_rc| over the scalar rows (each block's three values of
+    /// a row summed, then the blocks in storage order: for [`BlockCsr`] the same bits as a
+    /// loop over its rows).
+    pub fn gershgorin(&self) -> Real {
+        fn of<M: RowBlocks>(m: &M, n: usize) -> Real {
+            let mut max = 0.0_f64;
+            for a in 0..n {
+                let mut s = [0.0_f64; 3];
+                m.for_each_block(a, &mut |_: usize, b: [Real; 9]| {
+                    for (i, v) in s.iter_mut().enumerate() {
+                        *v += b[3 * i].abs() + b[3 * i + 1].abs() + b[3 * i + 2].abs();
+                    }
+                });
+                max = s.iter().fold(max, |m, &v| m.max(v));
+            }
+            max
+        }
+        let n = self.nrows();
+        match self {
+            Self::F64(m) => of(m, n),
+            Self::F32(m) => of(m, n),
+            Self::Sym64(m) => of(m, n),
+            Self::Sym32(m) => of(m, n),
+            Self::Stencil64(m) => of(m, n),
+            Self::Stencil32(m) => of(m, n),
         }
     }
 

@@ -59,7 +59,11 @@ fn stepping_matrix(
     if !f32 && storage == spm_core::Storage::Blocks {
         return None;
     }
-    let m = spm_core::StepMatrix::build(&ops.system, storage, f32, opts.par);
+    // Assembled straight into the stencil storage, or converted from L's blocks.
+    let m = ops
+        .stepping
+        .take()
+        .unwrap_or_else(|| spm_core::StepMatrix::build(&ops.system, storage, f32, opts.par));
     ops.system = spm_core::BlockCsr::empty(ops.system.nrows());
     if !opts.quiet {
         eprintln!(
