@@ -83,10 +83,10 @@ pub enum AssemblyShape {
 /// No per-row lists or second copy of L are held, so there is no factor on L.
 ///
 /// With L written straight into the stencil storage ([`SystemTarget::Stencil`], `galerkin`)
-/// L's 76 B a pair become its pattern (4 B a pair, and as much again for the row lists it is
-/// gathered from), one plane of L's blocks (76 B a pair of the plane), the class marks and
-/// assignments (12 B a row) and the explicit rows, taken as the rows within the coupling
-/// radius of two faces at once (the edges; 76 B a pair).
+/// L's 76 B a pair become one lattice plane of L (its pattern, the row lists it is gathered
+/// from and its blocks: 84 B a pair of the plane), the class marks and assignments (12 B a
+/// row) and the explicit rows, taken as the rows within the coupling radius of two faces at
+/// once (the edges; 76 B a pair).
 pub fn estimate_bytes(
     dims: [usize; 3],
     spacing: [f64; 3],
@@ -113,7 +113,7 @@ pub fn estimate_bytes(
                 4.0 * dims[k] as f64 * reach[i] * reach[j]
             })
             .sum();
-        pairs * 8.0 + pairs / n * (plane + edges.min(n)) * 76.0 + n * 12.0
+        pairs / n * (plane * 84.0 + edges.min(n) * 76.0) + n * 12.0
     } else {
         pairs * 76.0
     };

@@ -378,7 +378,7 @@ pub(super) fn stiffness_and_system<V: Value>(
     // R couples face neighbours: one more step per axis.
     let l_cube = Offsets::new(p, g.reach.map(|r| r + 1));
     let l_pool = Pool::new(l_cube.len());
-    let (l_ptr, l_cols) = system_pattern(&k.kp, rows.reciprocal.as_ref(), l_cube, &l_pool, n, par);
+    let recip = rows.reciprocal.as_ref();
     let mut planes = Planes {
         k: &k,
         rows,
@@ -391,6 +391,7 @@ pub(super) fn stiffness_and_system<V: Value>(
     };
     let (system, w) = match target {
         SystemTarget::Blocks => {
+            let (l_ptr, l_cols) = system_pattern(&k.kp, recip, l_cube, &l_pool, 0..n, par);
             let mut out = None;
             let l = BlockCsr::from_pattern_filled(n, l_ptr, l_cols, [0.0; 9], |t| {
                 out = Some(planes.write(&mut |r, write| fill_rows(t, r, par, || (), write)));
@@ -398,15 +399,21 @@ pub(super) fn stiffness_and_system<V: Value>(
             (SystemOut::Blocks(l), out.expect("the fill ran"))
         }
         SystemTarget::Stencil { f32: false } => {
+            // Each plane's rows of L, pattern and values, made and handed to the builder.
             let mut b = StencilBuilder::<f64>::new(n, n, STENCIL_TOLERANCE);
-            let w = planes
-                .write(&mut |r, write| b.push(&chunk(&l_ptr, &l_cols, n, r, par, write), par));
+            let w = planes.write(&mut |r, write| {
+                let pattern = system_pattern(&k.kp, recip, l_cube, &l_pool, r.clone(), par);
+                b.push(&chunk(pattern, n, r.start, par, write), par)
+            });
             (SystemOut::Stepping(StepMatrix::Stencil64(b.finish())), w)
         }
         SystemTarget::Stencil { f32: true } => {
+            // Each plane's rows of L, pattern and values, made and handed to the builder.
             let mut b = StencilBuilder::<f32>::new(n, n, STENCIL_TOLERANCE);
-            let w = planes
-                .write(&mut |r, write| b.push(&chunk(&l_ptr, &l_cols, n, r, par, write), par));
+            let w = planes.write(&mut |r, write| {
+                let pattern = system_pattern(&k.kp, recip, l_cube, &l_pool, r.clone(), par);
+                b.push(&chunk(pattern, n, r.start, par, write), par)
+            });
             (SystemOut::Stepping(StepMatrix::Stencil32(b.finish())), w)
         }
     };
@@ -427,23 +434,20 @@ pub(super) fn stiffness_and_system<V: Value>(
     Ok((stiffness, system))
 }
 
-/// The rows `r` of L (pattern `l_ptr`, `l_cols`) as a matrix of their own (global
-/// columns), written by `write`.
+/// The rows `first..` of L with pattern `(ptr, cols)` (global columns) as a matrix of their
+/// own, written by `write`.
 fn chunk(
-    l_ptr: &[usize],
-    l_cols: &[u32],
+    (ptr, cols): (Vec<usize>, Vec<u32>),
     n: usize,
-    r: Range<usize>,
+    first: usize,
     par: Par,
     write: &RowWriter,
 ) -> BlockCsr {
-    let (s, e) = (l_ptr[r.start], l_ptr[r.end]);
-    let ptr = l_ptr[r.start..=r.end].iter().map(|q| q - s).collect();
-    let first = r.start;
-    BlockCsr::from_pattern_filled(n, ptr, l_cols[s..e].to_vec(), [0.0; 9], |t| {
+    let rows = ptr.len() - 1;
+    BlockCsr::from_pattern_filled(n, ptr, cols, [0.0; 9], |t| {
         fill_rows(
             t,
-            0..r.len(),
+            0..rows,
             par,
             || (),
             |sc, a, c, v| write(sc, first + a, c, v),
@@ -451,13 +455,13 @@ fn chunk(
     })
 }
 
-/// L's pattern: row a's columns ([`system_columns`]) for every row.
+/// L's pattern on rows `rows`: row a's columns ([`system_columns`]), pointers from 0.
 fn system_pattern(
     kp: &Pattern,
     recip: Option<&Reciprocal>,
     l_cube: Offsets,
     l_pool: &Pool,
-    n: usize,
+    rows: Range<usize>,
     par: Par,
 ) -> (Vec<usize>, Vec<u32>) {
     let columns = |sc: &mut Scratch, a: usize| {
@@ -466,10 +470,10 @@ fn system_pattern(
     };
     let one = |a: usize| columns(&mut l_pool.get(), a);
     let lists: Vec<Vec<u32>> = match par {
-        Par::Seq => (0..n).map(one).collect(),
-        Par::Rayon => (0..n).into_par_iter().map(one).collect(),
+        Par::Seq => rows.map(one).collect(),
+        Par::Rayon => rows.into_par_iter().map(one).collect(),
     };
-    let ptr = row_ptr_of(n, |a| lists[a].len());
+    let ptr = row_ptr_of(lists.len(), |a| lists[a].len());
     (ptr, lists.into_iter().flatten().collect::<Vec<u32>>())
 }
 

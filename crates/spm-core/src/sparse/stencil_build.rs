@@ -7,9 +7,11 @@
 //! and never above `tolerance × max|L|`, so the product's error bound stays
 //! `tolerance × max|L| × Σ|x|` per row. A block whose values (rounded to `T`) are all within
 //! `bound_r` of 0 is *negligible* in row r. Rows are grouped by the pattern of column offsets
-//! of their other blocks; within a pattern (rows in order) a row joins the first class whose
-//! values it matches within `bound_r` (the class last joined tried first), or founds a new one
-//! (its own values, significant at its own bound; at most 4096 per pattern). A class of fewer
+//! of their other blocks; within a pattern a row joins the first class, in founding order, whose
+//! values it matches within `bound_r`, or founds a new one (its own values, significant at its
+//! own bound; at most 4096 per pattern). Rows are matched against the classes founded before
+//! their chunk in parallel, and only the rows that match none are taken in order (against the
+//! classes their chunk founded): the same classes as one row at a time, for any thread count. A class of fewer
 //! than 2 rows is dropped, its row stored explicitly; the classes are numbered by their
 //! founding row.
 
@@ -46,11 +48,10 @@ impl Founder {
     }
 }
 
-/// The candidates of one pattern, and the one the previous row joined.
+/// The candidates of one pattern.
 #[derive(Default)]
 struct Pattern {
     founders: Vec<Founder>,
-    last: usize,
 }
 
 /// Where a row went: a candidate (pattern slot, index in it), or the explicit rows.
@@ -160,26 +161,54 @@ impl<T: BlockValue> StencilBuilder<T> {
             });
             groups[g].1.push(i);
         }
-        let mut work: Vec<(usize, Pattern, Vec<usize>)> = groups
+        // Each row against its pattern's classes founded before this chunk, in parallel.
+        let mut slot_of = vec![0usize; m];
+        for (slot, rows) in &groups {
+            for &i in rows {
+                slot_of[i] = *slot;
+            }
+        }
+        let before: Vec<usize> = self.patterns.iter().map(|p| p.founders.len()).collect();
+        let patterns = &self.patterns;
+        let earlier = |i: usize| {
+            let (c, b) = row(i);
+            let fs = &patterns[slot_of[i]].founders[..before[slot_of[i]]];
+            first_match::<T>(fs, 0, first + i, c, b, bounds[i])
+        };
+        let got: Vec<Option<(usize, Real)>> = match par {
+            Par::Seq => (0..m).map(earlier).collect(),
+            Par::Rayon => (0..m).into_par_iter().map(earlier).collect(),
+        };
+        // The others in order within their pattern: the classes this chunk founded, or a new
+        // one (patterns in parallel).
+        let mut work: Vec<(usize, Pattern, Vec<(usize, Option<(usize, Real)>)>)> = groups
             .into_iter()
-            .map(|(slot, rows)| (slot, std::mem::take(&mut self.patterns[slot]), rows))
+            .map(|(slot, rows)| {
+                let rows = rows.into_iter().map(|i| (i, got[i])).collect();
+                (slot, std::mem::take(&mut self.patterns[slot]), rows)
+            })
             .collect();
-        let assign = |(_, pattern, rows): &mut (usize, Pattern, Vec<usize>)| {
-            rows.iter()
-                .map(|&i| {
-                    let (c, b) = row(i);
-                    assign_row::<T>(pattern, first + i, c, b, bounds[i])
-                })
-                .collect::<Vec<Option<usize>>>()
-        };
-        let results: Vec<Vec<Option<usize>>> = match par {
-            Par::Seq => work.iter_mut().map(assign).collect(),
-            Par::Rayon => work.par_iter_mut().map(assign).collect(),
-        };
+        let later =
+            |(slot, pattern, rows): &mut (usize, Pattern, Vec<(usize, Option<(usize, Real)>)>)| {
+                for (i, hit) in rows.iter_mut().filter(|(_, h)| h.is_none()) {
+                    let (c, b) = row(*i);
+                    *hit = found_or_join::<T>(pattern, before[*slot], first + *i, c, b, bounds[*i]);
+                }
+            };
+        match par {
+            Par::Seq => work.iter_mut().for_each(later),
+            Par::Rayon => work.par_iter_mut().for_each(later),
+        }
         self.assigned.resize(first + m, Assigned::Explicit);
-        for ((slot, pattern, rows), got) in work.into_iter().zip(results) {
-            for (i, k) in rows.into_iter().zip(got) {
-                if let Some(k) = k {
+        for (slot, mut pattern, rows) in work {
+            for (i, hit) in rows {
+                if let Some((k, d)) = hit {
+                    let f = &mut pattern.founders[k];
+                    // A founder counts itself when it is founded.
+                    if f.row != first + i {
+                        f.rows += 1;
+                        f.deviation = f.deviation.max(d);
+                    }
                     self.assigned[first + i] = Assigned::Class(slot as u32, k as u32);
                 }
             }
@@ -283,45 +312,43 @@ fn significant<'a, T: BlockValue>(
         .map(move |(&c, b)| (c as i64 - r as i64, b))
 }
 
-/// Row r's candidate within its pattern (module docs): the class it joins, or a new one it
-/// founds, or `None` when the candidates are full.
-fn assign_row<T: BlockValue>(
-    pattern: &mut Pattern,
+/// The first of `founders[from..]` whose class row r matches, with its deviation.
+fn first_match<T: BlockValue>(
+    founders: &[Founder],
+    from: usize,
     r: usize,
     cols: &[u32],
     blocks: &[[Real; 9]],
     bound: Real,
-) -> Option<usize> {
-    let fs = &pattern.founders;
-    let last = pattern.last;
-    // A mismatch is usually seen at the first block.
-    let try_one = |k: usize| deviation::<T>(r, cols, blocks, &fs[k], bound).map(|d| (k, d));
-    let hit = (last < fs.len())
-        .then(|| try_one(last))
-        .flatten()
-        .or_else(|| (0..fs.len()).filter(|&k| k != last).find_map(try_one));
-    match hit {
-        Some((k, d)) => {
-            let f = &mut pattern.founders[k];
-            f.rows += 1;
-            f.deviation = f.deviation.max(d);
-            pattern.last = k;
-            Some(k)
-        }
-        None if fs.len() < CANDIDATES_PER_PATTERN => {
-            pattern.founders.push(Founder {
-                row: r,
-                cols: cols.to_vec(),
-                blocks: blocks.to_vec(),
-                bound,
-                rows: 1,
-                deviation: 0.0,
-            });
-            pattern.last = pattern.founders.len() - 1;
-            Some(pattern.last)
-        }
-        None => None,
+) -> Option<(usize, Real)> {
+    (from..founders.len())
+        .find_map(|k| deviation::<T>(r, cols, blocks, &founders[k], bound).map(|d| (k, d)))
+}
+
+/// Row r, which matches none of its pattern's first `before` classes: the first later class
+/// it matches, or a new one it founds, or `None` when the candidates are full.
+fn found_or_join<T: BlockValue>(
+    pattern: &mut Pattern,
+    before: usize,
+    r: usize,
+    cols: &[u32],
+    blocks: &[[Real; 9]],
+    bound: Real,
+) -> Option<(usize, Real)> {
+    if let Some(hit) = first_match::<T>(&pattern.founders, before, r, cols, blocks, bound) {
+        return Some(hit);
     }
+    (pattern.founders.len() < CANDIDATES_PER_PATTERN).then(|| {
+        pattern.founders.push(Founder {
+            row: r,
+            cols: cols.to_vec(),
+            blocks: blocks.to_vec(),
+            bound,
+            rows: 1,
+            deviation: 0.0,
+        });
+        (pattern.founders.len() - 1, 0.0)
+    })
 }
 
 /// Whether row `r` matches the class of founder `f` (the same pattern of non-negligible
