@@ -192,22 +192,31 @@ fn the_memory_report_accounts_the_operators_and_the_state() {
 
 /// What `spm check` predicts (the assembly's `memory_estimate`, the number its `memory:` line
 /// prints) against the peak resident memory of a run's own process (VmHWM, in its
-/// summary.json) on a store miss, at three lattices of each formulation: within 20 %.
-/// A separate process each: the test binary's own peak is every test's.
+/// summary.json) on a store miss, at three lattices of each formulation, and of galerkin
+/// assembled straight into the stencil storage (`operators.storage = "stencil"`, no store):
+/// within 20 %. A separate process each: the test binary's own peak is every test's.
 #[test]
 fn spm_check_predicts_a_run_s_peak_within_20_percent_at_three_sizes() {
-    for (variant, sizes) in [("galerkin", [15, 21, 27]), ("paper", [15, 21, 27])] {
+    for (variant, storage, sizes) in [
+        ("galerkin", "blocks", [15, 21, 27]),
+        ("paper", "blocks", [15, 21, 27]),
+        ("galerkin", "stencil", [15, 21, 27]),
+    ] {
         for n in sizes {
             let set = [
                 format!("formulation.variant={variant}"),
                 format!("lattice.n={n}"),
+                format!("operators.storage=\"{storage}\""),
                 "time.duration=0.5".into(),
                 "output.plots=false".into(),
                 "reference.kind=none".into(),
             ];
             let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &set).unwrap();
-            let predicted = spm::assembly::memory_estimate(&spec).unwrap().bytes as f64;
-            let dir = super::common::scratch(&format!("critical-peak-{variant}-{n}"));
+            let target = spm::store::system_target(&spec, true, &Default::default());
+            let predicted = spm::assembly::memory_estimate_into(&spec, target)
+                .unwrap()
+                .bytes as f64;
+            let dir = super::common::scratch(&format!("critical-peak-{variant}-{storage}-{n}"));
             let mut args: Vec<String> = vec!["run".into(), "--no-store".into()];
             for s in &set {
                 args.extend(["--set".into(), s.clone()]);
@@ -227,13 +236,13 @@ fn spm_check_predicts_a_run_s_peak_within_20_percent_at_three_sizes() {
             };
             let r = peak / predicted;
             eprintln!(
-                "{variant} {n}^3: predicted {:.1} MB, peak {:.1} MB, ratio {r:.3}",
+                "{variant} {storage} {n}^3: predicted {:.1} MB, peak {:.1} MB, ratio {r:.3}",
                 predicted / 1e6,
                 peak / 1e6
             );
             assert!(
                 (0.8..=1.2).contains(&r),
-                "{variant} {n}^3: peak / predicted = {r}"
+                "{variant} {storage} {n}^3: peak / predicted = {r}"
             );
         }
     }

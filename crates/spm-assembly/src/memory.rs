@@ -85,8 +85,8 @@ pub enum AssemblyShape {
 /// With L written straight into the stencil storage ([`SystemTarget::Stencil`], `galerkin`)
 /// L's 76 B a pair become one lattice plane of L (its pattern, the row lists it is gathered
 /// from and its blocks: 84 B a pair of the plane), the class marks and assignments (12 B a
-/// row) and the explicit rows, taken as the rows within the coupling radius of two faces at
-/// once (the edges; 76 B a pair).
+/// row) and the explicit rows, taken as the rows within the coupling radius of three faces at
+/// once (the corners; the rows along an edge repeat: 76 B a pair).
 pub fn estimate_bytes(
     dims: [usize; 3],
     spacing: [f64; 3],
@@ -107,13 +107,8 @@ pub fn estimate_bytes(
     let l_bytes = if streams_stencil {
         let plane = dims[0] as f64 * dims[1] as f64;
         let reach = [0, 1, 2].map(|k| (radius / spacing[k]).ceil().min(dims[k] as f64));
-        let edges: f64 = (0..3)
-            .map(|k| {
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                4.0 * dims[k] as f64 * reach[i] * reach[j]
-            })
-            .sum();
-        pairs / n * (plane * 84.0 + edges.min(n) * 76.0) + n * 12.0
+        let corners = 8.0 * reach.iter().product::<f64>();
+        pairs / n * (plane * 84.0 + corners.min(n) * 76.0) + n * 12.0
     } else {
         pairs * 76.0
     };
