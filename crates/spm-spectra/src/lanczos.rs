@@ -192,7 +192,7 @@ impl Reciprocal {
         };
         let mut r = b.to_vec();
         masked(&mut r);
-        spm_core::cg::conjugate_gradients(r, CG_TOLERANCE * CG_TOLERANCE, 500, |d, out| {
+        spm_core::cg::conjugate_gradients(r, CG_TOLERANCE * CG_TOLERANCE, 500, par, |d, out| {
             self.p.mul_vec3(d, out, par);
             masked(out);
         })

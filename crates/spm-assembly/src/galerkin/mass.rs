@@ -4,6 +4,7 @@
 use super::cells::Cells;
 use crate::kernel::Kernel;
 use crate::weights::Weights;
+use spm_core::Par;
 use spm_scene::Particles;
 
 /// The weights a `galerkin` run stores: V = the cell volumes, A = the cell-face areas of the
@@ -143,9 +144,13 @@ impl Reciprocal {
     /// iterations reach the relative residual 1e-14; serial, deterministic); with mirror
     /// faces P_ff⁻¹ b_f over the components the particles have, 0 on the others.
     pub fn mass_solve(&self, vol: &[f64], b: &[f64]) -> Vec<f64> {
-        spm_core::cg::conjugate_gradients(self.masked(b.to_vec()), 1e-28, 500, |d, out| {
-            out.copy_from_slice(&self.masked(self.mass_apply(vol, d)))
-        })
+        spm_core::cg::conjugate_gradients(
+            self.masked(b.to_vec()),
+            1e-28,
+            500,
+            Par::Seq,
+            |d, out| out.copy_from_slice(&self.masked(self.mass_apply(vol, d))),
+        )
     }
 
     /// P = V ⊙ R = V − γ dx² D (the same for the three components) in compressed rows, and
