@@ -2,16 +2,20 @@
 //! applied as a translation-invariant stencil on the lattice.
 //!
 //! The rows of one class of a lattice (the interior rows, the rows at one depth under a
-//! face, …) come in runs of consecutive indices along x. The kernel takes [`LANES`]
-//! consecutive rows of one class at once and, for each of the class's blocks (column offset o, values m), multiplies
-//! m with the x values of the rows a + o, which are [`LANES`] consecutive particles: read
-//! from x split by component (x₀, x₁, x₂, each contiguous, made once per product), they are
-//! three contiguous loads, and the 9 products and sums of each block run across the lanes
-//! in vector registers — no column index, no gather, each block read once for the group.
-//! Every row is summed in the order of its own blocks with the association of the block
-//! kernel, acc += (m₀x₀ + m₁x₁) + m₂x₂ (without fused multiply-adds), so the product is the
-//! same bits as the row-by-row kernel's (tested) at any thread count. Shorter runs and the
-//! explicit rows go through the row-by-row kernel.
+//! face, …) come in runs of consecutive indices along x. The kernel takes each run of at
+//! least [`LANES`] rows in groups of [`LANES`] consecutive rows (the last group moved back to
+//! end with the run: its first rows are computed twice, to the same bits) and, for each of
+//! the class's blocks (column offset o, values m), multiplies m with the x values of the rows
+//! a + o, which are [`LANES`] consecutive particles: read from x split by component (x₀, x₁,
+//! x₂, each contiguous, made once per product), they are three contiguous loads, and the 9
+//! products and sums of each block run across the lanes in vector registers — no column
+//! index, no gather, each block read once for the group. The other class rows (the rows
+//! near the x faces, each of its own class) are taken four at a time with their classes'
+//! blocks stored by columns, the three sums of a row in one register; explicit rows go
+//! through the row-by-row kernel. Every row is summed in the order of its own blocks with the
+//! association of the block kernel, acc += (m₀x₀ + m₁x₁) + m₂x₂ (without fused
+//! multiply-adds), so the product is the same bits as the row-by-row kernel's (tested) at any
+//! thread count.
 
 use super::kernels::{BlockSink, BlockValue, RowBlocks, ROWS_PER_TASK};
 use super::stencil::StencilBlockCsr;
@@ -102,24 +106,52 @@ fn rows_of<T: BlockValue>(
     let mut r = 0;
     while r < rows {
         let at = first + r;
-        if let Some(c) = (r + LANES <= rows)
-            .then(|| a.run_class(at, LANES))
-            .flatten()
-        {
+        // A run of rows of one class: groups of LANES, the last one moved back to end with
+        // the run (its first rows computed twice, to the same bits).
+        let run = a.run_len(at, rows - r);
+        if run >= LANES {
+            let c = a.class_of(at).expect("a run of class rows");
             let (offsets, stencil) = a.class(c);
-            let out = &mut y[3 * r..3 * (r + LANES)];
-            #[cfg(target_arch = "x86_64")]
-            if avx2 {
-                // SAFETY: the CPU has AVX2 (has_avx2); the rows' columns at + o + l are those
-                // of their own class blocks, < ncols.
-                unsafe { group_avx2(offsets, stencil, at, out, xs, s) };
-                r += LANES;
-                continue;
+            let starts = (0..run - LANES).step_by(LANES).chain([run - LANES]);
+            for g in starts {
+                let out = &mut y[3 * (r + g)..3 * (r + g + LANES)];
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU has AVX2 (has_avx2); the rows' columns at + o + l are
+                    // those of their own class blocks, < ncols.
+                    unsafe { group_avx2(offsets, stencil, at + g, out, xs, s) };
+                    continue;
+                }
+                let _ = avx2;
+                // SAFETY: as above.
+                unsafe { group(offsets, stencil, at + g, out, xs, s) };
             }
-            let _ = avx2;
-            // SAFETY: as above.
-            unsafe { group(offsets, stencil, at, out, xs, s) };
-            r += LANES;
+            r += run;
+            continue;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if avx2 && a.class_of(at).is_some() {
+            // Four class rows (of any classes) at once when they are, else this one.
+            let four = r + 4 <= rows && (at..at + 4).all(|b| a.class_of(b).is_some());
+            let len = if four { 4 } else { 1 };
+            let row = |q: usize| {
+                let c = a.class_of(at + q).expect("a class row");
+                let (offsets, columns) = a.class_columns(c);
+                (offsets, columns, at + q)
+            };
+            // SAFETY: the CPU has AVX2; a row's columns at + o are its own blocks', < ncols.
+            let sums = if four {
+                unsafe { rows_avx2([row(0), row(1), row(2), row(3)], x) }
+            } else {
+                let (o, c, b) = row(0);
+                [unsafe { row_avx2(o, c, b, x) }; 4]
+            };
+            for (q, acc) in sums.iter().take(len).enumerate() {
+                for i in 0..3 {
+                    y[3 * (r + q) + i] = acc[i] * s;
+                }
+            }
+            r += len;
             continue;
         }
         let mut sum = RowSum { acc: [0.0; 3], x };
@@ -172,26 +204,28 @@ unsafe fn group_avx2(
     let (p0, p1, p2) = (xs[0].as_ptr(), xs[1].as_ptr(), xs[2].as_ptr());
     for (&o, m) in offsets.iter().zip(stencil) {
         let b = (at as i64 + o) as usize;
-        // SAFETY: the caller's: b + 7 is a column of the rows' own blocks.
-        let x = unsafe {
-            [
-                [_mm256_loadu_pd(p0.add(b)), _mm256_loadu_pd(p0.add(b + 4))],
-                [_mm256_loadu_pd(p1.add(b)), _mm256_loadu_pd(p1.add(b + 4))],
-                [_mm256_loadu_pd(p2.add(b)), _mm256_loadu_pd(p2.add(b + 4))],
-            ]
-        };
+        // Input component j outer: x_j's two registers at a time, the partial sums
+        // t_i = (m_i0 x₀ + m_i1 x₁) + m_i2 x₂ of the three components held (6 + 6 + 2 + 2
+        // registers: no accumulator spilled to the stack).
+        let mut t = [[z; 2]; 3];
+        for (j, p) in [p0, p1, p2].into_iter().enumerate() {
+            // SAFETY: the caller's: b + 7 is a column of the rows' own blocks.
+            let x = unsafe { [_mm256_loadu_pd(p.add(b)), _mm256_loadu_pd(p.add(b + 4))] };
+            for i in 0..3 {
+                let v = _mm256_set1_pd(m[3 * i + j]);
+                for h in 0..2 {
+                    let prod = _mm256_mul_pd(v, x[h]);
+                    t[i][h] = if j == 0 {
+                        prod
+                    } else {
+                        _mm256_add_pd(t[i][h], prod)
+                    };
+                }
+            }
+        }
         for i in 0..3 {
-            let (a, c, d) = (
-                _mm256_set1_pd(m[3 * i]),
-                _mm256_set1_pd(m[3 * i + 1]),
-                _mm256_set1_pd(m[3 * i + 2]),
-            );
             for h in 0..2 {
-                let t = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(a, x[0][h]), _mm256_mul_pd(c, x[1][h])),
-                    _mm256_mul_pd(d, x[2][h]),
-                );
-                acc[i][h] = _mm256_add_pd(acc[i][h], t);
+                acc[i][h] = _mm256_add_pd(acc[i][h], t[i][h]);
             }
         }
     }
@@ -208,6 +242,105 @@ unsafe fn group_avx2(
             out[3 * l + i] = sums[i][l] * s;
         }
     }
+}
+
+/// One class row outside a group: per block, its three padded columns times the broadcast
+/// x₀, x₁, x₂ of the block's particle, (c₀x₀ + c₁x₁) + c₂x₂ added to one register of the
+/// three sums — per component the row kernel's order (multiplies and adds, no FMA): the same
+/// bits, 6 vector operations a block instead of 18 scalar ones.
+///
+/// # Safety
+/// The CPU has AVX2; `3 (at + o) + 2 < x.len()` for every offset o.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn row_avx2(
+    offsets: &[i64],
+    columns: &[[[Real; 4]; 3]],
+    at: usize,
+    x: &[Real],
+) -> [Real; 3] {
+    use std::arch::x86_64::*;
+    let mut acc = _mm256_setzero_pd();
+    let p = x.as_ptr();
+    for (&o, c) in offsets.iter().zip(columns) {
+        // SAFETY: the caller's.
+        acc = _mm256_add_pd(acc, unsafe { block_avx2(p, at, o, c) });
+    }
+    let mut out = [0.0; 4];
+    // SAFETY: out holds 4 values.
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), acc) };
+    [out[0], out[1], out[2]]
+}
+
+/// A class row's block `(o, c)` times x: `(c₀x₀ + c₁x₁) + c₂x₂` with the broadcast x of the
+/// block's particle ([`row_avx2`]).
+///
+/// # Safety
+/// AVX2; `3 (at + o) + 2 < x.len()`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn block_avx2(
+    p: *const Real,
+    at: usize,
+    o: i64,
+    c: &[[Real; 4]; 3],
+) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let b = 3 * (at as i64 + o) as usize;
+    // SAFETY: the caller's; each column holds 4 values.
+    unsafe {
+        let (x0, x1, x2) = (
+            _mm256_broadcast_sd(&*p.add(b)),
+            _mm256_broadcast_sd(&*p.add(b + 1)),
+            _mm256_broadcast_sd(&*p.add(b + 2)),
+        );
+        _mm256_add_pd(
+            _mm256_add_pd(
+                _mm256_mul_pd(_mm256_loadu_pd(c[0].as_ptr()), x0),
+                _mm256_mul_pd(_mm256_loadu_pd(c[1].as_ptr()), x1),
+            ),
+            _mm256_mul_pd(_mm256_loadu_pd(c[2].as_ptr()), x2),
+        )
+    }
+}
+
+/// A class row: its class's offsets and blocks by columns, and its index.
+type ClassRow<'a> = (&'a [i64], &'a [[[Real; 4]; 3]], usize);
+
+/// Four class rows (any classes) as [`row_avx2`] each, interleaved over their common length
+/// so that four sums are in flight (one row's sums wait on the add latency), then each row's
+/// remaining blocks: every row in its own blocks' order, the same bits.
+///
+/// # Safety
+/// As [`row_avx2`], for each row.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rows_avx2(rows: [ClassRow<'_>; 4], x: &[Real]) -> [[Real; 3]; 4] {
+    use std::arch::x86_64::*;
+    let p = x.as_ptr();
+    let common = rows.iter().map(|r| r.0.len()).min().unwrap_or(0);
+    let mut acc = [_mm256_setzero_pd(); 4];
+    for k in 0..common {
+        for q in 0..4 {
+            let (o, c, at) = rows[q];
+            // SAFETY: the caller's.
+            acc[q] = _mm256_add_pd(acc[q], unsafe { block_avx2(p, at, o[k], &c[k]) });
+        }
+    }
+    let mut out = [[0.0; 3]; 4];
+    for q in 0..4 {
+        let (o, c, at) = rows[q];
+        for k in common..o.len() {
+            // SAFETY: the caller's.
+            acc[q] = _mm256_add_pd(acc[q], unsafe { block_avx2(p, at, o[k], &c[k]) });
+        }
+        let mut v = [0.0; 4];
+        // SAFETY: v holds 4 values.
+        unsafe { _mm256_storeu_pd(v.as_mut_ptr(), acc[q]) };
+        out[q] = [v[0], v[1], v[2]];
+    }
+    out
 }
 
 /// Rows `at..at + LANES`, all of the class (`offsets`, `stencil`), into `out` (interleaved).

@@ -32,6 +32,9 @@ pub struct StencilBlockCsr<T> {
     /// small and read for every class row, so they are kept in the form the kernel
     /// multiplies.
     stencil: Vec<[Real; 9]>,
+    /// The same blocks by columns, each padded to 4 values (`[m₀ⱼ, m₁ⱼ, m₂ⱼ, 0]`): what the
+    /// lattice kernel multiplies a class row outside a group with, the 3 sums in one register.
+    columns: Vec<[[Real; 4]; 3]>,
     /// `CLASS | class`, or the row's index among the explicit rows.
     row_map: Vec<u32>,
     /// The explicit rows (`explicit_rows + 1` pointers).
@@ -62,12 +65,17 @@ impl<T: BlockValue> StencilBlockCsr<T> {
         (row_ptr, cols, blocks): (Vec<usize>, Vec<u32>, Vec<[T; 9]>),
         deviation: Real,
     ) -> Self {
+        let columns = stencil
+            .iter()
+            .map(|m| std::array::from_fn(|j| [m[j], m[3 + j], m[6 + j], 0.0]))
+            .collect();
         Self {
             nrows,
             ncols,
             class_ptr,
             offsets,
             stencil,
+            columns,
             row_map,
             row_ptr,
             cols,
@@ -99,6 +107,24 @@ impl<T: BlockValue> StencilBlockCsr<T> {
     pub fn class(&self, c: usize) -> (&[i64], &[[Real; 9]]) {
         let (s, e) = (self.class_ptr[c], self.class_ptr[c + 1]);
         (&self.offsets[s..e], &self.stencil[s..e])
+    }
+    /// Class c's column offsets and its blocks by padded columns (`columns`).
+    #[inline]
+    pub(super) fn class_columns(&self, c: usize) -> (&[i64], &[[[Real; 4]; 3]]) {
+        let (s, e) = (self.class_ptr[c], self.class_ptr[c + 1]);
+        (&self.offsets[s..e], &self.columns[s..e])
+    }
+    /// How many rows from `a` on (at most `max`) have row a's class: 0 for an explicit row.
+    #[inline]
+    pub fn run_len(&self, a: usize, max: usize) -> usize {
+        let m = self.row_map[a];
+        if m & CLASS == 0 {
+            return 0;
+        }
+        self.row_map[a..a + max]
+            .iter()
+            .take_while(|&&v| v == m)
+            .count()
     }
     /// The class that rows `a..a + len` all have, when they do.
     #[inline]
@@ -145,6 +171,7 @@ impl<T: BlockValue> StencilBlockCsr<T> {
     pub fn bytes(&self) -> usize {
         self.offsets.len() * 8
             + self.stencil.len() * std::mem::size_of::<[Real; 9]>()
+            + self.columns.len() * std::mem::size_of::<[[Real; 4]; 3]>()
             + self.class_ptr.len() * std::mem::size_of::<usize>()
             + self.blocks.len() * std::mem::size_of::<[T; 9]>()
             + self.row_map.len() * 4

@@ -54,6 +54,10 @@ struct Pattern {
     founders: Vec<Founder>,
 }
 
+/// A pattern's slot, its candidates and the chunk's rows of it with their class (and
+/// deviation) when found.
+type Work = (usize, Pattern, Vec<(usize, Option<(usize, Real)>)>);
+
 /// Where a row went: a candidate (pattern slot, index in it), or the explicit rows.
 #[derive(Clone, Copy)]
 enum Assigned {
@@ -181,20 +185,19 @@ impl<T: BlockValue> StencilBuilder<T> {
         };
         // The others in order within their pattern: the classes this chunk founded, or a new
         // one (patterns in parallel).
-        let mut work: Vec<(usize, Pattern, Vec<(usize, Option<(usize, Real)>)>)> = groups
+        let mut work: Vec<Work> = groups
             .into_iter()
             .map(|(slot, rows)| {
                 let rows = rows.into_iter().map(|i| (i, got[i])).collect();
                 (slot, std::mem::take(&mut self.patterns[slot]), rows)
             })
             .collect();
-        let later =
-            |(slot, pattern, rows): &mut (usize, Pattern, Vec<(usize, Option<(usize, Real)>)>)| {
-                for (i, hit) in rows.iter_mut().filter(|(_, h)| h.is_none()) {
-                    let (c, b) = row(*i);
-                    *hit = found_or_join::<T>(pattern, before[*slot], first + *i, c, b, bounds[*i]);
-                }
-            };
+        let later = |(slot, pattern, rows): &mut Work| {
+            for (i, hit) in rows.iter_mut().filter(|(_, h)| h.is_none()) {
+                let (c, b) = row(*i);
+                *hit = found_or_join::<T>(pattern, before[*slot], first + *i, c, b, bounds[*i]);
+            }
+        };
         match par {
             Par::Seq => work.iter_mut().for_each(later),
             Par::Rayon => work.par_iter_mut().for_each(later),
