@@ -257,6 +257,29 @@ fn galerkin_assembled_into_the_stencil_equals_its_blocks_converted() {
     }
 }
 
+/// The README's account of the stencil storage of galerkin's default scene: 197 classes and
+/// 388 explicit rows at 21³ (as at 128³: the classes of the layers under the faces do not
+/// grow with the lattice), so 95.8 % of the rows have a class.
+#[test]
+fn galerkin_s_stencil_has_197_classes_and_388_explicit_rows() {
+    use spm::assembly::{assemble_run_into, SystemTarget};
+    let o = vec!["lattice.n=21".to_string()];
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).expect("valid scene");
+    let ops = assemble_run_into(
+        &spec,
+        AssemblyParams::default(),
+        SystemTarget::Stencil { f32: false },
+    )
+    .expect("assembles")
+    .1;
+    let Some(StepMatrix::Stencil64(st)) = ops.stepping else {
+        panic!("not assembled into the stencil storage")
+    };
+    assert_eq!(st.classes(), 197, "classes");
+    assert_eq!(st.nrows() - st.class_rows(), 388, "explicit rows");
+    assert_eq!(st.stencil_rows(), 13 * 13 * 13, "the interior class");
+}
+
 /// Tolerance 0 drops only zero blocks: the stencil product is then the blocks' bit for bit.
 /// (An assembled L repeats no row exactly — its interior rows differ by rounding — so the
 /// operator is a lattice Laplacian-like band whose rows repeat exactly: a 20³ lattice,
