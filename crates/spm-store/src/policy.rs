@@ -80,31 +80,11 @@ pub fn obtain_operators(
     // large as the assembled operators.
     let target = system_target(spec, matches!(policy, StorePolicy::Off), &params);
     let estimate = spm_assembly::check_memory_limit(spec, &params, target)?;
-    if target != SystemTarget::Blocks {
-        say(format!(
-            "operators: L assembled straight into the stencil storage ({})",
-            if matches!(policy, StorePolicy::Off) {
-                "no store: its blocks are never held"
-            } else {
-                "its blocks would not fit the memory limit; the store holds blocks, so this \
-                 entry is not stored"
-            }
-        ));
+    if let Some(m) = target_note(target, matches!(policy, StorePolicy::Off)) {
+        say(m);
     }
     let assemble = || -> Result<_, AssemblyError> {
-        {
-            let e = &estimate;
-            let limit = params.memory_limit.or_else(spm_assembly::available_memory);
-            say(format!(
-                "operators: assembling {} particles, about {:.0} blocks per interior row of L (radius {:.3}); \
-                 estimated {:.2} GB{}",
-                e.particles,
-                e.pairs_per_particle,
-                e.radius,
-                e.bytes as f64 / 1e9,
-                limit.map_or(String::new(), |l| format!(" of {:.1} GB allowed", l as f64 / 1e9))
-            ));
-        }
+        say(assembling_note(&estimate, &params));
         let t = Instant::now();
         let (p, mut ops) = assemble_run_into(spec, params, target)?;
         let seconds = t.elapsed().as_secs_f64();
@@ -215,6 +195,38 @@ pub fn obtain_operators(
             warnings,
         },
     ))
+}
+
+/// What a run says of an assembly into the stencil storage (none for L's blocks).
+fn target_note(target: SystemTarget, off: bool) -> Option<String> {
+    (target != SystemTarget::Blocks).then(|| {
+        format!(
+            "operators: L assembled straight into the stencil storage ({})",
+            if off {
+                "no store: its blocks are never held"
+            } else {
+                "its blocks would not fit the memory limit; the store holds blocks, so this \
+                 entry is not stored"
+            }
+        )
+    })
+}
+
+/// What a run says before it assembles: the particles, L's rows and the memory estimate.
+fn assembling_note(e: &spm_assembly::MemoryEstimate, params: &AssemblyParams) -> String {
+    let limit = params.memory_limit.or_else(spm_assembly::available_memory);
+    format!(
+        "operators: assembling {} particles, about {:.0} blocks per interior row of L (radius \
+         {:.3}); estimated {:.2} GB{}",
+        e.particles,
+        e.pairs_per_particle,
+        e.radius,
+        e.bytes as f64 / 1e9,
+        limit.map_or(String::new(), |l| format!(
+            " of {:.1} GB allowed",
+            l as f64 / 1e9
+        ))
+    )
 }
 
 /// Where a run's assembly writes L: straight into the stencil storage
