@@ -334,7 +334,7 @@ pub(super) struct Gradients<'a, V: Value> {
     pub reach: [usize; 3],
 }
 
-/// Where [`stiffness_and_system`] writes L: its blocks, or straight into the stencil
+/// Where the streamed assembly of L writes it: its blocks, or straight into the stencil
 /// storage (rows fed plane by plane to a [`StencilBuilder`]; L is then never held as blocks).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SystemTarget {
@@ -344,7 +344,7 @@ pub enum SystemTarget {
     Stencil { f32: bool },
 }
 
-/// L as [`stiffness_and_system`] wrote it.
+/// L as the streamed assembly wrote it.
 pub enum SystemOut {
     Blocks(BlockCsr),
     Stepping(StepMatrix),
