@@ -18,7 +18,10 @@ use super::strains::{SubcellLame, Value};
 use super::window::{LayerWindow, PlaneHolders};
 use rayon::prelude::*;
 use spm_core::sparse::{fill_rows, fill_slices, row_ptr_of};
-use spm_core::{BlockCsr, CsrValue, Mat3, Par, StencilBuilder, StepMatrix, STENCIL_TOLERANCE};
+use spm_core::{
+    BlockCsr, BlockValue, CsrValue, Mat3, Par, StencilBlockCsr, StencilBuilder, StepMatrix,
+    STENCIL_TOLERANCE,
+};
 use spm_scene::Particles;
 use std::collections::VecDeque;
 use std::ops::Range;
@@ -398,23 +401,15 @@ pub(super) fn stiffness_and_system<V: Value>(
             });
             (SystemOut::Blocks(l), out.expect("the fill ran"))
         }
-        SystemTarget::Stencil { f32: false } => {
-            // Each plane's rows of L, pattern and values, made and handed to the builder.
-            let mut b = StencilBuilder::<f64>::new(n, n, STENCIL_TOLERANCE);
-            let w = planes.write(&mut |r, write| {
-                let pattern = system_pattern(&k.kp, recip, l_cube, &l_pool, r.clone(), par);
-                b.push(&chunk(pattern, n, r.start, par, write), par)
-            });
-            (SystemOut::Stepping(StepMatrix::Stencil64(b.finish())), w)
-        }
-        SystemTarget::Stencil { f32: true } => {
-            // Each plane's rows of L, pattern and values, made and handed to the builder.
-            let mut b = StencilBuilder::<f32>::new(n, n, STENCIL_TOLERANCE);
-            let w = planes.write(&mut |r, write| {
-                let pattern = system_pattern(&k.kp, recip, l_cube, &l_pool, r.clone(), par);
-                b.push(&chunk(pattern, n, r.start, par, write), par)
-            });
-            (SystemOut::Stepping(StepMatrix::Stencil32(b.finish())), w)
+        SystemTarget::Stencil { f32 } => {
+            let pattern = |r: Range<usize>| system_pattern(&k.kp, recip, l_cube, &l_pool, r, par);
+            if f32 {
+                let (m, w) = into_stencil::<f32, V>(&mut planes, &pattern, n, par);
+                (SystemOut::Stepping(StepMatrix::Stencil32(m)), w)
+            } else {
+                let (m, w) = into_stencil::<f64, V>(&mut planes, &pattern, n, par);
+                (SystemOut::Stepping(StepMatrix::Stencil64(m)), w)
+            }
         }
     };
     let w = w?;
@@ -432,6 +427,20 @@ pub(super) fn stiffness_and_system<V: Value>(
         BlockCsr::empty(n)
     };
     Ok((stiffness, system))
+}
+
+/// Each plane's rows of L, pattern (`pattern` of the plane's rows) and values, made and
+/// handed to a stencil builder: the storage, and the window of K's last planes.
+fn into_stencil<T: BlockValue, V: Value>(
+    planes: &mut Planes<'_, V>,
+    pattern: &dyn Fn(Range<usize>) -> (Vec<usize>, Vec<u32>),
+    n: usize,
+    par: Par,
+) -> (StencilBlockCsr<T>, Result<Window, MomentError>) {
+    let mut b = StencilBuilder::<T>::new(n, n, STENCIL_TOLERANCE);
+    let w = planes
+        .write(&mut |r, write| b.push(&chunk(pattern(r.clone()), n, r.start, par, write), par));
+    (b.finish(), w)
 }
 
 /// The rows `first..` of L with pattern `(ptr, cols)` (global columns) as a matrix of their
