@@ -86,7 +86,9 @@ pub enum AssemblyShape {
 /// L's 76 B a pair become one lattice plane of L (its pattern, the row lists it is gathered
 /// from and its blocks: 84 B a pair of the plane), the class marks and assignments (12 B a
 /// row) and the explicit rows, taken as the rows within the coupling radius of three faces at
-/// once (the corners; the rows along an edge repeat: 76 B a pair).
+/// once (the corners; the rows along an edge repeat: 76 B a pair), and the classes' blocks,
+/// taken as one class per face signature of a row that is not a corner's (an offset, the
+/// block in f64 and its padded column copy: 176 B a block).
 pub fn estimate_bytes(
     dims: [usize; 3],
     spacing: [f64; 3],
@@ -108,7 +110,12 @@ pub fn estimate_bytes(
         let plane = dims[0] as f64 * dims[1] as f64;
         let reach = [0, 1, 2].map(|k| (radius / spacing[k]).ceil().min(dims[k] as f64));
         let corners = 8.0 * reach.iter().product::<f64>();
-        pairs / n * (plane * 84.0 + corners.min(n) * 76.0) + n * 12.0
+        // The rows' face signatures (within reach of the low face, of the high face, or
+        // of neither, per axis) that are not corners: the classes, each an offset, an f64
+        // block and its padded column copy (176 B) per block.
+        let signatures: f64 = reach.iter().map(|r| 2.0 * r + 1.0).product();
+        let classes = (signatures - corners).clamp(1.0, n);
+        pairs / n * (plane * 84.0 + corners.min(n) * 76.0 + classes * 176.0) + n * 12.0
     } else {
         pairs * 76.0
     };
