@@ -31,6 +31,7 @@ fn a_cut_cell_takes_harmonic_moduli_and_the_mean_density() {
     let field = MaterialField {
         background: a,
         model: None,
+        extrude: None,
         regions: vec![(
             RegionSpec::Layer {
                 z_min: 0.5,
@@ -55,6 +56,7 @@ fn a_cut_cell_takes_harmonic_moduli_and_the_mean_density() {
     let field = MaterialField {
         background: negative,
         model: None,
+        extrude: None,
         regions: vec![(
             RegionSpec::Layer {
                 z_min: 0.5,

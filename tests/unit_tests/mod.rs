@@ -1,3 +1,4 @@
+mod absorbing;
 mod accuracy;
 mod cases;
 mod check;

@@ -317,7 +317,9 @@ impl Formulation for Galerkin {
     fn reciprocal_mass(&self, spec: &SceneSpec, p: &Particles) -> Option<Reciprocal> {
         let gamma = spec.formulation.reciprocal_mass;
         (gamma > 0.0).then(|| {
-            Reciprocal::new(p, gamma, &galerkin::transmitting_points(p, &spec.boundary))
+            // (The scene is validated before any operator is built: its layers are known.)
+            let fixed = galerkin::lumped_points(spec, p).expect("a validated scene");
+            Reciprocal::new(p, gamma, &fixed)
                 .with_mirrors(p, &galerkin::Mirrors::of(&spec.boundary))
         })
     }

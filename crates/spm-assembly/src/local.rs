@@ -207,7 +207,8 @@ impl LocalContext {
         if gamma == 0.0 {
             return self.galerkin_mask(y);
         }
-        let fixed = crate::galerkin::transmitting_points(&self.set, &self.spec.boundary);
+        let fixed = crate::galerkin::lumped_points(&self.spec, &self.set)
+            .expect("the scene of a local context is validated");
         let r = crate::galerkin::Reciprocal::new(&self.set, gamma, &fixed);
         let y = match &self.sqrt_density {
             None => r.apply(&y),

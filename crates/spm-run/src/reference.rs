@@ -96,7 +96,7 @@ pub fn point_source(
         .ok_or_else(|| input("a point-source reference needs a smooth time function".into()))?;
     let time = StokesTime(f, start, scale);
     let xs = src.position();
-    let domain = spec.domain()?;
+    let domain = spec.region()?;
     let all = times(spec, rec, sample_interval);
     let mut out = Reference {
         kind: "point_source",
@@ -286,7 +286,7 @@ pub fn plane_wave(
             "reference.kind = \"plane_wave\" needs exactly one traction load".into(),
         ));
     };
-    let domain = spec.domain()?;
+    let domain = spec.region()?;
     let k = face.axis();
     for a in (0..3).filter(|&a| a != k) {
         if min[a] > domain.min[a] || max[a] < domain.max[a] {

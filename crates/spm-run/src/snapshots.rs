@@ -256,6 +256,13 @@ fn statics(spec: &SceneSpec, p: &Particles, cases: &[SnapshotCase<'_>], fields: 
         }
         tags.push((format!("face_{}", face.name()), v));
     }
+    // The particles the absorbing layers damp (scene checked before any snapshot).
+    if let Ok(Some(d)) = spec.layer_damping(p) {
+        tags.push((
+            "layer".into(),
+            d.iter().map(|&d| u8::from(d > 0.0)).collect(),
+        ));
+    }
     let case_tags = cases
         .iter()
         .map(|c| {

@@ -79,6 +79,12 @@ pub struct KeyInputs {
     /// model, so the keys of scenes without one are unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub model: Option<[u8; 32]>,
+    /// With `absorbing` faces: the bits of the scene's box (where the layers' damping
+    /// starts; `domain_*` and `dims` are those of the box with its layers), of the profile's
+    /// power and of its reflection. Left out without an absorbing face, so the keys of other
+    /// scenes are unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub absorbing: Option<[u64; 8]>,
 }
 
 /// A `[[materials]]` entry in a key: the region's kind (0 layer, 1 box, 2 sphere), its
@@ -123,6 +129,7 @@ impl KeyInputs {
             filter_alpha: bits(spec.filter.alpha),
             materials: material_regions(spec)?,
             model: model_hash(spec)?,
+            absorbing: absorbing_key(spec)?,
         })
     }
 
@@ -132,6 +139,25 @@ impl KeyInputs {
             .expect("key inputs encode");
         Key(*blake3::hash(&bytes).as_bytes())
     }
+}
+
+/// The key's entry of the absorbing layers ([`KeyInputs::absorbing`]).
+fn absorbing_key(spec: &SceneSpec) -> Result<Option<[u64; 8]>, SceneError> {
+    if !spec.boundary.any(spm_scene::spec::FaceType::Absorbing) {
+        return Ok(None);
+    }
+    let r = spec.region()?;
+    let a = &spec.absorbing;
+    Ok(Some([
+        bits(r.min[0]),
+        bits(r.min[1]),
+        bits(r.min[2]),
+        bits(r.max[0]),
+        bits(r.max[1]),
+        bits(r.max[2]),
+        bits(a.power),
+        bits(a.reflection),
+    ]))
 }
 
 /// The key's entries of the scene's `[[materials]]` ([`KeyInputs::materials`]).

@@ -56,7 +56,7 @@ fn a_material_problem_is_listed_once() {
 /// (points per side, boundary included) or [nx, ny, nz]", "scene file: time.dt: invalid
 /// value: string \"x\", expected \"auto\" or a time step > 0 in the scene's time unit",
 /// "scene file: boundary.x_min: invalid type: integer `7`, expected one of `free`,
-/// `transmitting`, `fixed`, `symmetry`, `antisymmetry` (a string)", and so on.
+/// `transmitting`, `fixed`, `symmetry`, `antisymmetry`, `absorbing` (a string)", and so on.
 #[test]
 fn wrong_types_are_told_what_the_key_takes_not_serde_s_names() {
     const N: &str = "expected an integer >= 2 (points per side, boundary included) or [nx, ny, nz]";
@@ -110,7 +110,7 @@ fn wrong_types_are_told_what_the_key_takes_not_serde_s_names() {
         (
             "boundary.x_min=7",
             "scene file: boundary.x_min: invalid type: integer `7`, expected one of `free`, \
-             `transmitting`, `fixed`, `symmetry`, `antisymmetry` (a string)"
+             `transmitting`, `fixed`, `symmetry`, `antisymmetry`, `absorbing` (a string)"
                 .into(),
         ),
         (

@@ -9,7 +9,7 @@ use crate::discretization::Discretization;
 use crate::rows::map_rows;
 use crate::weights::Weights;
 use spm_core::Par;
-use spm_scene::spec::{BoundarySection, FaceType};
+use spm_scene::spec::BoundarySection;
 
 /// The lumped boundary weight w_a = α_a Σ_{b∈∂Ω} W_ab A_b of each particle (0 off ∂Ω's
 /// support): the weight the paper's traction term (eq. 19, lumped) and the dashpot of
@@ -44,7 +44,7 @@ pub fn dashpots(d: &Discretization, faces: &BoundarySection, lumped: &[f64]) -> 
     let mut c = vec![0.0; 3 * p.len()];
     for &a in &p.boundary {
         for f in p.facets_of(a) {
-            if faces.of(f.face) != FaceType::Transmitting {
+            if !faces.has_dashpots(f.face) {
                 continue;
             }
             for i in 0..3 {
@@ -54,4 +54,25 @@ pub fn dashpots(d: &Discretization, faces: &BoundarySection, lumped: &[f64]) -> 
         }
     }
     c
+}
+
+/// The damping coefficients of a run, 3N values per unit mass: the dashpots (when a face has
+/// them) plus the damping rate d of the absorbing layers at each particle, on its three
+/// components (spm_scene's `SceneSpec::layer_damping`: ü + D u̇ with D = diag d joins the
+/// integrators' diagonal C). `None` when the scene has neither.
+pub fn with_layer_damping(
+    spec: &spm_scene::SceneSpec,
+    particles: &spm_scene::Particles,
+    dashpot: Option<Vec<f64>>,
+) -> Result<Option<Vec<f64>>, spm_scene::SceneError> {
+    let Some(d) = spec.layer_damping(particles)? else {
+        return Ok(dashpot);
+    };
+    let mut c = dashpot.unwrap_or_else(|| vec![0.0; 3 * particles.len()]);
+    for (a, &da) in d.iter().enumerate() {
+        for i in 0..3 {
+            c[3 * a + i] += da;
+        }
+    }
+    Ok(Some(c))
 }

@@ -8,5 +8,5 @@ pub mod dashpot;
 pub mod dirichlet;
 pub mod symmetry;
 
-pub use dashpot::{dashpots, lumped_boundary_weight, lumped_weight_of};
+pub use dashpot::{dashpots, lumped_boundary_weight, lumped_weight_of, with_layer_damping};
 pub use dirichlet::{eq30_factors, prescribed_points};

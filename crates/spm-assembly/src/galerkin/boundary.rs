@@ -37,7 +37,7 @@ pub fn dashpots(
             (m.c_p(), m.c_s())
         };
         for f in p.facets_of(a) {
-            if faces.of(f.face) != spm_scene::spec::FaceType::Transmitting {
+            if !faces.has_dashpots(f.face) {
                 continue;
             }
             let w = cells.face_area(idx, f.face) / vol[a];

@@ -186,15 +186,28 @@ impl Reciprocal {
     }
 }
 
-/// The particles that keep their lumped mass under the reciprocal mass: those on a
-/// transmitting face.
+/// The particles on a face with dashpots (transmitting, or an absorbing layer's outer
+/// face).
 pub fn transmitting_points(p: &Particles, faces: &spm_scene::spec::BoundarySection) -> Vec<bool> {
     let mut fixed = vec![false; p.len()];
     for &a in &p.boundary {
-        fixed[a] = p
-            .facets_of(a)
-            .iter()
-            .any(|f| faces.of(f.face) == spm_scene::spec::FaceType::Transmitting);
+        fixed[a] = p.facets_of(a).iter().any(|f| faces.has_dashpots(f.face));
     }
     fixed
+}
+
+/// The particles that keep their lumped mass under the reciprocal mass: those with
+/// dashpots ([`transmitting_points`]) and those the absorbing layers damp, so that the mass
+/// is diagonal wherever the diagonal damping acts.
+pub fn lumped_points(
+    spec: &spm_scene::SceneSpec,
+    p: &Particles,
+) -> Result<Vec<bool>, spm_scene::SceneError> {
+    let mut fixed = transmitting_points(p, &spec.boundary);
+    if let Some(d) = spec.layer_damping(p)? {
+        for (f, d) in fixed.iter_mut().zip(d) {
+            *f |= d > 0.0;
+        }
+    }
+    Ok(fixed)
 }

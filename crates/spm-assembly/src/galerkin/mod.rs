@@ -50,7 +50,7 @@ mod window;
 
 pub use boundary::{dashpots, traction_forcing, traction_trace};
 pub use cells::Cells;
-pub use mass::{transmitting_points, weights, Reciprocal};
+pub use mass::{lumped_points, transmitting_points, weights, Reciprocal};
 pub use mirror::Mirrors;
 pub use set::{assemble_for_scene, filter_for_scene, stress_forcing};
 pub use shape::{

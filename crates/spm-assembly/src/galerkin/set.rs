@@ -3,7 +3,7 @@
 //! uniform stress. [`crate::formulation`] calls these for `galerkin`.
 
 use super::boundary::{dashpots, traction_forcing, traction_trace};
-use super::mass::{transmitting_points, weights, Reciprocal};
+use super::mass::{lumped_points, transmitting_points, weights, Reciprocal};
 use super::shape::{interpolation_rows, Rk};
 use super::strains::{assemble_in, assemble_system_in, Assembled, SystemTarget};
 use crate::discretization::AssemblyError;
@@ -154,7 +154,7 @@ fn for_scene(
     par: Par,
 ) -> Result<(Assembled, Option<Vec<f64>>), AssemblyError> {
     let field = spec.material_field()?;
-    let fixed = transmitting_points(p, &spec.boundary);
+    let fixed = lumped_points(spec, p)?;
     let rk = Rk::of(spec);
     let g = match system_only {
         None => assemble_in(p, kernel, h, &field, rk, &fixed, par)?,
@@ -162,8 +162,9 @@ fn for_scene(
     };
     let dashpot = spec
         .boundary
-        .any(spm_scene::spec::FaceType::Transmitting)
+        .any_dashpots()
         .then(|| dashpots(p, &spec.boundary, &field));
+    let dashpot = crate::boundary::with_layer_damping(spec, p, dashpot)?;
     Ok((g, dashpot))
 }
 

@@ -54,7 +54,7 @@ pub(crate) fn operator_set(
             traction: ComponentOperator::Scalar(raw.traction),
             filter: raw.filter.map(ComponentOperator::Scalar),
             deconvolution: raw.deconvolution.map(ComponentOperator::Scalar),
-            dashpot: raw.dashpot,
+            dashpot: bc::with_layer_damping(spec, particles, raw.dashpot)?,
             dirichlet: raw.dirichlet,
             seconds: raw.seconds,
         });
@@ -99,10 +99,14 @@ pub(crate) fn operator_set(
         deconvolution: raw
             .deconvolution
             .map(|f| ComponentOperator::Diagonal(sym::fold_scalar(&f, &u))),
-        dashpot: raw.dashpot.map(|mut c| {
-            c.truncate(3 * n);
-            c
-        }),
+        dashpot: bc::with_layer_damping(
+            spec,
+            particles,
+            raw.dashpot.map(|mut c| {
+                c.truncate(3 * n);
+                c
+            }),
+        )?,
         dirichlet,
         seconds: raw.seconds,
     };
@@ -165,7 +169,7 @@ fn assemble_raw(
             Some(deconvolution::deconvolution(&d, &weights, None, par))
         }
     };
-    let dashpot = faces.any(FaceType::Transmitting).then(|| {
+    let dashpot = faces.any_dashpots().then(|| {
         let lumped = bc::lumped_boundary_weight(&d, &weights, par);
         bc::dashpots(&d, faces, &lumped)
     });
@@ -232,7 +236,7 @@ pub(crate) fn run_operators(
     let system = stiffness::system(&d, &weights, diagonal, par);
     let filter =
         (spec.filter.alpha > 0.0).then(|| filter::filter(&d, &weights, spec.filter.alpha, par));
-    let dashpot = faces.any(FaceType::Transmitting).then(|| {
+    let dashpot = faces.any_dashpots().then(|| {
         let lumped = bc::lumped_boundary_weight(&d, &weights, par);
         bc::dashpots(&d, &faces, &lumped)
     });
@@ -257,6 +261,7 @@ pub(crate) fn run_operators(
             )
         }
     };
+    let dashpot = bc::with_layer_damping(spec, particles, dashpot)?;
     let t3 = Instant::now();
     Ok(RunOperators {
         h,

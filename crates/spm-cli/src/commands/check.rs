@@ -118,6 +118,9 @@ fn machine_checks(
             l as f64 / 1e9
         ))
     ));
+    if let Some(note) = layer_note(spec, target, &est) {
+        notes.push(note);
+    }
     if let Some(l) = limit {
         if est.bytes > l {
             problems.push(format!(
@@ -176,6 +179,42 @@ const PROBE_POINTS: usize = 9;
 /// that what depends only on the lattice around a point (galerkin's moment matrices at
 /// every quadrature point) is checked. Its jitter is another realisation of the same
 /// amplitude.
+/// What the absorbing layers add: their widths, particles and estimated memory against the
+/// same scene without them, and the largest damping rate.
+fn layer_note(
+    spec: &SceneSpec,
+    target: spm_assembly::SystemTarget,
+    est: &spm_assembly::MemoryEstimate,
+) -> Option<String> {
+    let w = spec.layer_widths().ok()?;
+    if w == [[0; 2]; 3] {
+        return None;
+    }
+    let bare = spm_assembly::memory_estimate_into(&spec.without_layers(), target).ok()?;
+    let faces: Vec<String> = spm_scene::Face::ALL
+        .iter()
+        .filter(|f| spec.boundary.of(**f) == spm_scene::spec::FaceType::Absorbing)
+        .map(|f| format!("{} {}", f.name(), w[f.axis()][usize::from(f.is_max())]))
+        .collect();
+    let layer = est.particles - bare.particles;
+    let d_max = spec
+        .particles()
+        .ok()
+        .and_then(|p| spec.layer_damping(&p).ok().flatten())
+        .map_or(0.0, |d| d.iter().cloned().fold(0.0, f64::max));
+    Some(format!(
+        "absorbing layers (spacings: {}): {} of the {} particles ({:.0} %) are in them, about \
+         {:.2} GB of the estimate; the damping rate reaches {:.4e} (absorbing.reflection = {})",
+        faces.join(", "),
+        layer,
+        est.particles,
+        100.0 * layer as f64 / est.particles as f64,
+        est.bytes.saturating_sub(bare.bytes) as f64 / 1e9,
+        d_max,
+        spec.absorbing.reflection
+    ))
+}
+
 fn probe_assembly(spec: &SceneSpec, problems: &mut Vec<String>, notes: &mut Vec<String>) {
     let Ok((dims, spacing, _)) = spec.lattice_geometry() else {
         return;

@@ -21,6 +21,9 @@ pub enum FaceType {
     Symmetry,
     /// Anti-mirror plane: zero tangential displacement and zero normal traction.
     Antisymmetry,
+    /// A damping layer outside the face (`[absorbing]`, `crate::spec::AbsorbingSection`),
+    /// itself ended by the dashpots of a transmitting face.
+    Absorbing,
 }
 
 /// `[boundary]`: the type of each face (default `free`). A point on an edge or corner
@@ -59,6 +62,17 @@ impl BoundarySection {
     /// Whether any face has type `t`.
     pub fn any(&self, t: FaceType) -> bool {
         Face::ALL.iter().any(|&f| self.of(f) == t)
+    }
+
+    /// Whether the particles of `face` carry Lysmer–Kuhlemeyer dashpots: a transmitting
+    /// face, or an absorbing one (whose layer's outer face is transmitting).
+    pub fn has_dashpots(&self, face: Face) -> bool {
+        matches!(self.of(face), FaceType::Transmitting | FaceType::Absorbing)
+    }
+
+    /// Whether any face carries dashpots ([`Self::has_dashpots`]).
+    pub fn any_dashpots(&self) -> bool {
+        Face::ALL.iter().any(|&f| self.has_dashpots(f))
     }
 
     /// Whether any face is a mirror plane (`symmetry` or `antisymmetry`).

@@ -334,6 +334,9 @@ pub struct MaterialField {
     /// The gridded background (`material.model`), when given.
     pub model: Option<Arc<GriddedModel>>,
     pub regions: Vec<(RegionSpec, Material)>,
+    /// The scene's box when absorbing layers lie outside it: a point outside takes the
+    /// material of its nearest point in the box (the layers extrude the box's material).
+    pub extrude: Option<([f64; 3], [f64; 3])>,
 }
 
 /// Samples per axis of a cell's material average (a cell cut by an interface: its volume
@@ -347,6 +350,15 @@ impl MaterialField {
             background: m,
             model: None,
             regions: Vec::new(),
+            extrude: None,
+        }
+    }
+
+    /// `x`, moved to its nearest point of the box [`Self::extrude`] when there is one.
+    fn clamped(&self, x: [f64; 3]) -> [f64; 3] {
+        match &self.extrude {
+            None => x,
+            Some((lo, hi)) => std::array::from_fn(|k| x[k].clamp(lo[k], hi[k])),
         }
     }
 
@@ -358,6 +370,7 @@ impl MaterialField {
 
     /// Index of the material at `x`: 0 the background, i + 1 region i.
     fn index_at(&self, x: [f64; 3]) -> usize {
+        let x = self.clamped(x);
         self.regions
             .iter()
             .rposition(|(r, _)| r.contains(x))
@@ -374,7 +387,7 @@ impl MaterialField {
     /// The material at `x`.
     pub fn at(&self, x: [f64; 3]) -> Material {
         match (self.index_at(x), &self.model) {
-            (0, Some(model)) => model.at(x),
+            (0, Some(model)) => model.at(self.clamped(x)),
             (i, _) => *self.material(i),
         }
     }
@@ -474,7 +487,7 @@ impl MaterialField {
                 for i in 0..q {
                     let x = [at(0, i), at(1, j), at(2, k)];
                     let m = match self.index_at(x) {
-                        0 => model.at(x),
+                        0 => model.at(self.clamped(x)),
                         r => *self.material(r),
                     };
                     match first {

@@ -14,6 +14,7 @@
 //! [`SceneSpec::parse_with_overrides`] applies `KEY=VALUE` overrides (the CLI's `--set`) to
 //! any key by its dotted path before validation.
 
+mod absorbing;
 mod case;
 mod formulation;
 mod lattice;
@@ -26,6 +27,7 @@ pub mod stations;
 mod time;
 
 pub use crate::geometry::{BoundarySection, FaceType};
+pub use absorbing::*;
 pub use case::*;
 pub use formulation::*;
 pub use lattice::*;
@@ -58,6 +60,9 @@ pub struct SceneSpec {
     pub materials: Vec<MaterialRegionSpec>,
     #[serde(default)]
     pub boundary: BoundarySection,
+    /// The layers of the `absorbing` faces.
+    #[serde(default, skip_serializing_if = "AbsorbingSection::is_default")]
+    pub absorbing: AbsorbingSection,
     #[serde(default)]
     pub formulation: Formulation,
     #[serde(default)]
@@ -120,13 +125,71 @@ impl SceneSpec {
         Ok((dims, spacing, dx))
     }
 
-    /// The box.
+    /// The box the particles fill: the scene's box ([`Self::region`]) with the layers of its
+    /// `absorbing` faces added outside ([`Self::layer_widths`]).
     pub fn domain(&self) -> Result<AxisBox, SceneError> {
+        let region = self.region()?;
+        let w = self.layer_widths()?;
+        if w == [[0; 2]; 3] {
+            return Ok(region);
+        }
+        let s = self.region_spacing()?;
+        let (mut lo, mut hi) = (region.min, region.max);
+        for k in 0..3 {
+            lo[k] -= w[k][0] as f64 * s[k];
+            hi[k] += w[k][1] as f64 * s[k];
+        }
+        AxisBox::new(lo, hi)
+    }
+
+    /// The scene's box, `[domain]`: the region of interest, which the particles fill when
+    /// no face is `absorbing`.
+    pub fn region(&self) -> Result<AxisBox, SceneError> {
         AxisBox::new(Vec3::from(self.domain.min), Vec3::from(self.domain.max))
     }
 
-    /// The lattice description.
+    /// The lattice spacing per axis of the scene's box alone.
+    fn region_spacing(&self) -> Result<[f64; 3], SceneError> {
+        let region = self.region()?;
+        let dims =
+            Particles::lattice_dims(&region, self.region_lattice_spec()?, self.lattice.jitter)?;
+        let size = region.size();
+        Ok(std::array::from_fn(|i| size[i] / (dims[i] - 1) as f64))
+    }
+
+    /// Spacings of the absorbing layer outside each face, [axis][low, high] (0: no layer).
+    pub fn layer_widths(&self) -> Result<[[usize; 2]; 3], SceneError> {
+        use crate::geometry::Face;
+        if !self.boundary.any(FaceType::Absorbing) {
+            return Ok([[0; 2]; 3]);
+        }
+        let s = self.region_spacing()?;
+        let mut w = [[0; 2]; 3];
+        for f in Face::ALL {
+            if self.boundary.of(f) == FaceType::Absorbing {
+                let k = f.axis();
+                w[k][usize::from(f.is_max())] = self.absorbing.width_in(s[k]);
+            }
+        }
+        Ok(w)
+    }
+
+    /// The lattice description of the particles' box ([`Self::domain`]).
     pub fn lattice_spec(&self) -> Result<LatticeSpec, SceneError> {
+        let w = self.layer_widths()?;
+        if w == [[0; 2]; 3] {
+            return self.region_lattice_spec();
+        }
+        let region = self.region()?;
+        let dims =
+            Particles::lattice_dims(&region, self.region_lattice_spec()?, self.lattice.jitter)?;
+        Ok(LatticeSpec::PointsPerSide(std::array::from_fn(|k| {
+            dims[k] + w[k][0] + w[k][1]
+        })))
+    }
+
+    /// The lattice description of the scene's box alone.
+    pub(crate) fn region_lattice_spec(&self) -> Result<LatticeSpec, SceneError> {
         match (&self.lattice.n, self.lattice.spacing) {
             (Some(PointsPerSide::Same(n)), None) => Ok(LatticeSpec::PointsPerSide([*n; 3])),
             (Some(PointsPerSide::PerAxis(n)), None) => Ok(LatticeSpec::PointsPerSide(*n)),
@@ -163,10 +226,16 @@ impl SceneSpec {
                 ))
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
+        let extrude = self
+            .boundary
+            .any(FaceType::Absorbing)
+            .then(|| self.region().map(|r| (r.min.into(), r.max.into())))
+            .transpose()?;
         Ok(MaterialField {
             background: self.material()?,
             model: self.material.grid.clone(),
             regions,
+            extrude,
         })
     }
 
@@ -185,7 +254,7 @@ impl SceneSpec {
         self.material.model_alone("material")?;
         let joined = base_dir.join(name);
         let path = std::path::absolute(&joined).unwrap_or(joined);
-        let grid = model::read_model(&path, &self.domain()?)?;
+        let grid = model::read_model(&path, &self.region()?)?;
         let mut out = self.clone();
         out.material.model = Some(grid.path.clone());
         out.material.grid = Some(std::sync::Arc::new(grid));
@@ -216,6 +285,74 @@ impl SceneSpec {
             self.lattice.jitter,
             self.lattice.seed,
         )
+    }
+
+    /// The same scene with no layers: its `absorbing` faces `transmitting` (the faces the
+    /// layers' outer faces stand for) and `[absorbing]` at its defaults.
+    pub fn without_layers(&self) -> SceneSpec {
+        use crate::geometry::Face;
+        let mut s = self.clone();
+        for f in Face::ALL {
+            let t = match f {
+                Face::XMin => &mut s.boundary.x_min,
+                Face::XMax => &mut s.boundary.x_max,
+                Face::YMin => &mut s.boundary.y_min,
+                Face::YMax => &mut s.boundary.y_max,
+                Face::ZMin => &mut s.boundary.z_min,
+                Face::ZMax => &mut s.boundary.z_max,
+            };
+            if *t == FaceType::Absorbing {
+                *t = FaceType::Transmitting;
+            }
+        }
+        s.absorbing = AbsorbingSection::default();
+        s
+    }
+
+    /// The damping rate d of the absorbing layers at each particle of `p` (the particles of
+    /// this scene), 0 inside the scene's box ([`AbsorbingSection`]); `None` without an
+    /// absorbing face.
+    pub fn layer_damping(&self, p: &Particles) -> Result<Option<Vec<f64>>, SceneError> {
+        use crate::geometry::Face;
+        let w = self.layer_widths()?;
+        if w == [[0; 2]; 3] {
+            return Ok(None);
+        }
+        let region = self.region()?;
+        let s = self.region_spacing()?;
+        let field = self.material_field()?;
+        let a = &self.absorbing;
+        let d = p
+            .positions
+            .iter()
+            .map(|x| {
+                let c_p = field.at([x[0], x[1], x[2]]).c_p();
+                Face::ALL
+                    .iter()
+                    .map(|&f| {
+                        let k = f.axis();
+                        let width = w[k][usize::from(f.is_max())];
+                        if width == 0 {
+                            return 0.0;
+                        }
+                        let length = width as f64 * s[k];
+                        let out = if f.is_max() {
+                            x[k] - region.max[k]
+                        } else {
+                            region.min[k] - x[k]
+                        };
+                        // Points on the box's face (to rounding) are not damped.
+                        let xi = (out / length).clamp(0.0, 1.0);
+                        if out <= 1e-9 * length {
+                            0.0
+                        } else {
+                            a.d_max(c_p, length) * xi.powf(a.power)
+                        }
+                    })
+                    .sum()
+            })
+            .collect();
+        Ok(Some(d))
     }
 
     /// Smoothing length h = h_over_dx · dx of the scene's lattice.

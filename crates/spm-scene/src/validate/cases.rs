@@ -164,7 +164,7 @@ impl SceneSpec {
     /// The box of a case and the tolerance of positions on it; a prescribed displacement is
     /// refused in a scene with symmetry planes.
     fn case_geometry(&self) -> Result<(AxisBox, f64), SceneError> {
-        let domain = self.domain()?;
+        let domain = self.region()?;
         let tol = 1e-9 * domain.size().norm();
         let planes = symmetry::planes(&domain, &self.boundary)?;
         if !planes.is_empty() && !self.displacements.is_empty() {

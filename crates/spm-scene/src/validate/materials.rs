@@ -49,7 +49,7 @@ impl SceneSpec {
                  a homogeneous medium",
             ));
         }
-        let domain = self.domain()?;
+        let domain = self.region()?;
         for (i, r) in self.materials.iter().enumerate() {
             let key = format!("materials[{i}].region");
             let finite = |name: &str, v: &[f64]| match v.iter().find(|x| !x.is_finite()) {

@@ -11,7 +11,7 @@ impl SceneSpec {
     /// so that part of the resultant is not applied.
     pub fn notes(&self) -> Vec<String> {
         let mut notes = Vec::new();
-        let (Ok(domain), Ok((_, spacing, _))) = (self.domain(), self.lattice_geometry()) else {
+        let (Ok(domain), Ok((_, spacing, _))) = (self.region(), self.lattice_geometry()) else {
             return notes;
         };
         if let Ok(field) = self.material_field() {

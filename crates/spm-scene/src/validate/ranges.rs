@@ -13,6 +13,21 @@ use spm_core::Num;
 impl SceneSpec {
     /// The box and the lattice on it.
     pub(super) fn geometry_problem(&self) -> Result<(), SceneError> {
+        Particles::lattice_dims(
+            &self.region()?,
+            self.region_lattice_spec()?,
+            self.lattice.jitter,
+        )?;
+        if self.boundary.any(FaceType::Absorbing) {
+            self.absorbing.problem()?;
+        } else if !self.absorbing.is_default() {
+            return Err(SceneError::invalid(
+                "absorbing",
+                "a section",
+                "an [absorbing] section only with a face of type \"absorbing\" in [boundary] \
+                 (it sets that face's layer)",
+            ));
+        }
         Particles::lattice_dims(&self.domain()?, self.lattice_spec()?, self.lattice.jitter)
             .map(|_| ())
     }

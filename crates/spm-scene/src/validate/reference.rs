@@ -129,7 +129,7 @@ impl SceneSpec {
                 ));
             }
         }
-        let domain = self.domain()?;
+        let domain = self.region()?;
         let c = domain.face_coordinate(*face);
         let tol = 1e-9 * domain.size().norm();
         for (i, r) in self.receivers.iter().enumerate() {

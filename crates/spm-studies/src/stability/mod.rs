@@ -559,7 +559,7 @@ fn energy_drift(dir: &Path, t_after: f64, check: EnergyCheck) -> Option<f64> {
 /// load still acts two steps after it ends (g(tⁿ) enters aⁿ⁺¹, whose (1 − γ) share enters
 /// vⁿ⁺²).
 fn energy_window(spec: &SceneSpec, dt: f64) -> (f64, EnergyCheck) {
-    let damped = spec.boundary.any(spm_scene::spec::FaceType::Transmitting);
+    let damped = spec.boundary.any_dashpots();
     match spec.time.integrator {
         spm_scene::spec::IntegratorKind::CentralDifference if damped => {
             (load_end(spec), EnergyCheck::NeverGrows)
