@@ -257,3 +257,167 @@ fn absorbing_layers_cut_the_lamb_late_time_residual_at_29() {
         );
     }
 }
+
+/// Every receiver file's rows (t and the six columns) of a quiet run of `spec`.
+fn receiver_rows(name: &str, spec: &SceneSpec) -> Vec<Vec<Vec<f64>>> {
+    let (_, out) = super::common::run_quiet(spec, name);
+    spec.receivers
+        .iter()
+        .map(|r| read_csv(&out.join("receivers").join(format!("{}.csv", r.name))))
+        .collect()
+}
+
+/// max |a − b| / max |b| over every receiver, row and column but t.
+fn relative_difference(a: &[Vec<Vec<f64>>], b: &[Vec<Vec<f64>>]) -> f64 {
+    let (mut diff, mut size) = (0.0f64, 0.0f64);
+    for (fa, fb) in a.iter().zip(b) {
+        assert_eq!(fa.len(), fb.len());
+        for (ra, rb) in fa.iter().zip(fb) {
+            assert_eq!(ra[0], rb[0]);
+            for c in 1..7 {
+                diff = diff.max((ra[c] - rb[c]).abs());
+                size = size.max(rb[c].abs());
+            }
+        }
+    }
+    assert!(size > 0.0);
+    diff / size
+}
+
+/// A quarter model (x, y ≥ 2, symmetry faces there) with absorbing outer faces reproduces
+/// the full model with absorbing faces all round but the loaded top, for both formulations:
+/// the layers (their particles, damping and the outer faces' dashpots) are mirror-symmetric.
+#[test]
+fn a_quarter_model_with_absorbing_outer_faces_reproduces_the_full_model() {
+    const RECEIVERS: &str = "receivers=[{name=\"c\",position=[2,2,0]},{name=\"a\",position=[3,2,0]},{name=\"b\",position=[3.5,3,0]},{name=\"d\",position=[2.5,3.5,1.5]}]";
+    for variant in ["galerkin", "paper"] {
+        let common = [
+            format!("formulation.variant=\"{variant}\""),
+            "time.dt=0.05".into(),
+            "time.duration=3".into(),
+            "reference.kind=\"none\"".into(),
+            "output.plots=false".into(),
+            "absorbing.width=3".into(),
+            "boundary.x_max=\"absorbing\"".into(),
+            "boundary.y_max=\"absorbing\"".into(),
+            "boundary.z_max=\"absorbing\"".into(),
+            RECEIVERS.into(),
+        ];
+        let mut full = common.to_vec();
+        full.extend([
+            "lattice.n=9".to_string(),
+            "domain.max=[4,4,4]".into(),
+            "boundary.x_min=\"absorbing\"".into(),
+            "boundary.y_min=\"absorbing\"".into(),
+            "loads=[{type=\"traction\",face=\"z_min\",min=[1.5,1.5,0],max=[2.5,2.5,0],traction=[0,0,1]}]".into(),
+        ]);
+        let mut quarter = common.to_vec();
+        quarter.extend([
+            "lattice.n=[5,5,9]".to_string(),
+            "domain.min=[2,2,0]".into(),
+            "domain.max=[4,4,4]".into(),
+            "boundary.x_min=\"symmetry\"".into(),
+            "boundary.y_min=\"symmetry\"".into(),
+            "loads=[{type=\"traction\",face=\"z_min\",min=[2,2,0],max=[2.5,2.5,0],traction=[0,0,1]}]".into(),
+        ]);
+        let parse = |o: &[String]| SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, o).unwrap();
+        let (q, f) = (parse(&quarter), parse(&full));
+        assert_eq!(q.particles().unwrap().len(), 8 * 8 * 12);
+        let a = receiver_rows(&format!("absorbing-quarter-{variant}"), &q);
+        let b = receiver_rows(&format!("absorbing-full-{variant}"), &f);
+        let d = relative_difference(&a, &b);
+        eprintln!("{variant}: quarter against full, relative difference {d:e}");
+        // As `unit::symmetry`'s quarter model: only the order of summation differs.
+        assert!(d < 1e-11, "{variant}: relative difference {d:e}");
+    }
+}
+
+/// The layers are part of the geometry's store key (their presence, width, power and
+/// reflection), and a layered scene with two load cases gives the same receivers, bit for
+/// bit, assembled, stored and loaded back, stepped together and each case alone.
+#[test]
+fn layers_enter_the_store_key_and_work_with_load_cases_and_the_store() {
+    use spm::run::{run, RunOptions};
+    use spm::store::{key_of, Store, StorePolicy};
+    let base = [
+        "lattice.n=7",
+        "domain.max=[3,3,3]",
+        "reference.kind=\"none\"",
+        "loads=[]",
+        "receivers=[]",
+    ];
+    let key = |extra: &[&str]| {
+        let o: Vec<&str> = base.iter().chain(extra).copied().collect();
+        key_of(&scene(&o).unwrap()).unwrap()
+    };
+    let keys = [
+        key(&[]),
+        key(&["boundary.x_max=\"absorbing\""]),
+        key(&["boundary.x_max=\"absorbing\"", "absorbing.width=5"]),
+        key(&["boundary.x_max=\"absorbing\"", "absorbing.power=3"]),
+        key(&["boundary.x_max=\"absorbing\"", "absorbing.reflection=0.3"]),
+        key(&["boundary.y_max=\"absorbing\""]),
+    ];
+    for i in 0..keys.len() {
+        for k in i + 1..keys.len() {
+            assert_ne!(keys[i], keys[k], "settings {i} and {k} share a key");
+        }
+    }
+    const CASES: &str = r#"cases=[
+      {name="lamb", loads=[{type="traction",face="z_min",min=[1,1,0],max=[2,2,0],traction=[0,0,1]}],
+       receivers=[{name="c",position=[1.5,1.5,0]},{name="e",position=[3,1.5,0]}]},
+      {name="shear", loads=[{type="traction",face="z_min",min=[0.5,0.5,0],max=[2.5,1.5,0],traction=[1,0,0],time={type="ricker",frequency=1.0}}],
+       receivers=[{name="c",position=[1.5,1.5,0]},{name="deep",position=[1.5,1.5,2]}]}
+    ]"#;
+    let o: Vec<&str> = [
+        "lattice.n=7",
+        "domain.max=[3,3,3]",
+        "reference.kind=\"none\"",
+        "loads=[]",
+        "receivers=[]",
+        "time.duration=4",
+        "output.plots=false",
+        "boundary.x_max=\"absorbing\"",
+        "boundary.y_min=\"absorbing\"",
+        "boundary.z_max=\"absorbing\"",
+        "absorbing.width=3",
+        CASES,
+    ]
+    .to_vec();
+    let spec = scene(&o).unwrap();
+    let store = Store::new(super::common::scratch("absorbing-store"));
+    let together = |name: &str, policy: StorePolicy| {
+        let mut opts = RunOptions::new(super::common::scratch(name));
+        opts.quiet = true;
+        opts.store = policy;
+        let s = run(&spec, &opts).unwrap();
+        (s.operators.source.clone(), opts.out)
+    };
+    let (miss, a) = together("absorbing-miss", StorePolicy::Use(store.clone()));
+    let (hit, b) = together("absorbing-hit", StorePolicy::Use(store));
+    assert_eq!(
+        (miss.as_str(), hit.as_str()),
+        ("assembled_and_saved", "store")
+    );
+    for (name, case) in spec.load_cases() {
+        let mut alone = RunOptions::new(super::common::scratch(&format!("absorbing-{name}")));
+        alone.quiet = true;
+        run(&case, &alone).unwrap();
+        for r in &case.receivers {
+            let file = |dir: &std::path::Path| {
+                std::fs::read(dir.join("receivers").join(format!("{}.csv", r.name))).unwrap()
+            };
+            let (x, y, z) = (file(&a.join(&name)), file(&b.join(&name)), file(&alone.out));
+            assert!(
+                x == y,
+                "case {name}, {}: the stored operators changed it",
+                r.name
+            );
+            assert!(
+                x == z,
+                "case {name}, {}: stepping together changed it",
+                r.name
+            );
+        }
+    }
+}

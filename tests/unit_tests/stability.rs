@@ -4,7 +4,7 @@
 use spm::studies::stability::{case, cases, run_case, Outcome};
 
 /// The groups below, by case name: each case of the report is tested exactly once.
-const GROUPS: [&[&str]; 7] = [
+const GROUPS: [&[&str]; 8] = [
     &[
         "dt_0.99",
         "dt_1.01",
@@ -40,6 +40,11 @@ const GROUPS: [&[&str]; 7] = [
         "all_transmitting_no_load",
         "zero_amplitude",
     ],
+    &[
+        "layer_dt_0.99",
+        "layer_dt_0.99_alpha",
+        "layer_dt_0.99_paper",
+    ],
 ];
 
 fn group(names: &[&str]) -> Vec<Outcome> {
@@ -69,6 +74,14 @@ fn group(names: &[&str]) -> Vec<Outcome> {
             o
         })
         .collect()
+}
+
+/// 10⁵ steps at 0.99 Δt_c with absorbing layers, both integrators and formulations: bounded,
+/// the energy never above its value when the load stops.
+#[test]
+fn absorbing_layers_keep_10_to_the_5_steps_bounded_for_both_integrators_and_formulations() {
+    let o = group(GROUPS[7]);
+    assert!(o.iter().all(|o| o.steps == 100_000));
 }
 
 #[test]

@@ -190,8 +190,55 @@ pub fn cases() -> Vec<Case> {
         support_cases(),
         jitter_cases(),
         extreme_cases(),
+        layer_cases(),
     ]
     .concat()
+}
+
+/// The free cube with absorbing layers of 2 spacings outside its five non-loaded faces (the
+/// Lamb load on z_min, free), its defaults otherwise.
+fn layered_cube(variant: &str, alpha: bool) -> Vec<String> {
+    let mut o = free_cube_alpha(variant, LONG_CUBE);
+    if !alpha {
+        o.push(s("time.integrator=central_difference"));
+    }
+    if variant == "paper" {
+        // The paper's formulation keeps its filter (its own L has growing modes).
+        o.retain(|x| x != "filter.alpha=0");
+    }
+    o.extend(
+        ["x_min", "x_max", "y_min", "y_max", "z_max"].map(|f| format!("boundary.{f}=absorbing")),
+    );
+    o.push(s("absorbing.width=2"));
+    o
+}
+
+/// 10⁵ steps at 0.99 Δt_c with absorbing layers: the energy never grows after the load (the
+/// layers' damping and dashpots only take it away), for both integrators and formulations.
+fn layer_cases() -> Vec<Case> {
+    vec![
+        Case::steps(
+            "layer_dt_0.99",
+            "absorbing layers (2 spacings, five faces), Δt = 0.99 Δt_c, 10⁵ steps, cube 5³ (galerkin, central differences)",
+            layered_cube("galerkin", false),
+            (100_000, 0.99),
+            NEVER_GROWS,
+        ),
+        Case::steps(
+            "layer_dt_0.99_alpha",
+            "absorbing layers (2 spacings, five faces), Δt = 0.99 Δt_c of generalized-α, 10⁵ steps, cube 5³ (galerkin)",
+            layered_cube("galerkin", true),
+            (100_000, 0.99),
+            NEVER_GROWS,
+        ),
+        Case::steps(
+            "layer_dt_0.99_paper",
+            "absorbing layers (2 spacings, five faces), Δt = 0.99 Δt_c, 10⁵ steps, cube 5³ (paper with its filter, central differences)",
+            layered_cube("paper", false),
+            (100_000, 0.99),
+            NEVER_GROWS,
+        ),
+    ]
 }
 
 /// Δt around the critical step of both integrators, and the refusal above it.
