@@ -421,3 +421,29 @@ fn layers_enter_the_store_key_and_work_with_load_cases_and_the_store() {
         }
     }
 }
+
+/// The layers extrude the box's material: a point outside the box takes the material of its
+/// nearest point in it, for `[[materials]]` regions and the background alike.
+#[test]
+fn the_layers_extrude_the_material_of_the_box_s_nearest_point() {
+    let spec = scene(&[
+        "boundary.x_max=\"absorbing\"",
+        "boundary.z_max=\"absorbing\"",
+        "reference.kind=\"none\"",
+        "materials=[{region={type=\"box\",min=[5,0,0],max=[7,7,2]},material={lambda=2.0,mu=3.0,rho=1.5}}]",
+    ])
+    .unwrap();
+    let field = spec.material_field().unwrap();
+    let inside = field.at([6.0, 3.0, 1.0]);
+    assert_eq!(inside.mu, 3.0);
+    // Beyond x_max at the region's depth: the region's material; beyond z_max: the
+    // background's (the nearest box point is below the region).
+    assert_eq!(field.at([9.0, 3.0, 1.0]), inside);
+    assert_eq!(field.at([9.0, 3.0, 9.0]), spec.material().unwrap());
+    assert_eq!(field.at([3.0, 3.0, 9.0]), spec.material().unwrap());
+    // Without layers nothing is extruded.
+    assert_eq!(
+        spec.without_layers().material_field().unwrap().extrude,
+        None
+    );
+}

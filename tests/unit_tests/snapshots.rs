@@ -247,3 +247,45 @@ fn each_case_tags_its_own_loads_and_receivers() {
         assert_eq!(tagged, s.cases[case].receivers.len(), "case {case}");
     }
 }
+
+/// With absorbing faces, a snapshot tags the damped particles (`layer` 1, the others 0) and
+/// the layer's outer face with the absorbing code (6).
+#[test]
+fn snapshots_tag_the_absorbing_layers() {
+    let o: Vec<String> = [
+        "lattice.n=7",
+        "boundary.x_max=\"absorbing\"",
+        "absorbing.width=3",
+        "output.snapshot_every=50",
+        "output.plots=false",
+        "time.duration=1",
+        "reference.kind=\"none\"",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let spec = SceneSpec::parse_with_overrides(DEFAULT_SCENE_TOML, &o).unwrap();
+    let out = super::common::scratch("snapshots-layer");
+    let mut opts = RunOptions::new(&out);
+    opts.quiet = true;
+    run(&spec, &opts).unwrap();
+    let file = std::fs::read_dir(out.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "vtp"))
+        .expect("a snapshot");
+    let (n, arrays) = arrays(&file);
+    let get = |name: &str| &arrays.iter().find(|a| a.0 == name).unwrap().2;
+    let p = spec.particles().unwrap();
+    let d = spec.layer_damping(&p).unwrap().unwrap();
+    assert_eq!(n, p.len());
+    let layer = get("layer");
+    for a in 0..n {
+        assert_eq!(layer[a], f64::from(u8::from(d[a] > 0.0)), "particle {a}");
+    }
+    // 3 of the 10 lattice planes in x are damped: 3 · 7 · 7 particles.
+    assert_eq!(layer.iter().filter(|&&v| v == 1.0).count(), 3 * 7 * 7);
+    let outer = get("face_x_max");
+    assert!(outer.iter().all(|&v| v == 0.0 || v == 6.0));
+    assert_eq!(outer.iter().filter(|&&v| v == 6.0).count(), 7 * 7);
+}

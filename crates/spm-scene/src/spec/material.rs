@@ -354,11 +354,19 @@ impl MaterialField {
         }
     }
 
-    /// `x`, moved to its nearest point of the box [`Self::extrude`] when there is one.
+    /// `x`, moved to its nearest point of the box [`Self::extrude`] when there is one; a
+    /// point beyond a max face to 1e-9 of the box's width inside it, so that a half-open
+    /// region which ends on that face (`[min, max)`) extrudes its own material.
     fn clamped(&self, x: [f64; 3]) -> [f64; 3] {
         match &self.extrude {
             None => x,
-            Some((lo, hi)) => std::array::from_fn(|k| x[k].clamp(lo[k], hi[k])),
+            Some((lo, hi)) => std::array::from_fn(|k| {
+                if x[k] > hi[k] {
+                    hi[k] - 1e-9 * (hi[k] - lo[k])
+                } else {
+                    x[k].max(lo[k])
+                }
+            }),
         }
     }
 
