@@ -4,6 +4,7 @@
 //! both formulations and both integrators with a layer (spectra), and the Lamb scene's
 //! late-time residual with the default layers.
 
+use super::common::{read_csv, relative_difference};
 use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
 use spm::spectra::spectrum::{
     alpha_amplification_eigenvalues, amplification_eigenvalues, damped_eigenvalues,
@@ -207,15 +208,6 @@ fn with_a_layer_no_mode_grows_for_either_formulation_or_integrator() {
     }
 }
 
-fn read_csv(path: &std::path::Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
-        .collect()
-}
-
 /// The late-time residual of a Lamb run at `receiver`: the RMS over t ∈ [6, 10] of the
 /// recorded v_z (resampled onto the exact trace's grid by the error metrics' natural cubic
 /// spline) minus Pekeris' v_z, over the exact peak |v_z| (`unit::transmitting`'s measure,
@@ -236,8 +228,8 @@ fn late_residual(out: &std::path::Path, ds: f64, receiver: &str) -> f64 {
 
 /// The Lamb scene at 29³ with its five non-free faces absorbing (the defaults: 10 spacings,
 /// p = 2, R = 0.1): the late-time residual at centre / x5 / x6 is pinned (±3 %) at the
-/// README's values, against 2.3 / 3.9 / 8.5 % with the transmitting faces alone
-/// (`unit::transmitting` pins x5's).
+/// README's values, and so is that of the scene with its transmitting faces alone
+/// (2.3 / 3.9 / 8.4 %).
 #[test]
 fn absorbing_layers_cut_the_lamb_late_time_residual_at_29() {
     let mut o = vec!["lattice.n=29".to_string(), "output.plots=false".into()];
@@ -248,12 +240,24 @@ fn absorbing_layers_cut_the_lamb_late_time_residual_at_29() {
     let (s, out) = super::common::run_quiet(&spec, "absorbing-lamb-29");
     assert_eq!(s.particles, 49 * 49 * 39);
     let ds = s.comparison.unwrap().sample_interval;
-    for (r, pinned) in [("centre", 0.0044), ("x5", 0.0130), ("x6", 0.0185)] {
+    // The same scene with its transmitting faces (`unit::accuracy`'s run).
+    let (bare_summary, bare) = &super::accuracy::runs()["galerkin 29³"];
+    let bare_ds = bare_summary.comparison.unwrap().sample_interval;
+    for (r, pinned, pinned_bare) in [
+        ("centre", 0.0044, 0.0230),
+        ("x5", 0.0130, 0.0394),
+        ("x6", 0.0184, 0.0844),
+    ] {
         let late = late_residual(&out, ds, r);
-        eprintln!("{r}: late residual {late}");
+        let without = late_residual(bare, bare_ds, r);
+        eprintln!("{r}: late residual {late} (transmitting faces: {without})");
         assert!(
             (late / pinned - 1.0).abs() <= 0.03,
             "{r}: late residual {late} against the pinned {pinned}"
+        );
+        assert!(
+            (without / pinned_bare - 1.0).abs() <= 0.03,
+            "{r}: late residual of the transmitting faces {without} against {pinned_bare}"
         );
     }
 }
@@ -265,23 +269,6 @@ fn receiver_rows(name: &str, spec: &SceneSpec) -> Vec<Vec<Vec<f64>>> {
         .iter()
         .map(|r| read_csv(&out.join("receivers").join(format!("{}.csv", r.name))))
         .collect()
-}
-
-/// max |a − b| / max |b| over every receiver, row and column but t.
-fn relative_difference(a: &[Vec<Vec<f64>>], b: &[Vec<Vec<f64>>]) -> f64 {
-    let (mut diff, mut size) = (0.0f64, 0.0f64);
-    for (fa, fb) in a.iter().zip(b) {
-        assert_eq!(fa.len(), fb.len());
-        for (ra, rb) in fa.iter().zip(fb) {
-            assert_eq!(ra[0], rb[0]);
-            for c in 1..7 {
-                diff = diff.max((ra[c] - rb[c]).abs());
-                size = size.max(rb[c].abs());
-            }
-        }
-    }
-    assert!(size > 0.0);
-    diff / size
 }
 
 /// A quarter model (x, y ≥ 2, symmetry faces there) with absorbing outer faces reproduces

@@ -99,3 +99,31 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
         .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
         .collect()
 }
+
+/// The rows of a CSV file with a header line, every field a number.
+pub fn read_csv(path: &std::path::Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect()
+}
+
+/// max |a − b| / max |b| over every receiver file, row and column but t (the rows of
+/// `receivers/NAME.csv`: t, u, v).
+pub fn relative_difference(a: &[Vec<Vec<f64>>], b: &[Vec<Vec<f64>>]) -> f64 {
+    let (mut diff, mut size) = (0.0f64, 0.0f64);
+    for (fa, fb) in a.iter().zip(b) {
+        assert_eq!(fa.len(), fb.len());
+        for (ra, rb) in fa.iter().zip(fb) {
+            assert_eq!(ra[0], rb[0]);
+            for c in 1..7 {
+                diff = diff.max((ra[c] - rb[c]).abs());
+                size = size.max(rb[c].abs());
+            }
+        }
+    }
+    assert!(size > 0.0);
+    diff / size
+}

@@ -1,6 +1,7 @@
 //! Symmetry and antisymmetry faces: a part of a symmetric scene reproduces the whole, for
 //! the paper's mirror particles and for galerkin's folded shape functions.
 
+use super::common::relative_difference;
 use spm::run::{run, RunOptions};
 use spm::scene::spec::SceneSpec;
 
@@ -29,23 +30,6 @@ fn run_rows(name: &str, spec: &SceneSpec) -> Vec<Vec<Vec<f64>>> {
         }
     }
     all
-}
-
-/// max |a − b| / max |b| over every receiver file, row and column but t.
-fn relative_difference(a: &[Vec<Vec<f64>>], b: &[Vec<Vec<f64>>]) -> f64 {
-    let (mut diff, mut size) = (0.0f64, 0.0f64);
-    for (fa, fb) in a.iter().zip(b) {
-        assert_eq!(fa.len(), fb.len());
-        for (ra, rb) in fa.iter().zip(fb) {
-            assert_eq!(ra[0], rb[0]);
-            for c in 1..7 {
-                diff = diff.max((ra[c] - rb[c]).abs());
-                size = size.max(rb[c].abs());
-            }
-        }
-    }
-    assert!(size > 0.0);
-    diff / size
 }
 
 fn common(h: f64) -> Vec<String> {

@@ -63,9 +63,10 @@
 //! (0.005) by the natural cubic spline of the error metrics, 0.0919 at 15³ and 0.0394 at 29³
 //! (linear interpolation gives 0.0906 and 0.0393). The runs are `unit::accuracy`'s.
 
+use super::common::read_csv;
 use spm::run::{run, RunOptions, Summary};
 use spm::scene::spec::{SceneSpec, DEFAULT_SCENE_TOML};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Relative tolerance of a pinned value. The runs are deterministic (thread count does not
 /// matter); what moves them is rounding-level changes of the assembly and of the automatic
@@ -102,15 +103,6 @@ impl Wave {
             Wave::S => 4,
         }
     }
-}
-
-fn read_csv(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
-        .collect()
 }
 
 /// `overrides` on the embedded (galerkin) scene, run quietly into scratch directory `name`.
